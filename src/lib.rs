@@ -1,0 +1,16 @@
+//! goalgrasp: goal-driven pick-and-place planning for objects a robot has never seen.
+//!
+//! From one depth view it fits a superquadric ([`sq_fit`]), generates grasps on it
+//! ([`grasp_gen`]), keeps those a 7-DOF arm can execute at the start and at the goal,
+//! ranks them by situated grasp manipulability at the goal ([`kinematics`]) and plans
+//! reach and transport with an IK-BiRRT ([`birrt`]).
+//!
+//! Entry points of this root package:
+//! - [`io`]: point-cloud readers (PLY, PCD, NPY, MCAP) and writers.
+
+pub use birrt;
+pub use grasp_gen;
+pub use kinematics;
+pub use sq_fit;
+
+pub mod io;

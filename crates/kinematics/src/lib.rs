@@ -1,1 +1,51 @@
-//! placeholder
+//! Kinematics for goalgrasp: URDF → chain [`Model`], forward kinematics, the
+//! geometric Jacobian, Yoshikawa manipulability and numeric IK.
+//!
+//! Entry points:
+//! - [`RobotDescription::from_urdf_file`] / [`RobotDescription::from_urdf_str`]: a checked link/joint tree.
+//! - [`RobotDescription::chain`] or [`Model::from_urdf_file`]: an immutable chain `base → tip`.
+//! - [`Model::data`]: per-thread scratch; [`Model::fk`], [`Model::jacobian`],
+//!   [`Model::manipulability`], [`Model::ik`].
+//!
+//! ```
+//! use kinematics::{Model, IkOptions};
+//! let urdf = r#"<robot name="r">
+//!   <link name="base"/><link name="l1"/><link name="tip"/>
+//!   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+//!     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+//!   <joint name="j2" type="fixed"><parent link="l1"/><child link="tip"/>
+//!     <origin xyz="0.5 0 0"/></joint>
+//! </robot>"#;
+//! let model = Model::from_urdf_str(urdf, "base", "tip").unwrap();
+//! let mut data = model.data();
+//! let pose = model.fk(&mut data, &[std::f64::consts::FRAC_PI_2]).unwrap();
+//! assert!((pose.translation.y - 0.5).abs() < 1e-12);
+//! ```
+#![warn(missing_docs)]
+
+mod error;
+pub mod frame;
+mod ik;
+mod model;
+mod urdf;
+
+pub use error::{Error, Result};
+pub use frame::Frame;
+pub use ik::{IkOptions, IkSolution, IkStats};
+pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Data, Model};
+pub use urdf::{
+    read_stl_vertices, CollisionGeometry, JointInfo, JointKind, LinkInfo, PackageRoots,
+    RobotDescription, Shape,
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn model_is_send_sync() {
+        assert_send_sync::<Model>();
+    }
+}

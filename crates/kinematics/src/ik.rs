@@ -1,0 +1,300 @@
+//! Numeric inverse kinematics: damped least squares (Levenberg–Marquardt) with
+//! joint-limit clamping and seeded random restarts, in the spirit of TRAC-IK's
+//! restarted KDL solver but with adaptive damping and a step acceptance test.
+
+use std::time::{Duration, Instant};
+
+use nalgebra::{Isometry3, Matrix6, Vector6};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::frame::{check_isometry, log_so3, Frame};
+use crate::model::{Data, Model};
+use crate::{Error, Result};
+
+/// Options of [`Model::ik`].
+#[derive(Clone, Debug)]
+pub struct IkOptions {
+    /// Position tolerance, metres.
+    pub position_tolerance: f64,
+    /// Orientation tolerance, radians (angle of the residual rotation).
+    pub rotation_tolerance: f64,
+    /// Total iteration budget over all restarts.
+    pub max_iterations: usize,
+    /// Iterations before a start that has not converged is abandoned.
+    pub iterations_per_start: usize,
+    /// Optional wall-clock budget (checked every few iterations).
+    pub max_time: Option<Duration>,
+    /// Seed of the random restarts.
+    pub seed: u64,
+    /// Weight of the orientation error (metres per radian) in the damped step.
+    pub rotation_weight: f64,
+}
+
+impl Default for IkOptions {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-5,
+            rotation_tolerance: 1e-4,
+            max_iterations: 3000,
+            iterations_per_start: 60,
+            max_time: None,
+            seed: 0,
+            rotation_weight: 0.5,
+        }
+    }
+}
+
+/// A solution of [`Model::ik`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkSolution {
+    /// Joint vector, within limits.
+    pub q: Vec<f64>,
+    /// Iterations used (over all starts).
+    pub iterations: usize,
+    /// Random restarts used.
+    pub restarts: usize,
+    /// Final position error, metres.
+    pub position_error: f64,
+    /// Final orientation error, radians.
+    pub rotation_error: f64,
+}
+
+/// Outcome of [`Model::ik_into`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkStats {
+    /// Whether the tolerances were met.
+    pub converged: bool,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Random restarts used.
+    pub restarts: usize,
+    /// Best position error, metres.
+    pub position_error: f64,
+    /// Best orientation error, radians.
+    pub rotation_error: f64,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct IkScratch {
+    pub(crate) q: Vec<f64>,
+    cand: Vec<f64>,
+    best: Vec<f64>,
+}
+
+impl IkScratch {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            q: vec![0.0; n],
+            cand: vec![0.0; n],
+            best: vec![0.0; n],
+        }
+    }
+}
+
+#[inline]
+fn pose_error(tool: &Frame, target: &Frame, w: f64) -> (Vector6<f64>, f64, f64) {
+    let ep = target.p - tool.p;
+    let eo = log_so3(&(target.r * tool.r.transpose()));
+    let (pn, on) = (ep.norm(), eo.norm());
+    (
+        Vector6::new(ep.x, ep.y, ep.z, w * eo.x, w * eo.y, w * eo.z),
+        pn,
+        on,
+    )
+}
+
+impl Model {
+    /// Solves IK for the tool frame at `target` (in the base frame), starting from
+    /// `initial` (or the middle of the joint ranges), then from seeded random
+    /// configurations until the tolerances are met or the budget is spent.
+    ///
+    /// # Errors
+    /// [`Error::InvalidPose`] for a non-finite or non-unit target, the errors of
+    /// [`Model::check_q`] for a bad `initial`, and [`Error::IkNotReached`] when the
+    /// budget runs out.
+    pub fn ik(
+        &self,
+        data: &mut Data,
+        target: &Isometry3<f64>,
+        initial: Option<&[f64]>,
+        opts: &IkOptions,
+    ) -> Result<IkSolution> {
+        check_isometry(target)?;
+        if !(opts.position_tolerance > 0.0 && opts.rotation_tolerance > 0.0) {
+            return Err(Error::InvalidArgument(
+                "IK tolerances must be positive".into(),
+            ));
+        }
+        let init = match initial {
+            Some(q) => {
+                self.check_q(q)?;
+                q.to_vec()
+            }
+            None => self.mid_configuration(),
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(opts.seed);
+        let stats = self.ik_into(data, &Frame::from_isometry(target), &init, &mut rng, opts);
+        if stats.converged {
+            Ok(IkSolution {
+                q: data.ik.q.clone(),
+                iterations: stats.iterations,
+                restarts: stats.restarts,
+                position_error: stats.position_error,
+                rotation_error: stats.rotation_error,
+            })
+        } else {
+            Err(Error::IkNotReached {
+                iterations: stats.iterations,
+                restarts: stats.restarts,
+                position_error: stats.position_error,
+                rotation_error: stats.rotation_error,
+            })
+        }
+    }
+
+    /// The allocation-free core of [`Model::ik`] for hot loops: no input checks,
+    /// the result (or the best configuration seen) is left in [`Model::ik_result`].
+    pub fn ik_into<R: Rng + ?Sized>(
+        &self,
+        data: &mut Data,
+        target: &Frame,
+        init: &[f64],
+        rng: &mut R,
+        opts: &IkOptions,
+    ) -> IkStats {
+        let n = self.dof();
+        let w = opts.rotation_weight;
+        let start = opts.max_time.map(|_| Instant::now());
+        let mut scratch = std::mem::replace(&mut data.ik, IkScratch::new(0));
+        scratch.q.copy_from_slice(init);
+        self.clamp(&mut scratch.q);
+        let mut total = 0usize;
+        let mut restarts = 0usize;
+        let mut best_cost = f64::INFINITY;
+        let (mut best_p, mut best_o) = (f64::INFINITY, f64::INFINITY);
+        let mut converged = false;
+        'starts: loop {
+            self.fk_unchecked(data, &scratch.q);
+            let (mut e, mut pn, mut on) = pose_error(&data.tool, target, w);
+            let mut cost = e.norm_squared();
+            let mut lambda_scale = 1.0;
+            let mut it = 0;
+            loop {
+                if cost < best_cost {
+                    best_cost = cost;
+                    best_p = pn;
+                    best_o = on;
+                    scratch.best.copy_from_slice(&scratch.q);
+                }
+                if pn < opts.position_tolerance && on < opts.rotation_tolerance {
+                    converged = true;
+                    break 'starts;
+                }
+                if total >= opts.max_iterations {
+                    break 'starts;
+                }
+                if let (Some(t0), Some(limit)) = (start, opts.max_time) {
+                    if total % 16 == 0 && t0.elapsed() > limit {
+                        break 'starts;
+                    }
+                }
+                if it >= opts.iterations_per_start {
+                    break;
+                }
+                it += 1;
+                total += 1;
+                self.jacobian_from_fk(data);
+                // J with weighted orientation rows, and A = J Jᵀ + λ I (6×6, fixed size).
+                let jac = &mut data.jacobian;
+                for c in 0..n {
+                    for r in 3..6 {
+                        jac[(r, c)] *= w;
+                    }
+                }
+                let mut a = Matrix6::<f64>::zeros();
+                for c in 0..n {
+                    let col = jac.fixed_view::<6, 1>(0, c);
+                    a += col * col.transpose();
+                }
+                // Damping grows with the error (Sugihara) and when steps fail.
+                let lambda = (0.5 * cost + 1e-6) * lambda_scale;
+                for d in 0..6 {
+                    a[(d, d)] += lambda;
+                }
+                let y = match a.cholesky() {
+                    Some(ch) => ch.solve(&e),
+                    None => break,
+                };
+                for c in 0..n {
+                    let dq = jac.fixed_view::<6, 1>(0, c).dot(&y);
+                    scratch.cand[c] = scratch.q[c] + dq;
+                }
+                self.clamp(&mut scratch.cand);
+                self.fk_unchecked(data, &scratch.cand);
+                let (e2, pn2, on2) = pose_error(&data.tool, target, w);
+                let cost2 = e2.norm_squared();
+                if cost2 < cost {
+                    std::mem::swap(&mut scratch.q, &mut scratch.cand);
+                    e = e2;
+                    pn = pn2;
+                    on = on2;
+                    cost = cost2;
+                    lambda_scale = (lambda_scale * 0.5).max(1e-3);
+                } else {
+                    lambda_scale *= 8.0;
+                    if lambda_scale > 1e6 {
+                        break;
+                    }
+                    // restore FK of the current q for the next Jacobian
+                    self.fk_unchecked(data, &scratch.q);
+                }
+            }
+            restarts += 1;
+            self.random_configuration(rng, &mut scratch.q);
+        }
+        if converged {
+            // scratch.q holds the solution
+        } else {
+            scratch.q.copy_from_slice(&scratch.best);
+        }
+        data.ik = scratch;
+        IkStats {
+            converged,
+            iterations: total,
+            restarts: if converged {
+                restarts
+            } else {
+                restarts.saturating_sub(1)
+            },
+            position_error: if converged { 0.0 } else { best_p },
+            rotation_error: if converged { 0.0 } else { best_o },
+        }
+        .with_errors(self, data, target, converged)
+    }
+
+    /// The configuration left by the last [`Model::ik_into`].
+    pub fn ik_result<'d>(&self, data: &'d Data) -> &'d [f64] {
+        &data.ik.q
+    }
+}
+
+impl IkStats {
+    fn with_errors(
+        mut self,
+        model: &Model,
+        data: &mut Data,
+        target: &Frame,
+        converged: bool,
+    ) -> Self {
+        if converged {
+            let q = std::mem::take(&mut data.ik.q);
+            model.fk_unchecked(data, &q);
+            data.ik.q = q;
+            let (_, pn, on) = pose_error(&data.tool, target, 1.0);
+            self.position_error = pn;
+            self.rotation_error = on;
+        }
+        self
+    }
+}

@@ -1,0 +1,614 @@
+//! Parsing a URDF into a checked link/joint tree, from which chains are cut.
+
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use nalgebra::{Point3, Unit, Vector3};
+
+use crate::frame::{rpy_matrix, Frame};
+use crate::{Error, Result};
+
+/// A joint's type, as far as this crate models it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the axis, within limits.
+    Revolute,
+    /// Rotation about the axis, unlimited.
+    Continuous,
+    /// Translation along the axis, within limits.
+    Prismatic,
+    /// No motion.
+    Fixed,
+    /// Floating, planar or spherical: parsed, but not allowed inside a chain.
+    Other,
+}
+
+impl JointKind {
+    /// Whether the joint has one degree of freedom this crate can move.
+    pub fn is_movable(self) -> bool {
+        matches!(self, Self::Revolute | Self::Continuous | Self::Prismatic)
+    }
+}
+
+/// A collision shape of a link, in the link's frame.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// Axis-aligned box with these half extents.
+    Box {
+        /// Half extents (x, y, z).
+        half_extents: Vector3<f64>,
+    },
+    /// Cylinder along z, centred at the origin.
+    Cylinder {
+        /// Radius.
+        radius: f64,
+        /// Full length.
+        length: f64,
+    },
+    /// Capsule along z (cylinder part of `length`), centred.
+    Capsule {
+        /// Radius.
+        radius: f64,
+        /// Length of the cylindrical part.
+        length: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Radius.
+        radius: f64,
+    },
+    /// Triangle mesh (STL), scaled.
+    Mesh {
+        /// The filename as written in the URDF.
+        filename: String,
+        /// Where it resolved to, if it did.
+        path: Option<PathBuf>,
+        /// Scale per axis.
+        scale: Vector3<f64>,
+        /// The mesh's vertices (scaled), when the file was found and read.
+        vertices: Option<Arc<Vec<Point3<f64>>>>,
+        /// Why the vertices are absent, if they are.
+        load_error: Option<String>,
+    },
+}
+
+/// One `<collision>` element.
+#[derive(Clone, Debug)]
+pub struct CollisionGeometry {
+    /// Shape origin in the link frame.
+    pub origin: Frame,
+    /// The shape.
+    pub shape: Shape,
+}
+
+/// A link of the tree.
+#[derive(Clone, Debug)]
+pub struct LinkInfo {
+    /// Name.
+    pub name: String,
+    /// Collision geometry.
+    pub collisions: Vec<CollisionGeometry>,
+    /// Joint whose child this link is (None for the root).
+    pub parent_joint: Option<usize>,
+    /// Joints whose parent this link is.
+    pub child_joints: Vec<usize>,
+}
+
+/// A joint of the tree.
+#[derive(Clone, Debug)]
+pub struct JointInfo {
+    /// Name.
+    pub name: String,
+    /// Type.
+    pub kind: JointKind,
+    /// URDF type name, for messages.
+    pub type_name: String,
+    /// Origin: child frame in the parent link frame at zero motion.
+    pub origin: Frame,
+    /// Unit axis in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Lower position limit (−∞ for continuous).
+    pub lower: f64,
+    /// Upper position limit (+∞ for continuous).
+    pub upper: f64,
+    /// Velocity limit (0 when not given).
+    pub velocity: f64,
+    /// Parent link index.
+    pub parent: usize,
+    /// Child link index.
+    pub child: usize,
+}
+
+/// Where `package://NAME/...` URIs and relative mesh paths are looked up.
+#[derive(Clone, Debug, Default)]
+pub struct PackageRoots {
+    /// Directories: a directory whose last component is NAME stands for the
+    /// package NAME; otherwise `DIR/NAME` is tried.
+    pub dirs: Vec<PathBuf>,
+    /// Explicit `NAME → DIR` mappings, tried first.
+    pub named: Vec<(String, PathBuf)>,
+    /// Directory relative mesh paths resolve against (the URDF's folder).
+    pub base_dir: Option<PathBuf>,
+}
+
+impl PackageRoots {
+    /// Parses a command-line form: `DIR` or `NAME=DIR`.
+    pub fn push_arg(&mut self, arg: &str) {
+        match arg.split_once('=') {
+            Some((name, dir)) if !name.is_empty() && !name.contains('/') => {
+                self.named.push((name.to_string(), PathBuf::from(dir)))
+            }
+            _ => self.dirs.push(PathBuf::from(arg)),
+        }
+    }
+
+    /// Resolves a URDF filename to a path, if a candidate exists.
+    pub fn resolve(&self, filename: &str) -> Option<PathBuf> {
+        if let Some(rest) = filename.strip_prefix("package://") {
+            let (pkg, tail) = rest.split_once('/').unwrap_or((rest, ""));
+            for (name, dir) in &self.named {
+                if name == pkg {
+                    let p = dir.join(tail);
+                    if p.exists() {
+                        return Some(p);
+                    }
+                }
+            }
+            for dir in &self.dirs {
+                if dir.file_name().is_some_and(|n| n == pkg) {
+                    let p = dir.join(tail);
+                    if p.exists() {
+                        return Some(p);
+                    }
+                }
+                let p = dir.join(pkg).join(tail);
+                if p.exists() {
+                    return Some(p);
+                }
+            }
+            None
+        } else {
+            let f = filename.strip_prefix("file://").unwrap_or(filename);
+            let p = Path::new(f);
+            let p = if p.is_relative() {
+                self.base_dir
+                    .as_ref()
+                    .map_or(p.to_path_buf(), |b| b.join(p))
+            } else {
+                p.to_path_buf()
+            };
+            p.exists().then_some(p)
+        }
+    }
+}
+
+/// A parsed, checked URDF: a tree of links and joints. Cut chains from it with
+/// [`RobotDescription::chain`].
+#[derive(Clone, Debug)]
+pub struct RobotDescription {
+    /// The robot's name.
+    pub name: String,
+    /// Links, in file order.
+    pub links: Vec<LinkInfo>,
+    /// Joints, in file order.
+    pub joints: Vec<JointInfo>,
+    /// Index of the root link.
+    pub root: usize,
+    link_index: HashMap<String, usize>,
+}
+
+fn finite3(v: &[f64; 3]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn pose_frame(p: &urdf_rs::Pose) -> Option<Frame> {
+    if !finite3(&p.xyz.0) || !finite3(&p.rpy.0) {
+        return None;
+    }
+    Some(Frame {
+        r: rpy_matrix(p.rpy[0], p.rpy[1], p.rpy[2]),
+        p: Vector3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+    })
+}
+
+/// Reads the vertices of a binary or ASCII STL file, scaled.
+///
+/// # Errors
+/// A message saying why the file is not a usable STL mesh.
+pub fn read_stl_vertices(
+    path: &Path,
+    scale: &Vector3<f64>,
+) -> std::result::Result<Vec<Point3<f64>>, String> {
+    let mut file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+    let mesh = stl_io::read_stl(&mut file).map_err(|e| format!("not a readable STL file: {e}"))?;
+    if mesh.vertices.is_empty() {
+        return Err("STL file has no vertices".into());
+    }
+    let verts: Vec<Point3<f64>> = mesh
+        .vertices
+        .iter()
+        .map(|v| {
+            Point3::new(
+                f64::from(v[0]) * scale.x,
+                f64::from(v[1]) * scale.y,
+                f64::from(v[2]) * scale.z,
+            )
+        })
+        .collect();
+    if verts
+        .iter()
+        .any(|v| !v.coords.iter().all(|c| c.is_finite()))
+    {
+        return Err("STL file has non-finite vertices".into());
+    }
+    Ok(verts)
+}
+
+impl RobotDescription {
+    /// Reads and checks a URDF file; mesh paths resolve against its folder and `roots`.
+    ///
+    /// # Errors
+    /// [`Error::Io`] if the file cannot be read, then as [`RobotDescription::from_urdf_str`].
+    pub fn from_urdf_file(path: impl AsRef<Path>, roots: &PackageRoots) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut roots = roots.clone();
+        if roots.base_dir.is_none() {
+            roots.base_dir = path.parent().map(Path::to_path_buf);
+        }
+        Self::from_urdf_str(&text, &roots)
+    }
+
+    /// Parses and checks URDF text.
+    ///
+    /// Collision meshes that resolve to a readable STL are loaded; a mesh that is
+    /// absent or unreadable is recorded on its [`Shape::Mesh`] (visual geometry is
+    /// never read, so absent visual meshes do not matter).
+    ///
+    /// # Errors
+    /// [`Error::MalformedUrdf`] for XML/URDF syntax, [`Error::InvalidTree`] for
+    /// duplicate names, dangling links, several roots or loops, and
+    /// [`Error::InvalidJoint`] for zero axes, non-finite origins or bad limits.
+    pub fn from_urdf_str(text: &str, roots: &PackageRoots) -> Result<Self> {
+        let robot =
+            urdf_rs::read_from_string(text).map_err(|e| Error::MalformedUrdf(e.to_string()))?;
+        let mut link_index = HashMap::new();
+        let mut links = Vec::with_capacity(robot.links.len());
+        for l in &robot.links {
+            if link_index.insert(l.name.clone(), links.len()).is_some() {
+                return Err(Error::InvalidTree(format!(
+                    "link `{}` is defined twice",
+                    l.name
+                )));
+            }
+            let mut collisions = Vec::new();
+            for c in &l.collision {
+                let origin = pose_frame(&c.origin).ok_or_else(|| {
+                    Error::InvalidTree(format!(
+                        "link `{}` has a non-finite collision origin",
+                        l.name
+                    ))
+                })?;
+                let bad = |what: &str| Error::InvalidTree(format!("link `{}`: {what}", l.name));
+                let shape = match &c.geometry {
+                    urdf_rs::Geometry::Box { size } => {
+                        if !finite3(&size.0) || size.iter().any(|s| *s < 0.0) {
+                            return Err(bad("box size must be finite and non-negative"));
+                        }
+                        Shape::Box {
+                            half_extents: Vector3::new(size[0], size[1], size[2]) * 0.5,
+                        }
+                    }
+                    urdf_rs::Geometry::Cylinder { radius, length } => {
+                        if !(radius.is_finite()
+                            && length.is_finite()
+                            && *radius >= 0.0
+                            && *length >= 0.0)
+                        {
+                            return Err(bad(
+                                "cylinder radius/length must be finite and non-negative",
+                            ));
+                        }
+                        Shape::Cylinder {
+                            radius: *radius,
+                            length: *length,
+                        }
+                    }
+                    urdf_rs::Geometry::Capsule { radius, length } => {
+                        if !(radius.is_finite()
+                            && length.is_finite()
+                            && *radius >= 0.0
+                            && *length >= 0.0)
+                        {
+                            return Err(bad(
+                                "capsule radius/length must be finite and non-negative",
+                            ));
+                        }
+                        Shape::Capsule {
+                            radius: *radius,
+                            length: *length,
+                        }
+                    }
+                    urdf_rs::Geometry::Sphere { radius } => {
+                        if !(radius.is_finite() && *radius >= 0.0) {
+                            return Err(bad("sphere radius must be finite and non-negative"));
+                        }
+                        Shape::Sphere { radius: *radius }
+                    }
+                    urdf_rs::Geometry::Mesh { filename, scale } => {
+                        let s = scale.map_or(Vector3::new(1.0, 1.0, 1.0), |s| {
+                            Vector3::new(s[0], s[1], s[2])
+                        });
+                        if !s.iter().all(|v| v.is_finite()) {
+                            return Err(bad("mesh scale must be finite"));
+                        }
+                        let path = roots.resolve(filename);
+                        let (vertices, load_error) = match &path {
+                            None => (
+                                None,
+                                Some("file not found (check --package-root)".to_string()),
+                            ),
+                            Some(p) => match read_stl_vertices(p, &s) {
+                                Ok(v) => (Some(Arc::new(v)), None),
+                                Err(e) => (None, Some(e)),
+                            },
+                        };
+                        Shape::Mesh {
+                            filename: filename.clone(),
+                            path,
+                            scale: s,
+                            vertices,
+                            load_error,
+                        }
+                    }
+                };
+                collisions.push(CollisionGeometry { origin, shape });
+            }
+            links.push(LinkInfo {
+                name: l.name.clone(),
+                collisions,
+                parent_joint: None,
+                child_joints: Vec::new(),
+            });
+        }
+        if links.is_empty() {
+            return Err(Error::InvalidTree("the URDF has no link".into()));
+        }
+        let mut joints = Vec::with_capacity(robot.joints.len());
+        let mut joint_names = HashMap::new();
+        for j in &robot.joints {
+            if joint_names.insert(j.name.clone(), ()).is_some() {
+                return Err(Error::InvalidTree(format!(
+                    "joint `{}` is defined twice",
+                    j.name
+                )));
+            }
+            let parent = *link_index.get(&j.parent.link).ok_or_else(|| {
+                Error::InvalidTree(format!(
+                    "joint `{}` names parent link `{}`, which does not exist",
+                    j.name, j.parent.link
+                ))
+            })?;
+            let child = *link_index.get(&j.child.link).ok_or_else(|| {
+                Error::InvalidTree(format!(
+                    "joint `{}` names child link `{}`, which does not exist",
+                    j.name, j.child.link
+                ))
+            })?;
+            let invalid = |reason: String| Error::InvalidJoint {
+                joint: j.name.clone(),
+                reason,
+            };
+            let (kind, type_name) = match j.joint_type {
+                urdf_rs::JointType::Revolute => (JointKind::Revolute, "revolute"),
+                urdf_rs::JointType::Continuous => (JointKind::Continuous, "continuous"),
+                urdf_rs::JointType::Prismatic => (JointKind::Prismatic, "prismatic"),
+                urdf_rs::JointType::Fixed => (JointKind::Fixed, "fixed"),
+                urdf_rs::JointType::Floating => (JointKind::Other, "floating"),
+                urdf_rs::JointType::Planar => (JointKind::Other, "planar"),
+                urdf_rs::JointType::Spherical => (JointKind::Other, "spherical"),
+            };
+            let origin =
+                pose_frame(&j.origin).ok_or_else(|| invalid("non-finite origin".into()))?;
+            let a = Vector3::new(j.axis.xyz[0], j.axis.xyz[1], j.axis.xyz[2]);
+            let axis = if kind.is_movable() {
+                if !a.iter().all(|v| v.is_finite()) || a.norm() < 1e-12 {
+                    return Err(invalid(format!(
+                        "axis {:?} is zero or not finite",
+                        j.axis.xyz.0
+                    )));
+                }
+                Unit::new_normalize(a)
+            } else {
+                Unit::new_normalize(if a.norm() > 1e-12 && a.iter().all(|v| v.is_finite()) {
+                    a
+                } else {
+                    Vector3::x()
+                })
+            };
+            let (mut lower, mut upper) = (j.limit.lower, j.limit.upper);
+            match kind {
+                JointKind::Continuous => {
+                    lower = f64::NEG_INFINITY;
+                    upper = f64::INFINITY;
+                }
+                JointKind::Revolute | JointKind::Prismatic
+                    if lower.is_nan() || upper.is_nan() || lower > upper =>
+                {
+                    return Err(invalid(format!(
+                        "limits lower={lower} upper={upper} are not an interval"
+                    )));
+                }
+                _ => {}
+            }
+            let velocity = if j.limit.velocity.is_finite() {
+                j.limit.velocity
+            } else {
+                0.0
+            };
+            joints.push(JointInfo {
+                name: j.name.clone(),
+                kind,
+                type_name: type_name.to_string(),
+                origin,
+                axis,
+                lower,
+                upper,
+                velocity,
+                parent,
+                child,
+            });
+        }
+        for (ji, j) in joints.iter().enumerate() {
+            if j.parent == j.child {
+                return Err(Error::InvalidTree(format!(
+                    "joint `{}` connects link `{}` to itself",
+                    j.name, links[j.child].name
+                )));
+            }
+            if let Some(prev) = links[j.child].parent_joint {
+                return Err(Error::InvalidTree(format!(
+                    "link `{}` is the child of two joints (`{}` and `{}`): a loop or a second parent",
+                    links[j.child].name, joints[prev].name, j.name
+                )));
+            }
+            links[j.child].parent_joint = Some(ji);
+            links[j.parent].child_joints.push(ji);
+        }
+        let roots_found: Vec<usize> = (0..links.len())
+            .filter(|&i| links[i].parent_joint.is_none())
+            .collect();
+        let root = match roots_found.as_slice() {
+            [r] => *r,
+            [] => {
+                return Err(Error::InvalidTree(
+                    "every link has a parent: the joints form a loop".into(),
+                ))
+            }
+            many => {
+                return Err(Error::InvalidTree(format!(
+                    "several root links ({}): the tree is not connected",
+                    many.iter()
+                        .map(|&i| links[i].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )))
+            }
+        };
+        // One root and one parent per link: it is a tree iff every link is reached from the root.
+        let mut seen = vec![false; links.len()];
+        let mut stack = vec![root];
+        while let Some(l) = stack.pop() {
+            seen[l] = true;
+            for &j in &links[l].child_joints {
+                stack.push(joints[j].child);
+            }
+        }
+        if let Some(i) = seen.iter().position(|s| !s) {
+            return Err(Error::InvalidTree(format!(
+                "link `{}` is not connected to the root (a joint loop)",
+                links[i].name
+            )));
+        }
+        Ok(Self {
+            name: robot.name,
+            links,
+            joints,
+            root,
+            link_index,
+        })
+    }
+
+    /// Index of a link by name.
+    pub fn link_id(&self, name: &str) -> Option<usize> {
+        self.link_index.get(name).copied()
+    }
+
+    /// The joints from `base` down to `tip`, in order.
+    ///
+    /// # Errors
+    /// [`Error::UnknownLink`], or [`Error::NotAChain`] if `tip` is not below `base`.
+    pub fn path(&self, base: &str, tip: &str) -> Result<Vec<usize>> {
+        let b = self
+            .link_id(base)
+            .ok_or_else(|| Error::UnknownLink(base.to_string()))?;
+        let t = self
+            .link_id(tip)
+            .ok_or_else(|| Error::UnknownLink(tip.to_string()))?;
+        let mut path = Vec::new();
+        let mut cur = t;
+        while cur != b {
+            let Some(j) = self.links[cur].parent_joint else {
+                return Err(Error::NotAChain {
+                    base: base.into(),
+                    tip: tip.into(),
+                });
+            };
+            path.push(j);
+            cur = self.joints[j].parent;
+        }
+        path.reverse();
+        Ok(path)
+    }
+
+    /// Chains from the root to every leaf that has at least one movable joint on the way,
+    /// as `(root, leaf, movable joint count)`.
+    pub fn movable_chains(&self) -> Vec<(String, String, usize)> {
+        let root = &self.links[self.root].name;
+        let mut out = Vec::new();
+        for (i, l) in self.links.iter().enumerate() {
+            if l.child_joints.is_empty() && i != self.root {
+                if let Ok(path) = self.path(root, &l.name) {
+                    let n = path
+                        .iter()
+                        .filter(|&&j| self.joints[j].kind.is_movable())
+                        .count();
+                    if n > 0 {
+                        out.push((root.clone(), l.name.clone(), n));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The link/joint tree as indented text, like urdfdom's `check_urdf`.
+    pub fn tree_string(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "robot name is: {}", self.name);
+        let _ = writeln!(s, "---------- Successfully Parsed XML ---------------");
+        let _ = writeln!(
+            s,
+            "root Link: {} has {} child(ren)",
+            self.links[self.root].name,
+            self.links[self.root].child_joints.len()
+        );
+        self.write_children(&mut s, self.root, 1);
+        s
+    }
+
+    fn write_children(&self, s: &mut String, link: usize, depth: usize) {
+        for &j in &self.links[link].child_joints {
+            let joint = &self.joints[j];
+            let child = &self.links[joint.child];
+            let indent = "    ".repeat(depth);
+            let limits = match joint.kind {
+                JointKind::Revolute | JointKind::Prismatic => {
+                    format!(" [{:.4}, {:.4}]", joint.lower, joint.upper)
+                }
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                "{indent}child({}):  {}  via {} joint `{}`{limits}",
+                depth, child.name, joint.type_name, joint.name
+            );
+            self.write_children(s, joint.child, depth + 1);
+        }
+    }
+}

@@ -417,7 +417,13 @@ def bimanual_urdf():
 # ---------------------------------------------------------------------------
 # SRDF: disabled collision pairs by sampling (Pinocchio + coal)
 # ---------------------------------------------------------------------------
-def collision_matrix(urdf_path, default_q_by_joint, samples, seed):
+def collision_matrix(urdf_path, default_q_by_joint, samples, seed, inherit=None):
+    """Disabled link pairs of a URDF.
+
+    inherit: optional function (link1, link2) -> reason or None; a pair it
+    answers for (not None) takes that reason, or stays enabled for "" (used so
+    that both bimanual arms get exactly the single arm's intra-arm decisions).
+    """
     import numpy as np
     import pinocchio as pin
 
@@ -457,13 +463,11 @@ def collision_matrix(urdf_path, default_q_by_joint, samples, seed):
 
     rng = np.random.default_rng(seed)
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
-    count = np.zeros(len(keys), dtype=np.int64)
-    any_self = 0
-    for _ in range(samples):
+    hit = np.zeros((samples, len(keys)), dtype=bool)
+    for s in range(samples):
         q = lo + (hi - lo) * rng.random(model.nq)
-        h = hits(q)
-        count += h
-        any_self += bool(h[~default_hits].any())
+        hit[s] = hits(q)
+    count = hit.sum(axis=0)
 
     # adjacency: parent/child in the link tree, skipping links without geometry
     geo_links = set(links)
@@ -486,6 +490,11 @@ def collision_matrix(urdf_path, default_q_by_joint, samples, seed):
     result = []
     for k in keys:
         i = kidx[k]
+        inherited = inherit(*k) if inherit is not None else None
+        if inherited is not None:
+            if inherited:
+                result.append((k[0], k[1], inherited))
+            continue
         if k in adjacent:
             reason = "Adjacent"
         elif default_hits[i]:
@@ -497,15 +506,17 @@ def collision_matrix(urdf_path, default_q_by_joint, samples, seed):
         else:
             continue
         result.append((k[0], k[1], reason))
+    disabled = {(a, b) for a, b, _ in result}
+    enabled = np.array([k not in disabled for k in keys])
     stats = dict(
         links=len(links), pairs=len(keys), disabled=len(result), samples=samples,
-        self_collision_fraction=any_self / samples,
+        self_collision_fraction=float(hit[:, enabled].any(axis=1).mean()),
         enabled_counts={f"{k[0]}|{k[1]}": int(count[kidx[k]]) for k in keys if k not in {(a, b) for a, b, _ in result}},
     )
     return result, stats
 
 
-def srdf_text(robot, groups, default_states, disabled, stats):
+def srdf_text(robot, groups, default_states, disabled, stats, note=""):
     out = '<?xml version="1.0"?>\n'
     out += "<!--\n"
     out += "  Written by goalgrasp's scripts/make_robot_assets.py (do not edit by hand).\n"
@@ -514,6 +525,7 @@ def srdf_text(robot, groups, default_states, disabled, stats):
     out += "  joint limits (seeded).  Adjacent = parent/child links (links without geometry\n"
     out += "  skipped); Default = in collision at the ready state; Always / Never = in collision\n"
     out += "  in all / none of the samples.\n"
+    out += note
     out += f"  {stats['links']} links with geometry, {stats['pairs']} link pairs, {stats['disabled']} disabled;\n"
     out += f"  {100 * stats['self_collision_fraction']:.1f}% of the samples have a self-collision among the enabled pairs.\n"
     out += "-->\n"
@@ -561,20 +573,35 @@ def main(argv=None):
         return 0
     finger_joints = ["panda_finger_joint1", "panda_finger_joint2"]
     # single arm
-    dis, st = collision_matrix(paths["panda_arm.urdf"], ready(""), args.samples, args.seed)
-    text = srdf_text("panda_arm", [("arm", "hand", "panda_link0", "panda_hand_tcp", finger_joints)], [("arm", ready(""))], dis, st)
+    dis_single, st = collision_matrix(paths["panda_arm.urdf"], ready(""), args.samples, args.seed)
+    text = srdf_text("panda_arm", [("arm", "hand", "panda_link0", "panda_hand_tcp", finger_joints)], [("arm", ready(""))], dis_single, st)
     with open(os.path.join(args.out, "panda_arm.srdf"), "w") as f:
         f.write(text)
     print("wrote assets/robots/panda_arm.srdf:", {k: v for k, v in st.items() if k != "enabled_counts"})
     print("  enabled pairs (hits):", st["enabled_counts"])
     # bimanual
     dq = {**ready("left_", "left"), **ready("right_", "right")}
-    dis, st = collision_matrix(paths["bimanual.urdf"], dq, args.samples, args.seed)
+    single = {tuple(sorted((a, b))): r for a, b, r in dis_single}
+
+    def inherit(a, b):
+        # a pair inside one arm: the single arm's decision ("" = enabled)
+        for side in ("left_", "right_"):
+            if a.startswith(side) and b.startswith(side):
+                return single.get(tuple(sorted((a[len(side):], b[len(side):]))), "")
+        return None
+
+    dis, st = collision_matrix(paths["bimanual.urdf"], dq, args.samples, args.seed, inherit)
     groups = [
         (f"{s}_arm", f"{s}_hand", f"{s}_panda_link0", f"{s}_panda_hand_tcp", [f"{s}_{j}" for j in finger_joints])
         for s in ("left", "right")
     ]
-    text = srdf_text("bimanual_panda", groups, [("left_arm", ready("left_", "left")), ("right_arm", ready("right_", "right"))], dis, st)
+    note = (
+        "  Pairs inside one arm are copied from panda_arm.srdf (same geometry, so both arms\n"
+        "  get the same decisions); torso and left/right pairs are sampled here, with the\n"
+        "  ready states below as the default state.\n"
+    )
+    states = [("left_arm", ready("left_", "left")), ("right_arm", ready("right_", "right"))]
+    text = srdf_text("bimanual_panda", groups, states, dis, st, note)
     with open(os.path.join(args.out, "bimanual.srdf"), "w") as f:
         f.write(text)
     print("wrote assets/robots/bimanual.srdf:", {k: v for k, v in st.items() if k != "enabled_counts"})

@@ -4,6 +4,8 @@
     --mounts   IK-reachability / manipulability of candidate arm-base orientations
                over table goals (x 0.45..0.85, |y| <= 0.3, z 0.80; top-down with 4 yaws,
                and side grasps along +x), for the left arm at (0, 0.25, 1.0).
+    --middle   both arms at the table-middle goal (0.6, 0, 0.80), top-down, 3 yaws:
+               IK solutions free of self/torso/table collisions and their manipulability
     --home     a ready pose per bimanual arm: damped-least-squares IK (seeded restarts)
                for the TCP at (0.65, +-0.35, 1.05) pointing down (--home-at X Y Z); keeps solutions at
                least 0.25 rad inside the limits and free of collisions (pairs not disabled
@@ -169,10 +171,56 @@ def home():
     return result
 
 
+def middle(n=200):
+    """Both arms at the table-middle goal: collision-free IK solutions (self, torso, table) and their m."""
+    import coal
+    import xml.etree.ElementTree as ET
+
+    full = pin.buildModelFromUrdf(BIMANUAL)
+    geom = pin.buildGeomFromUrdf(full, BIMANUAL, pin.GeometryType.COLLISION)
+    table = pin.GeometryObject("table", 0, 0, pin.SE3(np.eye(3), np.array([0.65, 0.0, 0.725])), coal.Box(0.6, 1.2, 0.05))
+    it = geom.addGeometryObject(table)
+    glink = [full.frames[g.parentFrame].name for g in geom.geometryObjects[:-1]] + ["table"]
+    srdf = ET.parse(os.path.join(REPO, "assets", "robots", "bimanual.srdf")).getroot()
+    dis = {tuple(sorted((e.get("link1"), e.get("link2")))) for e in srdf.iter("disable_collisions")}
+    for i in range(len(glink)):
+        for j in range(i + 1, len(glink)):
+            a, b = glink[i], glink[j]
+            if a != b and tuple(sorted((a, b))) not in dis and not ("table" in (a, b) and "torso" in (a, b)):
+                geom.addCollisionPair(pin.CollisionPair(i, j))
+    gdata, fdata = pin.GeometryData(geom), full.createData()
+    print(f"table-middle goal: TCP at (0.6, 0, 0.80) pointing down, yaw 0 / pi/4 / pi/2; table top z = 0.75, x 0.35..0.95")
+    for side in ("left", "right"):
+        _, arm = reduced(BIMANUAL, side + "_")
+        data = arm.createData()
+        fid = arm.getFrameId(side + "_panda_hand_tcp")
+        other = "right" if side == "left" else "left"
+        rng = np.random.default_rng(5)
+        for yaw in (0.0, math.pi / 4, math.pi / 2):
+            T = pin.SE3(pin.utils.rpyToMatrix(math.pi, 0, yaw), np.array([0.6, 0.0, 0.80]))
+            sols, free, ms = 0, 0, []
+            for _ in range(n):
+                q = dls_ik(arm, data, fid, T, rng, tries=1)
+                if q is None:
+                    continue
+                sols += 1
+                qf = pin.neutral(full)
+                for i in range(7):
+                    qf[full.joints[full.getJointId(f"{side}_panda_joint{i + 1}")].idx_q] = q[i]
+                    qf[full.joints[full.getJointId(f"{other}_panda_joint{i + 1}")].idx_q] = mra.BIMANUAL_READY[other][i]
+                pin.updateGeometryPlacements(full, fdata, geom, gdata, qf)
+                if not pin.computeCollisions(geom, gdata, True):
+                    free += 1
+                    ms.append(manip(arm, data, fid, q))
+            print(f"  {side:5s} yaw {yaw:.3f}: {sols}/{n} IK runs converged, {free} collision-free, "
+                  f"m mean {np.mean(ms) if ms else 0:.4f} max {max(ms) if ms else 0:.4f}")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     ap.add_argument("--mounts", action="store_true")
     ap.add_argument("--home", action="store_true")
+    ap.add_argument("--middle", action="store_true")
     ap.add_argument("--home-at", type=float, nargs=3, default=HOME, help="left TCP position (right: y mirrored)")
     a = ap.parse_args()
     HOME = tuple(a.home_at)
@@ -180,3 +228,5 @@ if __name__ == "__main__":
         mounts()
     if a.home:
         home()
+    if a.middle:
+        middle()

@@ -1,0 +1,596 @@
+//! Point clouds from MCAP recordings: ROS 2 `sensor_msgs/msg/PointCloud2`
+//! (`cdr`) and `foxglove.PointCloud` (`protobuf` or `json`).
+
+use std::collections::HashMap;
+
+use base64::Engine as _;
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
+
+use super::cdr::decode_pointcloud2;
+use super::error::check_count;
+use super::num::{PackedXyz, Scalar};
+use super::protobuf::{fields, Wire};
+use super::{CloudFormat, IoError, PointCloud, ReadOptions};
+
+const F: CloudFormat = CloudFormat::Mcap;
+
+fn bad(reason: impl Into<String>) -> IoError {
+    IoError::malformed(F, reason)
+}
+
+/// A topic of an MCAP file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TopicInfo {
+    /// The topic name, e.g. `/camera/points`.
+    pub topic: String,
+    /// Its schema name, e.g. `sensor_msgs/msg/PointCloud2` (empty without schema).
+    pub schema_name: String,
+    /// Its message encoding, e.g. `cdr`, `protobuf`, `json`.
+    pub message_encoding: String,
+    /// How many messages the file has on it.
+    pub message_count: usize,
+}
+
+/// The supported cloud message kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Ros2,
+    FoxgloveProtobuf,
+    FoxgloveJson,
+}
+
+fn kind(schema_name: &str, message_encoding: &str) -> Option<Kind> {
+    match (schema_name, message_encoding) {
+        ("sensor_msgs/msg/PointCloud2" | "sensor_msgs/PointCloud2", "cdr") => Some(Kind::Ros2),
+        ("foxglove.PointCloud", "protobuf") => Some(Kind::FoxgloveProtobuf),
+        ("foxglove.PointCloud", "json") => Some(Kind::FoxgloveJson),
+        _ => None,
+    }
+}
+
+struct Scan {
+    topics: Vec<TopicInfo>,
+    /// The chosen topic's requested message: topic index, log time, data.
+    chosen: Option<(usize, u64, Vec<u8>)>,
+    /// The first topic with a supported cloud schema.
+    first_cloud: Option<usize>,
+}
+
+/// Reads every record of the file (so a damaged file is reported whatever is
+/// asked), counting messages per topic and keeping message `index` of the
+/// topic `want` (or of the first cloud topic when `want` is `None`).
+fn scan(
+    bytes: &[u8],
+    want: Option<&str>,
+    index: usize,
+    max_points: usize,
+) -> Result<Scan, IoError> {
+    if bytes.is_empty() {
+        return Err(bad("empty input"));
+    }
+    // Records may be larger than the file (compressed chunks) but not wildly:
+    // bound what a corrupt length can make the reader allocate.
+    let limit = bytes
+        .len()
+        .saturating_mul(1024)
+        .max(64 << 20)
+        .min(max_points.saturating_mul(1024).max(1 << 20));
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_record_length_limit(limit)
+            .with_validate_chunk_crcs(true),
+    );
+    let mut rest = bytes;
+    let mut schemas: HashMap<u16, String> = HashMap::new();
+    let mut channels: HashMap<u16, usize> = HashMap::new();
+    let mut scan = Scan {
+        topics: Vec::new(),
+        chosen: None,
+        first_cloud: None,
+    };
+    let mcap_err = |e: mcap::McapError| bad(e.to_string());
+    while let Some(event) = reader.next_event() {
+        match event.map_err(mcap_err)? {
+            LinearReadEvent::ReadRequest(need) => {
+                let n = need.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            LinearReadEvent::Record { opcode, data } => {
+                match mcap::parse_record(opcode, data).map_err(mcap_err)? {
+                    Record::Schema { header, .. } => {
+                        schemas.entry(header.id).or_insert(header.name);
+                    }
+                    Record::Channel(ch) => {
+                        if channels.contains_key(&ch.id) {
+                            continue;
+                        }
+                        let schema_name = if ch.schema_id == 0 {
+                            String::new()
+                        } else {
+                            schemas.get(&ch.schema_id).cloned().ok_or_else(|| {
+                                bad(format!(
+                                    "channel {} ({}) names schema {} before it is defined",
+                                    ch.id, ch.topic, ch.schema_id
+                                ))
+                            })?
+                        };
+                        let idx = match scan.topics.iter().position(|t| t.topic == ch.topic) {
+                            Some(i) => i,
+                            None => {
+                                if scan.first_cloud.is_none()
+                                    && kind(&schema_name, &ch.message_encoding).is_some()
+                                {
+                                    scan.first_cloud = Some(scan.topics.len());
+                                }
+                                scan.topics.push(TopicInfo {
+                                    topic: ch.topic.clone(),
+                                    schema_name,
+                                    message_encoding: ch.message_encoding.clone(),
+                                    message_count: 0,
+                                });
+                                scan.topics.len() - 1
+                            }
+                        };
+                        channels.insert(ch.id, idx);
+                    }
+                    Record::Message { header, data } => {
+                        let idx = *channels.get(&header.channel_id).ok_or_else(|| {
+                            bad(format!(
+                                "message on channel {} that was never defined",
+                                header.channel_id
+                            ))
+                        })?;
+                        let t = &mut scan.topics[idx];
+                        let target = match want {
+                            Some(w) => t.topic == w,
+                            None => scan.first_cloud == Some(idx),
+                        };
+                        if target && t.message_count == index {
+                            scan.chosen = Some((idx, header.log_time, data.into_owned()));
+                        }
+                        t.message_count += 1;
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+    Ok(scan)
+}
+
+/// Lists every topic of an MCAP file with its schema, encoding and message
+/// count, in order of first appearance.
+///
+/// # Errors
+/// [`IoError::Malformed`] if the file is not a complete, valid MCAP.
+pub fn list_topics(mcap_bytes: &[u8]) -> Result<Vec<TopicInfo>, IoError> {
+    Ok(scan(mcap_bytes, None, usize::MAX, usize::MAX)?.topics)
+}
+
+/// Lists the topics of an MCAP file that [`read_cloud_bytes`](super::read_cloud_bytes)
+/// can read: `sensor_msgs/msg/PointCloud2` in `cdr`, `foxglove.PointCloud` in
+/// `protobuf` or `json`.
+///
+/// # Errors
+/// [`IoError::Malformed`] if the file is not a complete, valid MCAP.
+pub fn list_cloud_topics(mcap_bytes: &[u8]) -> Result<Vec<TopicInfo>, IoError> {
+    Ok(list_topics(mcap_bytes)?
+        .into_iter()
+        .filter(|t| kind(&t.schema_name, &t.message_encoding).is_some())
+        .collect())
+}
+
+pub(crate) fn read(bytes: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoError> {
+    let scan = scan(
+        bytes,
+        opts.topic.as_deref(),
+        opts.message_index,
+        opts.max_points,
+    )?;
+    let names = || scan.topics.iter().map(|t| t.topic.clone()).collect();
+    let idx = match &opts.topic {
+        Some(w) => scan
+            .topics
+            .iter()
+            .position(|t| &t.topic == w)
+            .ok_or_else(|| IoError::TopicNotFound {
+                topic: w.clone(),
+                available: names(),
+            })?,
+        None => scan
+            .first_cloud
+            .ok_or_else(|| IoError::NoCloudTopic { available: names() })?,
+    };
+    let t = &scan.topics[idx];
+    let k =
+        kind(&t.schema_name, &t.message_encoding).ok_or_else(|| IoError::UnsupportedSchema {
+            topic: t.topic.clone(),
+            schema_name: t.schema_name.clone(),
+            message_encoding: t.message_encoding.clone(),
+        })?;
+    let (_, log_time, data) = scan.chosen.as_ref().filter(|c| c.0 == idx).ok_or_else(|| {
+        IoError::MessageIndexOutOfRange {
+            topic: t.topic.clone(),
+            index: opts.message_index,
+            count: t.message_count,
+        }
+    })?;
+    let mut cloud = match k {
+        Kind::Ros2 => ros2_cloud(data, opts)?,
+        Kind::FoxgloveProtobuf => foxglove_cloud(foxglove_from_protobuf(data)?, opts)?,
+        Kind::FoxgloveJson => foxglove_cloud(foxglove_from_json(data)?, opts)?,
+    };
+    cloud.stamp_ns = cloud.stamp_ns.or(Some(*log_time));
+    cloud.source = format!("mcap {} {} #{}", t.topic, t.schema_name, opts.message_index);
+    Ok(cloud)
+}
+
+/// Nanoseconds from seconds and nanoseconds, `None` before the epoch or on overflow.
+fn stamp(sec: i64, nsec: i64) -> Option<u64> {
+    let ns = i128::from(sec) * 1_000_000_000 + i128::from(nsec);
+    u64::try_from(ns).ok()
+}
+
+fn ros2_cloud(msg: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoError> {
+    let m = decode_pointcloud2(msg).map_err(bad)?;
+    let n = check_count(
+        F,
+        u128::from(m.width) * u128::from(m.height),
+        opts.max_points,
+    )?;
+    let coord = |axis: &str| -> Result<(usize, Scalar), IoError> {
+        let f = m
+            .fields
+            .iter()
+            .find(|f| f.name == axis)
+            .ok_or_else(|| IoError::missing(F, axis))?;
+        let s = Scalar::from_ros(u64::from(f.datatype))
+            .filter(|s| s.is_float())
+            .ok_or_else(|| {
+                IoError::unsupported(
+                    F,
+                    format!(
+                        "PointCloud2 field {axis} of datatype {} (only FLOAT32 7 and FLOAT64 8)",
+                        f.datatype
+                    ),
+                )
+            })?;
+        Ok((f.offset as usize, s))
+    };
+    let (x, y, z) = (coord("x")?, coord("y")?, coord("z")?);
+    let lay = PackedXyz {
+        offsets: [x.0, y.0, z.0],
+        types: [x.1, y.1, z.1],
+        big_endian: m.is_bigendian,
+    };
+    let step = m.point_step as usize;
+    let row = m.row_step as usize;
+    let (w, h) = (m.width as usize, m.height as usize);
+    if n > 0 {
+        if lay.extent() > step {
+            return Err(bad(format!(
+                "PointCloud2 fields reach byte {} beyond point_step {step}",
+                lay.extent()
+            )));
+        }
+        let row_len = w
+            .checked_mul(step)
+            .ok_or_else(|| bad("PointCloud2 row size overflows"))?;
+        if row < row_len {
+            return Err(bad(format!(
+                "PointCloud2 row_step {row} < width {w} x point_step {step}"
+            )));
+        }
+        let need = (h - 1)
+            .checked_mul(row)
+            .and_then(|v| v.checked_add(row_len))
+            .ok_or_else(|| bad("PointCloud2 data size overflows"))?;
+        if m.data.len() < need {
+            return Err(bad(format!(
+                "PointCloud2 data has {} bytes, {h} rows of {w} points need {need}",
+                m.data.len()
+            )));
+        }
+    }
+    let mut points = Vec::with_capacity(n);
+    for r in 0..h {
+        for c in 0..w {
+            let rec = &m.data[r * row + c * step..];
+            let p = lay
+                .read(rec)
+                .ok_or_else(|| bad("PointCloud2 data too short"))?;
+            points.push(Point3::new(p[0], p[1], p[2]));
+        }
+    }
+    Ok(PointCloud {
+        points,
+        width: m.width,
+        height: m.height,
+        frame_id: (!m.frame_id.is_empty()).then(|| m.frame_id.clone()),
+        stamp_ns: stamp(i64::from(m.sec), i64::from(m.nanosec)),
+        source: String::new(),
+        viewpoint: None,
+    })
+}
+
+/// The parts of a `foxglove.PointCloud` the reader uses.
+struct Foxglove {
+    stamp_ns: Option<u64>,
+    frame_id: String,
+    /// position x y z, orientation x y z w
+    pose: Option<([f64; 3], Option<[f64; 4]>)>,
+    point_stride: u64,
+    /// name, offset, numeric type code
+    fields: Vec<(String, u64, Option<Scalar>)>,
+    data: Vec<u8>,
+}
+
+fn foxglove_from_protobuf(msg: &[u8]) -> Result<Foxglove, IoError> {
+    fn pb(r: Result<(u32, Wire<'_>), String>) -> Result<(u32, Wire<'_>), IoError> {
+        r.map_err(|e| bad(format!("foxglove.PointCloud: {e}")))
+    }
+    let wrong = |what: &str| {
+        bad(format!(
+            "foxglove.PointCloud: {what} has the wrong wire type"
+        ))
+    };
+    let mut out = Foxglove {
+        stamp_ns: None,
+        frame_id: String::new(),
+        pose: None,
+        point_stride: 0,
+        fields: Vec::new(),
+        data: Vec::new(),
+    };
+    for f in fields(msg) {
+        let (num, w) = pb(f)?;
+        match num {
+            1 => {
+                let b = w.as_bytes().ok_or_else(|| wrong("timestamp"))?;
+                let (mut s, mut ns) = (0i64, 0i64);
+                for g in fields(b) {
+                    match pb(g)? {
+                        (1, v) => s = v.as_u64().ok_or_else(|| wrong("timestamp.seconds"))? as i64,
+                        (2, v) => {
+                            ns = v.as_u64().ok_or_else(|| wrong("timestamp.nanos"))? as i32 as i64
+                        }
+                        _ => {}
+                    }
+                }
+                out.stamp_ns = stamp(s, ns);
+            }
+            2 => {
+                let b = w.as_bytes().ok_or_else(|| wrong("frame_id"))?;
+                out.frame_id = String::from_utf8(b.to_vec())
+                    .map_err(|_| bad("foxglove.PointCloud: frame_id is not UTF-8"))?;
+            }
+            3 => {
+                let b = w.as_bytes().ok_or_else(|| wrong("pose"))?;
+                let mut pos = [0.0; 3];
+                let mut q: Option<[f64; 4]> = None;
+                for g in fields(b) {
+                    match pb(g)? {
+                        (1, v) => {
+                            let b = v.as_bytes().ok_or_else(|| wrong("pose.position"))?;
+                            for h in fields(b) {
+                                if let (k @ 1..=3, v) = pb(h)? {
+                                    pos[k as usize - 1] =
+                                        v.as_f64().ok_or_else(|| wrong("pose.position"))?;
+                                }
+                            }
+                        }
+                        (2, v) => {
+                            let b = v.as_bytes().ok_or_else(|| wrong("pose.orientation"))?;
+                            let mut o = [0.0; 4];
+                            for h in fields(b) {
+                                if let (k @ 1..=4, v) = pb(h)? {
+                                    o[k as usize - 1] =
+                                        v.as_f64().ok_or_else(|| wrong("pose.orientation"))?;
+                                }
+                            }
+                            q = Some(o);
+                        }
+                        _ => {}
+                    }
+                }
+                out.pose = Some((pos, q));
+            }
+            4 => out.point_stride = w.as_u64().ok_or_else(|| wrong("point_stride"))?,
+            5 => {
+                let b = w.as_bytes().ok_or_else(|| wrong("fields"))?;
+                let (mut name, mut offset, mut ty) = (String::new(), 0u64, 0u64);
+                for g in fields(b) {
+                    match pb(g)? {
+                        (1, v) => {
+                            let b = v.as_bytes().ok_or_else(|| wrong("fields.name"))?;
+                            name = String::from_utf8_lossy(b).into_owned();
+                        }
+                        (2, v) => offset = v.as_u64().ok_or_else(|| wrong("fields.offset"))?,
+                        (3, v) => ty = v.as_u64().ok_or_else(|| wrong("fields.type"))?,
+                        _ => {}
+                    }
+                }
+                out.fields.push((name, offset, Scalar::from_foxglove(ty)));
+            }
+            6 => out.data = w.as_bytes().ok_or_else(|| wrong("data"))?.to_vec(),
+            _ => {}
+        }
+    }
+    Ok(out)
+}
+
+fn foxglove_from_json(msg: &[u8]) -> Result<Foxglove, IoError> {
+    use serde_json::Value;
+    let v: Value =
+        serde_json::from_slice(msg).map_err(|e| bad(format!("foxglove.PointCloud JSON: {e}")))?;
+    let bad_json = |what: &str| bad(format!("foxglove.PointCloud JSON: bad or missing {what}"));
+    let num = |v: Option<&Value>, what: &str| -> Result<f64, IoError> {
+        match v {
+            None | Some(Value::Null) => Ok(0.0),
+            Some(v) => v.as_f64().ok_or_else(|| bad_json(what)),
+        }
+    };
+    let stamp_ns = match v.get("timestamp") {
+        Some(ts) => {
+            let s = ts.get("sec").and_then(Value::as_i64).unwrap_or(0);
+            let ns = ts.get("nsec").and_then(Value::as_i64).unwrap_or(0);
+            stamp(s, ns)
+        }
+        None => None,
+    };
+    let frame_id = match v.get("frame_id") {
+        None => String::new(),
+        Some(f) => f.as_str().ok_or_else(|| bad_json("frame_id"))?.to_owned(),
+    };
+    let pose = match v.get("pose") {
+        None | Some(Value::Null) => None,
+        Some(p) => {
+            let pos = p.get("position");
+            let position = [
+                num(pos.and_then(|q| q.get("x")), "pose.position.x")?,
+                num(pos.and_then(|q| q.get("y")), "pose.position.y")?,
+                num(pos.and_then(|q| q.get("z")), "pose.position.z")?,
+            ];
+            let orientation = match p.get("orientation") {
+                None | Some(Value::Null) => None,
+                Some(o) => Some([
+                    num(o.get("x"), "pose.orientation.x")?,
+                    num(o.get("y"), "pose.orientation.y")?,
+                    num(o.get("z"), "pose.orientation.z")?,
+                    num(o.get("w"), "pose.orientation.w")?,
+                ]),
+            };
+            Some((position, orientation))
+        }
+    };
+    let point_stride = v
+        .get("point_stride")
+        .and_then(Value::as_u64)
+        .ok_or_else(|| bad_json("point_stride"))?;
+    let mut fields = Vec::new();
+    for f in v
+        .get("fields")
+        .and_then(Value::as_array)
+        .ok_or_else(|| bad_json("fields"))?
+    {
+        let name = f
+            .get("name")
+            .and_then(Value::as_str)
+            .ok_or_else(|| bad_json("fields[].name"))?;
+        let offset = f
+            .get("offset")
+            .and_then(Value::as_u64)
+            .ok_or_else(|| bad_json("fields[].offset"))?;
+        let ty = match f.get("type") {
+            Some(Value::Number(n)) => n.as_u64().and_then(Scalar::from_foxglove),
+            Some(Value::String(s)) => Scalar::from_foxglove_name(s),
+            _ => return Err(bad_json("fields[].type")),
+        };
+        fields.push((name.to_owned(), offset, ty));
+    }
+    let data = v
+        .get("data")
+        .and_then(Value::as_str)
+        .ok_or_else(|| bad_json("data"))?;
+    let data = base64::engine::general_purpose::STANDARD
+        .decode(data)
+        .map_err(|e| bad(format!("foxglove.PointCloud JSON: data is not base64: {e}")))?;
+    Ok(Foxglove {
+        stamp_ns,
+        frame_id,
+        pose,
+        point_stride,
+        fields,
+        data,
+    })
+}
+
+/// The pose as an isometry; a missing or zero quaternion is the identity.
+fn pose_isometry(pose: &([f64; 3], Option<[f64; 4]>)) -> Result<Isometry3<f64>, IoError> {
+    let (p, q) = pose;
+    let [x, y, z, w] = q.unwrap_or([0.0, 0.0, 0.0, 1.0]);
+    if !p.iter().chain(&[x, y, z, w]).all(|c| c.is_finite()) {
+        return Err(bad("foxglove.PointCloud pose is not finite"));
+    }
+    let q = Quaternion::new(w, x, y, z);
+    let rot = if q.norm() < 1e-12 {
+        UnitQuaternion::identity()
+    } else {
+        UnitQuaternion::from_quaternion(q)
+    };
+    Ok(Isometry3::from_parts(
+        Translation3::new(p[0], p[1], p[2]),
+        rot,
+    ))
+}
+
+fn foxglove_cloud(m: Foxglove, opts: &ReadOptions) -> Result<PointCloud, IoError> {
+    let stride = usize::try_from(m.point_stride).map_err(|_| bad("point_stride too large"))?;
+    let n = if m.data.is_empty() {
+        0
+    } else if stride == 0 {
+        return Err(bad("foxglove.PointCloud has data but point_stride 0"));
+    } else if m.data.len() % stride != 0 {
+        return Err(bad(format!(
+            "foxglove.PointCloud data of {} bytes is not a multiple of point_stride {stride}",
+            m.data.len()
+        )));
+    } else {
+        m.data.len() / stride
+    };
+    let n = check_count(F, n as u128, opts.max_points)?;
+    let coord = |axis: &str| -> Result<(usize, Scalar), IoError> {
+        let (_, off, ty) = m
+            .fields
+            .iter()
+            .find(|f| f.0 == axis)
+            .ok_or_else(|| IoError::missing(F, axis))?;
+        let s = ty.filter(|s| s.is_float()).ok_or_else(|| {
+            IoError::unsupported(
+                F,
+                format!("foxglove.PointCloud field {axis} is not FLOAT32 or FLOAT64"),
+            )
+        })?;
+        let off = usize::try_from(*off).map_err(|_| bad("field offset too large"))?;
+        Ok((off, s))
+    };
+    let (x, y, z) = (coord("x")?, coord("y")?, coord("z")?);
+    let lay = PackedXyz {
+        offsets: [x.0, y.0, z.0],
+        types: [x.1, y.1, z.1],
+        big_endian: false,
+    };
+    if n > 0 && lay.extent() > stride {
+        return Err(bad(format!(
+            "foxglove.PointCloud fields reach byte {} beyond point_stride {stride}",
+            lay.extent()
+        )));
+    }
+    let iso = match &m.pose {
+        Some(p) => Some(pose_isometry(p)?).filter(|i| *i != Isometry3::identity()),
+        None => None,
+    };
+    let mut points = Vec::with_capacity(n);
+    for rec in m.data.chunks_exact(stride.max(1)).take(n) {
+        let p = lay.read(rec).ok_or_else(|| bad("point record too short"))?;
+        let p = Point3::new(p[0], p[1], p[2]);
+        points.push(match &iso {
+            Some(i) => i * p,
+            None => p,
+        });
+    }
+    let width = u32::try_from(n).map_err(|_| bad("more than 2^32 points"))?;
+    Ok(PointCloud {
+        points,
+        width,
+        height: 1,
+        frame_id: (!m.frame_id.is_empty()).then_some(m.frame_id),
+        stamp_ns: m.stamp_ns,
+        source: String::new(),
+        viewpoint: None,
+    })
+}

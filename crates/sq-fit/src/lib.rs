@@ -8,18 +8,22 @@
 //!   equal-distance samples with normals), [`Superquadric::mesh`],
 //!   [`Superquadric::hull_points`], [`Superquadric::volume`]).
 //! - [`chamfer_distance`]: symmetric mean nearest-neighbour distance of two clouds.
+//! - [`fit::fit`]: Levenberg–Marquardt superquadric fit ([`fit::FitOptions`]).
 //! - [`TriMesh`]: triangle meshes (STL loading).
 
 #![warn(missing_docs)]
 
 mod error;
+pub mod fit;
 mod knn;
 mod mesh;
+mod plane;
 mod sample;
 mod superquadric;
 
 pub use error::{Error, Result};
 pub use mesh::TriMesh;
+pub use plane::Plane;
 pub use sample::{superellipse_quadrant, superellipse_ring, SurfaceSample};
 pub use superquadric::{Superquadric, EPS_MAX, EPS_MAX_VALID, EPS_MIN};
 

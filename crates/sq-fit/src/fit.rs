@@ -1,0 +1,892 @@
+//! Levenberg–Marquardt superquadric fit.
+//!
+//! Unknowns: pose (translation, rotation), semi-axes `a, b, c` (optimised as
+//! logarithms, so they stay positive) and exponents `ε1, ε2` (kept in
+//! `[EPS_MIN, EPS_MAX]` by projection). Each step linearises about the current pose:
+//! `t ← t + R·τ`, `R ← R·exp([ρ]×)`, so the 11 × 11 normal equations are fixed-size
+//! and the analytic Jacobian is expressed in the object frame.
+//!
+//! Costs: the radial distance `|q|·(1 − F^(−ε1/2))` (metres, the default) or the
+//! Solina–Bajcsy volume-weighted `√(abc)·(F^ε1 − 1)`. A robust loss (Cauchy or
+//! Huber, scale re-estimated from the median absolute residual each iteration)
+//! re-weights the points. Several starts (principal-axis orders × exponent starts)
+//! are screened on a subsample, and the best are refined on all points used.
+
+use nalgebra::{
+    Isometry3, Matrix3, Point3, Rotation3, SMatrix, SVector, SymmetricEigen, Translation3,
+    UnitQuaternion, Vector3,
+};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::plane::Plane;
+use crate::superquadric::{Superquadric, EPS_MAX, EPS_MIN};
+
+type Vec11 = SVector<f64, 11>;
+type Mat11 = SMatrix<f64, 11, 11>;
+
+/// The residual minimised per point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Cost {
+    /// Radial distance `|q|·(1 − F^(−ε1/2))`, metres (approximates the Euclidean distance).
+    #[default]
+    Radial,
+    /// Solina & Bajcsy: `√(abc)·(F^ε1 − 1)` (volume-weighted inside–outside residual).
+    SolinaBajcsy,
+}
+
+/// Robust loss applied to the residuals (iteratively re-weighted).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Loss {
+    /// Plain least squares.
+    Squared,
+    /// Huber: quadratic within `k·σ`, linear beyond.
+    Huber,
+    /// Cauchy (Lorentzian): `(kσ)²/2·ln(1 + (r/kσ)²)`; strong outlier rejection.
+    #[default]
+    Cauchy,
+}
+
+/// Robust weighting. `σ = max(min_sigma, 1.4826·median|r|)` each iteration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Robust {
+    /// The loss.
+    pub loss: Loss,
+    /// Loss width in units of σ.
+    pub k: f64,
+    /// Floor of σ, in residual units (metres for [`Cost::Radial`]).
+    pub min_sigma: f64,
+}
+
+impl Default for Robust {
+    fn default() -> Self {
+        Self {
+            loss: Loss::Cauchy,
+            k: 2.5,
+            min_sigma: 0.0005,
+        }
+    }
+}
+
+/// How the multistart is built.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Starts {
+    /// Try each of the three principal axes as the superquadric's z axis (else only
+    /// the first: the table normal if a table is given, else the smallest-spread axis).
+    pub axis_orders: bool,
+    /// Initial `[ε1, ε2]` of each start.
+    pub epsilon: Vec<[f64; 2]>,
+    /// Points used to screen the starts (0: all).
+    pub screen_points: usize,
+    /// Iterations of screening per start.
+    pub screen_iters: usize,
+    /// Starts refined on all points after screening.
+    pub refine: usize,
+}
+
+impl Default for Starts {
+    fn default() -> Self {
+        Self {
+            axis_orders: true,
+            epsilon: vec![[1.0, 1.0], [0.3, 0.3]],
+            screen_points: 200,
+            screen_iters: 15,
+            refine: 2,
+        }
+    }
+}
+
+/// Options of [`fit`]. The defaults work on real Kinect-like data (mm noise, a few
+/// percent outliers, 2–20 cm objects).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitOptions {
+    /// Maximum LM iterations of each refined start.
+    pub max_iters: usize,
+    /// Residual minimised.
+    pub cost: Cost,
+    /// Robust loss.
+    pub robust: Robust,
+    /// Multistart set-up.
+    pub starts: Starts,
+    /// If given, the object rests on this plane (normal up): the superquadric's lowest
+    /// point is pulled onto it, and its initial frame takes the plane normal as an axis.
+    pub table: Option<Plane>,
+    /// Weight of the table contact, relative to the whole data term.
+    pub table_weight: f64,
+    /// At most this many points are used (a seeded random subset); 0: all.
+    pub max_points: usize,
+    /// Distance (m) under which a point counts as an inlier in [`FitStats`] and in the
+    /// truncated score that ranks starts.
+    pub inlier_distance: f64,
+    /// Smallest semi-axis (m).
+    pub min_size: f64,
+    /// Relative cost decrease under which LM stops.
+    pub tolerance: f64,
+    /// Seed of the subsampling.
+    pub seed: u64,
+    /// Run starts on the rayon pool.
+    pub parallel: bool,
+}
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        Self {
+            max_iters: 40,
+            cost: Cost::Radial,
+            robust: Robust::default(),
+            starts: Starts::default(),
+            table: None,
+            table_weight: 1.0,
+            max_points: 1500,
+            inlier_distance: 0.004,
+            min_size: 0.002,
+            tolerance: 1e-7,
+            seed: 0,
+            parallel: true,
+        }
+    }
+}
+
+/// Statistics of a fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FitStats {
+    /// RMS radial distance (m) of the points used.
+    pub residual: f64,
+    /// Mean absolute radial distance (m) of the points used.
+    pub mean_abs_distance: f64,
+    /// Share of used points within [`FitOptions::inlier_distance`].
+    pub inlier_share: f64,
+    /// LM iterations summed over all starts.
+    pub iterations: usize,
+    /// Starts tried.
+    pub starts: usize,
+    /// Points used by the fit.
+    pub points_used: usize,
+    /// Distance (m) of the lowest point above the table (0 if resting; 0 without a table).
+    pub table_gap: f64,
+}
+
+/// A fitted superquadric and its statistics.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fit {
+    /// The superquadric.
+    pub superquadric: Superquadric,
+    /// How well it fits.
+    pub stats: FitStats,
+}
+
+/// LM state.
+#[derive(Debug, Clone, Copy)]
+struct State {
+    rot: UnitQuaternion<f64>,
+    t: Vector3<f64>,
+    ln_s: Vector3<f64>,
+    e: [f64; 2],
+}
+
+impl State {
+    fn sq(&self) -> Superquadric {
+        Superquadric {
+            pose: Isometry3::from_parts(Translation3::from(self.t), self.rot),
+            scale: self.ln_s.map(f64::exp),
+            epsilon: self.e,
+        }
+    }
+
+    fn step(&self, d: &Vec11, ln_min: f64, ln_max: f64) -> Self {
+        let tau = Vector3::new(d[0], d[1], d[2]);
+        let rho = Vector3::new(d[3], d[4], d[5]);
+        Self {
+            t: self.t + self.rot * tau,
+            rot: self.rot * UnitQuaternion::from_scaled_axis(rho),
+            ln_s: Vector3::new(d[6], d[7], d[8])
+                .zip_map(&self.ln_s, |a, b| (a + b).clamp(ln_min, ln_max)),
+            e: [
+                (self.e[0] + d[9]).clamp(EPS_MIN, EPS_MAX),
+                (self.e[1] + d[10]).clamp(EPS_MIN, EPS_MAX),
+            ],
+        }
+    }
+}
+
+/// Precomputed per-state constants.
+struct Eval {
+    rt: Matrix3<f64>,
+    t: Vector3<f64>,
+    inv_s: Vector3<f64>,
+    e1: f64,
+    e2: f64,
+    sqrt_abc: f64,
+    cost: Cost,
+}
+
+impl Eval {
+    fn new(s: &State, cost: Cost) -> Self {
+        let scale = s.ln_s.map(f64::exp);
+        Self {
+            rt: s.rot.to_rotation_matrix().into_inner().transpose(),
+            t: s.t,
+            inv_s: scale.map(|v| 1.0 / v),
+            e1: s.e[0],
+            e2: s.e[1],
+            sqrt_abc: (scale.x * scale.y * scale.z).sqrt(),
+            cost,
+        }
+    }
+
+    /// Residual of one point; with `jac`, also its gradient w.r.t. the 11 step
+    /// parameters `[τ, ρ, ln a, ln b, ln c, ε1, ε2]`.
+    #[inline(always)]
+    fn residual(&self, p: &Point3<f64>, jac: Option<&mut Vec11>) -> f64 {
+        const TINY: f64 = 1e-10;
+        let q = self.rt * (p.coords - self.t);
+        let (e1, e2) = (self.e1, self.e2);
+        let ax = (q.x.abs() * self.inv_s.x).max(TINY);
+        let ay = (q.y.abs() * self.inv_s.y).max(TINY);
+        let az = (q.z.abs() * self.inv_s.z).max(TINY);
+        let (lx, ly, lz) = (ax.ln(), ay.ln(), az.ln());
+        let lu = 2.0 / e2 * lx;
+        let lv = 2.0 / e2 * ly;
+        let lw = 2.0 / e1 * lz;
+        let m = lu.max(lv);
+        let ls = m + ((lu - m).exp() + (lv - m).exp()).ln();
+        let lg = e2 / e1 * ls;
+        let m2 = lg.max(lw);
+        let lf = m2 + ((lg - m2).exp() + (lw - m2).exp()).ln();
+        let qn = q.norm();
+        let (r, dr_dlf, dr_de1_explicit, dr_dlnabc) = match self.cost {
+            Cost::Radial => {
+                let h = (-0.5 * e1 * lf).exp();
+                (qn * (1.0 - h), qn * 0.5 * e1 * h, qn * 0.5 * lf * h, 0.0)
+            }
+            Cost::SolinaBajcsy => {
+                let pw = (e1 * lf).exp();
+                let k = self.sqrt_abc;
+                (
+                    k * (pw - 1.0),
+                    k * e1 * pw,
+                    k * pw * lf,
+                    0.5 * k * (pw - 1.0),
+                )
+            }
+        };
+        if let Some(j) = jac {
+            let wg = (lg - lf).exp();
+            let ww = (lw - lf).exp();
+            let su = (lu - ls).exp();
+            let sv = (lv - ls).exp();
+            let k1 = 2.0 / e1;
+            let sgn = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
+            // ∂lnF/∂q
+            let gq = Vector3::new(
+                wg * su * k1 * self.inv_s.x / ax * sgn(q.x),
+                wg * sv * k1 * self.inv_s.y / ay * sgn(q.y),
+                ww * k1 * self.inv_s.z / az * sgn(q.z),
+            );
+            let mut dq = gq * dr_dlf;
+            if self.cost == Cost::Radial && qn > 0.0 {
+                dq += q * ((1.0 - (-0.5 * e1 * lf).exp()) / qn);
+            }
+            let dlf_la = -wg * su * k1;
+            let dlf_lb = -wg * sv * k1;
+            let dlf_lc = -ww * k1;
+            let dlf_e2 = wg / e1 * (ls - 2.0 / e2 * (su * lx + sv * ly));
+            let dlf_e1 = -(wg * lg + ww * lw) / e1;
+            let rot = dq.cross(&q);
+            j[0] = -dq.x;
+            j[1] = -dq.y;
+            j[2] = -dq.z;
+            j[3] = rot.x;
+            j[4] = rot.y;
+            j[5] = rot.z;
+            j[6] = dr_dlf * dlf_la + dr_dlnabc;
+            j[7] = dr_dlf * dlf_lb + dr_dlnabc;
+            j[8] = dr_dlf * dlf_lc + dr_dlnabc;
+            j[9] = dr_dlf * dlf_e1 + dr_de1_explicit;
+            j[10] = dr_dlf * dlf_e2;
+        }
+        r
+    }
+}
+
+#[inline]
+fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
+    // (ρ(r), weight)
+    match l {
+        Loss::Squared => (0.5 * r * r, 1.0),
+        Loss::Huber => {
+            let a = r.abs();
+            if a <= k {
+                (0.5 * r * r, 1.0)
+            } else {
+                (k * a - 0.5 * k * k, k / a)
+            }
+        }
+        Loss::Cauchy => {
+            let z = (r / k).powi(2);
+            (0.5 * k * k * (1.0 + z).ln(), 1.0 / (1.0 + z))
+        }
+    }
+}
+
+/// Table contact residual: height of the lowest point above the plane.
+fn table_gap(s: &State, plane: &Plane) -> f64 {
+    let sq = s.sq();
+    -sq.support(&-plane.normal) - plane.offset
+}
+
+struct Problem<'a> {
+    points: &'a [Point3<f64>],
+    opts: &'a FitOptions,
+    ln_min: f64,
+    ln_max: f64,
+}
+
+struct LmOut {
+    state: State,
+    iters: usize,
+}
+
+impl Problem<'_> {
+    fn sigma(&self, ev: &Eval, buf: &mut Vec<f64>) -> f64 {
+        buf.clear();
+        buf.extend(self.points.iter().map(|p| ev.residual(p, None).abs()));
+        let mid = buf.len() / 2;
+        let (_, med, _) = buf.select_nth_unstable_by(mid, f64::total_cmp);
+        (1.4826 * *med).max(self.opts.robust.min_sigma)
+    }
+
+    fn table_weight(&self) -> f64 {
+        self.opts.table_weight * self.points.len() as f64
+    }
+
+    fn cost(&self, s: &State, k: f64) -> f64 {
+        let ev = Eval::new(s, self.opts.cost);
+        let mut c = 0.0;
+        for p in self.points {
+            c += loss(self.opts.robust.loss, ev.residual(p, None), k).0;
+        }
+        if let Some(pl) = &self.opts.table {
+            c += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
+        }
+        c
+    }
+
+    fn lm(&self, mut s: State, max_iters: usize, buf: &mut Vec<f64>) -> LmOut {
+        let mut lambda = 1e-3;
+        let mut iters = 0;
+        for _ in 0..max_iters {
+            iters += 1;
+            let ev = Eval::new(&s, self.opts.cost);
+            let sigma = self.sigma(&ev, buf);
+            let k = self.opts.robust.k * sigma;
+            let mut h = Mat11::zeros();
+            let mut g = Vec11::zeros();
+            let mut c0 = 0.0;
+            let mut j = Vec11::zeros();
+            for p in self.points {
+                let r = ev.residual(p, Some(&mut j));
+                let (rho, w) = loss(self.opts.robust.loss, r, k);
+                c0 += rho;
+                h.ger(w, &j, &j, 1.0);
+                g.axpy(w * r, &j, 1.0);
+            }
+            if let Some(pl) = &self.opts.table {
+                let wt = self.table_weight();
+                let r0 = table_gap(&s, pl);
+                c0 += 0.5 * wt * r0 * r0;
+                let mut jt = Vec11::zeros();
+                for i in 0..11 {
+                    let mut d = Vec11::zeros();
+                    let hstep = 1e-6;
+                    d[i] = hstep;
+                    let sp = s.step(&d, f64::MIN, f64::MAX);
+                    d[i] = -hstep;
+                    let sm = s.step(&d, f64::MIN, f64::MAX);
+                    jt[i] = (table_gap(&sp, pl) - table_gap(&sm, pl)) / (2.0 * hstep);
+                }
+                h.ger(wt, &jt, &jt, 1.0);
+                g.axpy(wt * r0, &jt, 1.0);
+            }
+            let mut improved = false;
+            let mut converged = false;
+            for _ in 0..8 {
+                let mut a = h;
+                for i in 0..11 {
+                    a[(i, i)] += lambda * (h[(i, i)] + 1e-12);
+                }
+                let Some(ch) = a.cholesky() else {
+                    lambda *= 10.0;
+                    continue;
+                };
+                let d = -ch.solve(&g);
+                let cand = s.step(&d, self.ln_min, self.ln_max);
+                let c1 = self.cost(&cand, k);
+                if c1.is_finite() && c1 < c0 {
+                    converged = (c0 - c1) <= self.opts.tolerance * c0;
+                    s = cand;
+                    lambda = (lambda / 3.0).max(1e-9);
+                    improved = true;
+                    break;
+                }
+                lambda *= 8.0;
+            }
+            if !improved || converged || lambda > 1e9 {
+                break;
+            }
+        }
+        LmOut { state: s, iters }
+    }
+
+    /// Truncated score for ranking: mean of min(d², τ²) over the points + table term.
+    fn score(&self, s: &State) -> f64 {
+        let ev = Eval::new(s, Cost::Radial);
+        let tau2 = self.opts.inlier_distance.powi(2);
+        let mut c = 0.0;
+        for p in self.points {
+            c += ev.residual(p, None).powi(2).min(tau2);
+        }
+        c /= self.points.len() as f64;
+        if let Some(pl) = &self.opts.table {
+            c += self.opts.table_weight * table_gap(s, pl).powi(2);
+        }
+        c
+    }
+}
+
+fn check_points(points: &[Point3<f64>]) -> Result<()> {
+    if points.is_empty() {
+        return Err(Error::EmptyCloud);
+    }
+    if points.len() < 11 {
+        return Err(Error::TooFewPoints {
+            got: points.len(),
+            needed: 11,
+        });
+    }
+    if let Some(p) = points
+        .iter()
+        .find(|p| !p.coords.iter().all(|v| v.is_finite()))
+    {
+        return Err(crate::error::invalid(
+            "points",
+            format!("non-finite point {p:?} (drop them first, e.g. with cloud::segment)"),
+        ));
+    }
+    Ok(())
+}
+
+/// Centroid, and principal axes as columns sorted by descending spread; errors on
+/// rank < 3.
+pub(crate) fn principal_axes(
+    points: &[Point3<f64>],
+) -> Result<(Point3<f64>, Matrix3<f64>, Vector3<f64>)> {
+    let n = points.len() as f64;
+    let mean = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let mut cov = Matrix3::zeros();
+    for p in points {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    cov /= n;
+    let eig = SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let vals = Vector3::new(
+        eig.eigenvalues[idx[0]],
+        eig.eigenvalues[idx[1]],
+        eig.eigenvalues[idx[2]],
+    );
+    let scale = vals[0].max(0.0);
+    let tol = scale * 1e-9 + 1e-24;
+    let rank = vals.iter().filter(|v| **v > tol).count();
+    if rank < 3 {
+        return Err(Error::DegenerateCloud { rank });
+    }
+    let mut axes = Matrix3::from_columns(&[
+        eig.eigenvectors.column(idx[0]).into_owned(),
+        eig.eigenvectors.column(idx[1]).into_owned(),
+        eig.eigenvectors.column(idx[2]).into_owned(),
+    ]);
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    Ok((Point3::from(mean), axes, vals))
+}
+
+/// The initial frame: columns are candidate axes (first = preferred z).
+fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<Matrix3<f64>>> {
+    let (_, axes, _) = principal_axes(points)?;
+    // base: (x, y, z) right-handed with z the preferred "up"/thin axis
+    let base = if let Some(pl) = &opts.table {
+        let up = pl.normal.into_inner();
+        // horizontal principal direction
+        let helper = if up.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let u = up.cross(&helper).normalize();
+        let v = up.cross(&u);
+        let n = points.len() as f64;
+        let m = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+        let (mut suu, mut suv, mut svv) = (0.0, 0.0, 0.0);
+        for p in points {
+            let d = p.coords - m;
+            let (a, b) = (d.dot(&u), d.dot(&v));
+            suu += a * a;
+            suv += a * b;
+            svv += b * b;
+        }
+        let ang = 0.5 * (2.0 * suv).atan2(suu - svv);
+        let x = u * ang.cos() + v * ang.sin();
+        let y = up.cross(&x);
+        Matrix3::from_columns(&[x, y, up])
+    } else {
+        // largest spread as x, then y, smallest as z
+        axes
+    };
+    let (x, y, z) = (
+        base.column(0).into_owned(),
+        base.column(1).into_owned(),
+        base.column(2).into_owned(),
+    );
+    let mut frames = vec![base];
+    if opts.starts.axis_orders {
+        // z ← x and z ← y (cyclic permutations keep right-handedness)
+        frames.push(Matrix3::from_columns(&[y, z, x]));
+        frames.push(Matrix3::from_columns(&[z, x, y]));
+    }
+    Ok(frames)
+}
+
+fn initial_state(
+    points: &[Point3<f64>],
+    frame: &Matrix3<f64>,
+    eps: [f64; 2],
+    opts: &FitOptions,
+) -> State {
+    let mut lo = Vector3::repeat(f64::MAX);
+    let mut hi = Vector3::repeat(f64::MIN);
+    for p in points {
+        let l = frame.transpose() * p.coords;
+        lo = lo.inf(&l);
+        hi = hi.sup(&l);
+    }
+    if let Some(pl) = &opts.table {
+        // extend down to the table along the frame axis most aligned with up
+        let up_local = frame.transpose() * pl.normal.into_inner();
+        let k = up_local.iamax();
+        // table height in local coordinate k: points p with n·p = offset
+        let table_k = pl.offset * up_local[k].signum();
+        if up_local[k] > 0.0 {
+            lo[k] = lo[k].min(table_k);
+        } else {
+            hi[k] = hi[k].max(table_k);
+        }
+    }
+    let center_local = (lo + hi) * 0.5;
+    let half = ((hi - lo) * 0.5).map(|v| v.max(opts.min_size));
+    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*frame));
+    State {
+        rot,
+        t: frame * center_local,
+        ln_s: half.map(f64::ln),
+        e: eps,
+    }
+}
+
+fn subsample(points: &[Point3<f64>], n: usize, seed: u64) -> Vec<Point3<f64>> {
+    if n == 0 || points.len() <= n {
+        return points.to_vec();
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut idx: Vec<u32> = (0..points.len() as u32).collect();
+    for i in 0..n {
+        let j = rng.random_range(i..idx.len());
+        idx.swap(i, j);
+    }
+    idx[..n].iter().map(|&i| points[i as usize]).collect()
+}
+
+/// Fits a superquadric to `points` (world frame).
+///
+/// # Errors
+/// [`Error::EmptyCloud`], [`Error::TooFewPoints`] (fewer than 11, the number of
+/// parameters), [`Error::InvalidParameter`] (non-finite points or options),
+/// [`Error::DegenerateCloud`] (collinear or coplanar points),
+/// [`Error::FitFailed`] if no start yields a finite solution.
+///
+/// # Example
+/// ```
+/// use nalgebra::{Isometry3, Vector3};
+/// use sq_fit::{fit::{fit, FitOptions}, Superquadric};
+/// let truth = Superquadric::new(Isometry3::translation(0.1, 0.0, 0.5), Vector3::new(0.03, 0.05, 0.08), [0.4, 1.0])?;
+/// let pts: Vec<_> = truth.sample(0.004).iter().map(|s| s.point).collect();
+/// let f = fit(&pts, &FitOptions::default())?;
+/// assert!(f.stats.residual < 1e-3);
+/// # Ok::<(), sq_fit::Error>(())
+/// ```
+pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
+    check_points(points)?;
+    if !(opts.min_size > 0.0 && opts.min_size.is_finite()) {
+        return Err(crate::error::invalid("min_size", "must be finite and > 0"));
+    }
+    if opts.starts.epsilon.is_empty() {
+        return Err(crate::error::invalid(
+            "starts.epsilon",
+            "needs at least one start",
+        ));
+    }
+    let used = subsample(points, opts.max_points, opts.seed);
+    let frames = initial_frames(&used, opts)?;
+    let (lo, hi) = used.iter().fold(
+        (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
+        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
+    );
+    let diameter = (hi - lo).norm().max(opts.min_size);
+    let ln_min = opts.min_size.ln();
+    let ln_max = (2.0 * diameter).ln();
+
+    let screen_pts = subsample(&used, opts.starts.screen_points, opts.seed ^ 0x5eed);
+    let screen = Problem {
+        points: &screen_pts,
+        opts,
+        ln_min,
+        ln_max,
+    };
+    let full = Problem {
+        points: &used,
+        opts,
+        ln_min,
+        ln_max,
+    };
+    let mut starts = Vec::new();
+    for f in &frames {
+        for &e in &opts.starts.epsilon {
+            starts.push(initial_state(&used, f, e, opts));
+        }
+    }
+    let n_starts = starts.len();
+    let run_screen = |s: &State| {
+        let mut buf = Vec::with_capacity(screen.points.len());
+        let out = screen.lm(*s, opts.starts.screen_iters, &mut buf);
+        (screen.score(&out.state), out)
+    };
+    let mut screened: Vec<(f64, LmOut)> = if opts.parallel {
+        starts.par_iter().map(run_screen).collect()
+    } else {
+        starts.iter().map(run_screen).collect()
+    };
+    screened.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut iterations: usize = screened.iter().map(|s| s.1.iters).sum();
+    let n_ref = opts.starts.refine.clamp(1, screened.len());
+    let run_full = |s: &(f64, LmOut)| {
+        let mut buf = Vec::with_capacity(full.points.len());
+        let out = full.lm(s.1.state, opts.max_iters, &mut buf);
+        (full.score(&out.state), out)
+    };
+    let refined: Vec<(f64, LmOut)> = if opts.parallel {
+        screened[..n_ref].par_iter().map(run_full).collect()
+    } else {
+        screened[..n_ref].iter().map(run_full).collect()
+    };
+    iterations += refined.iter().map(|s| s.1.iters).sum::<usize>();
+    let best = refined
+        .into_iter()
+        .filter(|s| s.0.is_finite())
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .ok_or_else(|| Error::FitFailed("no start converged to a finite solution".into()))?;
+    let sq = best.1.state.sq();
+    let stats = stats_of(&sq, &used, opts, iterations, n_starts);
+    Ok(Fit {
+        superquadric: sq,
+        stats,
+    })
+}
+
+fn stats_of(
+    sq: &Superquadric,
+    pts: &[Point3<f64>],
+    opts: &FitOptions,
+    iterations: usize,
+    starts: usize,
+) -> FitStats {
+    let mut ss = 0.0;
+    let mut sa = 0.0;
+    let mut inl = 0usize;
+    for p in pts {
+        let d = sq.radial_distance(p);
+        ss += d * d;
+        sa += d.abs();
+        if d.abs() <= opts.inlier_distance {
+            inl += 1;
+        }
+    }
+    let n = pts.len() as f64;
+    let table_gap = opts
+        .table
+        .as_ref()
+        .map_or(0.0, |pl| -sq.support(&-pl.normal) - pl.offset);
+    FitStats {
+        residual: (ss / n).sqrt(),
+        mean_abs_distance: sa / n,
+        inlier_share: inl as f64 / n,
+        iterations,
+        starts,
+        points_used: pts.len(),
+        table_gap,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn truth(eps: [f64; 2]) -> Superquadric {
+        Superquadric::new(
+            Isometry3::from_parts(
+                Translation3::new(0.2, -0.1, 0.7),
+                UnitQuaternion::from_euler_angles(0.4, -0.3, 1.2),
+            ),
+            Vector3::new(0.03, 0.05, 0.08),
+            eps,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        for cost in [Cost::Radial, Cost::SolinaBajcsy] {
+            let s = State {
+                rot: UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+                t: Vector3::new(0.01, 0.02, 0.5),
+                ln_s: Vector3::new(0.04f64.ln(), 0.03f64.ln(), 0.06f64.ln()),
+                e: [0.7, 1.3],
+            };
+            let ev = Eval::new(&s, cost);
+            for p in [
+                Point3::new(0.05, 0.03, 0.52),
+                Point3::new(-0.02, 0.06, 0.45),
+                Point3::new(0.0, -0.01, 0.58),
+            ] {
+                let mut j = Vec11::zeros();
+                ev.residual(&p, Some(&mut j));
+                for i in 0..11 {
+                    let h = 1e-6;
+                    let mut d = Vec11::zeros();
+                    d[i] = h;
+                    let rp = Eval::new(&s.step(&d, -50.0, 50.0), cost).residual(&p, None);
+                    d[i] = -h;
+                    let rm = Eval::new(&s.step(&d, -50.0, 50.0), cost).residual(&p, None);
+                    let num = (rp - rm) / (2.0 * h);
+                    assert!(
+                        (num - j[i]).abs() <= 1e-5 * (1.0 + num.abs()),
+                        "{cost:?} param {i}: analytic {} numeric {num}",
+                        j[i]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn recovers_clean_full_samples() {
+        for eps in [[0.2, 0.2], [0.5, 1.0], [1.0, 1.0], [1.5, 0.3], [1.9, 1.9]] {
+            let t = truth(eps);
+            let pts: Vec<_> = t.sample(0.004).iter().map(|s| s.point).collect();
+            let f = fit(&pts, &FitOptions::default()).unwrap();
+            let est = f.superquadric;
+            let cd = crate::chamfer_distance(
+                &est.sample(0.002)
+                    .iter()
+                    .map(|s| s.point)
+                    .collect::<Vec<_>>(),
+                &t.sample(0.002).iter().map(|s| s.point).collect::<Vec<_>>(),
+            );
+            assert!(cd < 0.001, "{eps:?}: chamfer {cd} fit {:?}", est);
+            assert!(f.stats.residual < 5e-4, "{eps:?} {:?}", f.stats);
+            assert!(f.stats.inlier_share > 0.99);
+        }
+    }
+
+    #[test]
+    fn solina_bajcsy_cost_also_recovers() {
+        let t = truth([0.6, 0.8]);
+        let pts: Vec<_> = t.sample(0.004).iter().map(|s| s.point).collect();
+        let opts = FitOptions {
+            cost: Cost::SolinaBajcsy,
+            robust: Robust {
+                min_sigma: 1e-9,
+                ..Robust::default()
+            },
+            ..FitOptions::default()
+        };
+        let f = fit(&pts, &opts).unwrap();
+        assert!(f.stats.residual < 1e-3, "{:?}", f);
+    }
+
+    #[test]
+    fn table_constraint_puts_the_object_on_the_plane() {
+        let t = Superquadric::new(
+            Isometry3::translation(0.0, 0.0, 0.05),
+            Vector3::new(0.04, 0.03, 0.05),
+            [0.3, 0.3],
+        )
+        .unwrap();
+        // only the top half is seen
+        let pts: Vec<_> = t
+            .sample(0.003)
+            .iter()
+            .map(|s| s.point)
+            .filter(|p| p.z > 0.06)
+            .collect();
+        let table = Plane {
+            normal: Vector3::z_axis(),
+            offset: 0.0,
+        };
+        let f = fit(
+            &pts,
+            &FitOptions {
+                table: Some(table),
+                ..FitOptions::default()
+            },
+        )
+        .unwrap();
+        assert!(f.stats.table_gap.abs() < 2e-3, "{:?}", f.stats);
+        assert!(
+            (f.superquadric.scale.max() - 0.05).abs() < 0.005,
+            "{:?}",
+            f.superquadric
+        );
+    }
+
+    #[test]
+    fn bad_inputs_give_clear_errors() {
+        let o = FitOptions::default();
+        assert_eq!(fit(&[], &o).unwrap_err(), Error::EmptyCloud);
+        let few: Vec<_> = (0..5).map(|i| Point3::new(i as f64, 0.0, 1.0)).collect();
+        assert!(matches!(
+            fit(&few, &o),
+            Err(Error::TooFewPoints { got: 5, .. })
+        ));
+        let line: Vec<_> = (0..50)
+            .map(|i| Point3::new(i as f64 * 0.01, 0.0, 1.0))
+            .collect();
+        assert_eq!(
+            fit(&line, &o).unwrap_err(),
+            Error::DegenerateCloud { rank: 1 }
+        );
+        let plane: Vec<_> = (0..100)
+            .map(|i| Point3::new((i % 10) as f64 * 0.01, (i / 10) as f64 * 0.01, 1.0))
+            .collect();
+        assert_eq!(
+            fit(&plane, &o).unwrap_err(),
+            Error::DegenerateCloud { rank: 2 }
+        );
+        let mut nan = plane.clone();
+        nan[3].x = f64::NAN;
+        assert!(matches!(fit(&nan, &o), Err(Error::InvalidParameter { .. })));
+    }
+}

@@ -7,10 +7,12 @@
 //!
 //! Entry points of this root package:
 //! - [`io`]: point-cloud readers (PLY, PCD, NPY, MCAP) and writers.
+//! - [`assets`]: the embedded default robots.
 
 pub use birrt;
 pub use grasp_gen;
 pub use kinematics;
 pub use sq_fit;
 
+pub mod assets;
 pub mod io;

@@ -1,1 +1,9 @@
-fn main(){}
+//! The `goalgrasp` command line.
+#![allow(missing_docs)]
+
+#[path = "../cli/mod.rs"]
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
+}

@@ -8,7 +8,7 @@ pub enum Error {
     #[error("malformed URDF: {0}")]
     MalformedUrdf(String),
     /// A file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {path}")]
     Io {
         /// The file.
         path: PathBuf,

@@ -165,6 +165,17 @@ impl Model {
     ) -> IkStats {
         let n = self.dof();
         let w = opts.rotation_weight;
+        let dist = (target.p - self.reach_centre()).norm();
+        if dist > self.reach() + opts.position_tolerance {
+            data.ik.q.copy_from_slice(init);
+            return IkStats {
+                converged: false,
+                iterations: 0,
+                restarts: 0,
+                position_error: dist - self.reach(),
+                rotation_error: f64::INFINITY,
+            };
+        }
         let start = opts.max_time.map(|_| Instant::now());
         let mut scratch = std::mem::replace(&mut data.ik, IkScratch::new(0));
         scratch.q.copy_from_slice(init);

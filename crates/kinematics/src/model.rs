@@ -80,6 +80,7 @@ pub struct Model {
     /// subtrees hanging from chain links (held at their neutral joint values).
     pub links: Vec<ChainLink>,
     tool: Frame,
+    reach: f64,
 }
 
 /// Per-thread scratch for a [`Model`]: nothing in it is shared, nothing is
@@ -199,6 +200,7 @@ impl RobotDescription {
             }
         }
         let tip_offset = acc;
+        let reach = reach_bound(&joints, &tip_offset);
         Ok(Model {
             robot_name: self.name.clone(),
             base: base.into(),
@@ -208,6 +210,7 @@ impl RobotDescription {
             tcp: Frame::identity(),
             links,
             tool: tip_offset,
+            reach,
         })
     }
 }
@@ -238,7 +241,19 @@ impl Model {
     pub fn with_tcp(mut self, tcp: &Isometry3<f64>) -> Self {
         self.tcp = Frame::from_isometry(tcp);
         self.tool = self.tip_offset.mul(&self.tcp);
+        self.reach = reach_bound(&self.joints, &self.tool);
         self
+    }
+
+    /// An upper bound on the distance from the first joint's origin to the tool
+    /// origin over all configurations: targets beyond it are rejected at once.
+    pub fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    /// Origin of the first joint in the base frame (the centre of [`Model::reach`]).
+    pub fn reach_centre(&self) -> Vector3<f64> {
+        self.joints[0].origin.p
     }
 
     /// Number of movable joints.
@@ -448,6 +463,23 @@ impl Model {
             .zip(&data.link_frames)
             .map(|(l, f)| (l.name.clone(), f.to_isometry()))
             .collect())
+    }
+}
+
+/// Sum of the link lengths after the first joint, plus prismatic travel.
+fn reach_bound(joints: &[ChainJoint], tool: &Frame) -> f64 {
+    let links: f64 = joints.iter().skip(1).map(|j| j.origin.p.norm()).sum();
+    let travel: f64 = joints
+        .iter()
+        .filter(|j| j.kind == JointKind::Prismatic)
+        .map(|j| j.lower.abs().max(j.upper.abs()))
+        .filter(|v| v.is_finite())
+        .sum();
+    let unbounded = joints.iter().any(|j| j.kind == JointKind::Prismatic && !(j.lower.is_finite() && j.upper.is_finite()));
+    if unbounded {
+        f64::INFINITY
+    } else {
+        links + travel + tool.p.norm()
     }
 }
 

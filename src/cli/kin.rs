@@ -1,0 +1,134 @@
+//! `goalgrasp urdf`, `fk` and `ik`.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use rayon::prelude::*;
+use serde_json::{json, Value};
+
+use goalgrasp::kinematics::{frame::isometry_from_rows, Frame, IkOptions, Model, PackageRoots, RobotDescription};
+
+#[derive(Args, Debug)]
+pub struct UrdfArgs {
+    /// The URDF file.
+    pub file: PathBuf,
+    /// Where `package://NAME/...` resolves: DIR (its last component or DIR/NAME) or NAME=DIR. Repeatable.
+    #[arg(long = "package-root")]
+    pub package_root: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct ChainArgs {
+    /// The URDF file.
+    #[arg(long)]
+    pub urdf: PathBuf,
+    /// Base link of the chain.
+    #[arg(long)]
+    pub base: String,
+    /// Tip link of the chain.
+    #[arg(long)]
+    pub tip: String,
+    /// Where `package://NAME/...` resolves: DIR or NAME=DIR. Repeatable.
+    #[arg(long = "package-root")]
+    pub package_root: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct FkArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// Print JSON (the only output form).
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct IkArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// Seed of the random restarts (pose i uses seed + i).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Print JSON (the only output form).
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn roots(args: &[String]) -> PackageRoots {
+    let mut r = PackageRoots::default();
+    for a in args {
+        r.push_arg(a);
+    }
+    r
+}
+
+fn load(c: &ChainArgs) -> Result<Model> {
+    let d = RobotDescription::from_urdf_file(&c.urdf, &roots(&c.package_root)).with_context(|| c.urdf.display().to_string())?;
+    Ok(d.chain(&c.base, &c.tip)?)
+}
+
+pub fn urdf(a: &UrdfArgs) -> Result<()> {
+    let d = RobotDescription::from_urdf_file(&a.file, &roots(&a.package_root)).with_context(|| a.file.display().to_string())?;
+    print!("{}", d.tree_string());
+    let chains = d.movable_chains();
+    println!("movable chains ({}):", chains.len());
+    for (base, tip, n) in chains {
+        println!("    {base} -> {tip}: {n} movable joints");
+    }
+    for l in &d.links {
+        for c in &l.collisions {
+            if let goalgrasp::kinematics::Shape::Mesh { filename, load_error: Some(e), .. } = &c.shape {
+                println!("warning: link `{}` collision mesh {filename}: {e}", l.name);
+            }
+        }
+    }
+    Ok(())
+}
+
+pub fn fk(a: &FkArgs) -> Result<()> {
+    let m = load(&a.chain)?;
+    let qs: Vec<Vec<f64>> = crate::cli::read_stdin_json("joint vectors")?;
+    let mut d = m.data();
+    let mut out = Vec::with_capacity(qs.len());
+    for (i, q) in qs.iter().enumerate() {
+        let pose = m.fk(&mut d, q).with_context(|| format!("joint vector {i}"))?;
+        let j = m.jacobian(&mut d, q)?.clone();
+        let w = goalgrasp::kinematics::manipulability_of(&j);
+        let rows = Frame::from_isometry(&pose).to_rows();
+        let jac: Vec<Vec<f64>> = (0..6).map(|r| (0..m.dof()).map(|c| j[(r, c)]).collect()).collect();
+        out.push(json!({ "pose": rows, "jacobian": jac, "manipulability": w }));
+    }
+    println!("{}", Value::Array(out));
+    Ok(())
+}
+
+pub fn ik(a: &IkArgs) -> Result<()> {
+    let m = load(&a.chain)?;
+    let poses: Vec<[[f64; 4]; 4]> = crate::cli::read_stdin_json("4x4 poses")?;
+    let targets = poses
+        .iter()
+        .enumerate()
+        .map(|(i, p)| isometry_from_rows(p).with_context(|| format!("pose {i}")))
+        .collect::<Result<Vec<_>>>()?;
+    let results: Vec<Value> = targets
+        .par_iter()
+        .enumerate()
+        .map_init(
+            || m.data(),
+            |d, (i, t)| {
+                let opts = IkOptions { seed: a.seed.wrapping_add(i as u64), ..IkOptions::default() };
+                match m.ik(d, t, None, &opts) {
+                    Ok(s) => json!({ "q": s.q, "iterations": s.iterations }),
+                    Err(goalgrasp::kinematics::Error::IkNotReached { iterations, .. }) => json!({ "q": null, "iterations": iterations }),
+                    Err(e) => json!({ "q": null, "iterations": 0, "error": e.to_string() }),
+                }
+            },
+        )
+        .collect();
+    if results.len() != targets.len() {
+        bail!("internal error: lost results");
+    }
+    println!("{}", Value::Array(results));
+    Ok(())
+}

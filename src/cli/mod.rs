@@ -1,0 +1,80 @@
+//! Subcommands of the `goalgrasp` CLI, one file each. `anyhow` lives only here.
+
+use std::io::Read;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod demo;
+mod kin;
+
+/// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
+#[derive(Parser, Debug)]
+#[command(name = "goalgrasp", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run the main job on the embedded default (robot + demo scene).
+    Demo(demo::DemoArgs),
+    /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
+    Urdf(kin::UrdfArgs),
+    /// Forward kinematics: JSON array of joint vectors on stdin → poses, Jacobians, manipulability.
+    Fk(kin::FkArgs),
+    /// Inverse kinematics: JSON array of 4×4 poses on stdin → joint vectors.
+    Ik(kin::IkArgs),
+}
+
+/// Whether the failing command asked for JSON (then the error goes to stdout as JSON too).
+fn wants_json(cmd: &Command) -> bool {
+    match cmd {
+        Command::Urdf(_) | Command::Demo(_) => false,
+        Command::Fk(a) => a.json,
+        Command::Ik(a) => a.json,
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+        }
+    };
+    let json = wants_json(&cli.command);
+    let result = std::panic::catch_unwind(|| match &cli.command {
+        Command::Demo(a) => demo::demo(a),
+        Command::Urdf(a) => kin::urdf(a),
+        Command::Fk(a) => kin::fk(a),
+        Command::Ik(a) => kin::ik(a),
+    });
+    let err = match result {
+        Ok(Ok(())) => return ExitCode::SUCCESS,
+        Ok(Err(e)) => format!("{e:#}"),
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .map(String::as_str)
+                .or_else(|| p.downcast_ref::<&str>().copied())
+                .unwrap_or("unknown panic");
+            format!("internal error (please report): {msg}")
+        }
+    };
+    let one_line = err.replace('\n', " ");
+    if json {
+        println!("{}", serde_json::json!({ "error": one_line }));
+    }
+    eprintln!("error: {one_line}");
+    ExitCode::FAILURE
+}
+
+/// Reads all of stdin as JSON.
+pub(crate) fn read_stdin_json<T: serde::de::DeserializeOwned>(what: &str) -> anyhow::Result<T> {
+    let mut s = String::new();
+    std::io::stdin().read_to_string(&mut s)?;
+    serde_json::from_str(&s).map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
+}

@@ -1,0 +1,108 @@
+//! The kept-stable CLI forms `goalgrasp urdf`, `fk --json`, `ik --json`, run as a user would.
+use std::io::Write;
+use std::process::{Command, Stdio};
+
+fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_goalgrasp"))
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    let out = child.wait_with_output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+}
+
+const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robots/example-robot-data/robots/panda_description/urdf/panda.urdf");
+const ERD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robots/example-robot-data");
+
+#[test]
+fn urdf_prints_tree_and_chains() {
+    let (code, out, err) = run(&["urdf", PANDA, "--package-root", ERD], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("root Link: panda_link0"));
+    assert!(out.contains("panda_link0 -> panda_hand_tcp: 7 movable joints"), "{out}");
+    assert!(!out.contains("warning"), "meshes should resolve: {out}");
+}
+
+#[test]
+fn urdf_names_the_bad_element() {
+    let dir = std::env::temp_dir().join(format!("gg-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.urdf");
+    std::fs::write(&f, r#"<robot name="r"><link name="a"/><joint name="j" type="revolute"><parent link="a"/><child link="ghost"/><axis xyz="0 0 1"/></joint></robot>"#).unwrap();
+    let (code, _, err) = run(&["urdf", f.to_str().unwrap()], "");
+    assert_ne!(code, 0);
+    assert!(err.contains("ghost") && err.contains("`j`"), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[test]
+fn fk_json_matches_the_known_ready_pose() {
+    let (code, out, err) = run(
+        &["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"],
+        "[[0,-0.785,0,-2.356,0,1.571,0.785],[0,0,0,-1.5,0,1.5,0]]",
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 2);
+    let w = v[0]["manipulability"].as_f64().unwrap();
+    assert!((w - 0.080165).abs() < 5e-6);
+    assert_eq!(v[0]["pose"].as_array().unwrap().len(), 4);
+    assert_eq!(v[0]["jacobian"].as_array().unwrap().len(), 6);
+    assert_eq!(v[0]["jacobian"][0].as_array().unwrap().len(), 7);
+}
+
+#[test]
+fn ik_json_round_trips_through_fk() {
+    let fk_args = ["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"];
+    let (_, out, _) = run(&fk_args, "[[0.3,-0.5,0.2,-2.0,0.1,1.8,0.5]]");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let pose = v[0]["pose"].to_string();
+    let far = "[[1,0,0,5],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
+    let (code, out, err) = run(
+        &["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--seed", "3", "--json"],
+        &format!("[{pose},{far}]"),
+    );
+    assert_eq!(code, 0, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let q = r[0]["q"].to_string();
+    assert!(r[1]["q"].is_null());
+    assert!(r[0]["iterations"].as_u64().is_some());
+    let (_, out, _) = run(&fk_args, &format!("[{q}]"));
+    let back: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for i in 0..3 {
+        let a = back[0]["pose"][i][3].as_f64().unwrap();
+        let b = v[0]["pose"][i][3].as_f64().unwrap();
+        assert!((a - b).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn bad_input_gives_one_line_json_error() {
+    let args = ["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"];
+    for stdin in ["not json", "[[1,2,3]]", "[[0,0,0,null,0,0,0]]"] {
+        let (code, out, err) = run(&args, stdin);
+        assert_ne!(code, 0, "{stdin}");
+        let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+        assert!(v["error"].as_str().is_some(), "{out}");
+        assert!(err.starts_with("error: "));
+    }
+    let (code, out, _) = run(&["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "nope", "--json"], "[]");
+    assert_ne!(code, 0);
+    assert!(out.contains("nope"));
+    let bad_pose = "[[[1,0.2,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]";
+    let (code, out, _) = run(&["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--json"], bad_pose);
+    assert_ne!(code, 0);
+    assert!(out.contains("pose 0") && out.contains("orthonormal"), "{out}");
+}
+
+#[test]
+fn demo_runs_on_the_embedded_default() {
+    let dir = std::env::temp_dir().join(format!("gg-demo-{}", std::process::id()));
+    let (code, out, err) = run(&["demo", "--out", dir.to_str().unwrap()], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("manipulability"), "{out}");
+}

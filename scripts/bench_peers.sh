@@ -6,8 +6,8 @@
 #   scripts/bench_peers.sh --ompl     # also install ompl into the venv if missing
 #   VENV=/path/to/venv scripts/bench_peers.sh
 #
-# Creates the venv (.venv-peers at the repository root) with the exact pip lines
-# of ../shared/peers/README.md when it is missing. Timings vary by ~40% from run
+# Creates the venv (.venv-peers at the repository root) with the pip lines of
+# ../shared/peers/README.md when it is missing (scripts/setup_peers_venv.sh). Timings vary by ~40% from run
 # to run on the shared 2-core machine; compare ranges, not single numbers.
 set -euo pipefail
 
@@ -24,29 +24,19 @@ for a in "$@"; do
   esac
 done
 
-PY="$VENV/bin/python"
-if [ ! -x "$PY" ]; then
-  echo "== creating $VENV"
-  python3 -m venv "$VENV"
-  "$VENV/bin/pip" install --upgrade pip
+if [ "$WANT_OMPL" = 1 ]; then
+  PY="$(VENV="$VENV" "$ROOT/scripts/setup_peers_venv.sh" --ompl)"
+else
+  PY="$(VENV="$VENV" "$ROOT/scripts/setup_peers_venv.sh")"
 fi
 have() { "$PY" -c "import $1" >/dev/null 2>&1; }
-have pinocchio || "$VENV/bin/pip" install pin numpy
-# example-robot-data ships no Python module: look for its URDFs
-"$PY" - <<'PY' || "$VENV/bin/pip" install example-robot-data
-import os, sys, sysconfig
-p = os.path.join(sysconfig.get_paths()["purelib"], "cmeel.prefix", "share", "example-robot-data", "robots")
-sys.exit(0 if os.path.isdir(p) else 1)
-PY
-have pytracik || "$VENV/bin/pip" install pytracik
-if [ "$WANT_OMPL" = 1 ] && ! have ompl; then "$VENV/bin/pip" install ompl; fi
 
 mkdir -p "$OUT"
 {
   date -u +"%Y-%m-%dT%H:%M:%SZ"
   uname -srm
   "$PY" --version
-  "$VENV/bin/pip" list 2>/dev/null | grep -Ei '^(pin|libpinocchio|coal|eigenpy|numpy|example-robot-data|pytracik|ompl) '
+  "$PY" -m pip list 2>/dev/null | grep -Ei '^(pin|libpinocchio|coal|eigenpy|numpy|example-robot-data|pytracik|ompl) '
 } > "$OUT/environment.txt"
 
 run() {

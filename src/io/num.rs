@@ -54,6 +54,17 @@ impl Scalar {
         })
     }
 
+    /// Parses a text value (`nan`, `inf` accepted); a `F32` value is rounded to
+    /// `f32`, as a binary file of the same declared type would hold it.
+    pub(crate) fn parse_text(self, t: &str) -> Option<f64> {
+        let v = t.parse::<f64>().ok()?;
+        Some(if self == Scalar::F32 {
+            f64::from(v as f32)
+        } else {
+            v
+        })
+    }
+
     /// The ROS `sensor_msgs/PointField` datatype code.
     pub(crate) fn from_ros(code: u64) -> Option<Scalar> {
         Some(match code {

@@ -364,9 +364,10 @@ fn read_ascii(
         let mut p = [0.0; 3];
         for a in 0..3 {
             let t = tok[cols[a]];
-            p[a] = t
-                .parse::<f64>()
-                .map_err(|_| bad(format!("ascii data line {}: {t:?} is not a number", ln + 1)))?;
+            p[a] = c[a]
+                .1
+                .parse_text(t)
+                .ok_or_else(|| bad(format!("ascii data line {}: {t:?} is not a number", ln + 1)))?;
         }
         pts.push(to_point(p));
     }

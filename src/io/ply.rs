@@ -127,8 +127,8 @@ impl Body<'_> {
         match self {
             Body::Ascii(it) => {
                 let t = it.next().ok_or_else(|| bad("truncated ascii body"))?;
-                t.parse::<f64>()
-                    .map_err(|_| bad(format!("{t:?} is not a number")))
+                s.parse_text(t)
+                    .ok_or_else(|| bad(format!("{t:?} is not a number")))
             }
             Body::Binary { data, pos, be } => {
                 let v = data

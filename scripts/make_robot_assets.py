@@ -116,7 +116,7 @@ MOUNT_XYZ = {"left": (0.0, 0.25, 1.0), "right": (0.0, -0.25, 1.0)}
 # Each base is turned so that its z axis (joint 1) points forward and 30 deg
 # outward, horizontal: rpy = (0, pi/2, +-pi/6), i.e. Rz(+-pi/6) Ry(pi/2); base x
 # points down.  The two mounts are mirror images about the x-z plane.  Chosen by
-# IK sampling (scripts/check_robot_assets.py --mounts) over table goals
+# IK sampling (scripts/robot_asset_search.py --mounts) over table goals
 # x 0.45..0.85, |y| <= 0.3, z 0.80: of the mounts tried (upright; forward;
 # forward tilted +-45 deg; forward turned 20/30/40 deg in or out) this one
 # reaches ~90 % of top-down and side grasps and gives the table-middle goal
@@ -402,6 +402,14 @@ def bimanual_urdf():
     )
     for side in ("left", "right"):
         extra += f"      {side}_panda_link0 at xyz = ({vec(MOUNT_XYZ[side], lambda x: f'{x:g}')}) rpy = ({vec(MOUNT_RPY[side], lambda x: f'{x:.6g}')})\n"
+    extra += (
+        "  i.e. each base's z axis (joint 1) points forward and 30 deg outward, horizontal\n"
+        "  (rpy = (0, pi/2, +-pi/6)); base x points down.  Torso box x -0.35..0,\n"
+        "  |y| <= 0.22, z 0..1.1.  For a table top at z = 0.75 in front (x ~ 0.4 .. 0.9),\n"
+        "  the table-middle goal (0.6, 0, 0.8), hand pointing down, is reachable by both\n"
+        "  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py\n"
+        "  --middle).  Ready states: bimanual.srdf.\n"
+    )
     out = HEADER.format(title="bimanual.urdf: two Franka Emika Panda arms on a fixed torso (goalgrasp).", extra=extra)
     out += '<robot name="bimanual_panda">\n'
     c, s = TORSO_BOX

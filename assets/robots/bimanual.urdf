@@ -33,6 +33,12 @@
   left_ / right_, mounted by fixed joints left_mount / right_mount:
       left_panda_link0 at xyz = (0 0.25 1) rpy = (0 1.5708 0.523599)
       right_panda_link0 at xyz = (0 -0.25 1) rpy = (0 1.5708 -0.523599)
+  i.e. each base's z axis (joint 1) points forward and 30 deg outward, horizontal
+  (rpy = (0, pi/2, +-pi/6)); base x points down.  Torso box x -0.35..0,
+  |y| <= 0.22, z 0..1.1.  For a table top at z = 0.75 in front (x ~ 0.4 .. 0.9),
+  the table-middle goal (0.6, 0, 0.8), hand pointing down, is reachable by both
+  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py
+  --middle).  Ready states: bimanual.srdf.
 -->
 <robot name="bimanual_panda">
   <link name="torso">

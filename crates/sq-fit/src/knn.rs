@@ -1,5 +1,4 @@
 //! A thin kd-tree (kiddo) wrapper over nalgebra points.
-#![allow(dead_code)] // parts are used by later modules
 
 use std::num::NonZeroUsize;
 

@@ -8,11 +8,13 @@
 //!   equal-distance samples with normals), [`Superquadric::mesh`],
 //!   [`Superquadric::hull_points`], [`Superquadric::volume`]).
 //! - [`chamfer_distance`]: symmetric mean nearest-neighbour distance of two clouds.
+//! - [`cloud::segment`]: preprocessing, table plane, clusters.
 //! - [`fit::fit`]: Levenberg–Marquardt superquadric fit ([`fit::FitOptions`]).
 //! - [`TriMesh`]: triangle meshes (STL loading).
 
 #![warn(missing_docs)]
 
+pub mod cloud;
 mod error;
 pub mod fit;
 mod knn;

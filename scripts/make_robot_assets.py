@@ -407,8 +407,8 @@ def bimanual_urdf():
         "  (rpy = (0, pi/2, +-pi/6)); base x points down.  Torso box x -0.35..0,\n"
         "  |y| <= 0.22, z 0..1.1.  For a table top at z = 0.75 in front (x ~ 0.4 .. 0.9),\n"
         "  the table-middle goal (0.6, 0, 0.8), hand pointing down, is reachable by both\n"
-        "  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py\n"
-        "  --middle).  Ready states: bimanual.srdf.\n"
+        "  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py,\n"
+        "  option middle).  Ready states: bimanual.srdf.\n"
     )
     out = HEADER.format(title="bimanual.urdf: two Franka Emika Panda arms on a fixed torso (goalgrasp).", extra=extra)
     out += '<robot name="bimanual_panda">\n'
@@ -562,6 +562,17 @@ def ready(prefix, side=None):
     return {f"{prefix}panda_joint{i + 1}": v for i, v in enumerate(q)}
 
 
+def check_xml(text, name):
+    """Strict XML (urdf-rs rejects what urdfdom tolerates, e.g. '--' inside a comment)."""
+    import re
+    import xml.etree.ElementTree as ET
+
+    for body in re.findall(r"<!--(.*?)-->", text, flags=re.S):
+        if "--" in body or body.endswith("-"):
+            raise SystemExit(f"{name}: '--' inside an XML comment")
+    ET.fromstring(text.split("?>", 1)[1])
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-srdf", action="store_true", help="write the URDFs only")
@@ -572,6 +583,7 @@ def main(argv=None):
     os.makedirs(args.out, exist_ok=True)
     paths = {}
     for name, text in (("panda_arm.urdf", panda_urdf()), ("bimanual.urdf", bimanual_urdf())):
+        check_xml(text, name)
         p = os.path.join(args.out, name)
         with open(p, "w") as f:
             f.write(text)
@@ -583,6 +595,7 @@ def main(argv=None):
     # single arm
     dis_single, st = collision_matrix(paths["panda_arm.urdf"], ready(""), args.samples, args.seed)
     text = srdf_text("panda_arm", [("arm", "hand", "panda_link0", "panda_hand_tcp", finger_joints)], [("arm", ready(""))], dis_single, st)
+    check_xml(text, "panda_arm.srdf")
     with open(os.path.join(args.out, "panda_arm.srdf"), "w") as f:
         f.write(text)
     print("wrote assets/robots/panda_arm.srdf:", {k: v for k, v in st.items() if k != "enabled_counts"})
@@ -610,6 +623,7 @@ def main(argv=None):
     )
     states = [("left_arm", ready("left_", "left")), ("right_arm", ready("right_", "right"))]
     text = srdf_text("bimanual_panda", groups, states, dis, st, note)
+    check_xml(text, "bimanual.srdf")
     with open(os.path.join(args.out, "bimanual.srdf"), "w") as f:
         f.write(text)
     print("wrote assets/robots/bimanual.srdf:", {k: v for k, v in st.items() if k != "enabled_counts"})

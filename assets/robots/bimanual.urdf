@@ -37,8 +37,8 @@
   (rpy = (0, pi/2, +-pi/6)); base x points down.  Torso box x -0.35..0,
   |y| <= 0.22, z 0..1.1.  For a table top at z = 0.75 in front (x ~ 0.4 .. 0.9),
   the table-middle goal (0.6, 0, 0.8), hand pointing down, is reachable by both
-  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py
-  --middle).  Ready states: bimanual.srdf.
+  arms free of collisions, manipulability ~0.07-0.08 (scripts/robot_asset_search.py,
+  option middle).  Ready states: bimanual.srdf.
 -->
 <robot name="bimanual_panda">
   <link name="torso">

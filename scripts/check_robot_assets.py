@@ -7,9 +7,13 @@
 2. The bimanual arms have the same chain as the single arm (relative to their bases).
 3. Each capsule / box encloses the franka_description collision mesh of its
    link (prints mesh bounds, the capsule, and the worst vertex margin).
-4. Prints the self-collision rate of random configurations with the SRDF applied.
+4. Self-collision of random configurations with the SRDF applied, our primitives vs
+   the real meshes (example-robot-data panda.urdf + panda.srdf).
 
-Run from the repository root:  .venv-peers/bin/python scripts/check_robot_assets.py
+Run from the repository root:  .venv-peers/bin/python scripts/check_robot_assets.py [--refit]
+--refit also redoes the minimum-volume capsule fit behind make_robot_assets.CAPSULES
+(Nelder-Mead from 4 PCA starts, needs scipy) and prints it.
+CHECK_SAMPLES=N sets the number of random configurations of check 4 (default 2000).
 Exit status 1 if a check fails.
 """
 
@@ -133,6 +137,29 @@ def mesh_comparison(ours_full, n):
         print(f"  {p[0] + ' - ' + p[1]:36s} {sum(p in s for s in a):5d}  {sum(p in s for s in b):5d}")
 
 
+def refit():
+    from scipy.optimize import minimize
+
+    print("\nminimum-volume capsules around the collision meshes (link frame):")
+    for i in range(8):
+        P = read_stl(os.path.join(MESHES, f"link{i}.stl"))
+        c = P.mean(0)
+        ax = np.linalg.svd(P - c, full_matrices=False)[2][0]
+        pr = (P - c) @ ax
+
+        def vol(x):
+            r = seg_dist(P, x[:3], x[3:]).max()
+            return math.pi * r * r * np.linalg.norm(x[3:] - x[:3]) + 4 / 3 * math.pi * r**3
+
+        best = min(
+            (minimize(vol, np.r_[c + ax * pr.min() * f, c + ax * pr.max() * f], method="Nelder-Mead",
+                      options=dict(maxiter=20000, xatol=1e-6, fatol=1e-9)) for f in (0.3, 0.5, 0.7, 0.9)),
+            key=lambda r: r.fun,
+        )
+        a, b = best.x[:3], best.x[3:]
+        print(f"  panda_link{i}: p {np.round(a, 4)} q {np.round(b, 4)} r {seg_dist(P, a, b).max():.4f}")
+
+
 def main():
     rng = np.random.default_rng(0)
     ours = arm_model(OURS)
@@ -200,4 +227,6 @@ def main():
 
 
 if __name__ == "__main__":
+    if "--refit" in sys.argv[1:]:
+        refit()
     sys.exit(main())

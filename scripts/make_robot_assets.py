@@ -67,7 +67,8 @@ Q_READY = [0.0, -PI / 4, 0.0, -3 * PI / 4, 0.0, PI / 2, PI / 4]
 # around the Panda collision meshes of franka_description
 # (example-robot-data/robots/panda_description/meshes/collision/linkN.stl),
 # endpoints rounded to 1 mm, radius = enclosing radius + >= 3 mm rounded up to
-# 5 mm.  scripts/check_panda_capsules.py refits them and checks enclosure.
+# 5 mm.  scripts/check_robot_assets.py checks enclosure (--refit: redo the fit,
+# needs scipy).
 # A capsule is written as one <cylinder> plus two <sphere>s (urdfdom and
 # Pinocchio cannot read <capsule>), as in example-robot-data's
 # panda_collision.urdf.

@@ -32,11 +32,7 @@ fn awkward() -> Vec<Point3<f64>> {
             *x = (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
         }
         // Rounded to a grid so that the compressor finds repeats.
-        v.push(Point3::new(
-            (c[0] * 64.0).round() / 64.0,
-            c[1],
-            0.75,
-        ));
+        v.push(Point3::new((c[0] * 64.0).round() / 64.0, c[1], 0.75));
     }
     v
 }
@@ -71,7 +67,11 @@ fn ply_all_encodings() {
         assert_bits(&c.points, &pts, kind);
         let path = tmp(&format!("{kind}.ply"));
         write_ply_with(&path, &pts, enc).unwrap();
-        assert_bits(&read_cloud(&path, &ReadOptions::default()).unwrap().points, &pts, kind);
+        assert_bits(
+            &read_cloud(&path, &ReadOptions::default()).unwrap().points,
+            &pts,
+            kind,
+        );
     }
     let path = tmp("default.ply");
     write_ply(&path, &pts).unwrap();
@@ -94,7 +94,11 @@ fn pcd_all_encodings() {
         assert_bits(&c.points, &pts, kind);
         let path = tmp(&format!("{kind}.pcd"));
         write_pcd(&path, &pts, enc).unwrap();
-        assert_bits(&read_cloud(&path, &ReadOptions::default()).unwrap().points, &pts, kind);
+        assert_bits(
+            &read_cloud(&path, &ReadOptions::default()).unwrap().points,
+            &pts,
+            kind,
+        );
     }
     // The compressor does compress (the raw data is 24 bytes a point).
     let comp = write_pcd_to_bytes(&pts, PcdEncoding::BinaryCompressed);
@@ -104,20 +108,34 @@ fn pcd_all_encodings() {
 #[test]
 fn npy_round_trip_and_empty() {
     let pts = awkward();
-    let c = read_cloud_bytes(&write_npy_to_bytes(&pts), CloudFormat::Npy, &ReadOptions::default())
-        .unwrap();
+    let c = read_cloud_bytes(
+        &write_npy_to_bytes(&pts),
+        CloudFormat::Npy,
+        &ReadOptions::default(),
+    )
+    .unwrap();
     assert_bits(&c.points, &pts, "npy");
     let path = tmp("cloud.npy");
     write_npy(&path, &pts).unwrap();
-    assert_bits(&read_cloud(&path, &ReadOptions::default()).unwrap().points, &pts, "npy file");
+    assert_bits(
+        &read_cloud(&path, &ReadOptions::default()).unwrap().points,
+        &pts,
+        "npy file",
+    );
     // The data starts on a 64-byte boundary, as numpy writes it.
     let b = write_npy_to_bytes(&pts);
     assert_eq!((b.len() - 24 * pts.len()) % 64, 0);
     // Empty clouds round-trip through every writer.
     for (bytes, f) in [
         (write_npy_to_bytes(&[]), CloudFormat::Npy),
-        (write_ply_to_bytes(&[], PlyEncoding::Ascii), CloudFormat::Ply),
-        (write_pcd_to_bytes(&[], PcdEncoding::BinaryCompressed), CloudFormat::Pcd),
+        (
+            write_ply_to_bytes(&[], PlyEncoding::Ascii),
+            CloudFormat::Ply,
+        ),
+        (
+            write_pcd_to_bytes(&[], PcdEncoding::BinaryCompressed),
+            CloudFormat::Pcd,
+        ),
     ] {
         let c = read_cloud_bytes(&bytes, f, &ReadOptions::default()).unwrap();
         assert!(c.is_empty(), "{f}");
@@ -130,7 +148,11 @@ fn format_from_magic_bytes_when_extension_says_nothing() {
     for (bytes, name, src) in [
         (write_npy_to_bytes(&pts), "a", "npy"),
         (write_ply_to_bytes(&pts, PlyEncoding::Ascii), "b.dat", "ply"),
-        (write_pcd_to_bytes(&pts, PcdEncoding::Binary), "c.xyz", "pcd"),
+        (
+            write_pcd_to_bytes(&pts, PcdEncoding::Binary),
+            "c.xyz",
+            "pcd",
+        ),
     ] {
         let path = tmp(name);
         std::fs::write(&path, &bytes).unwrap();
@@ -200,7 +222,12 @@ fn foxglove_pointcloud(pts: &[Point3<f64>], pose: &Isometry3<f64>) -> Vec<u8> {
     bytes_field(&mut m, 3, &p);
     key(&mut m, 4, 5);
     m.extend_from_slice(&32u32.to_le_bytes());
-    for (name, offset, ty) in [("intensity", 0u32, 1u64), ("x", 8, 8), ("y", 16, 8), ("z", 24, 8)] {
+    for (name, offset, ty) in [
+        ("intensity", 0u32, 1u64),
+        ("x", 8, 8),
+        ("y", 16, 8),
+        ("z", 24, 8),
+    ] {
         let mut f = Vec::new();
         bytes_field(&mut f, 1, name.as_bytes());
         key(&mut f, 2, 5);
@@ -236,8 +263,12 @@ fn foxglove_protobuf_pose_is_applied() {
         .add_schema("foxglove.PointCloud", "protobuf", b"(descriptor omitted)")
         .unwrap();
     let other = w.add_schema("foxglove.Log", "protobuf", b"").unwrap();
-    let log = w.add_channel(other, "/log", "protobuf", &BTreeMap::new()).unwrap();
-    let cid = w.add_channel(sid, "/points", "protobuf", &BTreeMap::new()).unwrap();
+    let log = w
+        .add_channel(other, "/log", "protobuf", &BTreeMap::new())
+        .unwrap();
+    let cid = w
+        .add_channel(sid, "/points", "protobuf", &BTreeMap::new())
+        .unwrap();
     let header = |channel_id, sequence| mcap::records::MessageHeader {
         channel_id,
         sequence,

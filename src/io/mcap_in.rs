@@ -594,3 +594,148 @@ fn foxglove_cloud(m: Foxglove, opts: &ReadOptions) -> Result<PointCloud, IoError
         viewpoint: None,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::cdr::{encode_pointcloud2, PointCloud2, PointField};
+
+    fn field(name: &str, offset: u32, datatype: u8) -> PointField {
+        PointField {
+            name: name.into(),
+            offset,
+            datatype,
+            count: 1,
+        }
+    }
+
+    fn cloud2(
+        fields: Vec<PointField>,
+        w: u32,
+        h: u32,
+        step: u32,
+        row: u32,
+        data: &[u8],
+    ) -> Vec<u8> {
+        encode_pointcloud2(&PointCloud2 {
+            sec: 3,
+            nanosec: 4,
+            frame_id: String::new(),
+            height: h,
+            width: w,
+            fields,
+            is_bigendian: false,
+            point_step: step,
+            row_step: row,
+            data,
+        })
+    }
+
+    fn xyz() -> Vec<PointField> {
+        vec![field("x", 0, 7), field("y", 4, 7), field("z", 8, 7)]
+    }
+
+    #[test]
+    fn pointcloud2_checks() {
+        let o = ReadOptions::default();
+        let data: Vec<u8> = [1.0f32, 2.0, 3.0, 4.0, 5.0, 6.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let ok = ros2_cloud(&cloud2(xyz(), 2, 1, 12, 24, &data), &o).unwrap();
+        assert_eq!(ok.points[1], Point3::new(4.0, 5.0, 6.0));
+        assert_eq!(ok.frame_id, None);
+        assert_eq!(ok.stamp_ns, Some(3_000_000_004));
+        let e = ros2_cloud(&cloud2(xyz(), 2, 1, 12, 24, &data[..23]), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let e = ros2_cloud(&cloud2(xyz(), 2, 1, 12, 20, &data), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let e = ros2_cloud(&cloud2(xyz(), 2, 1, 8, 24, &data), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let mut f = xyz();
+        f[0].datatype = 3;
+        let e = ros2_cloud(&cloud2(f, 2, 1, 12, 24, &data), &o);
+        assert!(matches!(e, Err(IoError::Unsupported { .. })), "{e:?}");
+        let e = ros2_cloud(&cloud2(xyz()[..2].to_vec(), 2, 1, 12, 24, &data), &o);
+        assert!(
+            matches!(e, Err(IoError::MissingField { ref field, .. }) if field == "z"),
+            "{e:?}"
+        );
+        let e = ros2_cloud(&cloud2(xyz(), u32::MAX, u32::MAX, 12, 24, &data), &o);
+        assert!(matches!(e, Err(IoError::TooLarge { .. })), "{e:?}");
+        // an empty cloud is fine
+        let e = ros2_cloud(&cloud2(xyz(), 0, 0, 12, 0, &[]), &o).unwrap();
+        assert!(e.is_empty());
+    }
+
+    fn fox(stride: u64, data: Vec<u8>) -> Foxglove {
+        Foxglove {
+            stamp_ns: None,
+            frame_id: "f".into(),
+            pose: Some(([0.0; 3], Some([0.0; 4]))),
+            point_stride: stride,
+            fields: ["x", "y", "z"]
+                .iter()
+                .enumerate()
+                .map(|(i, n)| (n.to_string(), 4 * i as u64, Some(Scalar::F32)))
+                .collect(),
+            data,
+        }
+    }
+
+    #[test]
+    fn foxglove_checks() {
+        let o = ReadOptions::default();
+        let data: Vec<u8> = [1.0f32, 2.0, 3.0]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        // A zero quaternion is taken as the identity.
+        let c = foxglove_cloud(fox(12, data.clone()), &o).unwrap();
+        assert_eq!(c.points, [Point3::new(1.0, 2.0, 3.0)]);
+        let e = foxglove_cloud(fox(0, data.clone()), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let e = foxglove_cloud(fox(5, data.clone()), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let e = foxglove_cloud(fox(4, data.clone()), &o);
+        assert!(matches!(e, Err(IoError::Malformed { .. })), "{e:?}");
+        let mut m = fox(12, data.clone());
+        m.fields[1].2 = Some(Scalar::U8);
+        let e = foxglove_cloud(m, &o);
+        assert!(matches!(e, Err(IoError::Unsupported { .. })), "{e:?}");
+        let mut m = fox(12, data);
+        m.pose = Some(([f64::NAN, 0.0, 0.0], None));
+        assert!(foxglove_cloud(m, &o).is_err());
+    }
+
+    #[test]
+    fn foxglove_json_variants() {
+        let json = br#"{"frame_id": "c", "point_stride": 12,
+            "fields": [{"name": "x", "offset": 0, "type": "FLOAT32"},
+                       {"name": "y", "offset": 4, "type": 7},
+                       {"name": "z", "offset": 8, "type": 7}],
+            "data": "AACAPwAAAEAAAEBA"}"#;
+        let m = foxglove_from_json(json).unwrap();
+        let c = foxglove_cloud(m, &ReadOptions::default()).unwrap();
+        assert_eq!(c.points, [Point3::new(1.0, 2.0, 3.0)]);
+        assert_eq!(c.stamp_ns, None);
+        let bad64 = br#"{"point_stride": 12, "fields": [], "data": "@@@"}"#;
+        assert!(matches!(
+            foxglove_from_json(bad64),
+            Err(IoError::Malformed { .. })
+        ));
+        assert!(foxglove_from_json(b"{").is_err());
+        assert!(foxglove_from_json(br#"{"fields": [], "data": ""}"#).is_err());
+    }
+
+    #[test]
+    fn protobuf_wrong_wire_types_are_errors() {
+        // frame_id (field 2) as a varint
+        assert!(foxglove_from_protobuf(&[0x10, 0x01]).is_err());
+        // data (field 6) with a length past the end
+        assert!(foxglove_from_protobuf(&[0x32, 0x05, 1, 2]).is_err());
+        // unknown fields skipped, empty message: no points
+        let m = foxglove_from_protobuf(&[0x78, 0x01]).unwrap();
+        assert!(m.data.is_empty());
+    }
+}

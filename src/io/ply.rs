@@ -162,6 +162,26 @@ impl Body<'_> {
         }
     }
 
+    /// Skips all records of an element.
+    fn skip_element(&mut self, e: &Element) -> Result<(), IoError> {
+        if e.props.is_empty() {
+            return Ok(());
+        }
+        // Every record consumes input, so a lying count ends in a truncation error.
+        for _ in 0..e.count {
+            for p in &e.props {
+                match p {
+                    Prop::Scalar(_, s) => self.skip(*s, 1)?,
+                    Prop::List(ct, it) => {
+                        let k = self.list_len(*ct)?;
+                        self.skip(*it, k)?;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn list_len(&mut self, s: Scalar) -> Result<usize, IoError> {
         let v = self.value(s)?;
         if !(v >= 0.0 && v.fract() == 0.0 && v < 1e12) {
@@ -204,19 +224,8 @@ pub(crate) fn read(bytes: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoErr
         },
     };
     // Skip the elements before the vertices.
-    for e in elements[..vi].iter().filter(|e| !e.props.is_empty()) {
-        // Every record consumes input, so a lying count ends in a truncation error.
-        for _ in 0..e.count {
-            for p in &e.props {
-                match p {
-                    Prop::Scalar(_, s) => body.skip(*s, 1)?,
-                    Prop::List(ct, it) => {
-                        let k = body.list_len(*ct)?;
-                        body.skip(*it, k)?;
-                    }
-                }
-            }
-        }
+    for e in &elements[..vi] {
+        body.skip_element(e)?;
     }
     // Each vertex takes at least one byte (binary) or two (ascii): bound the
     // allocation by what the body can hold.
@@ -238,6 +247,11 @@ pub(crate) fn read(bytes: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoErr
             }
         }
         points.push(Point3::new(v[0], v[1], v[2]));
+    }
+    // Read through the elements after the vertices too (faces...), so that a
+    // truncated file is reported rather than silently accepted.
+    for e in &elements[vi + 1..] {
+        body.skip_element(e)?;
     }
     let kind = match encoding {
         PlyEncoding::Ascii => "ascii",

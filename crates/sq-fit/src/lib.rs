@@ -10,10 +10,12 @@
 //! - [`chamfer_distance`]: symmetric mean nearest-neighbour distance of two clouds.
 //! - [`cloud::segment`]: preprocessing, table plane, clusters.
 //! - [`fit::fit`]: Levenberg–Marquardt superquadric fit ([`fit::FitOptions`]).
+//! - [`camera::VirtualCamera`]: ray-cast partial views with Kinect noise.
 //! - [`TriMesh`]: triangle meshes (STL loading).
 
 #![warn(missing_docs)]
 
+pub mod camera;
 pub mod cloud;
 mod error;
 pub mod fit;

@@ -23,12 +23,14 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod collision;
 mod error;
 pub mod frame;
 mod ik;
 mod model;
 mod urdf;
 
+pub use collision::{CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle};
 pub use error::{Error, Result};
 pub use frame::Frame;
 pub use ik::{IkOptions, IkSolution, IkStats};

@@ -86,6 +86,12 @@ pub enum IoError {
         /// The missing field.
         field: String,
     },
+    /// A recording could not be written.
+    #[error("cannot write the recording: {reason}")]
+    Write {
+        /// What failed.
+        reason: String,
+    },
     /// The file claims more points than [`ReadOptions::max_points`](super::ReadOptions::max_points).
     #[error("{format} data claims {claimed} points, more than the limit of {max}")]
     TooLarge {

@@ -7,6 +7,8 @@
 //! - [`list_topics`] / [`list_cloud_topics`] tell what an MCAP file holds.
 //! - [`write_ply`], [`write_pcd`], [`write_npy`] (and their `*_to_bytes` twins)
 //!   write clouds back.
+//! - [`SceneRecorder`] writes an MCAP recording for Foxglove: clouds, scene
+//!   entities (meshes, cubes, arrows, axes), frame transforms, joint states.
 //!
 //! Supported:
 //! - PLY: `ascii`, `binary_little_endian`, `binary_big_endian`; the `x y z`
@@ -45,6 +47,7 @@ mod cdr;
 mod error;
 mod lzf;
 mod mcap_in;
+mod mcap_out;
 mod npy;
 mod num;
 mod pcd;
@@ -53,6 +56,7 @@ mod protobuf;
 
 pub use error::IoError;
 pub use mcap_in::{list_cloud_topics, list_topics, TopicInfo};
+pub use mcap_out::{Primitive, Rgba, SceneEntity, SceneRecorder};
 pub use npy::{write_npy, write_npy_to_bytes};
 pub use pcd::{write_pcd, write_pcd_to_bytes, PcdEncoding};
 pub use ply::{write_ply, write_ply_to_bytes, write_ply_with, PlyEncoding};

@@ -1,0 +1,484 @@
+//! [`SceneRecorder`]: writes what the pipeline saw and planned as an MCAP file
+//! that Foxglove opens: `foxglove.PointCloud`, `foxglove.SceneUpdate` (meshes as
+//! triangle lists, cubes, arrows, axes), `foxglove.FrameTransform`, and a
+//! `sensor_msgs/msg/JointState`-shaped message, all JSON with `jsonschema`
+//! schemas.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::Path;
+
+use base64::Engine as _;
+use nalgebra::{Isometry3, Point3, Vector3};
+use serde_json::{json, Value};
+
+use super::IoError;
+
+/// An RGBA colour, components in `[0, 1]`.
+pub type Rgba = [f64; 4];
+
+/// One drawable part of a [`SceneEntity`], placed by its pose in the entity's frame.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Primitive {
+    /// A triangle mesh: `vertices` indexed by `triangles`.
+    Mesh {
+        /// Placement of the vertices.
+        pose: Isometry3<f64>,
+        /// The vertices.
+        vertices: Vec<Point3<f64>>,
+        /// Vertex indices, three per triangle.
+        triangles: Vec<[u32; 3]>,
+        /// The colour.
+        color: Rgba,
+    },
+    /// A box centred on its pose.
+    Cube {
+        /// Centre and orientation.
+        pose: Isometry3<f64>,
+        /// Edge lengths along the pose's x, y, z.
+        size: Vector3<f64>,
+        /// The colour.
+        color: Rgba,
+    },
+    /// An arrow from the pose's origin along its x axis.
+    Arrow {
+        /// Tail and direction (x axis).
+        pose: Isometry3<f64>,
+        /// Total length, head included.
+        length: f64,
+        /// Shaft diameter (the head is twice as wide).
+        diameter: f64,
+        /// The colour.
+        color: Rgba,
+    },
+    /// A coordinate frame: red x, green y, blue z arrows of the given length.
+    Axes {
+        /// The frame.
+        pose: Isometry3<f64>,
+        /// Arrow length.
+        length: f64,
+    },
+}
+
+/// A named group of primitives in one frame (a `foxglove.SceneEntity`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneEntity {
+    /// Identifier; a later entity with the same id replaces this one.
+    pub id: String,
+    /// The frame the primitives are expressed in.
+    pub frame_id: String,
+    /// What to draw.
+    pub primitives: Vec<Primitive>,
+}
+
+/// Writes an MCAP recording of clouds, scenes, transforms and joint states.
+///
+/// # Example
+/// ```
+/// use goalgrasp::io::{Primitive, SceneEntity, SceneRecorder};
+/// use nalgebra::{Isometry3, Point3};
+///
+/// let mut rec = SceneRecorder::new(std::io::Cursor::new(Vec::new()))?;
+/// rec.point_cloud("/cloud", 0, "camera", &[Point3::new(0.0, 0.0, 0.6)])?;
+/// rec.frame_transform("/tf", 0, "world", "camera", &Isometry3::identity())?;
+/// rec.scene("/scene", 0, &[SceneEntity {
+///     id: "grasp0".into(),
+///     frame_id: "world".into(),
+///     primitives: vec![Primitive::Axes { pose: Isometry3::identity(), length: 0.1 }],
+/// }])?;
+/// let bytes = rec.finish()?.into_inner();
+/// assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
+/// # Ok::<(), goalgrasp::io::IoError>(())
+/// ```
+pub struct SceneRecorder<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    /// schema name -> schema id
+    schemas: BTreeMap<&'static str, u16>,
+    /// (topic, schema name) -> channel id
+    channels: BTreeMap<(String, &'static str), u16>,
+    sequence: u32,
+}
+
+fn write_err(e: mcap::McapError) -> IoError {
+    IoError::Write {
+        reason: e.to_string(),
+    }
+}
+
+impl SceneRecorder<BufWriter<File>> {
+    /// Creates (or truncates) the file at `path`.
+    ///
+    /// # Errors
+    /// [`IoError::Io`] if the file cannot be created, [`IoError::Write`] if the
+    /// MCAP header cannot be written.
+    pub fn create(path: &Path) -> Result<Self, IoError> {
+        let f = File::create(path).map_err(|source| IoError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        SceneRecorder::new(BufWriter::new(f))
+    }
+}
+
+impl<W: Write + Seek> SceneRecorder<W> {
+    /// Starts a recording into `w`.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if the MCAP header cannot be written.
+    pub fn new(w: W) -> Result<Self, IoError> {
+        let opts = mcap::WriteOptions::new()
+            .library(concat!("goalgrasp ", env!("CARGO_PKG_VERSION")))
+            .compression(Some(mcap::Compression::Zstd));
+        Ok(SceneRecorder {
+            writer: opts.create(w).map_err(write_err)?,
+            schemas: BTreeMap::new(),
+            channels: BTreeMap::new(),
+            sequence: 0,
+        })
+    }
+
+    fn write(
+        &mut self,
+        topic: &str,
+        schema: &'static str,
+        stamp_ns: u64,
+        msg: &Value,
+    ) -> Result<(), IoError> {
+        let schema_id = match self.schemas.get(schema) {
+            Some(&id) => id,
+            None => {
+                let data = schema_json(schema).to_string();
+                let id = self
+                    .writer
+                    .add_schema(schema, "jsonschema", data.as_bytes())
+                    .map_err(write_err)?;
+                self.schemas.insert(schema, id);
+                id
+            }
+        };
+        let key = (topic.to_owned(), schema);
+        let channel_id = match self.channels.get(&key) {
+            Some(&id) => id,
+            None => {
+                let id = self
+                    .writer
+                    .add_channel(schema_id, topic, "json", &BTreeMap::new())
+                    .map_err(write_err)?;
+                self.channels.insert(key, id);
+                id
+            }
+        };
+        let data = serde_json::to_vec(msg).map_err(|e| IoError::Write {
+            reason: e.to_string(),
+        })?;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: stamp_ns,
+            publish_time: stamp_ns,
+        };
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(&header, &data)
+            .map_err(write_err)
+    }
+
+    /// Logs a `foxglove.PointCloud` of float64 `x y z` (exact), identity pose.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails.
+    pub fn point_cloud(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        frame_id: &str,
+        points: &[Point3<f64>],
+    ) -> Result<(), IoError> {
+        let mut data = Vec::with_capacity(24 * points.len());
+        for p in points {
+            for c in p.coords.iter() {
+                data.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        let fields: Vec<Value> = ["x", "y", "z"]
+            .iter()
+            .enumerate()
+            .map(|(i, n)| json!({"name": n, "offset": 8 * i, "type": 8}))
+            .collect();
+        let msg = json!({
+            "timestamp": stamp(stamp_ns),
+            "frame_id": frame_id,
+            "pose": pose(&Isometry3::identity()),
+            "point_stride": 24,
+            "fields": fields,
+            "data": base64::engine::general_purpose::STANDARD.encode(&data),
+        });
+        self.write(topic, "foxglove.PointCloud", stamp_ns, &msg)
+    }
+
+    /// Logs a `foxglove.FrameTransform`: `child` placed in `parent` by `pose`.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails.
+    pub fn frame_transform(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        parent: &str,
+        child: &str,
+        pose: &Isometry3<f64>,
+    ) -> Result<(), IoError> {
+        let q = pose.rotation.quaternion();
+        let t = pose.translation.vector;
+        let msg = json!({
+            "timestamp": stamp(stamp_ns),
+            "parent_frame_id": parent,
+            "child_frame_id": child,
+            "translation": {"x": t.x, "y": t.y, "z": t.z},
+            "rotation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+        });
+        self.write(topic, "foxglove.FrameTransform", stamp_ns, &msg)
+    }
+
+    /// Logs a `foxglove.SceneUpdate` with the given entities.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails.
+    pub fn scene(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        entities: &[SceneEntity],
+    ) -> Result<(), IoError> {
+        let entities: Vec<Value> = entities.iter().map(|e| entity(e, stamp_ns)).collect();
+        let msg = json!({"deletions": [], "entities": entities});
+        self.write(topic, "foxglove.SceneUpdate", stamp_ns, &msg)
+    }
+
+    /// Logs joint positions as a `sensor_msgs/msg/JointState`-shaped JSON message.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails or `names` and `positions` differ in length.
+    pub fn joint_state(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        names: &[&str],
+        positions: &[f64],
+    ) -> Result<(), IoError> {
+        if names.len() != positions.len() {
+            return Err(IoError::Write {
+                reason: format!(
+                    "joint state with {} names but {} positions",
+                    names.len(),
+                    positions.len()
+                ),
+            });
+        }
+        let msg = json!({
+            "header": {
+                "stamp": {"sec": stamp_ns / 1_000_000_000, "nanosec": stamp_ns % 1_000_000_000},
+                "frame_id": "",
+            },
+            "name": names,
+            "position": positions,
+            "velocity": [],
+            "effort": [],
+        });
+        self.write(topic, "sensor_msgs/msg/JointState", stamp_ns, &msg)
+    }
+
+    /// Writes the summary and footer and returns the underlying writer.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails.
+    pub fn finish(mut self) -> Result<W, IoError> {
+        self.writer.finish().map_err(write_err)?;
+        Ok(self.writer.into_inner())
+    }
+}
+
+fn stamp(ns: u64) -> Value {
+    json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
+}
+
+fn pose(p: &Isometry3<f64>) -> Value {
+    let q = p.rotation.quaternion();
+    let t = p.translation.vector;
+    json!({
+        "position": {"x": t.x, "y": t.y, "z": t.z},
+        "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+    })
+}
+
+fn color(c: &Rgba) -> Value {
+    json!({"r": c[0], "g": c[1], "b": c[2], "a": c[3]})
+}
+
+fn arrow(pose_: &Isometry3<f64>, length: f64, diameter: f64, c: &Rgba) -> Value {
+    let head = (0.25 * length).min(4.0 * diameter.max(1e-9));
+    json!({
+        "pose": pose(pose_),
+        "shaft_length": (length - head).max(0.0),
+        "shaft_diameter": diameter,
+        "head_length": head,
+        "head_diameter": 2.0 * diameter,
+        "color": color(c),
+    })
+}
+
+fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
+    let (mut arrows, mut cubes, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
+    for p in &e.primitives {
+        match p {
+            Primitive::Mesh {
+                pose: pz,
+                vertices,
+                triangles: tris,
+                color: c,
+            } => {
+                let points: Vec<Value> = vertices
+                    .iter()
+                    .map(|v| json!({"x": v.x, "y": v.y, "z": v.z}))
+                    .collect();
+                let indices: Vec<u32> = tris.iter().flatten().copied().collect();
+                triangles.push(json!({
+                    "pose": pose(pz),
+                    "points": points,
+                    "color": color(c),
+                    "colors": [],
+                    "indices": indices,
+                }))
+            }
+            Primitive::Cube {
+                pose: pz,
+                size,
+                color: c,
+            } => cubes.push(json!({
+                "pose": pose(pz),
+                "size": {"x": size.x, "y": size.y, "z": size.z},
+                "color": color(c),
+            })),
+            Primitive::Arrow {
+                pose: pz,
+                length,
+                diameter,
+                color: c,
+            } => arrows.push(arrow(pz, *length, *diameter, c)),
+            Primitive::Axes { pose: pz, length } => {
+                // x as is; y and z by turning the arrow's x axis onto them.
+                let turn_y = nalgebra::UnitQuaternion::from_axis_angle(
+                    &Vector3::z_axis(),
+                    std::f64::consts::FRAC_PI_2,
+                );
+                let turn_z = nalgebra::UnitQuaternion::from_axis_angle(
+                    &Vector3::y_axis(),
+                    -std::f64::consts::FRAC_PI_2,
+                );
+                let d = 0.05 * length;
+                arrows.push(arrow(pz, *length, d, &[1.0, 0.0, 0.0, 1.0]));
+                arrows.push(arrow(
+                    &(pz * Isometry3::from_parts(Default::default(), turn_y)),
+                    *length,
+                    d,
+                    &[0.0, 1.0, 0.0, 1.0],
+                ));
+                arrows.push(arrow(
+                    &(pz * Isometry3::from_parts(Default::default(), turn_z)),
+                    *length,
+                    d,
+                    &[0.0, 0.0, 1.0, 1.0],
+                ));
+            }
+        }
+    }
+    json!({
+        "timestamp": stamp(stamp_ns),
+        "frame_id": e.frame_id,
+        "id": e.id,
+        "lifetime": {"sec": 0, "nsec": 0},
+        "frame_locked": false,
+        "metadata": [],
+        "arrows": arrows,
+        "cubes": cubes,
+        "spheres": [],
+        "cylinders": [],
+        "lines": [],
+        "triangles": triangles,
+        "texts": [],
+        "models": [],
+    })
+}
+
+/// Trimmed JSON schemas of the messages written (after foxglove's
+/// `schemas/jsonschema`; Foxglove picks the panel by the schema name).
+fn schema_json(name: &str) -> Value {
+    let time = json!({"type": "object", "properties": {
+        "sec": {"type": "integer", "minimum": 0}, "nsec": {"type": "integer", "minimum": 0}}});
+    let vec3 = json!({"type": "object", "properties": {
+        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}}});
+    let quat = json!({"type": "object", "properties": {
+        "x": {"type": "number"}, "y": {"type": "number"}, "z": {"type": "number"}, "w": {"type": "number"}}});
+    let pose = json!({"type": "object", "properties": {"position": vec3, "orientation": quat}});
+    let color = json!({"type": "object", "properties": {
+        "r": {"type": "number"}, "g": {"type": "number"}, "b": {"type": "number"}, "a": {"type": "number"}}});
+    let obj = |props: Value| json!({"title": name, "type": "object", "properties": props});
+    match name {
+        "foxglove.PointCloud" => obj(json!({
+            "timestamp": time, "frame_id": {"type": "string"}, "pose": pose,
+            "point_stride": {"type": "integer", "minimum": 0},
+            "fields": {"type": "array", "items": {"type": "object", "properties": {
+                "name": {"type": "string"}, "offset": {"type": "integer", "minimum": 0},
+                "type": {"type": "integer", "description":
+                    "0 UNKNOWN 1 UINT8 2 INT8 3 UINT16 4 INT16 5 UINT32 6 INT32 7 FLOAT32 8 FLOAT64"}}}},
+            "data": {"type": "string", "contentEncoding": "base64"},
+        })),
+        "foxglove.FrameTransform" => obj(json!({
+            "timestamp": time, "parent_frame_id": {"type": "string"},
+            "child_frame_id": {"type": "string"}, "translation": vec3, "rotation": quat,
+        })),
+        "foxglove.SceneUpdate" => {
+            let arr = |items: Value| json!({"type": "array", "items": items});
+            let prim = |extra: Value| {
+                let mut p = json!({"pose": pose, "color": color});
+                if let (Some(m), Some(e)) = (p.as_object_mut(), extra.as_object()) {
+                    m.extend(e.clone());
+                }
+                json!({"type": "object", "properties": p})
+            };
+            obj(json!({
+                "deletions": arr(json!({"type": "object", "properties": {
+                    "timestamp": time, "type": {"type": "integer"}, "id": {"type": "string"}}})),
+                "entities": arr(json!({"type": "object", "properties": {
+                    "timestamp": time, "frame_id": {"type": "string"}, "id": {"type": "string"},
+                    "lifetime": time, "frame_locked": {"type": "boolean"},
+                    "metadata": arr(json!({"type": "object"})),
+                    "arrows": arr(prim(json!({"shaft_length": {"type": "number"},
+                        "shaft_diameter": {"type": "number"}, "head_length": {"type": "number"},
+                        "head_diameter": {"type": "number"}}))),
+                    "cubes": arr(prim(json!({"size": vec3}))),
+                    "spheres": arr(prim(json!({"size": vec3}))),
+                    "cylinders": arr(json!({"type": "object"})),
+                    "lines": arr(json!({"type": "object"})),
+                    "triangles": arr(prim(json!({"points": arr(vec3.clone()),
+                        "colors": arr(color.clone()),
+                        "indices": arr(json!({"type": "integer", "minimum": 0}))}))),
+                    "texts": arr(json!({"type": "object"})),
+                    "models": arr(json!({"type": "object"})),
+                }})),
+            }))
+        }
+        _ => obj(json!({
+            "header": {"type": "object", "properties": {
+                "stamp": {"type": "object", "properties": {
+                    "sec": {"type": "integer"}, "nanosec": {"type": "integer"}}},
+                "frame_id": {"type": "string"}}},
+            "name": {"type": "array", "items": {"type": "string"}},
+            "position": {"type": "array", "items": {"type": "number"}},
+            "velocity": {"type": "array", "items": {"type": "number"}},
+            "effort": {"type": "array", "items": {"type": "number"}},
+        })),
+    }
+}

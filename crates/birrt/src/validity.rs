@@ -1,0 +1,37 @@
+//! The two traits the planner is generic over: configuration validity and goal sampling.
+
+use rand::RngCore;
+
+/// Validity of configurations (collision-free, within any extra constraint).
+///
+/// Implemented by the collision world of `goalgrasp-kinematics` and by test spaces. The planner
+/// calls [`Validity::scratch`] once per planning call (per thread) and passes that scratch to
+/// every check, so an implementation keeps its buffers there and allocates nothing per check.
+/// Joint limits are checked by the planner; `is_valid` is only called within them.
+pub trait Validity: Sync {
+    /// Per-thread buffers.
+    type Scratch: Send;
+    /// Fresh per-thread buffers.
+    fn scratch(&self) -> Self::Scratch;
+    /// Whether `q` is valid (e.g. collision-free).
+    fn is_valid(&self, scratch: &mut Self::Scratch, q: &[f64]) -> bool;
+    /// Why `q` is invalid, for error messages (e.g. `"panda_link5 vs table"`); `None` if valid or
+    /// unknown. Called only on error paths, so it may be slow.
+    fn explain(&self, scratch: &mut Self::Scratch, q: &[f64]) -> Option<String> {
+        let _ = (scratch, q);
+        None
+    }
+}
+
+/// A source of goal configurations, e.g. IK solutions of a goal pose from random seeds.
+///
+/// Used by the IK-BiRRT goal tree: with probability
+/// [`PlannerOptions::goal_sample_probability`](crate::PlannerOptions::goal_sample_probability)
+/// an iteration draws a goal, and a valid draw becomes a new root of the goal tree.
+pub trait GoalSampler: Sync {
+    /// Writes a goal configuration into `out` and returns `true`, or returns `false` if this
+    /// draw found none (e.g. IK did not converge). Use `rng` for all randomness so that a
+    /// plan is reproducible from its seed. The planner checks the limits and the validity of
+    /// what is returned.
+    fn sample(&self, rng: &mut dyn RngCore, out: &mut [f64]) -> bool;
+}

@@ -29,6 +29,9 @@ pub struct IkOptions {
     pub seed: u64,
     /// Weight of the orientation error (metres per radian) in the damped step.
     pub rotation_weight: f64,
+    /// A joint held at its initial value (the redundancy parameter of a 7-DOF
+    /// arm, swept by the IK sampler); `None` moves every joint.
+    pub locked_joint: Option<usize>,
 }
 
 impl Default for IkOptions {
@@ -41,6 +44,7 @@ impl Default for IkOptions {
             max_time: None,
             seed: 0,
             rotation_weight: 0.5,
+            locked_joint: None,
         }
     }
 }
@@ -180,6 +184,10 @@ impl Model {
         let mut scratch = std::mem::replace(&mut data.ik, IkScratch::new(0));
         scratch.q.copy_from_slice(init);
         self.clamp(&mut scratch.q);
+        let locked = opts
+            .locked_joint
+            .filter(|&k| k < n)
+            .map(|k| (k, scratch.q[k]));
         let mut total = 0usize;
         let mut restarts = 0usize;
         let mut best_cost = f64::INFINITY;
@@ -223,6 +231,9 @@ impl Model {
                         jac[(r, c)] *= w;
                     }
                 }
+                if let Some((k, _)) = locked {
+                    jac.column_mut(k).fill(0.0);
+                }
                 let mut a = Matrix6::<f64>::zeros();
                 for c in 0..n {
                     let col = jac.fixed_view::<6, 1>(0, c);
@@ -263,6 +274,9 @@ impl Model {
             }
             restarts += 1;
             self.random_configuration(rng, &mut scratch.q);
+            if let Some((k, v)) = locked {
+                scratch.q[k] = v;
+            }
         }
         if converged {
             // scratch.q holds the solution

@@ -28,6 +28,7 @@ mod error;
 pub mod frame;
 mod ik;
 mod model;
+mod sampler;
 mod urdf;
 
 pub use collision::{CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle};
@@ -35,6 +36,7 @@ pub use error::{Error, Result};
 pub use frame::Frame;
 pub use ik::{IkOptions, IkSolution, IkStats};
 pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Data, Model};
+pub use sampler::{pose_seed, IkSet, SamplerOptions, Situated};
 pub use urdf::{
     read_stl_vertices, CollisionGeometry, JointInfo, JointKind, LinkInfo, PackageRoots,
     RobotDescription, Shape,

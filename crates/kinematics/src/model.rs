@@ -475,7 +475,9 @@ fn reach_bound(joints: &[ChainJoint], tool: &Frame) -> f64 {
         .map(|j| j.lower.abs().max(j.upper.abs()))
         .filter(|v| v.is_finite())
         .sum();
-    let unbounded = joints.iter().any(|j| j.kind == JointKind::Prismatic && !(j.lower.is_finite() && j.upper.is_finite()));
+    let unbounded = joints
+        .iter()
+        .any(|j| j.kind == JointKind::Prismatic && !(j.lower.is_finite() && j.upper.is_finite()));
     if unbounded {
         f64::INFINITY
     } else {

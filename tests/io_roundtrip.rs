@@ -258,37 +258,45 @@ fn foxglove_protobuf_pose_is_applied() {
         Translation3::new(0.5, -1.0, 2.0),
         UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2),
     );
-    let mut w = mcap::Writer::new(Cursor::new(Vec::new())).unwrap();
-    let sid = w
-        .add_schema("foxglove.PointCloud", "protobuf", b"(descriptor omitted)")
-        .unwrap();
-    let other = w.add_schema("foxglove.Log", "protobuf", b"").unwrap();
-    let log = w
-        .add_channel(other, "/log", "protobuf", &BTreeMap::new())
-        .unwrap();
-    let cid = w
-        .add_channel(sid, "/points", "protobuf", &BTreeMap::new())
-        .unwrap();
-    let header = |channel_id, sequence| mcap::records::MessageHeader {
-        channel_id,
-        sequence,
-        log_time: 5,
-        publish_time: 5,
-    };
-    w.write_to_known_channel(&header(log, 0), b"").unwrap();
-    w.write_to_known_channel(&header(cid, 0), &foxglove_pointcloud(&pts, &pose))
-        .unwrap();
-    w.finish().unwrap();
-    let bytes = w.into_inner().into_inner();
+    // Chunked (zstd, the default), chunked lz4, and plain records without chunks.
+    let options = [
+        mcap::WriteOptions::new(),
+        mcap::WriteOptions::new().compression(Some(mcap::Compression::Lz4)),
+        mcap::WriteOptions::new().use_chunks(false),
+    ];
+    for opts in options {
+        let mut w = opts.create(Cursor::new(Vec::new())).unwrap();
+        let sid = w
+            .add_schema("foxglove.PointCloud", "protobuf", b"(descriptor omitted)")
+            .unwrap();
+        let other = w.add_schema("foxglove.Log", "protobuf", b"").unwrap();
+        let log = w
+            .add_channel(other, "/log", "protobuf", &BTreeMap::new())
+            .unwrap();
+        let cid = w
+            .add_channel(sid, "/points", "protobuf", &BTreeMap::new())
+            .unwrap();
+        let header = |channel_id, sequence| mcap::records::MessageHeader {
+            channel_id,
+            sequence,
+            log_time: 5,
+            publish_time: 5,
+        };
+        w.write_to_known_channel(&header(log, 0), b"").unwrap();
+        w.write_to_known_channel(&header(cid, 0), &foxglove_pointcloud(&pts, &pose))
+            .unwrap();
+        w.finish().unwrap();
+        let bytes = w.into_inner().into_inner();
 
-    let c = read_cloud_bytes(&bytes, CloudFormat::Mcap, &ReadOptions::default()).unwrap();
-    assert_eq!(c.source, "mcap /points foxglove.PointCloud #0");
-    assert_eq!(c.frame_id.as_deref(), Some("base_link"));
-    assert_eq!(c.stamp_ns, Some(1_700_000_123_000_000_042));
-    assert_eq!(c.len(), pts.len());
-    for (got, p) in c.points.iter().zip(&pts) {
-        // 90 degrees about z: (x, y, z) -> (-y, x, z), then the translation.
-        let want = Point3::new(-p.y + 0.5, p.x - 1.0, p.z + 2.0);
-        assert!((got - want).norm() < 1e-12, "{got} vs {want}");
+        let c = read_cloud_bytes(&bytes, CloudFormat::Mcap, &ReadOptions::default()).unwrap();
+        assert_eq!(c.source, "mcap /points foxglove.PointCloud #0");
+        assert_eq!(c.frame_id.as_deref(), Some("base_link"));
+        assert_eq!(c.stamp_ns, Some(1_700_000_123_000_000_042));
+        assert_eq!(c.len(), pts.len());
+        for (got, p) in c.points.iter().zip(&pts) {
+            // 90 degrees about z: (x, y, z) -> (-y, x, z), then the translation.
+            let want = Point3::new(-p.y + 0.5, p.x - 1.0, p.z + 2.0);
+            assert!((got - want).norm() < 1e-12, "{got} vs {want}");
+        }
     }
 }

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod demo;
+mod fit;
 mod kin;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -20,6 +21,8 @@ struct Cli {
 enum Command {
     /// Run the main job on the embedded default (robot + demo scene).
     Demo(demo::DemoArgs),
+    /// Fit a superquadric to the object in a cloud (PLY, PCD, NPY, MCAP).
+    Fit(fit::FitArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
     Urdf(kin::UrdfArgs),
     /// Forward kinematics: JSON array of joint vectors on stdin → poses, Jacobians, manipulability.
@@ -33,6 +36,7 @@ fn wants_json(cmd: &Command) -> bool {
     match cmd {
         Command::Urdf(_) | Command::Demo(_) => false,
         Command::Fk(a) => a.json,
+        Command::Fit(a) => a.json,
         Command::Ik(a) => a.json,
     }
 }
@@ -42,13 +46,18 @@ pub fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(2) } else { ExitCode::SUCCESS };
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
         }
     };
     let json = wants_json(&cli.command);
     let result = std::panic::catch_unwind(|| match &cli.command {
         Command::Demo(a) => demo::demo(a),
         Command::Urdf(a) => kin::urdf(a),
+        Command::Fit(a) => fit::fit(a),
         Command::Fk(a) => kin::fk(a),
         Command::Ik(a) => kin::ik(a),
     });
@@ -76,5 +85,6 @@ pub fn main() -> ExitCode {
 pub(crate) fn read_stdin_json<T: serde::de::DeserializeOwned>(what: &str) -> anyhow::Result<T> {
     let mut s = String::new();
     std::io::stdin().read_to_string(&mut s)?;
-    serde_json::from_str(&s).map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
+    serde_json::from_str(&s)
+        .map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
 }

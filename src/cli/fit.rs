@@ -1,0 +1,110 @@
+//! `goalgrasp fit CLOUD`: one superquadric from one depth view.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use nalgebra::Point3;
+use serde_json::json;
+
+use goalgrasp::io::{read_cloud, ReadOptions};
+use goalgrasp::sq_fit::{recover, RecoverOptions};
+
+#[derive(Args, Debug)]
+pub struct FitArgs {
+    /// The cloud: PLY, PCD, NPY or MCAP, in any frame.
+    pub cloud: PathBuf,
+    /// Camera position in the cloud's frame (default: the file's viewpoint, else the origin,
+    /// which is right for clouds in the camera's optical frame).
+    #[arg(long, value_parser = parse_xyz)]
+    pub camera: Option<[f64; 3]>,
+    /// Do not mirror the view about a symmetry plane.
+    #[arg(long)]
+    pub no_mirror: bool,
+    /// Do not look for a table (cluster the whole cloud, fit unconstrained).
+    #[arg(long)]
+    pub no_table: bool,
+    /// MCAP topic (default: the first point-cloud topic).
+    #[arg(long)]
+    pub topic: Option<String>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{s}`: {e}"))?;
+    match v.as_slice() {
+        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok([*x, *y, *z]),
+        _ => Err(format!("`{s}` is not three finite numbers X,Y,Z")),
+    }
+}
+
+pub fn fit(a: &FitArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let cloud = read_cloud(
+        &a.cloud,
+        &ReadOptions {
+            topic: a.topic.clone(),
+            ..ReadOptions::default()
+        },
+    )
+    .with_context(|| a.cloud.display().to_string())?;
+    if cloud.is_empty() {
+        bail!("{}: the cloud has no points", a.cloud.display());
+    }
+    let camera = match (a.camera, cloud.viewpoint) {
+        (Some(c), _) => Point3::new(c[0], c[1], c[2]),
+        (None, Some(v)) => Point3::from(v.translation.vector),
+        (None, None) => Point3::origin(),
+    };
+    let opts = RecoverOptions {
+        mirror: !a.no_mirror,
+        use_table: !a.no_table,
+        ..RecoverOptions::default()
+    };
+    let r = recover(&cloud.points, camera, &opts)?;
+    let sq = &r.fit.superquadric;
+    let pose = goalgrasp::kinematics::Frame::from_isometry(&sq.pose).to_rows();
+    let out = json!({
+        "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
+        "epsilon": sq.epsilon,
+        "pose": pose,
+        "residual": r.fit.stats.residual,
+        "inlier_share": r.fit.stats.inlier_share,
+        "iterations": r.fit.stats.iterations,
+        "starts": r.fit.stats.starts,
+        "points_used": r.fit.stats.points_used,
+        "object_points": r.object_points.len(),
+        "dropped_nonfinite": r.dropped_nonfinite,
+        "table": r.table.map(|p| json!({"normal": [p.normal.x, p.normal.y, p.normal.z], "offset": p.offset})),
+        "mirrored": r.symmetry_plane.is_some(),
+        "clusters": 1 + r.other_clusters.len(),
+        "source": cloud.source,
+        "time_ms": t0.elapsed().as_secs_f64() * 1e3,
+        "fit_ms": r.timings.total.as_secs_f64() * 1e3,
+    });
+    if a.json {
+        println!("{out}");
+    } else {
+        println!(
+            "superquadric: scale [{:.4}, {:.4}, {:.4}] m, epsilon [{:.3}, {:.3}], centre [{:.4}, {:.4}, {:.4}]",
+            sq.scale.x, sq.scale.y, sq.scale.z, sq.epsilon[0], sq.epsilon[1], sq.pose.translation.x, sq.pose.translation.y, sq.pose.translation.z
+        );
+        println!(
+            "residual {:.2} mm over {} points ({} object points, {} non-finite dropped), {:.1} ms",
+            r.fit.stats.residual * 1e3,
+            r.fit.stats.points_used,
+            r.object_points.len(),
+            r.dropped_nonfinite,
+            t0.elapsed().as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}

@@ -114,6 +114,33 @@ impl RobotDescription {
     /// [`Error::UnknownLink`], [`Error::NotAChain`], [`Error::UnsupportedJoint`] for
     /// floating/planar/spherical joints on the path, [`Error::NoMovableJoint`].
     pub fn chain(&self, base: &str, tip: &str) -> Result<Model> {
+        self.chain_with_positions(base, tip, &[])
+    }
+
+    /// Cuts the chain `base → tip`, holding the joints that are not on it (the
+    /// other arm of a bimanual robot, the fingers) at the given positions by
+    /// name; unnamed ones stay at 0 clamped into their limits.
+    ///
+    /// # Errors
+    /// As [`RobotDescription::chain`], and [`Error::InvalidArgument`] for a
+    /// non-finite position.
+    pub fn chain_with_positions(
+        &self,
+        base: &str,
+        tip: &str,
+        positions: &[(String, f64)],
+    ) -> Result<Model> {
+        if let Some((n, _)) = positions.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(Error::InvalidArgument(format!(
+                "position of joint `{n}` is not finite"
+            )));
+        }
+        let held = |name: &str, lower: f64, upper: f64| {
+            positions.iter().find(|(n, _)| n == name).map_or_else(
+                || neutral(lower, upper),
+                |(_, v)| v.clamp(lower.min(upper), upper.max(lower)),
+            )
+        };
         let path = self.path(base, tip)?;
         let mut joints = Vec::new();
         let mut acc = Frame::identity();
@@ -179,12 +206,12 @@ impl RobotDescription {
                 }
                 let motion = match j.kind {
                     JointKind::Revolute | JointKind::Continuous => Frame {
-                        r: Frame::rotation(&j.axis, neutral(j.lower, j.upper)),
+                        r: Frame::rotation(&j.axis, held(&j.name, j.lower, j.upper)),
                         p: Vector3::zeros(),
                     },
                     JointKind::Prismatic => Frame {
                         r: nalgebra::Matrix3::identity(),
-                        p: j.axis.into_inner() * neutral(j.lower, j.upper),
+                        p: j.axis.into_inner() * held(&j.name, j.lower, j.upper),
                     },
                     _ => Frame::identity(),
                 };

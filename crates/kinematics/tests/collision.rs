@@ -389,3 +389,39 @@ fn bad_obstacles_are_errors() {
     )
     .is_err());
 }
+
+#[test]
+fn other_arm_is_held_at_given_positions() {
+    let urdf = std::fs::read_to_string(repo("assets/robots/bimanual.urdf")).unwrap();
+    let desc = RobotDescription::from_urdf_str(&urdf, &PackageRoots::default()).unwrap();
+    let right_ready = [0.9065, -1.4471, 0.8835, -2.4599, -0.5975, 1.6931, 1.5246];
+    let right = desc.chain("torso", "right_panda_hand_tcp").unwrap();
+    let names: Vec<(String, f64)> = right
+        .joint_names()
+        .iter()
+        .zip(right_ready)
+        .map(|(n, v)| (n.to_string(), v))
+        .collect();
+    let left = desc
+        .chain_with_positions("torso", "left_panda_hand_tcp", &names)
+        .unwrap();
+    let mut d = left.data();
+    let poses = left
+        .link_poses(&mut d, &[0.0, 0.0, 0.0, -1.5, 0.0, 1.5, 0.0])
+        .unwrap();
+    let held = poses
+        .iter()
+        .find(|(n, _)| n == "right_panda_hand_tcp")
+        .unwrap()
+        .1;
+    let mut dr = right.data();
+    let fk = right.fk(&mut dr, &right_ready).unwrap();
+    assert!((held.translation.vector - fk.translation.vector).norm() < 1e-12);
+    assert!(desc
+        .chain_with_positions(
+            "torso",
+            "left_panda_hand_tcp",
+            &[("right_panda_joint1".into(), f64::NAN)]
+        )
+        .is_err());
+}

@@ -66,6 +66,17 @@ fn record<W: std::io::Write + std::io::Seek>(
                         pose: Isometry3::translation(0.3, 0.0, 0.0),
                         length: 0.1,
                     },
+                    Primitive::Sphere {
+                        pose: Isometry3::translation(0.0, 0.5, 0.0),
+                        size: Vector3::new(0.05, 0.05, 0.05),
+                        color: [0.0, 0.0, 1.0, 0.3],
+                    },
+                    Primitive::LineStrip {
+                        pose: Isometry3::identity(),
+                        points: vec![Point3::origin(), Point3::new(0.1, 0.2, 0.3)],
+                        thickness: 0.005,
+                        color: [1.0, 1.0, 1.0, 1.0],
+                    },
                 ],
             },
         ],
@@ -113,6 +124,21 @@ fn recording_reads_back() {
         assert_eq!(schema.name, want);
         *counts.entry(m.channel.topic.clone()).or_default() += 1;
         let v: Value = serde_json::from_slice(&m.data).unwrap();
+        // Every key written is described by the schema (one level, and entities).
+        let props = s["properties"].as_object().unwrap();
+        for k in v.as_object().unwrap().keys() {
+            assert!(props.contains_key(k), "{want}: {k} not in the schema");
+        }
+        if let Some(ents) = v["entities"].as_array() {
+            let eprops = s["properties"]["entities"]["items"]["properties"]
+                .as_object()
+                .unwrap();
+            for e in ents {
+                for k in e.as_object().unwrap().keys() {
+                    assert!(eprops.contains_key(k), "entity key {k} not in the schema");
+                }
+            }
+        }
         match m.channel.topic.as_str() {
             "/scene" => scene = Some(v),
             "/tf" => tf = Some(v),
@@ -164,6 +190,10 @@ fn recording_reads_back() {
         o["z"].as_f64().unwrap(),
     ));
     assert!((q * Vector3::x() - Vector3::z()).norm() < 1e-12);
+    assert_eq!(ents[1]["spheres"][0]["size"]["x"], 0.05);
+    let line = &ents[1]["lines"][0];
+    assert_eq!(line["type"], 0);
+    assert_eq!(line["points"][1]["z"], 0.3);
     let a = &arrows[0];
     let total = a["shaft_length"].as_f64().unwrap() + a["head_length"].as_f64().unwrap();
     assert!((total - 0.2).abs() < 1e-12);

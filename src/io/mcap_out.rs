@@ -53,6 +53,26 @@ pub enum Primitive {
         /// The colour.
         color: Rgba,
     },
+    /// An ellipsoid centred on its pose.
+    Sphere {
+        /// Centre and orientation.
+        pose: Isometry3<f64>,
+        /// Diameters along the pose's x, y, z.
+        size: Vector3<f64>,
+        /// The colour.
+        color: Rgba,
+    },
+    /// A polyline through `points` (e.g. a planned end-effector path).
+    LineStrip {
+        /// Placement of the points.
+        pose: Isometry3<f64>,
+        /// The vertices, in order.
+        points: Vec<Point3<f64>>,
+        /// Line width in metres.
+        thickness: f64,
+        /// The colour.
+        color: Rgba,
+    },
     /// A coordinate frame: red x, green y, blue z arrows of the given length.
     Axes {
         /// The frame.
@@ -331,6 +351,7 @@ fn arrow(pose_: &Isometry3<f64>, length: f64, diameter: f64, c: &Rgba) -> Value 
 
 fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
     let (mut arrows, mut cubes, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut spheres, mut lines) = (Vec::new(), Vec::new());
     for p in &e.primitives {
         match p {
             Primitive::Mesh {
@@ -367,6 +388,36 @@ fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
                 diameter,
                 color: c,
             } => arrows.push(arrow(pz, *length, *diameter, c)),
+            Primitive::Sphere {
+                pose: pz,
+                size,
+                color: c,
+            } => spheres.push(json!({
+                "pose": pose(pz),
+                "size": {"x": size.x, "y": size.y, "z": size.z},
+                "color": color(c),
+            })),
+            Primitive::LineStrip {
+                pose: pz,
+                points,
+                thickness,
+                color: c,
+            } => {
+                let pts: Vec<Value> = points
+                    .iter()
+                    .map(|v| json!({"x": v.x, "y": v.y, "z": v.z}))
+                    .collect();
+                lines.push(json!({
+                    "type": 0,
+                    "pose": pose(pz),
+                    "thickness": thickness,
+                    "scale_invariant": false,
+                    "points": pts,
+                    "color": color(c),
+                    "colors": [],
+                    "indices": [],
+                }))
+            }
             Primitive::Axes { pose: pz, length } => {
                 // x as is; y and z by turning the arrow's x axis onto them.
                 let turn_y = nalgebra::UnitQuaternion::from_axis_angle(
@@ -403,9 +454,9 @@ fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
         "metadata": [],
         "arrows": arrows,
         "cubes": cubes,
-        "spheres": [],
+        "spheres": spheres,
         "cylinders": [],
-        "lines": [],
+        "lines": lines,
         "triangles": triangles,
         "texts": [],
         "models": [],
@@ -461,7 +512,11 @@ fn schema_json(name: &str) -> Value {
                     "cubes": arr(prim(json!({"size": vec3}))),
                     "spheres": arr(prim(json!({"size": vec3}))),
                     "cylinders": arr(json!({"type": "object"})),
-                    "lines": arr(json!({"type": "object"})),
+                    "lines": arr(prim(json!({"type": {"type": "integer",
+                            "description": "0 LINE_STRIP 1 LINE_LOOP 2 LINE_LIST"},
+                        "thickness": {"type": "number"}, "scale_invariant": {"type": "boolean"},
+                        "points": arr(vec3.clone()), "colors": arr(color.clone()),
+                        "indices": arr(json!({"type": "integer", "minimum": 0}))}))),
                     "triangles": arr(prim(json!({"points": arr(vec3.clone()),
                         "colors": arr(color.clone()),
                         "indices": arr(json!({"type": "integer", "minimum": 0}))}))),

@@ -10,3 +10,12 @@ pub const PANDA_ARM_SRDF: &str = include_str!("../assets/robots/panda_arm.srdf")
 pub const BIMANUAL_URDF: &str = include_str!("../assets/robots/bimanual.urdf");
 /// Disabled collision pairs of [`BIMANUAL_URDF`].
 pub const BIMANUAL_SRDF: &str = include_str!("../assets/robots/bimanual.srdf");
+/// The Franka hand (parallel jaw), as a grasp-gen hand description.
+pub const FRANKA_HAND_TOML: &str = include_str!("../assets/hands/franka_hand.toml");
+/// A Schunk SDH-like three-finger hand, as a grasp-gen hand description.
+pub const SCHUNK_SDH_TOML: &str = include_str!("../assets/hands/schunk_sdh.toml");
+/// The demo scene (`assets/scenes/demo.toml`): the bimanual robot at a table.
+pub const DEMO_SCENE_TOML: &str = include_str!("../assets/scenes/demo.toml");
+/// The demo recording (`assets/scenes/demo.mcap`): the demo scene seen by the
+/// virtual depth camera, one `foxglove.PointCloud` on `/camera/points`.
+pub const DEMO_MCAP: &[u8] = include_bytes!("../assets/scenes/demo.mcap");

@@ -15,4 +15,12 @@ pub use kinematics;
 pub use sq_fit;
 
 pub mod assets;
+mod error;
+pub mod scene;
+pub use error::Error;
+pub use scene::Scene;
 pub mod io;
+pub mod motion;
+pub mod pipeline;
+pub mod report;
+pub use pipeline::{Pipeline, Plan};

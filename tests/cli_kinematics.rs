@@ -10,20 +10,38 @@ fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    child.stdin.take().unwrap().write_all(stdin.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
     let out = child.wait_with_output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    )
 }
 
-const PANDA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robots/example-robot-data/robots/panda_description/urdf/panda.urdf");
-const ERD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/data/robots/example-robot-data");
+const PANDA: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/robots/example-robot-data/robots/panda_description/urdf/panda.urdf"
+);
+const ERD: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../shared/data/robots/example-robot-data"
+);
 
 #[test]
 fn urdf_prints_tree_and_chains() {
     let (code, out, err) = run(&["urdf", PANDA, "--package-root", ERD], "");
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("root Link: panda_link0"));
-    assert!(out.contains("panda_link0 -> panda_hand_tcp: 7 movable joints"), "{out}");
+    assert!(
+        out.contains("panda_link0 -> panda_hand_tcp: 7 movable joints"),
+        "{out}"
+    );
     assert!(!out.contains("warning"), "meshes should resolve: {out}");
 }
 
@@ -42,7 +60,18 @@ fn urdf_names_the_bad_element() {
 #[test]
 fn fk_json_matches_the_known_ready_pose() {
     let (code, out, err) = run(
-        &["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"],
+        &[
+            "fk",
+            "--urdf",
+            PANDA,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_hand_tcp",
+            "--package-root",
+            ERD,
+            "--json",
+        ],
         "[[0,-0.785,0,-2.356,0,1.571,0.785],[0,0,0,-1.5,0,1.5,0]]",
     );
     assert_eq!(code, 0, "{err}");
@@ -57,13 +86,37 @@ fn fk_json_matches_the_known_ready_pose() {
 
 #[test]
 fn ik_json_round_trips_through_fk() {
-    let fk_args = ["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"];
+    let fk_args = [
+        "fk",
+        "--urdf",
+        PANDA,
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_hand_tcp",
+        "--package-root",
+        ERD,
+        "--json",
+    ];
     let (_, out, _) = run(&fk_args, "[[0.3,-0.5,0.2,-2.0,0.1,1.8,0.5]]");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let pose = v[0]["pose"].to_string();
     let far = "[[1,0,0,5],[0,1,0,0],[0,0,1,0],[0,0,0,1]]";
     let (code, out, err) = run(
-        &["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--seed", "3", "--json"],
+        &[
+            "ik",
+            "--urdf",
+            PANDA,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_hand_tcp",
+            "--package-root",
+            ERD,
+            "--seed",
+            "3",
+            "--json",
+        ],
         &format!("[{pose},{far}]"),
     );
     assert_eq!(code, 0, "{err}");
@@ -82,7 +135,18 @@ fn ik_json_round_trips_through_fk() {
 
 #[test]
 fn bad_input_gives_one_line_json_error() {
-    let args = ["fk", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--package-root", ERD, "--json"];
+    let args = [
+        "fk",
+        "--urdf",
+        PANDA,
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_hand_tcp",
+        "--package-root",
+        ERD,
+        "--json",
+    ];
     for stdin in ["not json", "[[1,2,3]]", "[[0,0,0,null,0,0,0]]"] {
         let (code, out, err) = run(&args, stdin);
         assert_ne!(code, 0, "{stdin}");
@@ -90,13 +154,40 @@ fn bad_input_gives_one_line_json_error() {
         assert!(v["error"].as_str().is_some(), "{out}");
         assert!(err.starts_with("error: "));
     }
-    let (code, out, _) = run(&["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "nope", "--json"], "[]");
+    let (code, out, _) = run(
+        &[
+            "ik",
+            "--urdf",
+            PANDA,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "nope",
+            "--json",
+        ],
+        "[]",
+    );
     assert_ne!(code, 0);
     assert!(out.contains("nope"));
     let bad_pose = "[[[1,0.2,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]]";
-    let (code, out, _) = run(&["ik", "--urdf", PANDA, "--base", "panda_link0", "--tip", "panda_hand_tcp", "--json"], bad_pose);
+    let (code, out, _) = run(
+        &[
+            "ik",
+            "--urdf",
+            PANDA,
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_hand_tcp",
+            "--json",
+        ],
+        bad_pose,
+    );
     assert_ne!(code, 0);
-    assert!(out.contains("pose 0") && out.contains("orthonormal"), "{out}");
+    assert!(
+        out.contains("pose 0") && out.contains("orthonormal"),
+        "{out}"
+    );
 }
 
 #[test]

@@ -1,51 +1,86 @@
-//! `goalgrasp demo`: the main job on the embedded default.
+//! `goalgrasp demo`: the main job on the embedded default — the bundled robot,
+//! the demo scene and its bundled recording — writing JSON, MCAP and PNG.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
-use nalgebra::Isometry3;
 
-use goalgrasp::kinematics::{Frame, IkOptions, Model};
+use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions};
+use goalgrasp::{Pipeline, Scene};
 
 #[derive(Args, Debug)]
 pub struct DemoArgs {
-    /// Directory for the demo's output files.
+    /// Directory for plan.json, plan.mcap and plan.png.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
+    /// Print the JSON summary instead of the report.
+    #[arg(long)]
+    pub json: bool,
 }
 
-pub fn demo(_a: &DemoArgs) -> Result<()> {
-    let m = Model::from_urdf_str(goalgrasp::assets::PANDA_ARM_URDF, "panda_link0", "panda_hand_tcp")?;
-    println!("embedded robot `{}`: chain {} -> {}, {} joints", m.robot_name, m.base, m.tip, m.dof());
-    let mut d = m.data();
-    let q = [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785];
-    let pose = m.fk(&mut d, &q)?;
-    println!("q_ready = {q:?}");
-    println!("FK (tool in base, 4x4):");
-    for row in Frame::from_isometry(&pose).to_rows() {
-        println!("  [{:9.5} {:9.5} {:9.5} {:9.5}]", row[0], row[1], row[2], row[3]);
+pub fn demo(a: &DemoArgs) -> Result<()> {
+    let scene = Scene::from_toml_str(
+        goalgrasp::assets::DEMO_SCENE_TOML,
+        std::path::Path::new("."),
+    )?;
+    let cloud = read_cloud_bytes(
+        goalgrasp::assets::DEMO_MCAP,
+        CloudFormat::Mcap,
+        &ReadOptions::default(),
+    )?;
+    let pipeline = Pipeline::new(scene)?;
+    let plan = pipeline.plan(&cloud.points)?;
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let summary = crate::cli::plan::summary(&plan);
+    // Write to temporary names first so a failure leaves nothing that looks like a result.
+    let files = [("plan.json", 0), ("plan.mcap", 1), ("plan.png", 2)];
+    for (name, kind) in files {
+        let tmp = a.out.join(format!(".tmp-{name}"));
+        match kind {
+            0 => std::fs::write(&tmp, serde_json::to_string_pretty(&summary)?)?,
+            1 => crate::cli::output::write_mcap(&tmp, &pipeline, &plan)?,
+            _ => crate::cli::output::write_png(&tmp, &pipeline, &plan)?,
+        }
+        std::fs::rename(&tmp, a.out.join(name))?;
     }
-    let j = m.jacobian(&mut d, &q)?.clone();
-    println!("Jacobian (6x7, linear rows first):");
-    for r in 0..6 {
-        let row: Vec<String> = (0..7).map(|c| format!("{:8.4}", j[(r, c)])).collect();
-        println!("  [{}]", row.join(" "));
+    if a.json {
+        println!("{summary}");
+        return Ok(());
     }
-    println!("manipulability sqrt(det(J J^T)) = {:.6}", m.manipulability(&mut d, &q)?);
-    let target: Isometry3<f64> = pose * Isometry3::translation(0.05, -0.05, 0.02);
-    let t0 = Instant::now();
-    let sol = m.ik(&mut d, &target, None, &IkOptions::default())?;
-    let dt = t0.elapsed();
-    let reached = m.fk(&mut d, &sol.q)?;
+    let (rank, g) = plan.grasp().context("plan without grasp")?;
+    let sq = &plan.superquadric;
     println!(
-        "IK round trip: q = {:?}\n  {} iterations in {:.1} us, position error {:.2e} m, rotation error {:.2e} rad",
-        sol.q.iter().map(|v| (v * 1e4).round() / 1e4).collect::<Vec<_>>(),
-        sol.iterations,
-        dt.as_secs_f64() * 1e6,
-        (reached.translation.vector - target.translation.vector).norm(),
-        reached.rotation.angle_to(&target.rotation)
+        "goalgrasp demo: bundled bimanual robot, demo scene, bundled recording ({} points, {})",
+        cloud.len(),
+        cloud.source
     );
+    println!(
+        "superquadric: scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}], residual {:.1} mm",
+        sq.scale.x,
+        sq.scale.y,
+        sq.scale.z,
+        sq.epsilon[0],
+        sq.epsilon[1],
+        plan.fit.residual * 1e3
+    );
+    for arm in &plan.arms {
+        println!("arm `{}`: {}", arm.arm, arm.grasps.summary());
+    }
+    let p = plan.paths().context("plan without paths")?;
+    println!(
+        "chosen: arm `{}`, grasp rank {rank} (m_g goal {:.4} over {} IK solutions, start {:.4}); reach {} + transport {} configurations, {} path steps",
+        plan.outcome().arm, g.m_g_goal, g.solutions_goal, g.m_g_start, p.reach.len(), p.transport.len(), p.steps
+    );
+    let t = plan.timings;
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    println!(
+        "time: fit {:.1} ms, grasps {:.1} ms, planning {:.1} ms, total {:.1} ms",
+        ms(t.fit),
+        ms(t.grasps),
+        ms(t.planning),
+        ms(t.total)
+    );
+    println!("wrote {}/plan.json, plan.mcap, plan.png", a.out.display());
     Ok(())
 }

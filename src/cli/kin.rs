@@ -7,7 +7,9 @@ use clap::Args;
 use rayon::prelude::*;
 use serde_json::{json, Value};
 
-use goalgrasp::kinematics::{frame::isometry_from_rows, Frame, IkOptions, Model, PackageRoots, RobotDescription};
+use goalgrasp::kinematics::{
+    frame::isometry_from_rows, Frame, IkOptions, Model, PackageRoots, RobotDescription,
+};
 
 #[derive(Args, Debug)]
 pub struct UrdfArgs {
@@ -64,12 +66,14 @@ fn roots(args: &[String]) -> PackageRoots {
 }
 
 fn load(c: &ChainArgs) -> Result<Model> {
-    let d = RobotDescription::from_urdf_file(&c.urdf, &roots(&c.package_root)).with_context(|| c.urdf.display().to_string())?;
+    let d = RobotDescription::from_urdf_file(&c.urdf, &roots(&c.package_root))
+        .with_context(|| c.urdf.display().to_string())?;
     Ok(d.chain(&c.base, &c.tip)?)
 }
 
 pub fn urdf(a: &UrdfArgs) -> Result<()> {
-    let d = RobotDescription::from_urdf_file(&a.file, &roots(&a.package_root)).with_context(|| a.file.display().to_string())?;
+    let d = RobotDescription::from_urdf_file(&a.file, &roots(&a.package_root))
+        .with_context(|| a.file.display().to_string())?;
     print!("{}", d.tree_string());
     let chains = d.movable_chains();
     println!("movable chains ({}):", chains.len());
@@ -78,7 +82,12 @@ pub fn urdf(a: &UrdfArgs) -> Result<()> {
     }
     for l in &d.links {
         for c in &l.collisions {
-            if let goalgrasp::kinematics::Shape::Mesh { filename, load_error: Some(e), .. } = &c.shape {
+            if let goalgrasp::kinematics::Shape::Mesh {
+                filename,
+                load_error: Some(e),
+                ..
+            } = &c.shape
+            {
                 println!("warning: link `{}` collision mesh {filename}: {e}", l.name);
             }
         }
@@ -92,11 +101,15 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     let mut d = m.data();
     let mut out = Vec::with_capacity(qs.len());
     for (i, q) in qs.iter().enumerate() {
-        let pose = m.fk(&mut d, q).with_context(|| format!("joint vector {i}"))?;
+        let pose = m
+            .fk(&mut d, q)
+            .with_context(|| format!("joint vector {i}"))?;
         let j = m.jacobian(&mut d, q)?.clone();
         let w = goalgrasp::kinematics::manipulability_of(&j);
         let rows = Frame::from_isometry(&pose).to_rows();
-        let jac: Vec<Vec<f64>> = (0..6).map(|r| (0..m.dof()).map(|c| j[(r, c)]).collect()).collect();
+        let jac: Vec<Vec<f64>> = (0..6)
+            .map(|r| (0..m.dof()).map(|c| j[(r, c)]).collect())
+            .collect();
         out.push(json!({ "pose": rows, "jacobian": jac, "manipulability": w }));
     }
     println!("{}", Value::Array(out));
@@ -117,10 +130,15 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         .map_init(
             || m.data(),
             |d, (i, t)| {
-                let opts = IkOptions { seed: a.seed.wrapping_add(i as u64), ..IkOptions::default() };
+                let opts = IkOptions {
+                    seed: a.seed.wrapping_add(i as u64),
+                    ..IkOptions::default()
+                };
                 match m.ik(d, t, None, &opts) {
                     Ok(s) => json!({ "q": s.q, "iterations": s.iterations }),
-                    Err(goalgrasp::kinematics::Error::IkNotReached { iterations, .. }) => json!({ "q": null, "iterations": iterations }),
+                    Err(goalgrasp::kinematics::Error::IkNotReached { iterations, .. }) => {
+                        json!({ "q": null, "iterations": iterations })
+                    }
                     Err(e) => json!({ "q": null, "iterations": 0, "error": e.to_string() }),
                 }
             },

@@ -8,6 +8,8 @@ use clap::{Parser, Subcommand};
 mod demo;
 mod fit;
 mod kin;
+pub(crate) mod output;
+pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
 #[derive(Parser, Debug)]
@@ -21,6 +23,8 @@ struct Cli {
 enum Command {
     /// Run the main job on the embedded default (robot + demo scene).
     Demo(demo::DemoArgs),
+    /// Plan a pick-and-place: cloud + scene → grasp, reach and transport.
+    Plan(plan::PlanArgs),
     /// Fit a superquadric to the object in a cloud (PLY, PCD, NPY, MCAP).
     Fit(fit::FitArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
@@ -34,7 +38,9 @@ enum Command {
 /// Whether the failing command asked for JSON (then the error goes to stdout as JSON too).
 fn wants_json(cmd: &Command) -> bool {
     match cmd {
-        Command::Urdf(_) | Command::Demo(_) => false,
+        Command::Urdf(_) => false,
+        Command::Demo(a) => a.json,
+        Command::Plan(a) => a.json,
         Command::Fk(a) => a.json,
         Command::Fit(a) => a.json,
         Command::Ik(a) => a.json,
@@ -58,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Demo(a) => demo::demo(a),
         Command::Urdf(a) => kin::urdf(a),
         Command::Fit(a) => fit::fit(a),
+        Command::Plan(a) => plan::plan(a),
         Command::Fk(a) => kin::fk(a),
         Command::Ik(a) => kin::ik(a),
     });

@@ -1,0 +1,182 @@
+//! `goalgrasp plan` and `goalgrasp demo`: the whole pipeline on a cloud and a scene.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use clap::Args;
+use serde_json::{json, Value};
+
+use goalgrasp::io::{read_cloud, ReadOptions};
+use goalgrasp::kinematics::Frame;
+use goalgrasp::pipeline::{parse_strategy, rejection_counts, PlanOptions};
+use goalgrasp::{Pipeline, Plan, Scene};
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// Scene file (TOML).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// The cloud: PLY, PCD, NPY or MCAP, in the scene's cloud frame.
+    #[arg(long)]
+    pub cloud: PathBuf,
+    /// MCAP topic (default: the first point-cloud topic).
+    #[arg(long)]
+    pub topic: Option<String>,
+    /// Ranking strategy (default: the scene's, mg-goal).
+    #[arg(long, value_parser = ["mg-goal", "mg-start", "mg-mean", "random", "generated"])]
+    pub strategy: Option<String>,
+    /// Seed of every random choice (default: the scene's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write a Foxglove MCAP of the scene and the plan here.
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
+    /// Write a PNG picture of the scene and the plan here.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn rows(iso: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+    Frame::from_isometry(iso).to_rows()
+}
+
+/// The JSON summary of a plan (the kept-stable form of `plan --json`).
+pub fn summary(plan: &Plan) -> Value {
+    let sq = &plan.superquadric;
+    let o = plan.outcome();
+    let grasp = plan.grasp().map(|(rank, g)| {
+        json!({ "rank": rank, "pose": rows(&g.object_to_tcp), "mg_goal": g.m_g_goal, "mg_start": g.m_g_start,
+                "solutions_goal": g.solutions_goal, "solutions_start": g.solutions_start, "width": g.width })
+    });
+    let paths = plan.paths();
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let rejected: serde_json::Map<String, Value> = rejection_counts(&o.grasps.rejected)
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), json!(v)))
+        .collect();
+    json!({
+        "superquadric": {
+            "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
+            "epsilon": sq.epsilon,
+            "pose": rows(&sq.pose),
+            "residual": plan.fit.residual,
+            "points_used": plan.fit.points_used,
+            "time_ms": ms(plan.timings.fit),
+        },
+        "object_goal": rows(&plan.object_goal),
+        "candidates": o.grasps.candidates,
+        "kept": o.grasps.len(),
+        "rejected": rejected,
+        "grasp": grasp,
+        "arm": o.arm,
+        "arms": plan.arms.iter().map(|a| json!({
+            "arm": a.arm, "kept": a.grasps.len(),
+            "success_rank": a.success.as_ref().map(|(r, _)| *r),
+            "mg_goal": a.success.as_ref().map(|(r, _)| a.grasps.grasps[*r].m_g_goal),
+            "failures": a.failures,
+        })).collect::<Vec<_>>(),
+        "reach": paths.map(|p| p.reach.clone()),
+        "transport": paths.map(|p| p.transport.clone()),
+        "path_steps": paths.map(|p| p.steps),
+        "clutter": plan.clutter.len(),
+        "timings_ms": {
+            "fit": ms(plan.timings.fit),
+            "grasps": ms(plan.timings.grasps),
+            "planning": ms(plan.timings.planning),
+            "total": ms(plan.timings.total),
+        },
+    })
+}
+
+/// Reads the cloud, plans, prints, writes the outputs.
+pub fn run(
+    scene_path: &Path,
+    cloud_path: &Path,
+    topic: Option<String>,
+    strategy: Option<&str>,
+    seed: Option<u64>,
+    mcap: Option<&Path>,
+    png: Option<&Path>,
+    json_out: bool,
+) -> Result<Value> {
+    let scene = Scene::from_file(scene_path)?;
+    let cloud = read_cloud(
+        cloud_path,
+        &ReadOptions {
+            topic,
+            ..ReadOptions::default()
+        },
+    )
+    .with_context(|| cloud_path.display().to_string())?;
+    let pipeline = Pipeline::new(scene)?;
+    let mut po: PlanOptions = pipeline.default_options()?;
+    if let Some(s) = seed {
+        po.seed = s;
+    }
+    if let Some(s) = strategy {
+        po.strategy = parse_strategy(s, po.seed)?;
+    }
+    let plan = pipeline.plan_with(&cloud.points, &po)?;
+    let out = summary(&plan);
+    if let Some(path) = mcap {
+        crate::cli::output::write_mcap(path, &pipeline, &plan)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if let Some(path) = png {
+        crate::cli::output::write_png(path, &pipeline, &plan)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if json_out {
+        println!("{out}");
+    } else {
+        let (rank, g) = plan.grasp().expect("a returned plan has a grasp");
+        let p = plan.paths().expect("a returned plan has paths");
+        println!(
+            "superquadric: scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}] ({} points, residual {:.1} mm)",
+            plan.superquadric.scale.x, plan.superquadric.scale.y, plan.superquadric.scale.z, plan.superquadric.epsilon[0], plan.superquadric.epsilon[1], plan.fit.points_used, plan.fit.residual * 1e3
+        );
+        for a in &plan.arms {
+            println!("arm `{}`: {}", a.arm, a.grasps.summary());
+        }
+        println!(
+            "grasp: arm `{}`, rank {rank}, m_g goal {:.4} ({} IK solutions), start {:.4}",
+            plan.outcome().arm,
+            g.m_g_goal,
+            g.solutions_goal,
+            g.m_g_start
+        );
+        println!(
+            "paths: reach {} + transport {} configurations, {} path steps, {:.2} rad",
+            p.reach.len(),
+            p.transport.len(),
+            p.steps,
+            p.length
+        );
+        let t = plan.timings;
+        println!(
+            "time: fit {:.1} ms, grasps {:.1} ms, planning {:.1} ms, total {:.1} ms",
+            t.fit.as_secs_f64() * 1e3,
+            t.grasps.as_secs_f64() * 1e3,
+            t.planning.as_secs_f64() * 1e3,
+            t.total.as_secs_f64() * 1e3
+        );
+    }
+    Ok(out)
+}
+
+pub fn plan(a: &PlanArgs) -> Result<()> {
+    run(
+        &a.scene,
+        &a.cloud,
+        a.topic.clone(),
+        a.strategy.as_deref(),
+        a.seed,
+        a.mcap.as_deref(),
+        a.png.as_deref(),
+        a.json,
+    )
+    .map(|_| ())
+}

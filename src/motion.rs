@@ -1,0 +1,299 @@
+//! Reach and transport for one grasp: the IK-BiRRT of [`birrt`] on the collision
+//! world of [`kinematics`], with a pre-grasp approach, a lift and a lowering.
+
+use std::time::{Duration, Instant};
+
+use nalgebra::{Isometry3, Translation3, Vector3};
+use rand::RngCore;
+
+use crate::birrt::{self, Goal, GoalSampler, PlannerOptions, Space, Validity};
+use crate::kinematics::{self, CollisionData, CollisionWorld, Frame, Geometry, IkOptions, Model};
+
+/// The planner's view of a [`CollisionWorld`].
+pub struct WorldValidity<'a>(pub &'a CollisionWorld);
+
+impl Validity for WorldValidity<'_> {
+    type Scratch = CollisionData;
+    fn scratch(&self) -> CollisionData {
+        self.0.data()
+    }
+    fn is_valid(&self, s: &mut CollisionData, q: &[f64]) -> bool {
+        self.0.is_free(s, q)
+    }
+    fn explain(&self, s: &mut CollisionData, q: &[f64]) -> Option<String> {
+        self.0.check(s, q).map(|c| c.to_string())
+    }
+}
+
+/// New goal roots from seeded IK solves of one tool pose (IK-RRT's goal sampler).
+pub struct IkGoalSampler<'a> {
+    model: &'a Model,
+    target: Frame,
+    opts: IkOptions,
+}
+
+impl GoalSampler for IkGoalSampler<'_> {
+    fn sample(&self, rng: &mut dyn RngCore, out: &mut [f64]) -> bool {
+        let mut d = self.model.data();
+        let mut init = vec![0.0; self.model.dof()];
+        self.model.random_configuration(rng, &mut init);
+        let st = self
+            .model
+            .ik_into(&mut d, &self.target, &init, rng, &self.opts);
+        if st.converged {
+            out.copy_from_slice(self.model.ik_result(&d));
+        }
+        st.converged
+    }
+}
+
+/// The configuration space of a model's chain (continuous joints span [−π, π]).
+pub fn space_of(model: &Model) -> Space {
+    let (lo, hi): (Vec<f64>, Vec<f64>) = model.joints.iter().map(|j| j.sampling_range()).unzip();
+    // Model limits were validated at load (lower ≤ upper); a degenerate joint gets a sliver.
+    let hi = lo
+        .iter()
+        .zip(hi)
+        .map(|(l, h)| if h > *l { h } else { l + 1e-9 })
+        .collect();
+    Space::new(lo, hi).expect("limits validated by the model")
+}
+
+/// Options of [`plan_pick_place`].
+#[derive(Clone, Debug)]
+pub struct MotionOptions {
+    /// The IK-BiRRT's options (seed, budget, step, resolution).
+    pub planner: PlannerOptions,
+    /// Pre-grasp retreat along the tool's −z from the grasp (m); 0 plans straight to the grasp.
+    pub pregrasp: f64,
+    /// Lift of the object above its start, and above its goal before lowering (m).
+    pub lift: f64,
+    /// Links of the arm the object may touch (the hand and fingers).
+    pub touch_links: Vec<String>,
+    /// Name of the table obstacle the object may touch at the ends of the transport.
+    pub table: Option<String>,
+}
+
+impl Default for MotionOptions {
+    fn default() -> Self {
+        Self {
+            planner: PlannerOptions {
+                max_iterations: 3000,
+                ..PlannerOptions::default()
+            },
+            pregrasp: 0.06,
+            lift: 0.05,
+            touch_links: Vec::new(),
+            table: Some("table".into()),
+        }
+    }
+}
+
+/// A planned pick-and-place for one grasp.
+#[derive(Clone, Debug)]
+pub struct PickPlace {
+    /// Home → pre-grasp (planned) → grasp (straight approach).
+    pub reach: Vec<Vec<f64>>,
+    /// Grasp → lift (straight) → above the goal (planned) → goal (straight lowering).
+    pub transport: Vec<Vec<f64>>,
+    /// Path steps of both phases (the paper's measure).
+    pub steps: usize,
+    /// Joint-space length of both phases (rad).
+    pub length: f64,
+    /// Planning time.
+    pub time: Duration,
+}
+
+/// Why a grasp could not be planned.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MotionError {
+    /// No collision-free pre-grasp / grasp configuration with a free approach.
+    #[error("no collision-free approach to the grasp at the start")]
+    NoApproach,
+    /// No lift from the grasp configuration.
+    #[error("cannot lift the object from its start")]
+    NoLift,
+    /// No collision-free configuration above the goal with a free lowering.
+    #[error("no collision-free lowering onto the goal")]
+    NoLowering,
+    /// The reach search failed.
+    #[error("reach: {0}")]
+    Reach(birrt::Error),
+    /// The transport search failed.
+    #[error("transport: {0}")]
+    Transport(birrt::Error),
+    /// The world could not be built (bad geometry).
+    #[error("{0}")]
+    World(#[from] kinematics::Error),
+}
+
+/// Solves IK for `target` near `near` (warm start, few restarts).
+fn ik_near(model: &Model, target: &Isometry3<f64>, near: &[f64]) -> Option<Vec<f64>> {
+    let mut d = model.data();
+    let opts = IkOptions {
+        max_iterations: 200,
+        iterations_per_start: 100,
+        ..IkOptions::default()
+    };
+    model
+        .ik(&mut d, target, Some(near), &opts)
+        .ok()
+        .map(|s| s.q)
+        .filter(|q| q.iter().zip(near).all(|(a, b)| (a - b).abs() < 1.0))
+}
+
+/// Plans reach and transport for one grasp.
+///
+/// `world` holds the robot, table and obstacles (not the object). The object of
+/// `geometry` (object frame) rests at `object_start` and must go to `object_goal`;
+/// `object_to_tool` is the grasp (the arm's tool frame in the object frame, what
+/// IK solves for); `start_solutions` / `goal_solutions` are IK
+/// solutions of the grasp at the start and at the goal (the goal set roots).
+///
+/// # Errors
+/// A [`MotionError`] saying which phase failed and why.
+pub fn plan_pick_place(
+    world: &CollisionWorld,
+    geometry: &Geometry,
+    object_start: &Isometry3<f64>,
+    object_goal: &Isometry3<f64>,
+    object_to_tool: &Isometry3<f64>,
+    start_solutions: &[Vec<f64>],
+    goal_solutions: &[Vec<f64>],
+    home: &[f64],
+    opts: &MotionOptions,
+) -> Result<PickPlace, MotionError> {
+    let t0 = Instant::now();
+    let model = world.model().as_ref();
+    let space = space_of(model);
+    let touch: Vec<&str> = opts.touch_links.iter().map(String::as_str).collect();
+    let res = opts.planner.resolution;
+
+    // Reach world: the object is an obstacle the hand may touch only on the final approach.
+    let mut reach_world = world.clone();
+    reach_world.add_obstacle(crate::kinematics::Obstacle {
+        name: "object".into(),
+        pose: *object_start,
+        geometry: geometry.clone(),
+    })?;
+    let mut approach_world = reach_world.clone();
+    for l in &touch {
+        approach_world.allow("object", l);
+    }
+    let grasp_start = object_start * object_to_tool;
+    let pregrasp_pose = grasp_start
+        * Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, -opts.pregrasp),
+            Default::default(),
+        );
+    // Pre-grasp roots: warm IK from each grasp solution, with a free straight approach.
+    let mut roots = Vec::new();
+    let mut approaches = Vec::new();
+    for q in start_solutions {
+        let Some(pre) = (if opts.pregrasp > 0.0 {
+            ik_near(model, &pregrasp_pose, q)
+        } else {
+            Some(q.clone())
+        }) else {
+            continue;
+        };
+        if !reach_world.is_free(&mut reach_world.data(), &pre) {
+            continue;
+        }
+        if let Ok(seg) = birrt::straight_line(&space, &WorldValidity(&approach_world), &pre, q, res)
+        {
+            roots.push(pre);
+            approaches.push(seg);
+        }
+        if roots.len() >= 16 {
+            break;
+        }
+    }
+    if roots.is_empty() {
+        return Err(MotionError::NoApproach);
+    }
+    let reach = birrt::plan(
+        &space,
+        &WorldValidity(&reach_world),
+        home,
+        Goal::Set {
+            initial: roots.clone(),
+            sampler: None,
+        },
+        &opts.planner,
+    )
+    .map_err(MotionError::Reach)?;
+    let k = reach.goal_index.min(approaches.len() - 1);
+    let grasp_q = approaches[k]
+        .last()
+        .cloned()
+        .unwrap_or_else(|| reach.goal.clone());
+    let mut reach_path = reach.path.clone();
+    reach_path.extend(approaches[k].iter().skip(1).cloned());
+
+    // Transport world: the object rides in the hand.
+    let tool_to_object = object_to_tool.inverse();
+    let mut carry = world.clone();
+    carry.attach("object", geometry, &tool_to_object, &touch)?;
+    let mut carry_ends = carry.clone();
+    if let Some(t) = &opts.table {
+        carry_ends.allow("object", t);
+    }
+    let up = Isometry3::from_parts(
+        Translation3::from(Vector3::new(0.0, 0.0, opts.lift)),
+        Default::default(),
+    );
+    let lift_q = ik_near(model, &(up * grasp_start), &grasp_q).ok_or(MotionError::NoLift)?;
+    let lift_seg =
+        birrt::straight_line(&space, &WorldValidity(&carry_ends), &grasp_q, &lift_q, res)
+            .map_err(|_| MotionError::NoLift)?;
+    if !carry.is_free(&mut carry.data(), &lift_q) {
+        return Err(MotionError::NoLift);
+    }
+    let grasp_goal = object_goal * object_to_tool;
+    let mut above = Vec::new();
+    let mut lowerings = Vec::new();
+    for q in goal_solutions {
+        let Some(a) = ik_near(model, &(up * grasp_goal), q) else {
+            continue;
+        };
+        if !carry.is_free(&mut carry.data(), &a) {
+            continue;
+        }
+        if let Ok(seg) = birrt::straight_line(&space, &WorldValidity(&carry_ends), &a, q, res) {
+            above.push(a);
+            lowerings.push(seg);
+        }
+        if above.len() >= 16 {
+            break;
+        }
+    }
+    if above.is_empty() {
+        return Err(MotionError::NoLowering);
+    }
+    let transport = birrt::plan(
+        &space,
+        &WorldValidity(&carry),
+        &lift_q,
+        Goal::Set {
+            initial: above,
+            sampler: None,
+        },
+        &opts.planner,
+    )
+    .map_err(MotionError::Transport)?;
+    let g = transport.goal_index.min(lowerings.len() - 1);
+    let mut transport_path = lift_seg;
+    transport_path.extend(transport.path.iter().skip(1).cloned());
+    transport_path.extend(lowerings[g].iter().skip(1).cloned());
+    let length =
+        birrt::path_length(&space, &reach_path) + birrt::path_length(&space, &transport_path);
+    Ok(PickPlace {
+        steps: reach_path.len().saturating_sub(1) + transport_path.len().saturating_sub(1),
+        reach: reach_path,
+        transport: transport_path,
+        length,
+        time: t0.elapsed(),
+    })
+}

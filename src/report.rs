@@ -1,0 +1,245 @@
+//! What a plan looks like: a Foxglove MCAP of the scene and the motion, and a
+//! PNG picture from three viewpoints.
+
+use std::path::Path;
+
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use plotters::prelude::*;
+
+use crate::io::{Primitive, SceneEntity, SceneRecorder};
+use crate::kinematics::{Data, Model};
+use crate::pipeline::{Pipeline, Plan};
+use crate::sq_fit::Superquadric;
+use crate::Error;
+
+fn out_err(e: impl std::fmt::Display) -> Error {
+    Error::Output(e.to_string())
+}
+
+/// Tool-frame positions along a joint path.
+fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>> {
+    path.iter()
+        .filter_map(|q| model.fk(d, q).ok())
+        .map(|p| Point3::from(p.translation.vector))
+        .collect()
+}
+
+/// Writes the plan as an MCAP that Foxglove opens: `/cloud` (the input cloud in
+/// the world frame), `/scene` (table and obstacles, the superquadric as a
+/// triangle list at the start and at the goal, the top grasp frames coloured by
+/// rank, the tool path), `/joint_states` and `/tf` (a transform per link) over
+/// the motion, 20 configurations per second.
+///
+/// # Errors
+/// [`Error::Output`] if the file cannot be written.
+pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Error> {
+    let mut rec = SceneRecorder::create(path).map_err(out_err)?;
+    rec.point_cloud("/cloud", 0, "world", &plan.cloud)
+        .map_err(out_err)?;
+    let arm = &pipeline.scene().arms[plan.chosen];
+    let mesh = plan.superquadric.mesh(24);
+    let local = |pose: &Isometry3<f64>| Superquadric {
+        pose: *pose,
+        ..plan.superquadric
+    };
+    let goal_mesh = local(&plan.object_goal).mesh(24);
+    let mut prims = vec![
+        Primitive::Mesh {
+            pose: Isometry3::identity(),
+            vertices: mesh.vertices,
+            triangles: mesh.triangles,
+            color: [0.2, 0.5, 1.0, 0.8],
+        },
+        Primitive::Mesh {
+            pose: Isometry3::identity(),
+            vertices: goal_mesh.vertices,
+            triangles: goal_mesh.triangles,
+            color: [0.2, 1.0, 0.4, 0.4],
+        },
+    ];
+    for o in pipeline
+        .scene()
+        .spec
+        .table
+        .iter()
+        .chain(&pipeline.scene().spec.obstacles)
+    {
+        let ob = o.obstacle();
+        prims.push(Primitive::Cube {
+            pose: ob.pose,
+            size: Vector3::new(o.size[0], o.size[1], o.size[2]),
+            color: [0.6, 0.45, 0.3, 0.9],
+        });
+    }
+    let grasps = &plan.outcome().grasps.grasps;
+    let n = grasps.len().clamp(1, 10);
+    for (rank, g) in grasps.iter().take(10).enumerate() {
+        let t = rank as f64 / n as f64;
+        let pose = plan.object_start * g.object_to_tcp;
+        // approach (z) arrow: arrows run along x, so turn x onto z
+        let turn = UnitQuaternion::from_euler_angles(0.0, -std::f64::consts::FRAC_PI_2, 0.0);
+        prims.push(Primitive::Arrow {
+            pose: pose * Translation3::new(0.0, 0.0, -0.08) * turn,
+            length: 0.08,
+            diameter: 0.006,
+            color: [1.0 - t, t, 0.0, 1.0],
+        });
+        if rank == 0 {
+            prims.push(Primitive::Axes { pose, length: 0.05 });
+        }
+    }
+    let mut d = arm.model.data();
+    if let Some(p) = plan.paths() {
+        let all: Vec<Vec<f64>> = p.reach.iter().chain(&p.transport).cloned().collect();
+        prims.push(Primitive::LineStrip {
+            pose: Isometry3::identity(),
+            points: tool_path(&arm.model, &mut d, &all),
+            thickness: 0.004,
+            color: [1.0, 0.2, 0.2, 1.0],
+        });
+    }
+    rec.scene(
+        "/scene",
+        0,
+        &[SceneEntity {
+            id: "plan".into(),
+            frame_id: "world".into(),
+            primitives: prims,
+        }],
+    )
+    .map_err(out_err)?;
+    if let Some(p) = plan.paths() {
+        let names = arm.model.joint_names();
+        for (i, q) in p.reach.iter().chain(&p.transport).enumerate() {
+            let t = i as u64 * 50_000_000;
+            rec.joint_state("/joint_states", t, &names, q)
+                .map_err(out_err)?;
+            if let Ok(links) = arm.model.link_poses(&mut d, q) {
+                for (name, pose) in links {
+                    rec.frame_transform("/tf", t, "world", &name, &pose)
+                        .map_err(out_err)?;
+                }
+            }
+        }
+    }
+    rec.finish().map_err(out_err)?;
+    Ok(())
+}
+
+/// Draws the plan from three viewpoints (top, side, front): cloud in grey, the
+/// superquadric at the start (blue) and goal (green), the top grasps' approach
+/// directions (red to yellow by rank), the tool path (red).
+///
+/// # Errors
+/// [`Error::Output`] if drawing or writing fails.
+pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Error> {
+    let arm = &pipeline.scene().arms[plan.chosen];
+    let mut d = arm.model.data();
+    let tool: Vec<Point3<f64>> = plan
+        .paths()
+        .map(|p| {
+            tool_path(
+                &arm.model,
+                &mut d,
+                &p.reach
+                    .iter()
+                    .chain(&p.transport)
+                    .cloned()
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .unwrap_or_default();
+    let sq_start = plan.superquadric.mesh(16).vertices;
+    let sq_goal = Superquadric {
+        pose: plan.object_goal,
+        ..plan.superquadric
+    }
+    .mesh(16)
+    .vertices;
+    let grasps: Vec<(Point3<f64>, Point3<f64>)> = plan
+        .outcome()
+        .grasps
+        .grasps
+        .iter()
+        .take(10)
+        .map(|g| {
+            let p = plan.object_start * g.object_to_tcp;
+            let tip = Point3::from(p.translation.vector);
+            (tip, tip - p.rotation * Vector3::z() * 0.06)
+        })
+        .collect();
+    // Region of interest: the object, the goal and the tool path.
+    let mut pts: Vec<Point3<f64>> = sq_start
+        .iter()
+        .chain(&sq_goal)
+        .chain(&tool)
+        .copied()
+        .collect();
+    pts.push(Point3::from(plan.object_start.translation.vector));
+    let lo = pts
+        .iter()
+        .fold(Vector3::repeat(f64::INFINITY), |a, p| a.inf(&p.coords))
+        - Vector3::repeat(0.1);
+    let hi = pts
+        .iter()
+        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, p| a.sup(&p.coords))
+        + Vector3::repeat(0.1);
+    let root = BitMapBackend::new(path, (1200, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(out_err)?;
+    let panels = root.split_evenly((1, 3));
+    let views: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+    for (panel, (ax, ay)) in panels.iter().zip(views) {
+        let span = (hi[ax] - lo[ax]).max(hi[ay] - lo[ay]);
+        let (cx, cy) = ((hi[ax] + lo[ax]) * 0.5, (hi[ay] + lo[ay]) * 0.5);
+        let mut chart = ChartBuilder::on(panel)
+            .margin(8)
+            .build_cartesian_2d(
+                cx - span * 0.5..cx + span * 0.5,
+                cy - span * 0.5..cy + span * 0.5,
+            )
+            .map_err(out_err)?;
+        let inside =
+            |p: &Point3<f64>| (p[ax] - cx).abs() < span * 0.5 && (p[ay] - cy).abs() < span * 0.5;
+        let grey = RGBColor(150, 150, 150);
+        chart
+            .draw_series(
+                plan.cloud
+                    .iter()
+                    .filter(|p| inside(p))
+                    .step_by(3)
+                    .map(|p| Circle::new((p[ax], p[ay]), 1, grey.filled())),
+            )
+            .map_err(out_err)?;
+        chart
+            .draw_series(
+                sq_start
+                    .iter()
+                    .map(|p| Circle::new((p[ax], p[ay]), 1, BLUE.filled())),
+            )
+            .map_err(out_err)?;
+        chart
+            .draw_series(
+                sq_goal
+                    .iter()
+                    .map(|p| Circle::new((p[ax], p[ay]), 1, GREEN.filled())),
+            )
+            .map_err(out_err)?;
+        for (rank, (tip, tail)) in grasps.iter().enumerate() {
+            let c = RGBColor(255, (rank * 25).min(255) as u8, 0);
+            chart
+                .draw_series(LineSeries::new(
+                    [(tail[ax], tail[ay]), (tip[ax], tip[ay])],
+                    c.stroke_width(2),
+                ))
+                .map_err(out_err)?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                tool.iter().map(|p| (p[ax], p[ay])),
+                RED.stroke_width(2),
+            ))
+            .map_err(out_err)?;
+    }
+    root.present().map_err(out_err)?;
+    Ok(())
+}

@@ -1,0 +1,438 @@
+//! Scene files (TOML): the robot and its arms, the hand, the table and
+//! obstacles, the camera, the object's goal, and the options of every stage.
+//!
+//! Relative paths resolve against the scene file's folder; `embedded:NAME`
+//! names the robots compiled into the library ([`crate::assets`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::Deserialize;
+
+use crate::kinematics::{Geometry, Model, Obstacle, PackageRoots, RobotDescription};
+use crate::Error;
+
+/// A pose written as `xyz` (m) and `rpy` (rad, URDF convention).
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Translation.
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
+impl PoseSpec {
+    /// As an isometry.
+    pub fn isometry(&self) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(self.xyz[0], self.xyz[1], self.xyz[2]),
+            UnitQuaternion::from_euler_angles(self.rpy[0], self.rpy[1], self.rpy[2]),
+        )
+    }
+}
+
+/// One arm: a chain of the robot, its home configuration, and the links the
+/// grasped object may touch.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// Name used in reports ("left", "right", "arm").
+    pub name: String,
+    /// Base link of the chain (the robot's root for a fixed robot).
+    pub base: String,
+    /// Tip link: the tool frame (TCP) of the hand.
+    pub tip: String,
+    /// Configuration the robot starts from.
+    pub home: Vec<f64>,
+    /// Links the object may touch; default: links named `*hand*` or `*finger*` carried by the last joint.
+    #[serde(default)]
+    pub touch_links: Option<Vec<String>>,
+}
+
+/// The robot.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// URDF path, or `embedded:panda_arm` / `embedded:bimanual`.
+    pub urdf: String,
+    /// SRDF path (or `embedded:...`); without one, never/always pairs are sampled.
+    #[serde(default)]
+    pub srdf: Option<String>,
+    /// Where `package://` URIs resolve (`DIR` or `NAME=DIR`).
+    #[serde(default)]
+    pub package_roots: Vec<String>,
+    /// The arms to plan with; with several, each plans and the better is kept.
+    pub arms: Vec<ArmSpec>,
+}
+
+/// A box (the table, an obstacle).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    /// Name in collision reports.
+    #[serde(default = "table_name")]
+    pub name: String,
+    /// Centre of the box in the world (robot base) frame.
+    pub center: [f64; 3],
+    /// Full size along x, y, z.
+    pub size: [f64; 3],
+    /// Yaw about z (rad).
+    #[serde(default)]
+    pub yaw: f64,
+}
+
+fn table_name() -> String {
+    "table".into()
+}
+
+impl BoxSpec {
+    /// The box as an obstacle.
+    pub fn obstacle(&self) -> Obstacle {
+        Obstacle {
+            name: self.name.clone(),
+            pose: Isometry3::from_parts(
+                Translation3::new(self.center[0], self.center[1], self.center[2]),
+                UnitQuaternion::from_euler_angles(0.0, 0.0, self.yaw),
+            ),
+            geometry: Geometry::Box {
+                half_extents: Vector3::new(self.size[0], self.size[1], self.size[2]) * 0.5,
+            },
+        }
+    }
+
+    /// Height of the top face.
+    pub fn top(&self) -> f64 {
+        self.center[2] + 0.5 * self.size[2]
+    }
+}
+
+/// The camera that recorded the cloud.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Camera optical frame (z forward, x right, y down) in the world frame.
+    pub pose: PoseSpec,
+    /// Frame the cloud's points are in: `camera` (default) or `world`.
+    #[serde(default = "camera_frame")]
+    pub cloud_frame: String,
+}
+
+fn camera_frame() -> String {
+    "camera".into()
+}
+
+/// Where the object must go.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// The object's centre at the goal (x, y; z is the resting height on the table unless `z` is given).
+    pub xy: [f64; 2],
+    /// Explicit height of the object's centre at the goal.
+    #[serde(default)]
+    pub z: Option<f64>,
+    /// Rotation of the object about the vertical between the start and the goal (rad).
+    #[serde(default)]
+    pub yaw: f64,
+}
+
+/// The object.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ObjectSpec {
+    /// Goal.
+    pub goal: GoalSpec,
+    /// Pick the cluster nearest to this world point (default: the largest).
+    #[serde(default)]
+    pub near: Option<[f64; 3]>,
+    /// The true start pose (for tests and studies; the pipeline never reads it).
+    #[serde(default)]
+    pub start: Option<PoseSpec>,
+}
+
+/// Options of the stages; every field has a default.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct OptionsSpec {
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Mirror the view about a symmetry plane before fitting.
+    pub mirror: bool,
+    /// Ranking strategy: mg-goal, mg-start, mg-mean, random, generated.
+    pub strategy: String,
+    /// Spacing of the grasp samples on the superquadric (m).
+    pub grasp_spacing: f64,
+    /// Tilted grasps at ±this angle about the closing axis (deg); 0 = none.
+    pub tilt_deg: f64,
+    /// IK solutions per grasp for m_g.
+    pub ik_solutions: usize,
+    /// Grasps tried in rank order before giving up.
+    pub max_grasps_tried: usize,
+    /// IK-BiRRT iterations per phase.
+    pub planner_iterations: usize,
+    /// Pre-grasp retreat (m).
+    pub pregrasp: f64,
+    /// Lift above the table during transport (m).
+    pub lift: f64,
+    /// Collision margin (m).
+    pub margin: f64,
+}
+
+impl Default for OptionsSpec {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            mirror: true,
+            strategy: "mg-goal".into(),
+            grasp_spacing: 0.02,
+            tilt_deg: 30.0,
+            ik_solutions: 24,
+            max_grasps_tried: 20,
+            planner_iterations: 3000,
+            pregrasp: 0.06,
+            lift: 0.05,
+            margin: 0.0,
+        }
+    }
+}
+
+/// A scene file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// The robot.
+    pub robot: RobotSpec,
+    /// Hand description file (TOML) or `embedded:franka_hand`.
+    #[serde(default = "default_hand")]
+    pub hand: String,
+    /// The table.
+    pub table: Option<BoxSpec>,
+    /// Other obstacles (boxes).
+    #[serde(default)]
+    pub obstacles: Vec<BoxSpec>,
+    /// The camera.
+    pub camera: CameraSpec,
+    /// The object.
+    pub object: ObjectSpec,
+    /// Stage options.
+    #[serde(default)]
+    pub options: OptionsSpec,
+}
+
+fn default_hand() -> String {
+    "embedded:franka_hand".into()
+}
+
+/// An arm ready to plan with.
+#[derive(Clone, Debug)]
+pub struct Arm {
+    /// Its name.
+    pub name: String,
+    /// The chain.
+    pub model: Arc<Model>,
+    /// Home configuration.
+    pub home: Vec<f64>,
+    /// Links the object may touch.
+    pub touch_links: Vec<String>,
+}
+
+/// A loaded, checked scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// What the file said.
+    pub spec: SceneSpec,
+    /// The robot.
+    pub robot: RobotDescription,
+    /// SRDF text, if any.
+    pub srdf: Option<String>,
+    /// The arms.
+    pub arms: Vec<Arm>,
+    /// Hand description text (TOML).
+    pub hand_toml: String,
+    /// Folder relative paths resolve against.
+    pub base_dir: PathBuf,
+}
+
+fn read_text(base: &Path, spec: &str, embedded: &[(&str, &str)]) -> Result<String, Error> {
+    if let Some(name) = spec.strip_prefix("embedded:") {
+        return embedded
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, t)| (*t).to_string())
+            .ok_or_else(|| {
+                Error::Scene(format!(
+                    "no embedded file `{name}` (have: {})",
+                    embedded
+                        .iter()
+                        .map(|(n, _)| *n)
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ))
+            });
+    }
+    let p = base.join(spec);
+    std::fs::read_to_string(&p)
+        .map_err(|e| Error::Scene(format!("cannot read {}: {e}", p.display())))
+}
+
+impl Scene {
+    /// Loads a scene file.
+    ///
+    /// # Errors
+    /// [`Error::Scene`] for an unreadable file, unknown keys, bad values, or a
+    /// robot/arm that does not load.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        let base = path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Self::from_toml_str(&text, &base)
+    }
+
+    /// Parses scene text; relative paths resolve against `base_dir`.
+    ///
+    /// # Errors
+    /// As [`Scene::from_file`].
+    pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self, Error> {
+        let spec: SceneSpec = toml::from_str(text)
+            .map_err(|e| Error::Scene(e.to_string().trim().replace('\n', " ")))?;
+        let urdfs = [
+            ("panda_arm", crate::assets::PANDA_ARM_URDF),
+            ("bimanual", crate::assets::BIMANUAL_URDF),
+        ];
+        let srdfs = [
+            ("panda_arm", crate::assets::PANDA_ARM_SRDF),
+            ("bimanual", crate::assets::BIMANUAL_SRDF),
+        ];
+        let urdf = read_text(base_dir, &spec.robot.urdf, &urdfs)?;
+        let srdf = spec
+            .robot
+            .srdf
+            .as_deref()
+            .map(|s| read_text(base_dir, s, &srdfs))
+            .transpose()?;
+        let mut roots = PackageRoots {
+            base_dir: Some(base_dir.to_path_buf()),
+            ..PackageRoots::default()
+        };
+        for r in &spec.robot.package_roots {
+            let (name, dir) = r
+                .split_once('=')
+                .map_or((None, r.as_str()), |(n, d)| (Some(n), d));
+            let dir = base_dir.join(dir).display().to_string();
+            roots.push_arg(&name.map_or(dir.clone(), |n| format!("{n}={dir}")));
+        }
+        let robot = RobotDescription::from_urdf_str(&urdf, &roots)
+            .map_err(|e| Error::Scene(format!("robot: {e}")))?;
+        if spec.robot.arms.is_empty() {
+            return Err(Error::Scene(
+                "robot.arms is empty: name at least one arm".into(),
+            ));
+        }
+        // Each arm's chain holds the other arms at their home configurations.
+        let mut homes: Vec<(String, f64)> = Vec::new();
+        for a in &spec.robot.arms {
+            let chain = robot
+                .chain(&a.base, &a.tip)
+                .map_err(|e| Error::Scene(format!("arm `{}`: {e}", a.name)))?;
+            chain
+                .check_q(&a.home)
+                .map_err(|e| Error::Scene(format!("arm `{}` home: {e}", a.name)))?;
+            homes.extend(
+                chain
+                    .joint_names()
+                    .iter()
+                    .map(|n| n.to_string())
+                    .zip(a.home.iter().copied()),
+            );
+        }
+        let mut arms = Vec::new();
+        for a in &spec.robot.arms {
+            let model = robot
+                .chain_with_positions(&a.base, &a.tip, &homes)
+                .map_err(|e| Error::Scene(format!("arm `{}`: {e}", a.name)))?;
+            model
+                .check_q(&a.home)
+                .map_err(|e| Error::Scene(format!("arm `{}` home: {e}", a.name)))?;
+            if !model.within_limits(&a.home, 1e-9) {
+                return Err(Error::Scene(format!(
+                    "arm `{}` home is outside the joint limits",
+                    a.name
+                )));
+            }
+            let touch_links = a.touch_links.clone().unwrap_or_else(|| {
+                let last = model.dof();
+                model
+                    .links
+                    .iter()
+                    .filter(|l| {
+                        l.frame == last && (l.name.contains("hand") || l.name.contains("finger"))
+                    })
+                    .map(|l| l.name.clone())
+                    .collect()
+            });
+            arms.push(Arm {
+                name: a.name.clone(),
+                model: Arc::new(model),
+                home: a.home.clone(),
+                touch_links,
+            });
+        }
+        let hands = [
+            ("franka_hand", crate::assets::FRANKA_HAND_TOML),
+            ("schunk_sdh", crate::assets::SCHUNK_SDH_TOML),
+        ];
+        let hand_toml = read_text(base_dir, &spec.hand, &hands)?;
+        if !matches!(spec.camera.cloud_frame.as_str(), "camera" | "world") {
+            return Err(Error::Scene(format!(
+                "camera.cloud_frame must be `camera` or `world`, not `{}`",
+                spec.camera.cloud_frame
+            )));
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !finite(&spec.camera.pose.xyz)
+            || !finite(&spec.camera.pose.rpy)
+            || !finite(&spec.object.goal.xy)
+            || !spec.object.goal.yaw.is_finite()
+        {
+            return Err(Error::Scene(
+                "camera pose and object goal must be finite".into(),
+            ));
+        }
+        for b in spec.table.iter().chain(&spec.obstacles) {
+            if !finite(&b.center) || !b.size.iter().all(|s| s.is_finite() && *s > 0.0) {
+                return Err(Error::Scene(format!(
+                    "box `{}` needs a finite centre and positive sizes",
+                    b.name
+                )));
+            }
+        }
+        Ok(Self {
+            spec,
+            robot,
+            srdf,
+            arms,
+            hand_toml,
+            base_dir: base_dir.to_path_buf(),
+        })
+    }
+
+    /// The table and obstacles as collision objects.
+    pub fn obstacles(&self) -> Vec<Obstacle> {
+        self.spec
+            .table
+            .iter()
+            .chain(&self.spec.obstacles)
+            .map(BoxSpec::obstacle)
+            .collect()
+    }
+
+    /// The camera's optical frame in the world.
+    pub fn camera_pose(&self) -> Isometry3<f64> {
+        self.spec.camera.pose.isometry()
+    }
+}

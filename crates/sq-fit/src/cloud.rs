@@ -28,6 +28,9 @@ pub struct CloudOptions {
     pub outlier_std_ratio: f64,
     /// Look for a table plane at all.
     pub find_table: bool,
+    /// A known table plane (normal up), e.g. from calibration: used instead of
+    /// RANSAC when `find_table` is on.
+    pub known_table: Option<Plane>,
     /// RANSAC inlier distance.
     pub plane_distance: f64,
     /// RANSAC hypotheses (an upper bound; it stops early once confident).
@@ -42,7 +45,8 @@ pub struct CloudOptions {
     pub min_height: f64,
     /// Points higher than this above the table are ignored.
     pub max_height: f64,
-    /// Clusters must reach down to within this height of the table ("stand on it").
+    /// Clusters must reach down to within this height of the table ("stand on it");
+    /// if none does, all clusters above the table are kept.
     pub support_gap: f64,
     /// Euclidean clustering distance.
     pub cluster_tolerance: f64,
@@ -61,6 +65,7 @@ impl Default for CloudOptions {
             outlier_neighbors: 8,
             outlier_std_ratio: 2.0,
             find_table: true,
+            known_table: None,
             plane_distance: 0.006,
             plane_iterations: 300,
             min_plane_share: 0.1,
@@ -400,16 +405,34 @@ pub fn segment(
         });
     }
     let downsampled = down.len();
-    let filtered =
-        remove_statistical_outliers(&down, opts.outlier_neighbors, opts.outlier_std_ratio);
-    let outliers_removed = downsampled - filtered.len();
+    let cluster = |pts: &[Point3<f64>]| {
+        let f = remove_statistical_outliers(pts, opts.outlier_neighbors, opts.outlier_std_ratio);
+        let removed = pts.len() - f.len();
+        let c = euclidean_clusters(
+            &f,
+            opts.cluster_tolerance,
+            opts.min_cluster_size,
+            opts.max_cluster_size,
+        );
+        (c, removed)
+    };
     let mut table = None;
     let mut table_inliers = 0;
-    let mut objects: Vec<Point3<f64>> = Vec::new();
+    let mut result = None;
     if opts.find_table {
-        let min_in = (opts.min_plane_share * filtered.len() as f64).ceil() as usize;
-        if let Some((pl, cnt)) = ransac_plane(&filtered, &camera, opts, min_in) {
-            let above: Vec<Point3<f64>> = filtered
+        let min_in = (opts.min_plane_share * down.len() as f64).ceil() as usize;
+        let found = match opts.known_table {
+            Some(pl) => {
+                let cnt = down
+                    .iter()
+                    .filter(|p| pl.signed_distance(p).abs() <= opts.plane_distance)
+                    .count();
+                Some((pl, cnt))
+            }
+            None => ransac_plane(&down, &camera, opts, min_in),
+        };
+        if let Some((pl, cnt)) = found {
+            let above: Vec<Point3<f64>> = down
                 .iter()
                 .filter(|p| {
                     let h = pl.signed_distance(p);
@@ -417,35 +440,32 @@ pub fn segment(
                 })
                 .copied()
                 .collect();
-            if above.len() >= opts.min_cluster_size {
+            let (cl, removed) = cluster(&above);
+            // a table must carry something (a lone object's face carries nothing:
+            // its other faces lie behind it)
+            let carries = !cl.is_empty();
+            let low = |c: &Vec<Point3<f64>>| {
+                c.iter()
+                    .map(|p| pl.signed_distance(p))
+                    .fold(f64::INFINITY, f64::min)
+                    <= opts.support_gap
+            };
+            // prefer what stands on it; keep everything above if nothing reaches down
+            let standing: Vec<_> = if cl.iter().any(low) {
+                cl.into_iter().filter(low).collect()
+            } else {
+                cl
+            };
+            if carries || opts.known_table.is_some() {
                 table = Some(pl);
                 table_inliers = cnt;
-                objects = above;
+                result = Some((standing, removed));
             }
         }
     }
-    let clusters = if let Some(pl) = &table {
-        euclidean_clusters(
-            &objects,
-            opts.cluster_tolerance,
-            opts.min_cluster_size,
-            opts.max_cluster_size,
-        )
-        .into_iter()
-        .filter(|c| {
-            c.iter()
-                .map(|p| pl.signed_distance(p))
-                .fold(f64::INFINITY, f64::min)
-                <= opts.support_gap
-        })
-        .collect::<Vec<_>>()
-    } else {
-        euclidean_clusters(
-            &filtered,
-            opts.cluster_tolerance,
-            opts.min_cluster_size,
-            opts.max_cluster_size,
-        )
+    let (clusters, outliers_removed) = match result {
+        Some(r) => r,
+        None => cluster(&down),
     };
     if clusters.is_empty() {
         return Err(Error::NoCluster);

@@ -138,10 +138,10 @@ impl Default for FitOptions {
             starts: Starts::default(),
             table: None,
             table_weight: 1.0,
-            max_points: 1500,
+            max_points: 800,
             inlier_distance: 0.004,
             min_size: 0.002,
-            tolerance: 1e-7,
+            tolerance: 1e-6,
             seed: 0,
             parallel: true,
         }
@@ -629,6 +629,20 @@ fn subsample(points: &[Point3<f64>], n: usize, seed: u64) -> Vec<Point3<f64>> {
 /// # Ok::<(), sq_fit::Error>(())
 /// ```
 pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
+    fit_ranked(points, opts, None)
+}
+
+/// [`fit`] with an extra penalty in the ranking of starts (e.g.
+/// [`crate::symmetry::ViewCheck::violation`]): each start's rank is its truncated
+/// residual score (in units of `inlier_distance²`) plus `penalty(sq)`.
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_ranked(
+    points: &[Point3<f64>],
+    opts: &FitOptions,
+    penalty: Option<&(dyn Fn(&Superquadric) -> f64 + Sync)>,
+) -> Result<Fit> {
     check_points(points)?;
     if !(opts.min_size > 0.0 && opts.min_size.is_finite()) {
         return Err(crate::error::invalid("min_size", "must be finite and > 0"));
@@ -669,10 +683,13 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
         }
     }
     let n_starts = starts.len();
+    let tau2 = opts.inlier_distance.powi(2).max(1e-300);
+    let rank =
+        |pr: &Problem, st: &State| pr.score(st) / tau2 + penalty.map_or(0.0, |f| f(&st.sq()));
     let run_screen = |s: &State| {
         let mut buf = Vec::with_capacity(screen.points.len());
         let out = screen.lm(*s, opts.starts.screen_iters, &mut buf);
-        (screen.score(&out.state), out)
+        (rank(&screen, &out.state), out)
     };
     let mut screened: Vec<(f64, LmOut)> = if opts.parallel {
         starts.par_iter().map(run_screen).collect()
@@ -685,7 +702,7 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
     let run_full = |s: &(f64, LmOut)| {
         let mut buf = Vec::with_capacity(full.points.len());
         let out = full.lm(s.1.state, opts.max_iters, &mut buf);
-        (full.score(&out.state), out)
+        (rank(&full, &out.state), out)
     };
     let refined: Vec<(f64, LmOut)> = if opts.parallel {
         screened[..n_ref].par_iter().map(run_full).collect()

@@ -9,8 +9,11 @@
 //!   [`Superquadric::hull_points`], [`Superquadric::volume`]).
 //! - [`chamfer_distance`]: symmetric mean nearest-neighbour distance of two clouds.
 //! - [`cloud::segment`]: preprocessing, table plane, clusters.
+//! - [`symmetry::complete`]: mirror the view about the best symmetry plane.
+//! - [`recover`]: the whole chain, cloud → [`Recovery`].
 //! - [`fit::fit`]: Levenberg–Marquardt superquadric fit ([`fit::FitOptions`]).
 //! - [`camera::VirtualCamera`]: ray-cast partial views with Kinect noise.
+//! - [`synthetic`]: seeded random table scenes for studies.
 //! - [`TriMesh`]: triangle meshes (STL loading).
 
 #![warn(missing_docs)]
@@ -22,12 +25,16 @@ pub mod fit;
 mod knn;
 mod mesh;
 mod plane;
+mod recover;
 mod sample;
 mod superquadric;
+pub mod symmetry;
+pub mod synthetic;
 
 pub use error::{Error, Result};
 pub use mesh::TriMesh;
 pub use plane::Plane;
+pub use recover::{recover, RecoverOptions, Recovery, Timings};
 pub use sample::{superellipse_quadrant, superellipse_ring, SurfaceSample};
 pub use superquadric::{Superquadric, EPS_MAX, EPS_MAX_VALID, EPS_MIN};
 

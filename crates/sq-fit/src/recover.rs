@@ -1,0 +1,163 @@
+//! The whole chain: cloud → object → (mirror) → superquadric.
+
+use std::time::{Duration, Instant};
+
+use nalgebra::Point3;
+
+use crate::cloud::{segment, CloudOptions, Selector};
+use crate::error::{Error, Result};
+use crate::fit::{fit_ranked, Fit, FitOptions};
+use crate::plane::Plane;
+use crate::symmetry::{complete, SymmetryOptions, ViewCheck};
+
+/// Options of [`recover`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecoverOptions {
+    /// Preprocessing and segmentation.
+    pub cloud: CloudOptions,
+    /// Which cluster is the object.
+    pub select: Selector,
+    /// Mirror the object about its best symmetry plane (needs a table).
+    pub mirror: bool,
+    /// Symmetry search.
+    pub symmetry: SymmetryOptions,
+    /// Look for a table and use it (segmentation, mirroring, resting constraint).
+    /// Off: the whole cloud is clustered and the fit is unconstrained.
+    pub use_table: bool,
+    /// Rank fits by their consistency with the view ([`ViewCheck::violation`]): among
+    /// the fit's starts, and, with `mirror`, between the fit of the observed points
+    /// and the fit of the completed ones.
+    pub visibility_ranking: bool,
+    /// The fit; its `table` is overwritten by the detected table when `use_table`.
+    pub fit: FitOptions,
+}
+
+impl Default for RecoverOptions {
+    fn default() -> Self {
+        Self {
+            cloud: CloudOptions::default(),
+            select: Selector::Largest,
+            mirror: true,
+            symmetry: SymmetryOptions::default(),
+            use_table: true,
+            visibility_ranking: true,
+            fit: FitOptions::default(),
+        }
+    }
+}
+
+/// Wall-clock time of each stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Timings {
+    /// Non-finite removal, voxel grid, outliers, table, clusters.
+    pub preprocess: Duration,
+    /// Symmetry completion.
+    pub symmetry: Duration,
+    /// Superquadric fit.
+    pub fit: Duration,
+    /// Everything.
+    pub total: Duration,
+}
+
+/// Result of [`recover`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recovery {
+    /// The superquadric and its fit statistics.
+    pub fit: Fit,
+    /// The table (normal up, toward the camera), if found and used.
+    pub table: Option<Plane>,
+    /// The object's observed points (after preprocessing).
+    pub object_points: Vec<Point3<f64>>,
+    /// The points the fit saw: observed plus mirrored.
+    pub fitted_points: Vec<Point3<f64>>,
+    /// The symmetry plane, if mirroring was done.
+    pub symmetry_plane: Option<Plane>,
+    /// Violation share of the best symmetry plane (lower is better), if searched.
+    pub symmetry_score: Option<f64>,
+    /// The other clusters (clutter obstacles), largest first.
+    pub other_clusters: Vec<Vec<Point3<f64>>>,
+    /// Non-finite input points dropped.
+    pub dropped_nonfinite: usize,
+    /// Stage timings.
+    pub timings: Timings,
+}
+
+/// Recovers the superquadric of one object from one depth view.
+///
+/// `points` are in any frame; `camera` is the sensor's optical centre in that frame.
+///
+/// # Errors
+/// Those of [`segment`] and [`fit`]: [`Error::EmptyCloud`], [`Error::AllNonFinite`],
+/// [`Error::NoCluster`], [`Error::TooFewPoints`], [`Error::DegenerateCloud`], …
+pub fn recover(
+    points: &[Point3<f64>],
+    camera: Point3<f64>,
+    opts: &RecoverOptions,
+) -> Result<Recovery> {
+    let t0 = Instant::now();
+    let mut copts = opts.cloud.clone();
+    copts.find_table &= opts.use_table;
+    let mut seg = segment(points, camera, &copts)?;
+    let pick = seg.select(opts.select).ok_or(Error::NoCluster)?;
+    let object = seg.clusters.swap_remove(pick);
+    // swap_remove moved the last cluster into `pick`: restore size order
+    seg.clusters.sort_by_key(|c| std::cmp::Reverse(c.len()));
+    let t1 = Instant::now();
+    let table = seg.table.filter(|_| opts.use_table);
+    let (fitted, sym_plane, sym_score) = match (&table, opts.mirror) {
+        (Some(tb), true) => {
+            let c = complete(&object, tb, camera, &opts.symmetry);
+            (c.points, c.plane, Some(c.score))
+        }
+        _ => (object.clone(), None, None),
+    };
+    let t2 = Instant::now();
+    let mut fopts = opts.fit.clone();
+    if opts.use_table {
+        fopts.table = table;
+    }
+    let view = opts
+        .visibility_ranking
+        .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
+    let penalty = |sq: &crate::Superquadric| view.as_ref().map_or(0.0, |v| v.violation(sq));
+    let pen: Option<&(dyn Fn(&crate::Superquadric) -> f64 + Sync)> =
+        if view.is_some() { Some(&penalty) } else { None };
+    let mut f = fit_ranked(&fitted, &fopts, pen)?;
+    let mut fitted = fitted;
+    let mut sym_plane = sym_plane;
+    if sym_plane.is_some() && view.is_some() {
+        // the completion is a guess: keep it only if it explains the view better
+        let plain = fit_ranked(&object, &fopts, pen)?;
+        let tau2 = fopts.inlier_distance.powi(2);
+        let rank = |sq: &crate::Superquadric| {
+            let trunc = object
+                .iter()
+                .map(|p| sq.radial_distance(p).powi(2).min(tau2))
+                .sum::<f64>()
+                / object.len() as f64;
+            trunc / tau2 + penalty(sq)
+        };
+        if rank(&plain.superquadric) < rank(&f.superquadric) {
+            f = plain;
+            fitted = object.clone();
+            sym_plane = None;
+        }
+    }
+    let t3 = Instant::now();
+    Ok(Recovery {
+        fit: f,
+        table,
+        object_points: object,
+        fitted_points: fitted,
+        symmetry_plane: sym_plane,
+        symmetry_score: sym_score,
+        other_clusters: seg.clusters,
+        dropped_nonfinite: seg.dropped_nonfinite,
+        timings: Timings {
+            preprocess: t1 - t0,
+            symmetry: t2 - t1,
+            fit: t3 - t2,
+            total: t3 - t0,
+        },
+    })
+}

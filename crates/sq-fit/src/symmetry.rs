@@ -1,0 +1,389 @@
+//! Symmetry completion (Huamán Quispe et al. 2015, "Exploiting symmetries and
+//! extrusions for grasping household objects"): infer the hidden side of an object
+//! by mirroring its observed points about the best plane perpendicular to the table.
+//!
+//! Candidate planes are searched over angles (their normal is horizontal) and
+//! offsets near the cluster. Each mirrored cloud is scored by visibility from the
+//! camera: a mirrored point the camera would have seen — in front of the observed
+//! surface, or where the camera saw past the object — is evidence against the plane;
+//! a mirrored point behind the observed surface (in unseen space) is fine. The
+//! plane with the smallest share of such violations wins, coarse then fine.
+
+use nalgebra::{Point3, Unit, Vector3};
+
+use crate::cloud::centroid;
+use crate::knn::PointIndex;
+use crate::plane::Plane;
+
+/// Options of [`complete`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SymmetryOptions {
+    /// Coarse plane angles over [0, π).
+    pub angles: usize,
+    /// Coarse offsets over `offset_range`.
+    pub offsets: usize,
+    /// Offsets of the plane from the observed centroid, along its normal (pointing
+    /// away from the camera), in units of the cluster's horizontal extent.
+    pub offset_range: [f64; 2],
+    /// Refinement rounds around the best coarse plane (each halves the steps).
+    pub refine: usize,
+    /// Range-image pixel size in multiples of the typical point spacing.
+    pub pixel_scale: f64,
+    /// Cells grown around observed pixels before calling a pixel "seen past".
+    pub dilate: usize,
+    /// A mirrored point closer to the camera than the observed surface by more than
+    /// this (m) is a violation.
+    pub depth_tolerance: f64,
+    /// Points scored per candidate (a deterministic subset).
+    pub max_points: usize,
+    /// If the best plane's violation share exceeds this, nothing is mirrored.
+    pub max_violation: f64,
+}
+
+impl Default for SymmetryOptions {
+    fn default() -> Self {
+        Self {
+            angles: 12,
+            offsets: 16,
+            offset_range: [-0.25, 0.75],
+            refine: 2,
+            pixel_scale: 1.0,
+            dilate: 1,
+            depth_tolerance: 0.006,
+            max_points: 256,
+            max_violation: 0.25,
+        }
+    }
+}
+
+/// Result of [`complete`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Completion {
+    /// Observed points followed by their mirror images (observed only if no plane
+    /// was good enough).
+    pub points: Vec<Point3<f64>>,
+    /// The symmetry plane used, if any.
+    pub plane: Option<Plane>,
+    /// Violation share of the best plane (0 = perfectly consistent with the view).
+    pub score: f64,
+    /// Candidate planes scored.
+    pub candidates: usize,
+}
+
+/// A range image of the observed points seen from the camera.
+struct RangeImage {
+    cam: Point3<f64>,
+    x: Vector3<f64>,
+    y: Vector3<f64>,
+    z: Vector3<f64>,
+    inv_pix: f64,
+    u0: i64,
+    v0: i64,
+    w: i64,
+    h: i64,
+    /// lenient reference depth per cell (nearest front depth of the neighbourhood);
+    /// infinity: not seen (the camera saw past the object there)
+    depth: Vec<f64>,
+}
+
+impl RangeImage {
+    fn new(points: &[Point3<f64>], cam: Point3<f64>, opts: &SymmetryOptions) -> Option<Self> {
+        let c = centroid(points);
+        let z = Unit::try_new(c - cam, 1e-9)?.into_inner();
+        let helper = if z.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        let x = z.cross(&helper).normalize();
+        let y = z.cross(&x);
+        // typical spacing: median nearest-neighbour distance of a few points
+        let idx = PointIndex::new(points);
+        let mut nn = Vec::new();
+        let step = (points.len() / 64).max(1);
+        let mut buf = Vec::new();
+        for p in points.iter().step_by(step) {
+            idx.nearest_n_dist2(p, 2, &mut buf);
+            if let Some(d) = buf.get(1) {
+                nn.push(d.sqrt());
+            }
+        }
+        if nn.is_empty() {
+            return None;
+        }
+        nn.sort_by(f64::total_cmp);
+        let spacing = nn[nn.len() / 2].max(1e-5);
+        let range = (c - cam).norm();
+        let pix = opts.pixel_scale * spacing / range;
+        let inv_pix = 1.0 / pix;
+        let proj = |p: &Point3<f64>| {
+            let v = p - cam;
+            let vz = v.dot(&z);
+            (
+                ((v.dot(&x) / vz) * inv_pix).floor() as i64,
+                ((v.dot(&y) / vz) * inv_pix).floor() as i64,
+                v.norm(),
+            )
+        };
+        let (mut ulo, mut vlo, mut uhi, mut vhi) = (i64::MAX, i64::MAX, i64::MIN, i64::MIN);
+        for p in points {
+            let (u, v, _) = proj(p);
+            ulo = ulo.min(u);
+            vlo = vlo.min(v);
+            uhi = uhi.max(u);
+            vhi = vhi.max(v);
+        }
+        let m = opts.dilate as i64 + 1;
+        let (u0, v0) = (ulo - m, vlo - m);
+        let (w, h) = (uhi - ulo + 1 + 2 * m, vhi - vlo + 1 + 2 * m);
+        if w * h > 4_000_000 {
+            return None;
+        }
+        let mut front = vec![f64::INFINITY; (w * h) as usize];
+        for p in points {
+            let (u, v, r) = proj(p);
+            let i = ((v - v0) * w + (u - u0)) as usize;
+            front[i] = front[i].min(r);
+        }
+        // silhouette closing (dilate then erode by `dilate` cells) fills holes without
+        // growing the outline; the reference depth of a cell is the nearest front depth in its neighbourhood (lenient at steep surfaces)
+        let d = opts.dilate as i64;
+        let at = |u: i64, v: i64| -> Option<usize> {
+            (u >= 0 && v >= 0 && u < w && v < h).then(|| (v * w + u) as usize)
+        };
+        let mut grown = vec![f64::INFINITY; front.len()];
+        for v in 0..h {
+            for u in 0..w {
+                let mut best = f64::INFINITY;
+                for dv in -d..=d {
+                    for du in -d..=d {
+                        if let Some(i) = at(u + du, v + dv) {
+                            best = best.min(front[i]);
+                        }
+                    }
+                }
+                grown[(v * w + u) as usize] = best;
+            }
+        }
+        let mut depth = vec![f64::INFINITY; front.len()];
+        for v in 0..h {
+            for u in 0..w {
+                let mut inside = true;
+                'n: for dv in -d..=d {
+                    for du in -d..=d {
+                        match at(u + du, v + dv) {
+                            Some(i) if grown[i].is_finite() => {}
+                            _ => {
+                                inside = false;
+                                break 'n;
+                            }
+                        }
+                    }
+                }
+                if inside {
+                    depth[(v * w + u) as usize] = grown[(v * w + u) as usize];
+                }
+            }
+        }
+        Some(Self {
+            cam,
+            x,
+            y,
+            z,
+            inv_pix,
+            u0,
+            v0,
+            w,
+            h,
+            depth,
+        })
+    }
+
+    /// Would the camera have seen this point (evidence against its plane)?
+    #[inline]
+    fn violates(&self, p: &Point3<f64>, tol: f64) -> bool {
+        let v = p - self.cam;
+        let vz = v.dot(&self.z);
+        if vz <= 0.0 {
+            return true;
+        }
+        let u = ((v.dot(&self.x) / vz) * self.inv_pix).floor() as i64 - self.u0;
+        let w = ((v.dot(&self.y) / vz) * self.inv_pix).floor() as i64 - self.v0;
+        if u < 0 || w < 0 || u >= self.w || w >= self.h {
+            return true; // seen past the object
+        }
+        let d = self.depth[(w * self.w + u) as usize];
+        // not seen (d = ∞) or in front of the observed surface
+        v.norm() < d - tol
+    }
+}
+
+/// Mirrors `points` (one object's observed cloud) about the best symmetry plane
+/// perpendicular to `table`, judged from `camera`.
+pub fn complete(
+    points: &[Point3<f64>],
+    table: &Plane,
+    camera: Point3<f64>,
+    opts: &SymmetryOptions,
+) -> Completion {
+    let none = |score: f64, candidates: usize| Completion {
+        points: points.to_vec(),
+        plane: None,
+        score,
+        candidates,
+    };
+    if points.len() < 8 {
+        return none(1.0, 0);
+    }
+    let Some(img) = RangeImage::new(points, camera, opts) else {
+        return none(1.0, 0);
+    };
+    let up = table.normal.into_inner();
+    let helper = if up.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e1 = up.cross(&helper).normalize();
+    let e2 = up.cross(&e1);
+    let c0 = table.project(&centroid(points));
+    let view = table.project(&c0) - table.project(&camera);
+    // horizontal extent
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in points {
+        let d = p - c0;
+        let (a, b) = (d.dot(&e1), d.dot(&e2));
+        lo = [lo[0].min(a), lo[1].min(b)];
+        hi = [hi[0].max(a), hi[1].max(b)];
+    }
+    let extent = ((hi[0] - lo[0]).powi(2) + (hi[1] - lo[1]).powi(2))
+        .sqrt()
+        .max(1e-4);
+    let step = (points.len() / opts.max_points.max(1)).max(1);
+    let probe: Vec<Point3<f64>> = points.iter().step_by(step).copied().collect();
+    let tol = opts.depth_tolerance;
+    let mut candidates = 0usize;
+    let mut score = |phi: f64, s: f64| -> (f64, Plane) {
+        let mut m = e1 * phi.cos() + e2 * phi.sin();
+        if m.dot(&view) < 0.0 {
+            m = -m;
+        }
+        let n = Unit::new_unchecked(m);
+        let pl = Plane::from_point_normal(&(c0 + m * (s * extent)), n);
+        let bad = probe
+            .iter()
+            .filter(|p| img.violates(&pl.reflect(p), tol))
+            .count();
+        candidates += 1;
+        (bad as f64 / probe.len() as f64, pl)
+    };
+    let na = opts.angles.max(1);
+    let no = opts.offsets.max(2);
+    let [s_lo, s_hi] = opts.offset_range;
+    let mut da = std::f64::consts::PI / na as f64;
+    let mut ds = (s_hi - s_lo) / (no - 1) as f64;
+    let mut best = (f64::INFINITY, 0.0, 0.0, None);
+    for i in 0..na {
+        let phi = i as f64 * da;
+        for j in 0..no {
+            let s = s_lo + j as f64 * ds;
+            let (sc, pl) = score(phi, s);
+            if sc < best.0 {
+                best = (sc, phi, s, Some(pl));
+            }
+        }
+    }
+    for _ in 0..opts.refine {
+        da *= 0.5;
+        ds *= 0.5;
+        let (_, phi0, s0, _) = best;
+        // ties at equal score: keep the middle offset of the tied run
+        let mut tied = Vec::new();
+        for i in -2i32..=2 {
+            for j in -2i32..=2 {
+                let (phi, s) = (phi0 + i as f64 * da, s0 + j as f64 * ds);
+                let (sc, pl) = score(phi, s);
+                if sc < best.0 - 1e-12 {
+                    best = (sc, phi, s, Some(pl));
+                    tied.clear();
+                }
+                if (sc - best.0).abs() <= 1e-12 && (phi - best.1).abs() < 1e-12 {
+                    tied.push((s, pl));
+                }
+            }
+        }
+        if tied.len() > 1 {
+            tied.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mid = tied[tied.len() / 2];
+            best.2 = mid.0;
+            best.3 = Some(mid.1);
+        }
+    }
+    let (sc, _, _, pl) = best;
+    match pl {
+        Some(pl) if sc <= opts.max_violation => {
+            let mut out = Vec::with_capacity(points.len() * 2);
+            out.extend_from_slice(points);
+            out.extend(points.iter().map(|p| pl.reflect(p)));
+            Completion {
+                points: out,
+                plane: Some(pl),
+                score: sc,
+                candidates,
+            }
+        }
+        _ => none(sc, candidates),
+    }
+}
+
+/// Visibility check of shapes against one observed view (a range image of the
+/// object's points from the camera).
+pub struct ViewCheck {
+    img: Option<RangeImage>,
+    tol: f64,
+    camera: Point3<f64>,
+}
+
+impl ViewCheck {
+    /// Builds the range image of `observed` seen from `camera`.
+    pub fn new(observed: &[Point3<f64>], camera: Point3<f64>, opts: &SymmetryOptions) -> Self {
+        Self {
+            img: RangeImage::new(observed, camera, opts),
+            tol: opts.depth_tolerance,
+            camera,
+        }
+    }
+
+    /// Would the camera have seen `p` (where it saw past the object, or in front
+    /// of the observed surface)?
+    pub fn violates(&self, p: &Point3<f64>) -> bool {
+        self.img.as_ref().is_none_or(|i| i.violates(p, self.tol))
+    }
+
+    /// Share of the camera-facing surface samples of `sq` that violate the view:
+    /// 0 is perfectly consistent; a shape grown into space the camera saw past (or
+    /// standing in front of what it saw) scores high. Surface parts hidden from the
+    /// camera are free.
+    pub fn violation(&self, sq: &crate::Superquadric) -> f64 {
+        if self.img.is_none() {
+            return 1.0;
+        }
+        let spacing = (sq.scale.max() / 25.0).max(1e-4);
+        let mut seen = 0usize;
+        let mut bad = 0usize;
+        for s in sq.sample(spacing) {
+            if s.normal.dot(&(self.camera - s.point)) <= 0.0 {
+                continue;
+            }
+            seen += 1;
+            if self.violates(&s.point) {
+                bad += 1;
+            }
+        }
+        if seen == 0 {
+            1.0
+        } else {
+            bad as f64 / seen as f64
+        }
+    }
+}

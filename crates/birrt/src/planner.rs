@@ -38,7 +38,9 @@ pub struct Plan {
     pub path: Vec<Vec<f64>>,
     /// The shortcut waypoints (few vertices; what a trajectory generator wants).
     pub waypoints: Vec<Vec<f64>>,
-    /// The path through the two trees, before any post-processing.
+    /// The path through the two trees, before any post-processing. Its edges were checked at
+    /// the planning resolution; they were re-checked at the verification resolution only if
+    /// the shortcut path failed that check (then the returned raw path passed it).
     pub raw_path: Vec<Vec<f64>>,
     /// Iterations of the search.
     pub iterations: usize,
@@ -91,7 +93,24 @@ struct Search<'p, V: Validity + ?Sized> {
     from: Vec<f64>,
     target: Vec<f64>,
     qnew: Vec<f64>,
+    t0: Instant,
     iterations: usize,
+    sampler: Option<&'p dyn GoalSampler>,
+    n_initial: usize,
+    next_goal: u32,
+    draws: usize,
+    failed_draws: usize,
+    grow: usize,
+    direct_tried: bool,
+    /// Why the first invalid goal candidate was invalid.
+    first_reason: Option<Option<String>>,
+}
+
+/// What post-processing produced.
+struct Processed {
+    raw_path: Vec<Vec<f64>>,
+    waypoints: Vec<Vec<f64>>,
+    path: Vec<Vec<f64>>,
 }
 
 impl<'p, V: Validity + ?Sized> Search<'p, V> {
@@ -161,18 +180,15 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         c
     }
 
-    /// Verifies a chain at the fine resolution; on failure cuts the failing tree edge (if it is
-    /// one) and returns false.
-    fn verify_chain(&mut self, chain: &[(usize, usize)]) -> bool {
-        let Some(fine) = self.fine_abs else {
-            return true;
-        };
+    /// Verifies a chain at resolution `res`; on failure cuts the failing tree edge (if it is a
+    /// tree edge) and returns false.
+    fn verify_chain(&mut self, chain: &[(usize, usize)], res: f64) -> bool {
         for w in chain.windows(2) {
             let ((ta, ia), (tb, ib)) = (w[0], w[1]);
             self.from.copy_from_slice(self.trees[ta].q(ia));
             if self
                 .ck
-                .edge(&self.from, self.trees[tb].q(ib), fine, true)
+                .edge(&self.from, self.trees[tb].q(ib), res, true)
                 .is_err()
             {
                 if ta == tb {
@@ -185,16 +201,158 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         true
     }
 
-    fn budget(&self, t0: Instant) -> Option<Limit> {
+    fn budget(&self) -> Option<Limit> {
         if self.iterations >= self.opts.max_iterations {
             Some(Limit::Iterations)
         } else if self.nodes() >= self.opts.max_nodes {
             Some(Limit::Nodes)
-        } else if self.opts.max_time.is_some_and(|m| t0.elapsed() >= m) {
+        } else if self.opts.max_time.is_some_and(|m| self.t0.elapsed() >= m) {
             Some(Limit::Time)
         } else {
             None
         }
+    }
+
+    fn no_valid_goal(&mut self) -> Error {
+        Error::NoValidGoal {
+            candidates: self.n_initial,
+            draws: self.draws,
+            reason: self.first_reason.take().flatten(),
+        }
+    }
+
+    /// Runs (or resumes) the search until the trees connect; the chain of tree nodes from the
+    /// start to a goal root. Edges are checked at the planning resolution only.
+    fn search(&mut self) -> Result<Vec<(usize, usize)>> {
+        let opts = self.opts;
+        if opts.try_direct && !self.direct_tried && self.trees[GOAL].len() > 0 {
+            // The straight edge to the nearest goal root.
+            self.direct_tried = true;
+            let g = self.trees[GOAL].nearest(self.trees[START].q(0), &self.w2);
+            let (a, b) = (self.trees[START].q(0), self.trees[GOAL].q(g));
+            if self.ck.edge(a, b, self.res_abs, false).is_ok() {
+                return Ok(vec![(START, 0), (GOAL, g)]);
+            }
+        }
+        loop {
+            if let Some(limit) = self.budget() {
+                if self.trees[GOAL].len() == 0 {
+                    return Err(self.no_valid_goal());
+                }
+                return Err(Error::BudgetExhausted {
+                    limit,
+                    iterations: self.iterations,
+                    start_tree: self.trees[START].len(),
+                    goal_tree: self.trees[GOAL].len(),
+                    goal_roots: self.trees[GOAL].roots,
+                });
+            }
+            self.iterations += 1;
+            if let Some(sm) = self.sampler {
+                let empty = self.trees[GOAL].len() == 0;
+                if empty || self.rng.random::<f64>() < opts.goal_sample_probability {
+                    self.draws += 1;
+                    let got = sm.sample(&mut self.rng, &mut self.target);
+                    let ok = got && self.space.contains(&self.target) && {
+                        let v = self.ck.valid(&self.target);
+                        if !v && self.first_reason.is_none() {
+                            self.first_reason = Some(self.ck.explain(&self.target));
+                        }
+                        v
+                    };
+                    if ok {
+                        self.failed_draws = 0;
+                        let g = self.trees[GOAL].push(&self.target, NONE, self.next_goal);
+                        self.next_goal = self.next_goal.saturating_add(1);
+                        if let Some(si) = self.connect(START) {
+                            return Ok(self.chain(si, g));
+                        }
+                    } else if empty {
+                        self.failed_draws += 1;
+                        if self.failed_draws >= opts.max_goal_draws {
+                            return Err(self.no_valid_goal());
+                        }
+                    }
+                    continue;
+                }
+            }
+            let grow = self.grow;
+            let other = 1 - grow;
+            self.grow = other;
+            self.space.sample_uniform(&mut self.rng, &mut self.target);
+            let from = self.trees[grow].nearest(&self.target, &self.w2);
+            let new = match self.extend(grow, from) {
+                Extend::Trapped => continue,
+                Extend::Advanced(i) | Extend::Reached(i) => i,
+            };
+            self.target.copy_from_slice(self.trees[grow].q(new));
+            if let Some(j) = self.connect(other) {
+                let (si, gi) = if grow == START { (new, j) } else { (j, new) };
+                return Ok(self.chain(si, gi));
+            }
+        }
+    }
+
+    /// Shortcuts, verifies and resamples a found chain. `None` if the raw path failed the
+    /// verification (the failing tree edge has been cut, the search must go on).
+    fn post_process(&mut self, chain: &[(usize, usize)]) -> Option<Processed> {
+        let dim = self.space.dim();
+        let mut raw_path: Vec<Vec<f64>> = Vec::with_capacity(chain.len());
+        for &(t, i) in chain {
+            let q = self.trees[t].q(i);
+            if raw_path.last().is_none_or(|l| l.as_slice() != q) {
+                raw_path.push(q.to_vec());
+            }
+        }
+        if raw_path.len() == 1 {
+            raw_path.push(raw_path[0].clone());
+        }
+        let opts = self.opts;
+        // Shortcut at the planning resolution (cheap). With verification, re-check the
+        // result's edges at the fine resolution; only if one fails, verify the raw path (cut
+        // and go on searching if it fails) and shortcut it again with every check at the fine
+        // resolution, so that the waypoints are verified edge by edge either way.
+        let raw_flat: Vec<f64> = raw_path.iter().flatten().copied().collect();
+        let mut flat = raw_flat.clone();
+        let coarse = self.res_abs;
+        shortcut_random(
+            &mut self.ck,
+            &mut flat,
+            &mut self.rng,
+            opts.shortcut_iterations,
+            coarse,
+            false,
+        );
+        shortcut_deterministic(&mut self.ck, &mut flat, coarse);
+        if let Some(fine) = self.fine_abs {
+            let ok = (1..flat.len() / dim).all(|k| {
+                let (a, b) = (&flat[(k - 1) * dim..k * dim], &flat[k * dim..(k + 1) * dim]);
+                self.ck.edge(a, b, fine, false).is_ok()
+            });
+            if !ok {
+                if !self.verify_chain(chain, fine) {
+                    return None;
+                }
+                flat.clone_from(&raw_flat);
+                shortcut_random(
+                    &mut self.ck,
+                    &mut flat,
+                    &mut self.rng,
+                    opts.shortcut_iterations,
+                    fine,
+                    true,
+                );
+                shortcut_deterministic(&mut self.ck, &mut flat, fine);
+            }
+        }
+        let waypoints: Vec<Vec<f64>> = flat.chunks_exact(dim).map(<[f64]>::to_vec).collect();
+        let rstep = opts.resample_step.unwrap_or(opts.step) * self.space.extent();
+        let path = resample(&mut self.ck, &waypoints, rstep, self.fine_abs);
+        Some(Processed {
+            raw_path,
+            waypoints,
+            path,
+        })
     }
 }
 
@@ -204,9 +362,9 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
 /// with a [`GoalSampler`], an iteration draws a new goal root with probability
 /// [`PlannerOptions::goal_sample_probability`] and tries to connect the start tree to it.
 /// Trees extend by `step · extent`; every edge is checked at `resolution · extent` in
-/// bisection order ([`edge_valid`](crate::edge_valid)). A found path is verified at
-/// `resolution / verify_subdivision`, shortcut (random, then deterministic passes) and
-/// resampled.
+/// bisection order ([`edge_valid`](crate::edge_valid)). A found path is shortcut (random, then
+/// deterministic passes), verified at `resolution / verify_subdivision` (a raw path that fails
+/// is cut out of its tree and the search goes on) and resampled.
 ///
 /// # Errors
 /// [`Error::InvalidSpace`], [`Error::InvalidOptions`], [`Error::InvalidInput`] (wrong length,
@@ -289,7 +447,16 @@ pub fn plan<V: Validity + ?Sized>(
         from: vec![0.0; dim],
         target: vec![0.0; dim],
         qnew: vec![0.0; dim],
+        t0,
         iterations: 0,
+        sampler,
+        n_initial: initial.len(),
+        next_goal: u32::try_from(initial.len()).unwrap_or(u32::MAX),
+        draws: 0,
+        failed_draws: 0,
+        grow: START,
+        direct_tried: false,
+        first_reason: None,
     };
 
     if !s.ck.valid(start) {
@@ -298,16 +465,15 @@ pub fn plan<V: Validity + ?Sized>(
         });
     }
     s.trees[START].push(start, NONE, 0);
-    let mut first_reason: Option<Option<String>> = None;
     for (k, g) in initial.iter().enumerate() {
         if s.ck.valid(g) {
             s.trees[GOAL].push(g, NONE, k as u32);
-        } else if first_reason.is_none() {
-            first_reason = Some(s.ck.explain(g));
+        } else if s.first_reason.is_none() {
+            s.first_reason = Some(s.ck.explain(g));
         }
     }
     if s.trees[GOAL].len() == 0 && sampler.is_none() {
-        let reason = first_reason.flatten();
+        let reason = s.first_reason.take().flatten();
         return Err(if single {
             Error::GoalInCollision { reason }
         } else {
@@ -319,44 +485,26 @@ pub fn plan<V: Validity + ?Sized>(
         });
     }
 
-    let chain = search(&mut s, sampler, initial.len(), &mut first_reason, t0)?;
-    let search_time = t0.elapsed();
-    let search_checks = s.ck.checks;
-
-    // Post-processing.
-    let raw_path: Vec<Vec<f64>> = {
-        let mut r: Vec<Vec<f64>> = Vec::with_capacity(chain.len());
-        for &(t, i) in &chain {
-            let q = s.trees[t].q(i);
-            if r.last().is_none_or(|l| l.as_slice() != q) {
-                r.push(q.to_vec());
-            }
+    // The search time and checks include the input checks (as OMPL's solve time includes its
+    // setup), and every resumption of the search after a failed verification.
+    let (mut search_time, mut search_checks) = (Duration::ZERO, 0);
+    let (mut since, mut checks_since) = (t0, 0);
+    let (chain, out) = loop {
+        let chain = s.search()?;
+        search_time += since.elapsed();
+        search_checks += s.ck.checks - checks_since;
+        if let Some(out) = s.post_process(&chain) {
+            break (chain, out);
         }
-        if r.len() == 1 {
-            r.push(r[0].clone());
-        }
-        r
+        (since, checks_since) = (Instant::now(), s.ck.checks);
     };
-    let (ts, tg) = (chain[0].0, chain[chain.len() - 1]);
-    debug_assert_eq!(ts, START);
-    let goal_index = s.trees[GOAL].root[tg.1] as usize;
-
-    let mut flat: Vec<f64> = raw_path.iter().flatten().copied().collect();
-    // Shortcuts are checked at the verification resolution (if any), so the waypoints are
-    // verified edge by edge.
-    let sres = s.fine_abs.unwrap_or(s.res_abs);
-    shortcut_random(
-        &mut s.ck,
-        &mut flat,
-        &mut s.rng,
-        opts.shortcut_iterations,
-        sres,
-        s.fine_abs.is_some(),
-    );
-    shortcut_deterministic(&mut s.ck, &mut flat, sres);
-    let waypoints: Vec<Vec<f64>> = flat.chunks_exact(dim).map(<[f64]>::to_vec).collect();
+    let goal_index = s.trees[GOAL].root[chain[chain.len() - 1].1] as usize;
+    let Processed {
+        raw_path,
+        waypoints,
+        path,
+    } = out;
     let rstep = opts.resample_step.unwrap_or(opts.step) * extent;
-    let path = resample(&mut s.ck, &waypoints, rstep, s.fine_abs);
     let steps = waypoints
         .windows(2)
         .map(|w| {
@@ -393,103 +541,4 @@ pub fn plan<V: Validity + ?Sized>(
 /// Length of a path in the space's metric.
 pub fn path_length(space: &Space, path: &[Vec<f64>]) -> f64 {
     path.windows(2).map(|w| space.distance(&w[0], &w[1])).sum()
-}
-
-fn search<V: Validity + ?Sized>(
-    s: &mut Search<'_, V>,
-    sampler: Option<&dyn GoalSampler>,
-    n_initial: usize,
-    first_reason: &mut Option<Option<String>>,
-    t0: Instant,
-) -> Result<Vec<(usize, usize)>> {
-    let opts = s.opts;
-    // A straight edge to the nearest goal root.
-    if opts.try_direct && s.trees[GOAL].len() > 0 {
-        let g = s.trees[GOAL].nearest(s.trees[START].q(0), &s.w2);
-        if s.ck
-            .edge(s.trees[START].q(0), s.trees[GOAL].q(g), s.res_abs, false)
-            .is_ok()
-        {
-            let chain = vec![(START, 0), (GOAL, g)];
-            if s.verify_chain(&chain) {
-                return Ok(chain);
-            }
-        }
-    }
-    let mut next_goal = n_initial as u32;
-    let mut draws = 0usize;
-    let mut failed_draws = 0usize;
-    let mut grow = START;
-    loop {
-        if let Some(limit) = s.budget(t0) {
-            if s.trees[GOAL].len() == 0 {
-                return Err(Error::NoValidGoal {
-                    candidates: n_initial,
-                    draws,
-                    reason: first_reason.take().flatten(),
-                });
-            }
-            return Err(Error::BudgetExhausted {
-                limit,
-                iterations: s.iterations,
-                start_tree: s.trees[START].len(),
-                goal_tree: s.trees[GOAL].len(),
-                goal_roots: s.trees[GOAL].roots,
-            });
-        }
-        s.iterations += 1;
-        if let Some(sm) = sampler {
-            let empty = s.trees[GOAL].len() == 0;
-            if empty || s.rng.random::<f64>() < opts.goal_sample_probability {
-                draws += 1;
-                let got = sm.sample(&mut s.rng, &mut s.target);
-                let ok = got && s.space.contains(&s.target) && {
-                    let v = s.ck.valid(&s.target);
-                    if !v && first_reason.is_none() {
-                        *first_reason = Some(s.ck.explain(&s.target));
-                    }
-                    v
-                };
-                if ok {
-                    failed_draws = 0;
-                    let g = s.trees[GOAL].push(&s.target, NONE, next_goal);
-                    next_goal = next_goal.saturating_add(1);
-                    if let Some(si) = s.connect(START) {
-                        let chain = s.chain(si, g);
-                        if s.verify_chain(&chain) {
-                            return Ok(chain);
-                        }
-                    }
-                } else if empty {
-                    failed_draws += 1;
-                    if failed_draws >= opts.max_goal_draws {
-                        return Err(Error::NoValidGoal {
-                            candidates: n_initial,
-                            draws,
-                            reason: first_reason.take().flatten(),
-                        });
-                    }
-                }
-                continue;
-            }
-        }
-        s.space.sample_uniform(&mut s.rng, &mut s.target);
-        let from = s.trees[grow].nearest(&s.target, &s.w2);
-        let other = 1 - grow;
-        let new = match s.extend(grow, from) {
-            Extend::Trapped => None,
-            Extend::Advanced(i) | Extend::Reached(i) => Some(i),
-        };
-        if let Some(i) = new {
-            s.target.copy_from_slice(s.trees[grow].q(i));
-            if let Some(j) = s.connect(other) {
-                let (si, gi) = if grow == START { (i, j) } else { (j, i) };
-                let chain = s.chain(si, gi);
-                if s.verify_chain(&chain) {
-                    return Ok(chain);
-                }
-            }
-        }
-        grow = other;
-    }
 }

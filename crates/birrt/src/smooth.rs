@@ -51,6 +51,9 @@ impl<'p, V: Validity + ?Sized> Checker<'p, V> {
     }
 }
 
+/// Smallest gain, as a fraction of the path length, for which a random shortcut is checked.
+const MIN_GAIN: f64 = 1e-3;
+
 /// Cumulative lengths of the flat path `pts` into `cum` (`cum[0] = 0`).
 fn cumulative(space: &Space, pts: &[f64], cum: &mut Vec<f64>) {
     let dim = space.dim();
@@ -82,7 +85,7 @@ fn point_at(space: &Space, pts: &[f64], cum: &[f64], i: usize, s: f64, out: &mut
 
 /// Random shortcuts: `iterations` times, pick two points `p1`, `p2` uniformly by arc length on
 /// different edges of the flat path `pts`; if the straight edge between them is valid at
-/// `res_abs` and strictly shorter, it replaces the part of the path between them. Never
+/// `res_abs` and shorter by at least 0.1 % of the path length, it replaces the part of the path between them. Never
 /// lengthens the path. With `check_pieces`, the two remaining pieces of the cut edges
 /// (`v_i1 → p1`, `p2 → v_i2+1`) are checked too, so that every edge of the result has been
 /// checked exactly as [`check_path`](crate::check_path) at `res_abs` would check it.
@@ -126,7 +129,8 @@ pub(crate) fn shortcut_random<V: Validity + ?Sized, R: Rng>(
         point_at(space, pts, &cum, i2, s2, &mut p2);
         let old = s2 - s1;
         let new = space.distance(&p1, &p2);
-        if new >= old * (1.0 - 1e-9) {
+        // Not worth the edge checks for less than 0.1 % of the path's length.
+        if old - new < MIN_GAIN * total {
             continue;
         }
         if !ck.valid(&p1) || ck.edge(&p1, &p2, res_abs, true).is_err() {

@@ -45,7 +45,7 @@ fn straight_line_through_wall_fails_and_planner_goes_around() {
     assert_ends(&p, &s, &g);
     check_path(&space, &w, &p.path, fine(&o)).unwrap();
     check_path(&space, &w, &p.waypoints, fine(&o)).unwrap();
-    check_path(&space, &w, &p.raw_path, fine(&o)).unwrap();
+    check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
     // It went over the wall's top, through the gap.
     assert!(p
         .path
@@ -119,9 +119,10 @@ fn every_edge_valid_at_finer_resolution_over_many_seeds() {
         let o = PlannerOptions { seed, ..opts() };
         let p = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &o).unwrap();
         assert_ends(&p, &s, &g);
-        for path in [&p.path, &p.waypoints, &p.raw_path] {
+        for path in [&p.path, &p.waypoints] {
             check_path(&space, &w, path, fine(&o)).unwrap_or_else(|e| panic!("seed {seed}: {e:?}"));
         }
+        check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
         // Path steps: every segment of the resampled path is at most one step long.
         let step = o.step * space.extent();
         let steps: usize = p
@@ -157,7 +158,7 @@ fn verification_cuts_the_tree_and_finds_a_valid_path() {
     ]);
     let space = PointWorld::space();
     let (s, g) = ([0.1, 0.5], [0.9, 0.5]);
-    let mut coarse_failures = 0;
+    let (mut coarse_failures, mut cuts) = (0, 0);
     for seed in 0..20 {
         let o = PlannerOptions {
             seed,
@@ -168,20 +169,33 @@ fn verification_cuts_the_tree_and_finds_a_valid_path() {
         let p = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &o).unwrap();
         assert_ends(&p, &s, &g);
         check_path(&space, &w, &p.path, fine(&o)).unwrap_or_else(|e| panic!("seed {seed}: {e:?}"));
-        check_path(&space, &w, &p.raw_path, fine(&o)).unwrap();
+        check_path(&space, &w, &p.waypoints, fine(&o)).unwrap();
+        check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
         let unverified = PlannerOptions {
             verify_subdivision: 0,
             ..o
         };
-        if let Ok(p) = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &unverified) {
-            if check_path(&space, &w, &p.raw_path, fine(&unverified)).is_err() {
-                coarse_failures += 1;
-            }
+        let q = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &unverified).unwrap();
+        if check_path(&space, &w, &q.waypoints, fine(&unverified)).is_err() {
+            coarse_failures += 1;
+        }
+        if p.raw_path != q.raw_path {
+            // Same seed, same search up to the first connection: the verified run found that
+            // raw path invalid at the fine resolution, cut it out and searched on.
+            assert!(check_path(&space, &w, &q.raw_path, fine(&o)).is_err());
+            check_path(&space, &w, &p.raw_path, fine(&o)).unwrap();
+            assert!(
+                p.iterations > q.iterations,
+                "seed {seed}: {} vs {}",
+                p.iterations,
+                q.iterations
+            );
+            cuts += 1;
         }
     }
-    // Without verification the coarse planner does go through the thin walls sometimes, so the
-    // verified runs above really exercised the cut-and-continue path.
-    assert!(coarse_failures > 0);
+    // Without verification the coarse planner does return paths through the thin walls, and
+    // the verified runs did exercise the cut-and-continue path.
+    assert!(coarse_failures > 0 && cuts > 0, "{coarse_failures} {cuts}");
 }
 
 #[test]

@@ -6,7 +6,7 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let i: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2026);
-    let mirror = args.get(3).map_or(true, |s| s == "1");
+    let mirror = args.get(3).is_none_or(|s| s == "1");
     let c = make_case(i, seed, &CaseOptions::default());
     let mut opts = RecoverOptions {
         mirror,

@@ -71,6 +71,8 @@ pub struct Plan {
     pub object_start: Isometry3<f64>,
     /// The object's frame at the goal.
     pub object_goal: Isometry3<f64>,
+    /// The object's collision geometry (its superquadric's hull) in the object frame.
+    pub object_geometry: Geometry,
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
     /// Clutter obstacles found on the table (convex hull points).
@@ -151,6 +153,25 @@ impl Pipeline {
             hand,
             worlds,
         })
+    }
+
+    /// The collision world of arm `k` (robot, table, obstacles; no clutter, no object).
+    pub fn world(&self, k: usize) -> Option<&CollisionWorld> {
+        self.worlds.get(k)
+    }
+
+    /// The world of arm `k` with the plan's clutter added, as the planner saw it.
+    pub fn world_with_clutter(&self, k: usize, plan: &Plan) -> Option<CollisionWorld> {
+        let mut w = self.worlds.get(k)?.clone();
+        for (i, c) in plan.clutter.iter().enumerate() {
+            w.add_obstacle(Obstacle {
+                name: format!("clutter{i}"),
+                pose: Isometry3::identity(),
+                geometry: Geometry::Convex { points: c.clone() },
+            })
+            .ok()?;
+        }
+        Some(w)
     }
 
     /// The scene.
@@ -348,6 +369,7 @@ impl Pipeline {
             fit: rec.fit.stats,
             object_start,
             object_goal,
+            object_geometry: geometry,
             cloud: world_points
                 .into_iter()
                 .filter(|p| p.coords.iter().all(|c| c.is_finite()))

@@ -189,11 +189,3 @@ fn bad_input_gives_one_line_json_error() {
         "{out}"
     );
 }
-
-#[test]
-fn demo_runs_on_the_embedded_default() {
-    let dir = std::env::temp_dir().join(format!("gg-demo-{}", std::process::id()));
-    let (code, out, err) = run(&["demo", "--out", dir.to_str().unwrap()], "");
-    assert_eq!(code, 0, "{err}");
-    assert!(out.contains("manipulability"), "{out}");
-}

@@ -1,0 +1,347 @@
+//! End to end: the demo scene and its bundled recording, a YCB box rendered by
+//! the virtual camera, the CLI's kept-stable `plan --json`, and bad input.
+use std::path::PathBuf;
+use std::process::Command;
+
+use goalgrasp::birrt::check_path;
+use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions};
+use goalgrasp::motion::{space_of, WorldValidity};
+use goalgrasp::sq_fit::camera::{Scene as View, TableTop, VirtualCamera};
+use goalgrasp::sq_fit::{Plane, TriMesh};
+use goalgrasp::{Pipeline, Plan, Scene};
+use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
+
+fn repo(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn demo() -> (Pipeline, Vec<Point3<f64>>) {
+    let scene = Scene::from_toml_str(
+        goalgrasp::assets::DEMO_SCENE_TOML,
+        std::path::Path::new("."),
+    )
+    .unwrap();
+    let cloud = read_cloud_bytes(
+        goalgrasp::assets::DEMO_MCAP,
+        CloudFormat::Mcap,
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    (Pipeline::new(scene).unwrap(), cloud.points)
+}
+
+/// Every edge of both paths is collision-free at a 4x finer resolution than the planner's.
+fn recheck(p: &Pipeline, plan: &Plan) {
+    let k = plan.chosen;
+    let world = p.world_with_clutter(k, plan).unwrap();
+    let arm = &p.scene().arms[k];
+    let paths = plan.paths().unwrap();
+    let space = space_of(&arm.model);
+    let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
+    assert_eq!(paths.reach.first().unwrap(), &arm.home);
+    // reach: the arm alone never touches table, obstacles or clutter
+    check_path(&space, &WorldValidity(&world), &paths.reach, fine).unwrap();
+    // transport: the object rides in the hand; it may touch the table only at the ends
+    let (_, g) = plan.grasp().unwrap();
+    let tool_to_object = (plan.object_start.inverse() * g.tool_start).inverse();
+    let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
+    let mut carry = world.clone();
+    carry
+        .attach("object", &plan.object_geometry, &tool_to_object, &touch)
+        .unwrap();
+    carry.allow("object", "table");
+    check_path(&space, &WorldValidity(&carry), &paths.transport, fine).unwrap();
+    let mut strict = world.clone();
+    strict
+        .attach("object", &plan.object_geometry, &tool_to_object, &touch)
+        .unwrap();
+    let inner = &paths.transport[2..paths.transport.len() - 2];
+    check_path(&space, &WorldValidity(&strict), inner, fine).unwrap();
+    // the transport ends with the object at its goal
+    let mut d = arm.model.data();
+    let end = arm
+        .model
+        .fk(&mut d, paths.transport.last().unwrap())
+        .unwrap();
+    let object_end = end * tool_to_object;
+    assert!((object_end.translation.vector - plan.object_goal.translation.vector).norm() < 1e-4);
+}
+
+#[test]
+fn demo_plans_and_paths_recheck_collision_free() {
+    let (p, cloud) = demo();
+    let plan = p.plan(&cloud).unwrap();
+    // the fit matches what the recording was made from (a 6 x 9 x 16 cm box)
+    let truth = p.scene().spec.object.start.clone().unwrap().isometry();
+    assert!(
+        (plan.object_start.translation.vector - truth.translation.vector).norm() < 0.015,
+        "{:?}",
+        plan.object_start.translation
+    );
+    let mut s: Vec<f64> = plan.superquadric.scale.iter().copied().collect();
+    s.sort_by(f64::total_cmp);
+    for (got, want) in s.iter().zip([0.03, 0.045, 0.08]) {
+        assert!((got - want).abs() < 0.012, "scale {s:?}");
+    }
+    assert!(plan.clutter.len() >= 1, "the can beside the box is clutter");
+    let (_, g) = plan.grasp().unwrap();
+    assert!(g.solutions_goal > 0 && g.solutions_start > 0);
+    // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
+    let gs = &plan.outcome().grasps.grasps;
+    assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));
+    recheck(&p, &plan);
+    // same seed, same plan
+    let again = p.plan(&cloud).unwrap();
+    assert_eq!(
+        again.paths().unwrap().transport,
+        plan.paths().unwrap().transport
+    );
+}
+
+#[test]
+fn ycb_cracker_box_rendered_by_the_virtual_camera_plans() {
+    let (p, _) = demo();
+    let scene = p.scene();
+    let table = scene.spec.table.clone().unwrap();
+    let top = table.top();
+    // the real YCB mesh (metres, z up, resting on z = 0), turned on its side is too
+    // wide for the hand; standing it is 16 x 6 cm in plan: place it standing
+    let mesh = TriMesh::load_stl(repo("../shared/data/meshes/ycb/003_cracker_box.stl")).unwrap();
+    let (lo, hi) = mesh.bounds().unwrap();
+    let centre = Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, lo.z);
+    let place = Isometry3::from_parts(
+        Translation3::new(0.55, -0.3, top),
+        UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
+    ) * Translation3::from(-centre);
+    let mut view = View::new();
+    view.add_mesh(mesh.transformed(&place)).add_table(TableTop {
+        plane: Plane {
+            normal: Unit::new_normalize(Vector3::z()),
+            offset: top,
+        },
+        center: Point3::new(table.center[0], table.center[1], top),
+        half_extent: 0.4,
+    });
+    let cam_pose = scene.camera_pose();
+    let cam = VirtualCamera::kinect(cam_pose);
+    let inv = cam_pose.inverse();
+    let cloud: Vec<Point3<f64>> = cam.render(&view, 3).iter().map(|q| inv * q).collect();
+    let plan = p.plan(&cloud).expect("the cracker box plans");
+    let mut s: Vec<f64> = plan.superquadric.scale.iter().copied().collect();
+    s.sort_by(f64::total_cmp);
+    // YCB cracker box: about 6 x 16 x 21 cm
+    assert!(
+        (s[0] - 0.03).abs() < 0.015 && (s[2] - 0.105).abs() < 0.02,
+        "scale {s:?}"
+    );
+    recheck(&p, &plan);
+}
+
+fn cli(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_goalgrasp"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("gg-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn cli_plan_json_has_the_kept_stable_fields_and_writes_mcap_and_png() {
+    let d = tmpdir("plan");
+    let (mcap, png) = (d.join("p.mcap"), d.join("p.png"));
+    let scene = repo("assets/scenes/demo.toml");
+    let cloud = repo("assets/scenes/demo.mcap");
+    let (code, out, err) = cli(&[
+        "plan",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--strategy",
+        "mg-goal",
+        "--seed",
+        "1",
+        "--mcap",
+        mcap.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in [
+        "scale",
+        "epsilon",
+        "pose",
+        "residual",
+        "points_used",
+        "time_ms",
+    ] {
+        assert!(!v["superquadric"][key].is_null(), "superquadric.{key}");
+    }
+    assert!(v["candidates"].as_u64().unwrap() >= 300);
+    for key in [
+        "aperture",
+        "hand_collision_goal",
+        "hand_collision_start",
+        "no_ik_goal",
+        "no_ik_start",
+    ] {
+        assert!(v["rejected"][key].is_u64(), "rejected.{key}");
+    }
+    assert!(v["grasp"]["rank"].is_u64());
+    assert_eq!(v["grasp"]["pose"].as_array().unwrap().len(), 4);
+    assert!(
+        v["grasp"]["mg_goal"].as_f64().unwrap() > 0.0
+            && v["grasp"]["mg_start"].as_f64().unwrap() > 0.0
+    );
+    assert!(["left", "right"].contains(&v["arm"].as_str().unwrap()));
+    assert_eq!(v["reach"][0].as_array().unwrap().len(), 7);
+    assert!(v["transport"].as_array().unwrap().len() >= 2);
+    for key in ["fit", "grasps", "planning", "total"] {
+        assert!(v["timings_ms"][key].as_f64().unwrap() >= 0.0);
+    }
+    // the MCAP reads back with the schemas Foxglove needs
+    let bytes = std::fs::read(&mcap).unwrap();
+    let mut counts = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        *counts
+            .entry((m.channel.topic.clone(), schema))
+            .or_insert(0usize) += 1;
+    }
+    assert_eq!(
+        counts[&("/cloud".to_string(), "foxglove.PointCloud".to_string())],
+        1
+    );
+    assert_eq!(
+        counts[&("/scene".to_string(), "foxglove.SceneUpdate".to_string())],
+        1
+    );
+    let steps = v["reach"].as_array().unwrap().len() + v["transport"].as_array().unwrap().len();
+    assert_eq!(
+        counts
+            .iter()
+            .find(|((t, _), _)| t == "/joint_states")
+            .map(|(_, n)| *n),
+        Some(steps)
+    );
+    assert!(counts
+        .keys()
+        .any(|(t, s)| t == "/tf" && s == "foxglove.FrameTransform"));
+    // the PNG exists and is not blank
+    let img = std::fs::read(&png).unwrap();
+    assert!(img.starts_with(b"\x89PNG"));
+    assert!(img.len() > 20_000, "png only {} bytes", img.len());
+}
+
+#[test]
+fn cli_demo_writes_json_mcap_png() {
+    let d = tmpdir("demo");
+    let (code, out, err) = cli(&["demo", "--out", d.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("chosen: arm"), "{out}");
+    for f in ["plan.json", "plan.mcap", "plan.png"] {
+        assert!(d.join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+}
+
+#[test]
+fn bad_input_end_to_end_is_a_clear_error_and_leaves_no_output() {
+    let d = tmpdir("bad");
+    let scene = repo("assets/scenes/demo.toml");
+    let cloud = repo("assets/scenes/demo.mcap");
+    // not a cloud
+    let junk = d.join("junk.pcd");
+    std::fs::write(&junk, b"this is not a point cloud").unwrap();
+    let mcap_out = d.join("never.mcap");
+    let (code, out, _) = cli(&[
+        "plan",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--cloud",
+        junk.to_str().unwrap(),
+        "--mcap",
+        mcap_out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_ne!(code, 0);
+    assert!(serde_json::from_str::<serde_json::Value>(out.trim()).unwrap()["error"].is_string());
+    assert!(!mcap_out.exists());
+    // an MCAP with no cloud topic
+    let empty_mcap = d.join("nocloud.mcap");
+    {
+        let mut rec = goalgrasp::io::SceneRecorder::create(&empty_mcap).unwrap();
+        rec.frame_transform("/tf", 0, "world", "camera", &Isometry3::identity())
+            .unwrap();
+        rec.finish().unwrap();
+    }
+    let (code, out, _) = cli(&[
+        "plan",
+        "--scene",
+        scene.to_str().unwrap(),
+        "--cloud",
+        empty_mcap.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_ne!(code, 0);
+    assert!(out.contains("error"), "{out}");
+    // a scene with an unknown key
+    let text = std::fs::read_to_string(&scene)
+        .unwrap()
+        .replace("[options]", "[options]\nbogus_key = 3");
+    let bad_scene = d.join("bad.toml");
+    std::fs::write(&bad_scene, text).unwrap();
+    let (code, out, _) = cli(&[
+        "plan",
+        "--scene",
+        bad_scene.to_str().unwrap(),
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_ne!(code, 0);
+    assert!(out.contains("bogus_key"), "{out}");
+    // a goal no arm can reach
+    let text = std::fs::read_to_string(&scene).unwrap().replace(
+        "goal = { xy = [0.6, -0.1], yaw = 0.6 }",
+        "goal = { xy = [3.0, 0.0], yaw = 0.0 }",
+    );
+    let far = d.join("far.toml");
+    std::fs::write(&far, text).unwrap();
+    let png_out = d.join("never.png");
+    let (code, out, err) = cli(&[
+        "plan",
+        "--scene",
+        far.to_str().unwrap(),
+        "--cloud",
+        cloud.to_str().unwrap(),
+        "--png",
+        png_out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_ne!(code, 0);
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert!(
+        v["error"].as_str().unwrap().contains("no IK at goal"),
+        "{v}"
+    );
+    assert!(err.starts_with("error: "));
+    assert!(!png_out.exists());
+}

@@ -9,6 +9,8 @@
 //! - [`plan`] with [`Goal`] and [`PlannerOptions`], giving a [`Plan`] or an [`Error`].
 //! - [`edge_valid`] (bisection-order edge check), [`check_path`] (re-check a whole path at any
 //!   resolution), [`straight_line`] (approach / lift moves), [`interpolate`], [`path_length`].
+//! - With `goalgrasp-kinematics`: `kinematics::CollisionWorld` implements [`Validity`];
+//!   [`IkGoal`] samples IK solutions of a goal pose; [`Space::from_model`].
 //!
 //! # Normalized lengths
 //! With `extent = Space::extent()` (for unit weights `sqrt(Σ (upper_i − lower_i)²)`, OMPL's
@@ -24,6 +26,7 @@ mod edge;
 mod error;
 mod options;
 mod planner;
+mod robot;
 mod smooth;
 mod space;
 mod tree;
@@ -33,5 +36,6 @@ pub use edge::{check_path, edge_valid, straight_line};
 pub use error::{Error, Limit, Result};
 pub use options::PlannerOptions;
 pub use planner::{path_length, plan, Goal, Plan};
+pub use robot::IkGoal;
 pub use space::{interpolate, Space};
 pub use validity::{GoalSampler, Validity};

@@ -6,6 +6,8 @@ use birrt::{GoalSampler, Space, Validity};
 use rand::{Rng, RngCore};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub mod panda;
+
 /// Axis-aligned rectangle `[x0, x1] × [y0, y1]`.
 #[derive(Debug, Clone, Copy)]
 pub struct Rect {

@@ -1,0 +1,375 @@
+"""The Rust extension module of goalgrasp (import from ``goalgrasp`` instead)."""
+
+import os
+from collections.abc import Sequence
+from typing import TypedDict, final, type_check_only
+
+import numpy as np
+import numpy.typing as npt
+from typing_extensions import Self, disjoint_base
+
+__all__ = [
+    "CloudError",
+    "Fit",
+    "FitError",
+    "GoalgraspError",
+    "KinematicsError",
+    "PlanningError",
+    "Robot",
+    "Superquadric",
+    "fit_superquadric",
+    "read_cloud",
+    "read_cloud_info",
+]
+
+__version__: str
+
+_F64 = npt.NDArray[np.float64]
+_I64 = npt.NDArray[np.int64]
+_Path = str | os.PathLike[str]
+
+class GoalgraspError(ValueError):
+    """Base class of every goalgrasp error.
+
+    Also raised for an internal error: a Rust panic caught at the boundary
+    (its message starts with ``internal error``).
+    """
+
+class CloudError(GoalgraspError):
+    """A point cloud could not be read: missing file, unknown or malformed format, MCAP topic."""
+
+class FitError(GoalgraspError):
+    """Superquadric recovery failed (empty, all-NaN or degenerate cloud, no object
+    cluster...) or a shape argument (points, scale, epsilon, pose) is invalid."""
+
+class KinematicsError(GoalgraspError):
+    """Bad URDF or SRDF, unknown link or chain, wrong-length or non-finite joint
+    vector, invalid pose (non-finite, not orthonormal), collision-model error."""
+
+class PlanningError(GoalgraspError):
+    """Grasp selection or motion planning failed."""
+
+@final
+@disjoint_base
+class Superquadric:
+    """A superquadric (superellipsoid) in a rigid pose.
+
+    In its object frame the surface is
+    ``((|x/a|^(2/e2) + |y/b|^(2/e2))^(e2/e1) + |z/c|^(2/e1)) = 1``;
+    ``pose`` maps object-frame coordinates to the world frame.
+
+    Args:
+        scale: semi-axes ``[a, b, c]`` in metres, all > 0.
+        epsilon: shape exponents ``[e1, e2]`` in ``[0.1, 2.0]`` (convex shapes).
+        pose: 4x4 rigid transform, object → world; identity if None.
+
+    Raises:
+        FitError: for a non-finite or non-positive scale, exponents out of
+            range, or a pose that is not a rigid transform.
+    """
+
+    def __new__(
+        cls, scale: npt.ArrayLike, epsilon: npt.ArrayLike, pose: npt.ArrayLike | None = None
+    ) -> Self: ...
+    @property
+    def scale(self) -> _F64:
+        """Semi-axes ``[a, b, c]`` (m) along the object frame's x, y, z, shape (3,)."""
+    @property
+    def epsilon(self) -> _F64:
+        """Shape exponents ``[e1, e2]``, shape (2,): e1 shapes the z profile, e2 the xy one."""
+    @property
+    def pose(self) -> _F64:
+        """Object frame → world frame, shape (4, 4)."""
+    @property
+    def volume(self) -> float:
+        """Enclosed volume (m³)."""
+    def inside_outside(self, points: npt.ArrayLike) -> _F64:
+        """Inside–outside function F of world points (N, 3), shape (N,).
+
+        ``F < 1`` inside, ``F = 1`` on the surface, ``F > 1`` outside.
+
+        Raises:
+            FitError: points not of shape (N, 3) or not finite.
+        """
+    def radial_distance(self, points: npt.ArrayLike) -> _F64:
+        """Signed radial distance (m, > 0 outside) of world points (N, 3), shape (N,).
+
+        The distance along the ray from the centre through the point to the
+        surface: Euclidean on spheres, an approximation elsewhere.
+
+        Raises:
+            FitError: points not of shape (N, 3) or not finite.
+        """
+    def sample(self, spacing: float) -> tuple[_F64, _F64]:
+        """Pilu–Fisher equal-distance surface samples about ``spacing`` metres apart.
+
+        Returns:
+            ``(points, normals)``, both (M, 3), world frame; normals are unit and outward.
+
+        Raises:
+            FitError: ``spacing`` not finite and > 0.
+        """
+    def mesh(self, resolution: int = 16) -> tuple[_F64, _I64]:
+        """Closed world-frame triangle mesh with ``resolution`` latitude bands
+        (clamped to at least 3, at most 4096) and twice as many longitudes.
+
+        Returns:
+            ``(vertices (V, 3) float64, triangles (T, 3) int64)``, counter-clockwise
+            seen from outside.
+        """
+
+@final
+@disjoint_base
+class Fit:
+    """The result of :func:`fit_superquadric`."""
+
+    @property
+    def superquadric(self) -> Superquadric:
+        """The fitted superquadric."""
+    @property
+    def residual(self) -> float:
+        """RMS radial distance (m) of the points the fit used."""
+    @property
+    def points_used(self) -> int:
+        """Number of points the fit used (a seeded subset of the fitted points)."""
+    @property
+    def inlier_share(self) -> float:
+        """Share of the used points within 4 mm of the surface."""
+    @property
+    def table(self) -> tuple[_F64, float] | None:
+        """The table plane ``(normal (3,), offset)`` with ``normal·x = offset``,
+        normal pointing up (toward the camera); None if no table was used."""
+    @property
+    def time_ms(self) -> float:
+        """Wall-clock time of the recovery in Rust (ms)."""
+    @property
+    def object_points(self) -> _F64:
+        """The object's observed points after preprocessing, (N, 3)."""
+    @property
+    def fitted_points(self) -> _F64:
+        """The points the fit saw (observed plus mirrored), (M, 3)."""
+    @property
+    def mirrored(self) -> bool:
+        """Whether the view was mirrored about a symmetry plane."""
+    @property
+    def dropped_nonfinite(self) -> int:
+        """Number of non-finite input points dropped."""
+    @property
+    def iterations(self) -> int:
+        """Levenberg–Marquardt iterations summed over all starts."""
+
+def fit_superquadric(
+    points: npt.ArrayLike,
+    camera: npt.ArrayLike | None = None,
+    *,
+    mirror: bool = True,
+    table: bool = True,
+) -> Fit:
+    """Recovers the superquadric of the object in one depth view.
+
+    Non-finite points are dropped (and counted); outliers are removed; with
+    ``table`` the supporting plane is found (RANSAC) and removed and the
+    largest cluster on it is the object, which then rests on the plane; with
+    ``mirror`` (needs the table) the view is mirrored about its best symmetry
+    plane to fill in the hidden side; then a multistart Levenberg–Marquardt fit.
+
+    Args:
+        points: (N, 3) cloud in any frame (metres).
+        camera: the sensor's optical centre (3,) in that frame; the origin if
+            None, right for clouds in the camera frame.
+        mirror: mirror the view about a symmetry plane.
+        table: look for a table and use it.
+
+    Raises:
+        FitError: points not (N, 3); empty, all-NaN or degenerate cloud; no
+            table or no object cluster found.
+    """
+
+@final
+@disjoint_base
+class Robot:
+    """A kinematic chain ``base → tip`` of a URDF robot.
+
+    Joint vectors are (dof,) arrays in radians (metres for prismatic joints);
+    poses are 4x4 rigid transforms of the tool (tip) frame in the base frame.
+    A collision world (the chain's link shapes, self-collision pairs from the
+    SRDF or sampled without one, and box obstacles) is built on first use.
+    """
+
+    @staticmethod
+    def from_urdf(
+        path: _Path,
+        base: str,
+        tip: str,
+        package_roots: Sequence[_Path] | None = None,
+        srdf: _Path | None = None,
+    ) -> Robot:
+        """Loads a URDF file and cuts the chain ``base → tip``.
+
+        Args:
+            path: the URDF file; relative mesh paths resolve against its folder.
+            base, tip: link names.
+            package_roots: where ``package://NAME/...`` meshes are found: ``DIR``
+                (a directory named NAME, or one holding NAME) or ``NAME=DIR``.
+            srdf: an SRDF file whose ``disable_collisions`` pairs are skipped.
+
+        Raises:
+            KinematicsError: unreadable file, malformed URDF, unknown link,
+                tip not below base, no movable joint.
+        """
+    @staticmethod
+    def from_urdf_string(
+        urdf: str,
+        base: str,
+        tip: str,
+        package_roots: Sequence[_Path] | None = None,
+        srdf: str | None = None,
+    ) -> Robot:
+        """As :meth:`from_urdf` from URDF text; ``srdf`` is SRDF text.
+
+        Raises:
+            KinematicsError: malformed URDF, unknown link, tip not below base.
+        """
+    @staticmethod
+    def embedded(arm: str = "panda") -> Robot:
+        """An embedded robot: ``"panda"`` (a Franka Panda, ``panda_link0 →
+        panda_hand_tcp``), ``"bimanual_left"`` or ``"bimanual_right"`` (one arm
+        of the two-arm torso, ``torso → left_/right_panda_hand_tcp``).
+
+        Raises:
+            KinematicsError: an unknown name.
+        """
+    @property
+    def name(self) -> str:
+        """The robot's name in the URDF."""
+    @property
+    def base(self) -> str:
+        """The chain's base link."""
+    @property
+    def tip(self) -> str:
+        """The chain's tip link (the tool frame)."""
+    @property
+    def dof(self) -> int:
+        """Number of movable joints."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the movable joints, base to tip."""
+    @property
+    def lower(self) -> _F64:
+        """Lower joint limits, (dof,)."""
+    @property
+    def upper(self) -> _F64:
+        """Upper joint limits, (dof,)."""
+    @property
+    def obstacle_names(self) -> list[str]:
+        """Names of the obstacles added with :meth:`add_box`."""
+    def fk(self, q: npt.ArrayLike) -> _F64:
+        """Tool pose at ``q``, (4, 4).
+
+        Raises:
+            KinematicsError: ``q`` of the wrong length or not finite.
+        """
+    def jacobian(self, q: npt.ArrayLike) -> _F64:
+        """Geometric Jacobian of the tool at ``q``, (6, dof): linear velocity rows
+        first, then angular, in the base frame.
+
+        Raises:
+            KinematicsError: ``q`` of the wrong length or not finite.
+        """
+    def manipulability(self, q: npt.ArrayLike) -> float:
+        """Yoshikawa manipulability ``sqrt(det(J Jᵀ))`` at ``q``.
+
+        Raises:
+            KinematicsError: ``q`` of the wrong length or not finite.
+        """
+    def ik(self, pose: npt.ArrayLike, q0: npt.ArrayLike | None = None, seed: int = 0) -> _F64 | None:
+        """IK of the tool at ``pose`` (joint limits respected, collisions not checked).
+
+        Starts from ``q0`` (the middle of the joint ranges if None), then from
+        seeded random configurations until the pose is reached within 1e-5 m and
+        1e-4 rad or the budget is spent.
+
+        Returns:
+            The joint vector (dof,), or None if the pose was not reached.
+
+        Raises:
+            KinematicsError: ``pose`` not a 4x4 rigid transform (non-finite, last
+                row not ``0 0 0 1``, rotation not orthonormal); bad ``q0``.
+        """
+    def add_box(self, name: str, center: npt.ArrayLike, half_extents: npt.ArrayLike) -> None:
+        """Adds an axis-aligned box obstacle (base frame).
+
+        Raises:
+            KinematicsError: non-finite centre, non-positive half extents.
+        """
+    def remove_obstacle(self, name: str) -> int:
+        """Removes the obstacles named ``name``; returns how many were removed."""
+    def in_collision(self, q: npt.ArrayLike) -> str | None:
+        """The first contact at ``q`` as ``"body_a vs body_b"``, or None if collision-free.
+
+        Raises:
+            KinematicsError: ``q`` of the wrong length or not finite.
+        """
+    def ik_solutions(self, pose: npt.ArrayLike, n: int = 100, seed: int = 0) -> _F64:
+        """Up to ``n`` distinct collision-free IK solutions of ``pose``, spread
+        uniformly over the self-motion manifold (the last joint is swept for
+        7-DOF arms); deterministic for a seed.
+
+        Returns:
+            (K, dof) with K ≤ n; 0 rows if the pose is unreachable.
+
+        Raises:
+            KinematicsError: invalid pose, ``n`` = 0.
+        """
+    def situated_manipulability(
+        self, pose: npt.ArrayLike, n: int = 100, seed: int = 0
+    ) -> tuple[float, int]:
+        """Situated grasp manipulability of ``pose``: ``(m_g, count)``, the mean
+        manipulability over the collision-free IK solutions of
+        :meth:`ik_solutions` and their number (``(0.0, 0)`` if unreachable).
+
+        Raises:
+            KinematicsError: invalid pose, ``n`` = 0.
+        """
+
+@type_check_only
+class CloudInfo(TypedDict):
+    points: int
+    finite: int
+    width: int
+    height: int
+    frame_id: str | None
+    stamp_ns: int | None
+    source: str
+    viewpoint: _F64 | None
+
+def read_cloud(path: _Path, topic: str | None = None) -> _F64:
+    """Reads a point cloud as an (N, 3) float64 array.
+
+    PLY (ascii, binary LE/BE), PCD (ascii, binary, binary_compressed), NPY
+    ((N, 3) or (H, W, 3) f4/f8) and MCAP (ROS 2 ``sensor_msgs/msg/PointCloud2``,
+    ``foxglove.PointCloud``). The format is chosen by extension, else by the
+    first bytes. Organized clouds come row by row; NaN points are kept as in
+    the file.
+
+    Args:
+        path: the file.
+        topic: MCAP topic; the first point-cloud topic if None.
+
+    Raises:
+        CloudError: missing or unreadable file, unknown or malformed format,
+            MCAP without that topic.
+    """
+
+def read_cloud_info(path: _Path, topic: str | None = None) -> CloudInfo:
+    """Reads a point cloud's metadata: ``points`` (count, NaN included),
+    ``finite``, ``width``, ``height`` (1 if unorganized), ``frame_id``,
+    ``stamp_ns``, ``source`` (e.g. ``"pcd binary_compressed"``) and
+    ``viewpoint`` (sensor pose (4, 4) if the file gives one, else None).
+
+    Raises:
+        CloudError: as :func:`read_cloud`.
+    """
+
+def _force_panic(detached: bool = False) -> None:
+    """Panics in Rust on purpose (tests of the panic guard); raises GoalgraspError."""

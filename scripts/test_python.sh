@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Builds the goalgrasp wheel, installs it into a fresh virtual environment and
+# tests the installed wheel: pytest (py/tests) and mypy.stubtest on the stubs.
+# Called by scripts/test.sh; needs python3 (with venv) and network access to PyPI.
+#
+# Environment:
+#   PYTHON         interpreter to build for (default: python3)
+#   WHEEL_PROFILE  cargo profile of the wheel (default: release)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$(pwd)
+PYTHON=${PYTHON:-python3}
+PROFILE=${WHEEL_PROFILE:-release}
+TARGET_DIR=$(cargo metadata --format-version 1 --no-deps | "$PYTHON" -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')
+VENV="$TARGET_DIR/py-venv"
+WHEELS="$TARGET_DIR/wheels"
+
+echo "== venv $VENV"
+rm -rf "$VENV"
+"$PYTHON" -m venv "$VENV"
+VPY="$VENV/bin/python"
+"$VPY" -m pip install --quiet --upgrade pip
+"$VPY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy
+
+echo "== maturin build ($PROFILE)"
+rm -f "$WHEELS"/goalgrasp-*.whl
+start=$(date +%s)
+if [ "$PROFILE" = release ]; then
+  "$VENV/bin/maturin" build --release -m py/Cargo.toml -o "$WHEELS" -i "$VPY"
+else
+  "$VENV/bin/maturin" build --profile "$PROFILE" -m py/Cargo.toml -o "$WHEELS" -i "$VPY"
+fi
+echo "wheel built in $(( $(date +%s) - start )) s"
+shopt -s nullglob
+wheels=("$WHEELS"/goalgrasp-*.whl)
+if [ "${#wheels[@]}" -ne 1 ]; then
+  echo "error: expected one wheel in $WHEELS, found ${#wheels[@]}" >&2
+  exit 1
+fi
+"$VPY" -m pip install --quiet --force-reinstall --no-deps "${wheels[0]}"
+
+# Test from outside the source tree so that `import goalgrasp` is the installed wheel.
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK"
+"$VPY" - <<'PY'
+import pathlib, goalgrasp
+p = pathlib.Path(goalgrasp.__file__).resolve()
+assert "site-packages" in p.parts, f"goalgrasp imported from {p}, not from the installed wheel"
+print(f"goalgrasp {goalgrasp.__version__} from {p.parent}")
+PY
+
+echo "== pytest"
+status=0
+"$VPY" -m pytest -c "$ROOT/py/pyproject.toml" --rootdir "$ROOT/py" -p no:cacheprovider "$ROOT/py/tests" || status=$?
+if [ "$status" -eq 5 ]; then
+  echo "error: pytest collected no tests" >&2
+  exit 1
+elif [ "$status" -ne 0 ]; then
+  exit "$status"
+fi
+
+echo "== stubtest"
+"$VPY" -m mypy.stubtest goalgrasp --mypy-config-file "$ROOT/py/stubtest.ini"
+echo "python: all passed"

@@ -4,60 +4,9 @@
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Translation3, Vector3};
-use rand::RngCore;
 
-use crate::birrt::{self, Goal, GoalSampler, PlannerOptions, Space, Validity};
-use crate::kinematics::{self, CollisionData, CollisionWorld, Frame, Geometry, IkOptions, Model};
-
-/// The planner's view of a [`CollisionWorld`].
-pub struct WorldValidity<'a>(pub &'a CollisionWorld);
-
-impl Validity for WorldValidity<'_> {
-    type Scratch = CollisionData;
-    fn scratch(&self) -> CollisionData {
-        self.0.data()
-    }
-    fn is_valid(&self, s: &mut CollisionData, q: &[f64]) -> bool {
-        self.0.is_free(s, q)
-    }
-    fn explain(&self, s: &mut CollisionData, q: &[f64]) -> Option<String> {
-        self.0.check(s, q).map(|c| c.to_string())
-    }
-}
-
-/// New goal roots from seeded IK solves of one tool pose (IK-RRT's goal sampler).
-pub struct IkGoalSampler<'a> {
-    model: &'a Model,
-    target: Frame,
-    opts: IkOptions,
-}
-
-impl GoalSampler for IkGoalSampler<'_> {
-    fn sample(&self, rng: &mut dyn RngCore, out: &mut [f64]) -> bool {
-        let mut d = self.model.data();
-        let mut init = vec![0.0; self.model.dof()];
-        self.model.random_configuration(rng, &mut init);
-        let st = self
-            .model
-            .ik_into(&mut d, &self.target, &init, rng, &self.opts);
-        if st.converged {
-            out.copy_from_slice(self.model.ik_result(&d));
-        }
-        st.converged
-    }
-}
-
-/// The configuration space of a model's chain (continuous joints span [−π, π]).
-pub fn space_of(model: &Model) -> Space {
-    let (lo, hi): (Vec<f64>, Vec<f64>) = model.joints.iter().map(|j| j.sampling_range()).unzip();
-    // Model limits were validated at load (lower ≤ upper); a degenerate joint gets a sliver.
-    let hi = lo
-        .iter()
-        .zip(hi)
-        .map(|(l, h)| if h > *l { h } else { l + 1e-9 })
-        .collect();
-    Space::new(lo, hi).expect("limits validated by the model")
-}
+use crate::birrt::{self, Goal, PlannerOptions, Space};
+use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Model};
 
 /// Options of [`plan_pick_place`].
 #[derive(Clone, Debug)]
@@ -166,7 +115,7 @@ pub fn plan_pick_place(
 ) -> Result<PickPlace, MotionError> {
     let t0 = Instant::now();
     let model = world.model().as_ref();
-    let space = space_of(model);
+    let space = Space::from_model(model).map_err(MotionError::Reach)?;
     let touch: Vec<&str> = opts.touch_links.iter().map(String::as_str).collect();
     let res = opts.planner.resolution;
 
@@ -201,8 +150,7 @@ pub fn plan_pick_place(
         if !reach_world.is_free(&mut reach_world.data(), &pre) {
             continue;
         }
-        if let Ok(seg) = birrt::straight_line(&space, &WorldValidity(&approach_world), &pre, q, res)
-        {
+        if let Ok(seg) = birrt::straight_line(&space, &approach_world, &pre, q, res) {
             roots.push(pre);
             approaches.push(seg);
         }
@@ -215,7 +163,7 @@ pub fn plan_pick_place(
     }
     let reach = birrt::plan(
         &space,
-        &WorldValidity(&reach_world),
+        &reach_world,
         home,
         Goal::Set {
             initial: roots.clone(),
@@ -245,9 +193,8 @@ pub fn plan_pick_place(
         Default::default(),
     );
     let lift_q = ik_near(model, &(up * grasp_start), &grasp_q).ok_or(MotionError::NoLift)?;
-    let lift_seg =
-        birrt::straight_line(&space, &WorldValidity(&carry_ends), &grasp_q, &lift_q, res)
-            .map_err(|_| MotionError::NoLift)?;
+    let lift_seg = birrt::straight_line(&space, &carry_ends, &grasp_q, &lift_q, res)
+        .map_err(|_| MotionError::NoLift)?;
     if !carry.is_free(&mut carry.data(), &lift_q) {
         return Err(MotionError::NoLift);
     }
@@ -261,7 +208,7 @@ pub fn plan_pick_place(
         if !carry.is_free(&mut carry.data(), &a) {
             continue;
         }
-        if let Ok(seg) = birrt::straight_line(&space, &WorldValidity(&carry_ends), &a, q, res) {
+        if let Ok(seg) = birrt::straight_line(&space, &carry_ends, &a, q, res) {
             above.push(a);
             lowerings.push(seg);
         }
@@ -274,7 +221,7 @@ pub fn plan_pick_place(
     }
     let transport = birrt::plan(
         &space,
-        &WorldValidity(&carry),
+        &carry,
         &lift_q,
         Goal::Set {
             initial: above,

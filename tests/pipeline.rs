@@ -5,7 +5,6 @@ use std::process::Command;
 
 use goalgrasp::birrt::check_path;
 use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions};
-use goalgrasp::motion::{space_of, WorldValidity};
 use goalgrasp::sq_fit::camera::{Scene as View, TableTop, VirtualCamera};
 use goalgrasp::sq_fit::{Plane, TriMesh};
 use goalgrasp::{Pipeline, Plan, Scene};
@@ -36,11 +35,11 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let world = p.world_with_clutter(k, plan).unwrap();
     let arm = &p.scene().arms[k];
     let paths = plan.paths().unwrap();
-    let space = space_of(&arm.model);
+    let space = goalgrasp::birrt::Space::from_model(&arm.model).unwrap();
     let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
     assert_eq!(paths.reach.first().unwrap(), &arm.home);
     // reach: the arm alone never touches table, obstacles or clutter
-    check_path(&space, &WorldValidity(&world), &paths.reach, fine).unwrap();
+    check_path(&space, &&world, &paths.reach, fine).unwrap();
     // transport: the object rides in the hand; it may touch the table only at the ends
     let (_, g) = plan.grasp().unwrap();
     let tool_to_object = (plan.object_start.inverse() * g.tool_start).inverse();
@@ -50,13 +49,13 @@ fn recheck(p: &Pipeline, plan: &Plan) {
         .attach("object", &plan.object_geometry, &tool_to_object, &touch)
         .unwrap();
     carry.allow("object", "table");
-    check_path(&space, &WorldValidity(&carry), &paths.transport, fine).unwrap();
+    check_path(&space, &&carry, &paths.transport, fine).unwrap();
     let mut strict = world.clone();
     strict
         .attach("object", &plan.object_geometry, &tool_to_object, &touch)
         .unwrap();
     let inner = &paths.transport[2..paths.transport.len() - 2];
-    check_path(&space, &WorldValidity(&strict), inner, fine).unwrap();
+    check_path(&space, &&strict, inner, fine).unwrap();
     // the transport ends with the object at its goal
     let mut d = arm.model.data();
     let end = arm

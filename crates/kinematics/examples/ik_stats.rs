@@ -6,8 +6,11 @@
 //! returned solution fails the check.
 //!
 //! ```text
-//! cargo run --release -p goalgrasp-kinematics --example ik_stats -- [N] [--init mid|random] [--seed S] [--json PATH]
+//! cargo run --release -p goalgrasp-kinematics --example ik_stats -- [N] [--init mid|random] [--seed S] [--json PATH] [--dump PATH]
 //! ```
+//!
+//! `--dump PATH` writes every target and result bit for bit (hex of the f64s), to
+//! check that an optimization leaves the arithmetic unchanged (`cmp` two dumps).
 //!
 //! Targets: `q` uniform within the limits from `ChaCha8Rng(seed)`, target = FK(q).
 //! Initial guess: the middle of the joint ranges (TRAC-IK peer: "seed=mid-range")
@@ -37,6 +40,7 @@ struct Args {
     random_init: bool,
     seed: u64,
     json: Option<String>,
+    dump: Option<String>,
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -45,6 +49,7 @@ fn parse_args() -> Result<Args, String> {
         random_init: false,
         seed: 1,
         json: None,
+        dump: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(s) = it.next() {
@@ -61,11 +66,11 @@ fn parse_args() -> Result<Args, String> {
                     .ok_or("--seed wants an integer")?
             }
             "--json" => a.json = Some(it.next().ok_or("--json wants a path")?),
-            "-h" | "--help" => {
-                return Err(
-                    "usage: ik_stats [N] [--init mid|random] [--seed S] [--json PATH]".into(),
-                )
-            }
+            "--dump" => a.dump = Some(it.next().ok_or("--dump wants a path")?),
+            "-h" | "--help" => return Err(
+                "usage: ik_stats [N] [--init mid|random] [--seed S] [--json PATH] [--dump PATH]"
+                    .into(),
+            ),
             v => a.n = v.parse().map_err(|_| format!("unknown argument {v:?}"))?,
         }
     }
@@ -145,7 +150,16 @@ fn main() -> ExitCode {
     let mut times_ok = Vec::with_capacity(n);
     let (mut solved, mut bad, mut max_iter, mut max_restarts) = (0usize, 0usize, 0usize, 0usize);
     let (mut sum_iter, mut max_dp, mut max_dr) = (0usize, 0.0f64, 0.0f64);
+    // solves by number of restarts: 0, 1, 2–4, 5+
+    let mut by_restarts = [0usize; 4];
     let mut check_data = model.data();
+    let mut dump = String::new();
+    let hex = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{:016x}", x.to_bits()))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     for (i, t) in targets.iter().enumerate() {
         let o = IkOptions {
             seed: i as u64,
@@ -156,12 +170,35 @@ fn main() -> ExitCode {
         let r = model.ik(&mut data, t, init, &o);
         let dt = t0.elapsed().as_secs_f64();
         times.push(dt);
+        if args.dump.is_some() {
+            let (p, r4) = (t.translation.vector, t.rotation.coords);
+            dump += &format!("{i} target {} {}\n", hex(p.as_slice()), hex(r4.as_slice()));
+            match &r {
+                Ok(s) => {
+                    dump += &format!(
+                        "{i} ok {} {} {} {:016x} {:016x}\n",
+                        s.iterations,
+                        s.restarts,
+                        hex(&s.q),
+                        s.position_error.to_bits(),
+                        s.rotation_error.to_bits()
+                    )
+                }
+                Err(e) => dump += &format!("{i} err {e}\n"),
+            }
+        }
         if let Ok(sol) = r {
             solved += 1;
             times_ok.push(dt);
             max_iter = max_iter.max(sol.iterations);
             max_restarts = max_restarts.max(sol.restarts);
             sum_iter += sol.iterations;
+            by_restarts[match sol.restarts {
+                0 => 0,
+                1 => 1,
+                2..=4 => 2,
+                _ => 3,
+            }] += 1;
             let (dp, dr) = pose_errors(&model, &mut check_data, &sol.q, t);
             max_dp = max_dp.max(dp);
             max_dr = max_dr.max(dr);
@@ -215,6 +252,17 @@ fn main() -> ExitCode {
         sum_iter as f64 / solved.max(1) as f64
     );
     println!(
+        "solved after restarts 0 / 1 / 2-4 / 5+: {} / {} / {} / {} (% of N: {:.1} / {:.1} / {:.1} / {:.1})",
+        by_restarts[0],
+        by_restarts[1],
+        by_restarts[2],
+        by_restarts[3],
+        100.0 * by_restarts[0] as f64 / n as f64,
+        100.0 * by_restarts[1] as f64 / n as f64,
+        100.0 * by_restarts[2] as f64 / n as f64,
+        100.0 * by_restarts[3] as f64 / n as f64
+    );
+    println!(
         "FK check of every solution: max pos err {max_dp:.2e} m (tol {POS_TOL:.0e}), max rot err {max_dr:.2e} rad (tol {ROT_TOL:.0e}), failed checks {bad}"
     );
     if let Some(path) = &args.json {
@@ -223,9 +271,16 @@ fn main() -> ExitCode {
             "median_us": quantile(&times, 0.5) * us, "mean_us": mean * us,
             "p90_us": quantile(&times, 0.9) * us, "p99_us": quantile(&times, 0.99) * us,
             "max_us": times[n - 1] * us, "max_iterations": max_iter, "max_restarts": max_restarts,
+            "solved_by_restarts_0_1_2to4_5plus": by_restarts,
             "max_position_error": max_dp, "max_rotation_error": max_dr, "failed_checks": bad,
         });
         if let Err(e) = std::fs::write(path, format!("{j:#}\n")) {
+            eprintln!("error: cannot write {path}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    if let Some(path) = &args.dump {
+        if let Err(e) = std::fs::write(path, &dump) {
             eprintln!("error: cannot write {path}: {e}");
             return ExitCode::FAILURE;
         }

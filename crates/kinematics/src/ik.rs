@@ -199,6 +199,10 @@ impl Model {
             let mut cost = e.norm_squared();
             let mut lambda_scale = 1.0;
             let mut it = 0;
+            // J Jᵀ (lower triangle) of the weighted Jacobian at the current q; it and
+            // `data.jacobian` stay valid across rejected steps, where q does not move.
+            let mut jjt = Matrix6::<f64>::zeros();
+            let mut jacobian_current = false;
             loop {
                 if cost < best_cost {
                     best_cost = cost;
@@ -223,22 +227,31 @@ impl Model {
                 }
                 it += 1;
                 total += 1;
-                self.jacobian_from_fk(data);
-                // J with weighted orientation rows, and A = J Jᵀ + λ I (6×6, fixed size).
-                let jac = &mut data.jacobian;
-                for c in 0..n {
-                    for r in 3..6 {
-                        jac[(r, c)] *= w;
+                if !jacobian_current {
+                    self.jacobian_from_fk(data);
+                    // J with weighted orientation rows, and its J Jᵀ (6×6, fixed size;
+                    // Cholesky reads only the lower triangle).
+                    let jac = &mut data.jacobian;
+                    for c in 0..n {
+                        for r in 3..6 {
+                            jac[(r, c)] *= w;
+                        }
                     }
+                    if let Some((k, _)) = locked {
+                        jac.column_mut(k).fill(0.0);
+                    }
+                    jjt.fill(0.0);
+                    for col in jac.as_slice().chunks_exact(6) {
+                        for j in 0..6 {
+                            for i in j..6 {
+                                jjt[(i, j)] += col[i] * col[j];
+                            }
+                        }
+                    }
+                    jacobian_current = true;
                 }
-                if let Some((k, _)) = locked {
-                    jac.column_mut(k).fill(0.0);
-                }
-                let mut a = Matrix6::<f64>::zeros();
-                for c in 0..n {
-                    let col = jac.fixed_view::<6, 1>(0, c);
-                    a += col * col.transpose();
-                }
+                let jac = &data.jacobian;
+                let mut a = jjt;
                 // Damping grows with the error (Sugihara) and when steps fail.
                 let lambda = (0.5 * cost + 1e-6) * lambda_scale;
                 for d in 0..6 {
@@ -263,13 +276,14 @@ impl Model {
                     on = on2;
                     cost = cost2;
                     lambda_scale = (lambda_scale * 0.5).max(1e-3);
+                    jacobian_current = false;
                 } else {
                     lambda_scale *= 8.0;
                     if lambda_scale > 1e6 {
                         break;
                     }
-                    // restore FK of the current q for the next Jacobian
-                    self.fk_unchecked(data, &scratch.q);
+                    // q stays: the next step reuses its Jacobian and J Jᵀ, so the
+                    // FK of the rejected candidate left in `data` is never read.
                 }
             }
             restarts += 1;

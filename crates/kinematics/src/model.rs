@@ -386,39 +386,53 @@ impl Model {
     /// `data.tool`. `q` must have [`Model::dof`] entries.
     #[inline]
     pub fn fk_unchecked(&self, data: &mut Data, q: &[f64]) {
+        let n = self.joints.len();
+        // one bounds check per buffer instead of one per joint
+        let frames = &mut data.frames[..n + 1];
+        let axes = &mut data.axes[..n];
+        let origins = &mut data.origins[..n];
+        let q = &q[..n];
         let mut cur = Frame::identity();
-        data.frames[0] = cur;
+        frames[0] = cur;
         for (k, j) in self.joints.iter().enumerate() {
-            let m = cur.mul(&j.origin);
-            let axis_w = m.r * j.axis;
-            data.axes[k] = axis_w;
-            data.origins[k] = m.p;
+            let m = compose(&cur, &j.origin);
+            let mc = &m.r.data.0; // columns
             cur = match j.kind {
-                JointKind::Prismatic => Frame {
-                    r: m.r,
-                    p: m.p + axis_w * q[k],
-                },
+                JointKind::Prismatic => {
+                    let axis_w = m.r * j.axis;
+                    axes[k] = axis_w;
+                    origins[k] = m.p;
+                    Frame {
+                        r: m.r,
+                        p: m.p + axis_w * q[k],
+                    }
+                }
+                _ if j.axis.z == 1.0 => {
+                    // z axes are the common case (DH-style URDFs): the world axis is
+                    // the third column, and the rotation mixes the first two.
+                    axes[k] = Vector3::new(mc[2][0], mc[2][1], mc[2][2]);
+                    origins[k] = m.p;
+                    let (s, c) = q[k].sin_cos();
+                    let (c0, c1) = (mc[0], mc[1]);
+                    let mut r = m.r;
+                    for i in 0..3 {
+                        r.data.0[0][i] = c0[i] * c + c1[i] * s;
+                        r.data.0[1][i] = c1[i] * c - c0[i] * s;
+                    }
+                    Frame { r, p: m.p }
+                }
                 _ => {
-                    if j.axis.z == 1.0 {
-                        // z axes are the common case (DH-style URDFs): mix two columns
-                        let (s, c) = q[k].sin_cos();
-                        let c0 = m.r.column(0).into_owned();
-                        let c1 = m.r.column(1).into_owned();
-                        let mut r = m.r;
-                        r.set_column(0, &(c0 * c + c1 * s));
-                        r.set_column(1, &(c1 * c - c0 * s));
-                        Frame { r, p: m.p }
-                    } else {
-                        Frame {
-                            r: m.r * Frame::rotation(&j.axis, q[k]),
-                            p: m.p,
-                        }
+                    axes[k] = m.r * j.axis;
+                    origins[k] = m.p;
+                    Frame {
+                        r: m.r * Frame::rotation(&j.axis, q[k]),
+                        p: m.p,
                     }
                 }
             };
-            data.frames[k + 1] = cur;
+            frames[k + 1] = cur;
         }
-        data.tool = cur.mul(&self.tool);
+        data.tool = compose(&cur, &self.tool);
     }
 
     /// Fills `data.jacobian` from the last FK (call [`Model::fk_unchecked`] first).
@@ -490,6 +504,28 @@ impl Model {
             .zip(&data.link_frames)
             .map(|(l, f)| (l.name.clone(), f.to_isometry()))
             .collect())
+    }
+}
+
+/// `a ∘ b`, as [`Frame::mul`] but written out on the arrays: nalgebra's generic
+/// 3×3 product costs about twice the instructions here. The same operations in
+/// the same order, so the result is the same to the bit.
+#[inline(always)]
+fn compose(a: &Frame, b: &Frame) -> Frame {
+    let (ar, br, bp) = (&a.r.data.0, &b.r.data.0, &b.p.data.0[0]);
+    let mut r = [[0.0; 3]; 3];
+    for (rc, bc) in r.iter_mut().zip(br) {
+        for i in 0..3 {
+            rc[i] = ar[0][i] * bc[0] + ar[1][i] * bc[1] + ar[2][i] * bc[2];
+        }
+    }
+    let mut p = a.p;
+    for i in 0..3 {
+        p[i] = ar[0][i] * bp[0] + ar[1][i] * bp[1] + ar[2][i] * bp[2] + a.p[i];
+    }
+    Frame {
+        r: nalgebra::Matrix3::from_data(nalgebra::ArrayStorage(r)),
+        p,
     }
 }
 

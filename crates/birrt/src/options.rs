@@ -37,11 +37,11 @@ pub struct PlannerOptions {
     /// Number of random shortcut attempts (each between two random points of the path).
     /// A deterministic pass (each vertex to the farthest later vertex it sees) follows.
     pub shortcut_iterations: usize,
-    /// Re-check the raw path and the final path at `resolution / verify_subdivision`; an edge
-    /// of the raw path that fails cuts the tree there and the search goes on, a final path that
-    /// fails falls back to a less processed one (see [`Plan::path`](crate::Plan::path)).
-    /// 0 disables the verification. Default 4, so that returned paths pass
-    /// [`check_path`](crate::check_path) at a four times finer resolution.
+    /// Verify the output path at `resolution / verify_subdivision` (see
+    /// [`Plan::path`](crate::Plan::path)); if it fails, the raw path is verified too, and a raw
+    /// edge that fails is cut out of its tree and the search goes on. Default 4, so that
+    /// returned paths pass [`check_path`](crate::check_path) at a four times finer resolution;
+    /// 0 disables the verification (e.g. for a conservative, padded validity checker).
     pub verify_subdivision: u32,
     /// Before growing trees, try the straight edge from the start to the nearest goal root.
     pub try_direct: bool,
@@ -59,7 +59,7 @@ impl Default for PlannerOptions {
             goal_sample_probability: 0.1,
             max_goal_draws: 100,
             seed: 0,
-            shortcut_iterations: 50,
+            shortcut_iterations: 20,
             verify_subdivision: 4,
             try_direct: true,
         }

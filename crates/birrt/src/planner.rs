@@ -31,12 +31,17 @@ pub struct Plan {
     /// The output path: the smoothed waypoints with every edge subdivided into equal segments
     /// no longer than the resample step (the corners are kept, so each segment lies on a
     /// waypoint edge). Starts at the start configuration exactly and ends at a goal
-    /// configuration exactly. With verification on, the segments of each waypoint edge are
-    /// re-checked at the verification resolution; if one fails (possible only where the edge
-    /// grazes an obstacle between the checked states, e.g. at a corner the shortcuts pulled
-    /// the path onto), that waypoint edge is kept whole — it was verified itself.
+    /// configuration exactly. With verification on (the default) every vertex and edge of
+    /// this path passes [`check_path`](crate::check_path) at `resolution /
+    /// verify_subdivision`. (If the first smoothing fails that check, the raw path is
+    /// verified and smoothed again with fine checks; a waypoint edge whose subdivision then
+    /// still fails — the edge grazes an obstacle between checked states — is kept whole, as it
+    /// passed the check itself.)
     pub path: Vec<Vec<f64>>,
-    /// The shortcut waypoints (few vertices; what a trajectory generator wants).
+    /// The shortcut waypoints (few vertices; what a trajectory generator wants). Their edges
+    /// passed the planning resolution's check, and their subdivision [`path`](Self::path) the
+    /// verification; to use them directly at the fine resolution, re-check them with
+    /// [`check_path`](crate::check_path).
     pub waypoints: Vec<Vec<f64>>,
     /// The path through the two trees, before any post-processing. Its edges were checked at
     /// the planning resolution; they were re-checked at the verification resolution only if
@@ -308,10 +313,11 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
             raw_path.push(raw_path[0].clone());
         }
         let opts = self.opts;
-        // Shortcut at the planning resolution (cheap). With verification, re-check the
-        // result's edges at the fine resolution; only if one fails, verify the raw path (cut
+        // Shortcut at the planning resolution (cheap). With verification, check the resampled
+        // result at the fine resolution; only if that fails, verify the raw path (cut it out
         // and go on searching if it fails) and shortcut it again with every check at the fine
-        // resolution, so that the waypoints are verified edge by edge either way.
+        // resolution (then the waypoints are verified edge by edge, and resampled edges whose
+        // segments fail are kept whole).
         let raw_flat: Vec<f64> = raw_path.iter().flatten().copied().collect();
         let mut flat = raw_flat.clone();
         let coarse = self.res_abs;
@@ -324,30 +330,40 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
             false,
         );
         shortcut_deterministic(&mut self.ck, &mut flat, coarse);
-        if let Some(fine) = self.fine_abs {
-            let ok = (1..flat.len() / dim).all(|k| {
-                let (a, b) = (&flat[(k - 1) * dim..k * dim], &flat[k * dim..(k + 1) * dim]);
-                self.ck.edge(a, b, fine, false).is_ok()
-            });
-            if !ok {
-                if !self.verify_chain(chain, fine) {
-                    return None;
-                }
-                flat.clone_from(&raw_flat);
-                shortcut_random(
-                    &mut self.ck,
-                    &mut flat,
-                    &mut self.rng,
-                    opts.shortcut_iterations,
-                    fine,
-                    true,
-                );
-                shortcut_deterministic(&mut self.ck, &mut flat, fine);
-            }
-        }
-        let waypoints: Vec<Vec<f64>> = flat.chunks_exact(dim).map(<[f64]>::to_vec).collect();
         let rstep = opts.resample_step.unwrap_or(opts.step) * self.space.extent();
-        let path = resample(&mut self.ck, &waypoints, rstep, self.fine_abs);
+        let to_vecs = |flat: &[f64]| -> Vec<Vec<f64>> {
+            flat.chunks_exact(dim).map(<[f64]>::to_vec).collect()
+        };
+        let mut waypoints = to_vecs(&flat);
+        let Some(fine) = self.fine_abs else {
+            let path = resample(&mut self.ck, &waypoints, rstep, None);
+            return Some(Processed {
+                raw_path,
+                waypoints,
+                path,
+            });
+        };
+        let mut path = resample(&mut self.ck, &waypoints, rstep, None);
+        let ok = path
+            .windows(2)
+            .all(|e| self.ck.edge(&e[0], &e[1], fine, true).is_ok());
+        if !ok {
+            if !self.verify_chain(chain, fine) {
+                return None;
+            }
+            flat.clone_from(&raw_flat);
+            shortcut_random(
+                &mut self.ck,
+                &mut flat,
+                &mut self.rng,
+                opts.shortcut_iterations,
+                fine,
+                true,
+            );
+            shortcut_deterministic(&mut self.ck, &mut flat, fine);
+            waypoints = to_vecs(&flat);
+            path = resample(&mut self.ck, &waypoints, rstep, Some(fine));
+        }
         Some(Processed {
             raw_path,
             waypoints,

@@ -31,7 +31,7 @@ fn panda_plans_around_the_wall_and_paths_pass_a_finer_check() {
         assert_eq!(p.path.last().unwrap(), &g);
         check_path(&space, &w, &p.path, o.resolution / 4.0)
             .unwrap_or_else(|e| panic!("problem {k}: {e:?}"));
-        check_path(&space, &w, &p.waypoints, o.resolution / 4.0).unwrap();
+        check_path(&space, &w, &p.waypoints, o.resolution).unwrap();
     }
 }
 

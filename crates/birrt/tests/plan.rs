@@ -44,7 +44,7 @@ fn straight_line_through_wall_fails_and_planner_goes_around() {
     let p = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &o).unwrap();
     assert_ends(&p, &s, &g);
     check_path(&space, &w, &p.path, fine(&o)).unwrap();
-    check_path(&space, &w, &p.waypoints, fine(&o)).unwrap();
+    check_path(&space, &w, &p.waypoints, o.resolution).unwrap();
     check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
     // It went over the wall's top, through the gap.
     assert!(p
@@ -119,9 +119,8 @@ fn every_edge_valid_at_finer_resolution_over_many_seeds() {
         let o = PlannerOptions { seed, ..opts() };
         let p = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &o).unwrap();
         assert_ends(&p, &s, &g);
-        for path in [&p.path, &p.waypoints] {
-            check_path(&space, &w, path, fine(&o)).unwrap_or_else(|e| panic!("seed {seed}: {e:?}"));
-        }
+        check_path(&space, &w, &p.waypoints, o.resolution).unwrap();
+        check_path(&space, &w, &p.path, fine(&o)).unwrap_or_else(|e| panic!("seed {seed}: {e:?}"));
         check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
         // Path steps: every segment of the resampled path is at most one step long.
         let step = o.step * space.extent();
@@ -169,14 +168,14 @@ fn verification_cuts_the_tree_and_finds_a_valid_path() {
         let p = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &o).unwrap();
         assert_ends(&p, &s, &g);
         check_path(&space, &w, &p.path, fine(&o)).unwrap_or_else(|e| panic!("seed {seed}: {e:?}"));
-        check_path(&space, &w, &p.waypoints, fine(&o)).unwrap();
+        check_path(&space, &w, &p.waypoints, o.resolution).unwrap();
         check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
         let unverified = PlannerOptions {
             verify_subdivision: 0,
             ..o
         };
         let q = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &unverified).unwrap();
-        if check_path(&space, &w, &q.waypoints, fine(&unverified)).is_err() {
+        if check_path(&space, &w, &q.path, fine(&unverified)).is_err() {
             coarse_failures += 1;
         }
         if p.raw_path != q.raw_path {

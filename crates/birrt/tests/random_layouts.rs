@@ -41,10 +41,9 @@ proptest! {
                 prop_assert!(valid_goals[p.goal_index]);
                 prop_assert_eq!(p.path.last().unwrap(), &goals[p.goal_index]);
                 prop_assert_eq!(p.raw_path.last().unwrap(), &goals[p.goal_index]);
-                for path in [&p.path, &p.waypoints] {
-                    let c = check_path(&space, &w, path, resolution / 4.0);
-                    prop_assert!(c.is_ok(), "{:?} on {:?}", c, path);
-                }
+                let c = check_path(&space, &w, &p.path, resolution / 4.0);
+                prop_assert!(c.is_ok(), "{:?} on {:?}", c, p.path);
+                prop_assert!(check_path(&space, &w, &p.waypoints, resolution).is_ok());
                 prop_assert!(check_path(&space, &w, &p.raw_path, resolution).is_ok());
                 prop_assert!(p.length <= p.raw_length * (1.0 + 1e-12));
             }

@@ -39,7 +39,7 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
     assert_eq!(paths.reach.first().unwrap(), &arm.home);
     // reach: the arm alone never touches table, obstacles or clutter
-    check_path(&space, &&world, &paths.reach, fine).unwrap();
+    check_path(&space, &world, &paths.reach, fine).unwrap();
     // transport: the object rides in the hand; it may touch the table only at the ends
     let (_, g) = plan.grasp().unwrap();
     let tool_to_object = (plan.object_start.inverse() * g.tool_start).inverse();
@@ -49,13 +49,13 @@ fn recheck(p: &Pipeline, plan: &Plan) {
         .attach("object", &plan.object_geometry, &tool_to_object, &touch)
         .unwrap();
     carry.allow("object", "table");
-    check_path(&space, &&carry, &paths.transport, fine).unwrap();
+    check_path(&space, &carry, &paths.transport, fine).unwrap();
     let mut strict = world.clone();
     strict
         .attach("object", &plan.object_geometry, &tool_to_object, &touch)
         .unwrap();
     let inner = &paths.transport[2..paths.transport.len() - 2];
-    check_path(&space, &&strict, inner, fine).unwrap();
+    check_path(&space, &strict, inner, fine).unwrap();
     // the transport ends with the object at its goal
     let mut d = arm.model.data();
     let end = arm

@@ -372,6 +372,19 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
     }
 }
 
+impl std::fmt::Debug for Goal<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Goal::Configuration(q) => f.debug_tuple("Configuration").field(q).finish(),
+            Goal::Set { initial, sampler } => f
+                .debug_struct("Set")
+                .field("initial", initial)
+                .field("sampler", &sampler.map(|_| "dyn GoalSampler"))
+                .finish(),
+        }
+    }
+}
+
 /// Plans a collision-free joint path from `start` to `goal`.
 ///
 /// RRT-Connect (Kuffner & LaValle) with a goal tree rooted in all valid goal configurations;

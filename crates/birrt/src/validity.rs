@@ -35,3 +35,27 @@ pub trait GoalSampler: Sync {
     /// what is returned.
     fn sample(&self, rng: &mut dyn RngCore, out: &mut [f64]) -> bool;
 }
+
+impl<T: Validity + ?Sized> Validity for &T {
+    type Scratch = T::Scratch;
+    fn scratch(&self) -> Self::Scratch {
+        (**self).scratch()
+    }
+    #[inline]
+    fn is_valid(&self, scratch: &mut Self::Scratch, q: &[f64]) -> bool {
+        (**self).is_valid(scratch, q)
+    }
+    fn explain(&self, scratch: &mut Self::Scratch, q: &[f64]) -> Option<String> {
+        (**self).explain(scratch, q)
+    }
+}
+
+/// Any `Fn(rng, out) -> bool` closure is a goal sampler.
+impl<F> GoalSampler for F
+where
+    F: Fn(&mut dyn RngCore, &mut [f64]) -> bool + Sync,
+{
+    fn sample(&self, rng: &mut dyn RngCore, out: &mut [f64]) -> bool {
+        self(rng, out)
+    }
+}

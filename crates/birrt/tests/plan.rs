@@ -757,3 +757,45 @@ fn weighted_metric_changes_the_extent_and_distances() {
     check_path(&sp, &w, &p.path, fine(&o)).unwrap();
     assert!((p.length - birrt::path_length(&sp, &p.path)).abs() < 1e-12);
 }
+
+#[test]
+fn closures_as_goal_samplers_and_references_as_validity() {
+    use rand::Rng;
+    let space = PointWorld::space();
+    let w = PointWorld::wall_with_gap();
+    let sampler = |rng: &mut dyn rand::RngCore, out: &mut [f64]| {
+        out[0] = rng.random_range(0.8..0.9);
+        out[1] = rng.random_range(0.1..0.2);
+        true
+    };
+    let o = opts();
+    let p = plan(
+        &space,
+        &&w,
+        &[0.1, 0.1],
+        Goal::Set {
+            initial: vec![],
+            sampler: Some(&sampler),
+        },
+        &o,
+    )
+    .unwrap();
+    let g = &p.goal;
+    assert!(
+        (0.8..0.9).contains(&g[0]) && (0.1..0.2).contains(&g[1]),
+        "{g:?}"
+    );
+    assert!(
+        p.goal_index < p.goal_roots,
+        "sampled goals are numbered from 0 when none are given"
+    );
+    check_path(&space, &w, &p.path, fine(&o)).unwrap();
+    let dbg = format!(
+        "{:?}",
+        Goal::Set {
+            initial: vec![vec![0.5]],
+            sampler: Some(&sampler)
+        }
+    );
+    assert!(dbg.contains("dyn GoalSampler"), "{dbg}");
+}

@@ -1,0 +1,426 @@
+//! Keeping the candidates the arm can execute at the goal and at the start
+//! (Algorithms 1 and 2), and ranking them (situated grasp manipulability).
+
+use std::collections::BTreeMap;
+use std::fmt;
+
+use kinematics::{pose_seed, CollisionWorld, IkOptions, IkSet, SamplerOptions};
+use nalgebra::Isometry3;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use sq_fit::Superquadric;
+
+use crate::closing::CloseFailure;
+use crate::error::{check_pose, check_shape, invalid_arg, Result};
+use crate::generate::Candidate;
+use crate::hand::Hand;
+
+/// The two situations a grasp must work in. The worlds hold the robot, the
+/// table and the obstacles (each as it is around the start / goal pose); the
+/// object itself is *not* an obstacle in them.
+#[derive(Clone, Copy, Debug)]
+pub struct Context<'a> {
+    /// The world with the object at its start pose.
+    pub start: &'a CollisionWorld,
+    /// The world with the object at its goal pose.
+    pub goal: &'a CollisionWorld,
+    /// Object frame → robot base frame at the start.
+    pub object_start: Isometry3<f64>,
+    /// Object frame → robot base frame at the goal.
+    pub object_goal: Isometry3<f64>,
+}
+
+/// The order in which the kept grasps are returned.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Strategy {
+    /// Largest situated grasp manipulability `m_g` at the goal first (the paper's choice).
+    #[default]
+    MgGoal,
+    /// Largest `m_g` at the start first.
+    MgStart,
+    /// Largest mean of the two `m_g` first.
+    MgMean,
+    /// A seeded random order (the paper's control).
+    Random(u64),
+    /// Generation order.
+    Generated,
+}
+
+/// Options of [`evaluate`].
+#[derive(Clone, Debug)]
+pub struct EvalOptions {
+    /// IK sampler for the goal and the start. The default is the cheap ranking
+    /// setting ([`EvalOptions::ranking_sampler`]); the paper's ~100 solutions is
+    /// `SamplerOptions::default()`.
+    pub sampler: SamplerOptions,
+    /// Ranking.
+    pub strategy: Strategy,
+    /// Seed of the IK sampler (candidate `i` at the goal uses
+    /// `pose_seed(seed, 2i)`, at the start `pose_seed(seed, 2i + 1)`).
+    pub seed: u64,
+}
+
+impl EvalOptions {
+    /// The sampler setting used for ranking: 24 solutions, 2 branch seeds,
+    /// 100 iterations for each branch-seeking solve.
+    pub fn ranking_sampler() -> SamplerOptions {
+        SamplerOptions {
+            solutions: 24,
+            branch_seeds: 2,
+            ik: IkOptions {
+                max_iterations: 100,
+                iterations_per_start: 12,
+                ..IkOptions::default()
+            },
+            ..SamplerOptions::default()
+        }
+    }
+}
+
+impl Default for EvalOptions {
+    fn default() -> Self {
+        Self {
+            sampler: Self::ranking_sampler(),
+            strategy: Strategy::MgGoal,
+            seed: 0,
+        }
+    }
+}
+
+/// A grasp that works at both poses, with what the planner needs.
+#[derive(Clone, Debug)]
+pub struct RankedGrasp {
+    /// The candidate's index.
+    pub index: usize,
+    /// The candidate's surface sample.
+    pub sample: usize,
+    /// The candidate's tilt, radians.
+    pub tilt: f64,
+    /// TCP pose in the object frame (the grasp relative to the object).
+    pub object_to_tcp: Isometry3<f64>,
+    /// Opening at contact, metres.
+    pub width: f64,
+    /// Pose of the robot's tool frame (what IK solves for) in the base frame with
+    /// the object at the start.
+    pub tool_start: Isometry3<f64>,
+    /// The same with the object at the goal.
+    pub tool_goal: Isometry3<f64>,
+    /// Situated grasp manipulability at the start.
+    pub m_g_start: f64,
+    /// Situated grasp manipulability at the goal.
+    pub m_g_goal: f64,
+    /// Number of collision-free IK solutions at the start.
+    pub solutions_start: usize,
+    /// Number at the goal.
+    pub solutions_goal: usize,
+    /// The IK solutions at the start.
+    pub ik_start: IkSet,
+    /// The IK solutions at the goal (the planner's goal-tree roots).
+    pub ik_goal: IkSet,
+}
+
+/// How many candidates were dropped, by the first check they failed, in the
+/// order the checks run: aperture (closing), hand collision at the goal, hand
+/// collision at the start, IK at the goal, IK at the start.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Rejections {
+    /// The object is wider than the largest opening where the fingers close.
+    pub too_wide: usize,
+    /// The object is thinner than the smallest opening.
+    pub too_narrow: usize,
+    /// A finger does not touch the object within its pad.
+    pub no_contact: usize,
+    /// The palm cannot be kept off the object.
+    pub palm: usize,
+    /// The closed hand hits an obstacle at the goal.
+    pub hand_collision_goal: usize,
+    /// The closed hand hits an obstacle at the start.
+    pub hand_collision_start: usize,
+    /// No collision-free IK solution at the goal.
+    pub no_ik_goal: usize,
+    /// No collision-free IK solution at the start.
+    pub no_ik_start: usize,
+    /// The narrowest width among the too-wide candidates, metres.
+    pub narrowest_too_wide: Option<f64>,
+    /// Hand-collision rejections by the obstacle hit (goal and start together).
+    pub obstacles_hit: BTreeMap<String, usize>,
+}
+
+impl Rejections {
+    /// Rejections for the hand not closing on the object (too wide, too narrow,
+    /// no contact, palm).
+    pub fn aperture(&self) -> usize {
+        self.too_wide + self.too_narrow + self.no_contact + self.palm
+    }
+
+    /// All rejections.
+    pub fn total(&self) -> usize {
+        self.aperture()
+            + self.hand_collision_goal
+            + self.hand_collision_start
+            + self.no_ik_goal
+            + self.no_ik_start
+    }
+}
+
+impl fmt::Display for Rejections {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "aperture {} (too wide {}, too narrow {}, no contact {}, palm {}), \
+             hand collision at goal {}, at start {}, no IK at goal {}, at start {}",
+            self.aperture(),
+            self.too_wide,
+            self.too_narrow,
+            self.no_contact,
+            self.palm,
+            self.hand_collision_goal,
+            self.hand_collision_start,
+            self.no_ik_goal,
+            self.no_ik_start
+        )?;
+        if let Some(w) = self.narrowest_too_wide {
+            write!(f, "; narrowest too-wide closing {w:.4} m")?;
+        }
+        if !self.obstacles_hit.is_empty() {
+            let hits: Vec<String> = self
+                .obstacles_hit
+                .iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect();
+            write!(f, "; hand hit {}", hits.join(", "))?;
+        }
+        Ok(())
+    }
+}
+
+/// The kept grasps in rank order, with the rejection counts.
+#[derive(Clone, Debug)]
+pub struct GraspSet {
+    /// Grasps executable at both poses, best first.
+    pub grasps: Vec<RankedGrasp>,
+    /// Why the others were dropped.
+    pub rejected: Rejections,
+    /// Number of candidates evaluated.
+    pub candidates: usize,
+    /// The ranking used.
+    pub strategy: Strategy,
+}
+
+impl GraspSet {
+    /// Whether no grasp survived.
+    pub fn is_empty(&self) -> bool {
+        self.grasps.is_empty()
+    }
+
+    /// Number of kept grasps.
+    pub fn len(&self) -> usize {
+        self.grasps.len()
+    }
+
+    /// A sentence on the outcome: how many were kept and why the rest were not.
+    pub fn summary(&self) -> String {
+        format!(
+            "{} of {} candidates kept; rejected: {}",
+            self.grasps.len(),
+            self.candidates,
+            self.rejected
+        )
+    }
+}
+
+enum Verdict {
+    Aperture(CloseFailure),
+    HandGoal(String),
+    HandStart(String),
+    NoIkGoal,
+    NoIkStart,
+}
+
+/// First obstacle the closed hand at `tcp_in_base` touches.
+fn hand_hits(
+    world: &CollisionWorld,
+    parts: &[(Isometry3<f64>, kinematics::Geometry)],
+    tcp_in_base: &Isometry3<f64>,
+) -> Result<Option<String>> {
+    for (pose, geometry) in parts {
+        if let Some(name) = world.shape_hits_obstacle(geometry, &(tcp_in_base * pose), &[])? {
+            return Ok(Some(name));
+        }
+    }
+    Ok(None)
+}
+
+/// Keeps the candidates that the arm can execute with the object at the goal
+/// and at the start, and ranks them.
+///
+/// `sq` is the object's superquadric in the object frame (the frame the
+/// candidates are expressed in; `ctx.object_start` / `ctx.object_goal` map it to
+/// the base frame). For each candidate, in this order (cheap checks first, no
+/// IK for a candidate that fails one): the hand must close on the object
+/// ([`Candidate::closure`]); the closed hand (palm and fingers at the measured
+/// width, [`Hand::geometry`]) must touch no obstacle at the goal, nor at the
+/// start; the goal world must have a collision-free IK solution for the tool
+/// pose of the grasp (Algorithm 2); then the start world (Algorithm 1). The IK
+/// sets come from [`CollisionWorld::ik_solutions_batch`] with one pose per
+/// call inside a rayon loop over candidates, seeded by the candidate's index,
+/// so the result does not depend on the number of threads or on which other
+/// candidates were kept.
+///
+/// An unreachable goal or an object no grasp fits gives an empty set whose
+/// [`GraspSet::rejected`] says why; it is not an error.
+///
+/// # Errors
+/// [`crate::Error::InvalidShape`] for a degenerate superquadric,
+/// [`crate::Error::InvalidPose`] for a non-finite object pose or candidate pose,
+/// [`crate::Error::InvalidHand`], [`crate::Error::TipLinkNotInChain`],
+/// [`crate::Error::InvalidArgument`] for a sampler with zero solutions or seeds,
+/// [`crate::Error::Kinematics`] if a query fails.
+pub fn evaluate(
+    candidates: &[Candidate],
+    hand: &Hand,
+    sq: &Superquadric,
+    ctx: &Context<'_>,
+    opts: &EvalOptions,
+) -> Result<GraspSet> {
+    hand.validate()?;
+    check_shape(sq)?;
+    check_pose("object_start", &ctx.object_start)?;
+    check_pose("object_goal", &ctx.object_goal)?;
+    if opts.sampler.solutions == 0 || opts.sampler.branch_seeds == 0 {
+        return Err(invalid_arg(
+            "sampler",
+            "needs solutions > 0 and branch_seeds > 0",
+        ));
+    }
+    for c in candidates {
+        check_pose("candidate object_to_tcp", &c.object_to_tcp)?;
+    }
+    let tcp_in_tool_goal = hand.tcp_in_tool(ctx.goal.model())?;
+    let tcp_in_tool_start = hand.tcp_in_tool(ctx.start.model())?;
+    let tool_of =
+        |object: &Isometry3<f64>, grasp: &Isometry3<f64>, tcp_in_tool: &Isometry3<f64>| {
+            object * grasp * tcp_in_tool.inverse()
+        };
+
+    // cheap checks: closing, hand collisions
+    let cheap: Vec<std::result::Result<f64, Verdict>> = candidates
+        .par_iter()
+        .map(|c| -> Result<std::result::Result<f64, Verdict>> {
+            let width = match &c.closure {
+                Ok(cl) => cl.width,
+                Err(e) => return Ok(Err(Verdict::Aperture(*e))),
+            };
+            let parts = hand.geometry(width);
+            if let Some(hit) = hand_hits(ctx.goal, &parts, &(ctx.object_goal * c.object_to_tcp))? {
+                return Ok(Err(Verdict::HandGoal(hit)));
+            }
+            if let Some(hit) = hand_hits(ctx.start, &parts, &(ctx.object_start * c.object_to_tcp))?
+            {
+                return Ok(Err(Verdict::HandStart(hit)));
+            }
+            Ok(Ok(width))
+        })
+        .collect::<Result<_>>()?;
+
+    let ik = |world: &CollisionWorld, pose: &Isometry3<f64>, seed: u64| -> Result<IkSet> {
+        let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
+        Ok(v.pop().unwrap_or_default())
+    };
+    // IK at the goal, then at the start for those that reach the goal
+    let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
+        .par_iter()
+        .zip(cheap.into_par_iter())
+        .map(
+            |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
+                let width = match pre {
+                    Ok(w) => w,
+                    Err(v) => return Ok(Err(v)),
+                };
+                let tool_goal = tool_of(&ctx.object_goal, &c.object_to_tcp, &tcp_in_tool_goal);
+                let ik_goal = ik(ctx.goal, &tool_goal, pose_seed(opts.seed, 2 * c.index))?;
+                if ik_goal.is_empty() {
+                    return Ok(Err(Verdict::NoIkGoal));
+                }
+                let tool_start = tool_of(&ctx.object_start, &c.object_to_tcp, &tcp_in_tool_start);
+                let ik_start = ik(
+                    ctx.start,
+                    &tool_start,
+                    pose_seed(opts.seed, 2 * c.index + 1),
+                )?;
+                if ik_start.is_empty() {
+                    return Ok(Err(Verdict::NoIkStart));
+                }
+                Ok(Ok(RankedGrasp {
+                    index: c.index,
+                    sample: c.sample,
+                    tilt: c.tilt,
+                    object_to_tcp: c.object_to_tcp,
+                    width,
+                    tool_start,
+                    tool_goal,
+                    m_g_start: ik_start.mean_manipulability(),
+                    m_g_goal: ik_goal.mean_manipulability(),
+                    solutions_start: ik_start.len(),
+                    solutions_goal: ik_goal.len(),
+                    ik_start,
+                    ik_goal,
+                }))
+            },
+        )
+        .collect::<Result<_>>()?;
+
+    let mut rejected = Rejections::default();
+    let mut grasps = Vec::new();
+    for r in results {
+        match r {
+            Ok(g) => grasps.push(g),
+            Err(Verdict::Aperture(e)) => match e {
+                CloseFailure::TooWide { width } => {
+                    rejected.too_wide += 1;
+                    rejected.narrowest_too_wide =
+                        Some(rejected.narrowest_too_wide.map_or(width, |w| w.min(width)));
+                }
+                CloseFailure::TooNarrow { .. } => rejected.too_narrow += 1,
+                CloseFailure::NoContact { .. } => rejected.no_contact += 1,
+                CloseFailure::Palm => rejected.palm += 1,
+            },
+            Err(Verdict::HandGoal(name)) => {
+                rejected.hand_collision_goal += 1;
+                *rejected.obstacles_hit.entry(name).or_default() += 1;
+            }
+            Err(Verdict::HandStart(name)) => {
+                rejected.hand_collision_start += 1;
+                *rejected.obstacles_hit.entry(name).or_default() += 1;
+            }
+            Err(Verdict::NoIkGoal) => rejected.no_ik_goal += 1,
+            Err(Verdict::NoIkStart) => rejected.no_ik_start += 1,
+        }
+    }
+    rank(&mut grasps, opts.strategy);
+    Ok(GraspSet {
+        grasps,
+        rejected,
+        candidates: candidates.len(),
+        strategy: opts.strategy,
+    })
+}
+
+/// Sorts grasps by a strategy (ties by candidate index).
+pub fn rank(grasps: &mut [RankedGrasp], strategy: Strategy) {
+    grasps.sort_by_key(|g| g.index);
+    let by = |key: fn(&RankedGrasp) -> f64| {
+        move |a: &RankedGrasp, b: &RankedGrasp| {
+            key(b).total_cmp(&key(a)).then(a.index.cmp(&b.index))
+        }
+    };
+    match strategy {
+        Strategy::MgGoal => grasps.sort_by(by(|g| g.m_g_goal)),
+        Strategy::MgStart => grasps.sort_by(by(|g| g.m_g_start)),
+        Strategy::MgMean => grasps.sort_by(by(|g| 0.5 * (g.m_g_goal + g.m_g_start))),
+        Strategy::Random(seed) => grasps.shuffle(&mut ChaCha8Rng::seed_from_u64(seed)),
+        Strategy::Generated => {}
+    }
+}

@@ -6,7 +6,8 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use goalgrasp::io::{self, PointCloud, ReadOptions};
+use goalgrasp::assets;
+use goalgrasp::io::{self, CloudFormat, PointCloud, ReadOptions};
 
 use crate::arrays;
 use crate::errors::{guard, Kind, OrRaise};
@@ -58,5 +59,23 @@ pub fn read_cloud_info(
             .transpose()?;
         d.set_item("viewpoint", viewpoint)?;
         Ok(d)
+    })
+}
+
+/// The embedded demo recording's cloud (camera frame), (N, 3): the view of the
+/// demo scene (:meth:`Scene.demo`) by a virtual depth camera.
+#[pyfunction]
+pub fn demo_cloud(py: Python<'_>) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    guard(|| {
+        let cloud = py
+            .detach(|| {
+                io::read_cloud_bytes(
+                    assets::DEMO_MCAP,
+                    CloudFormat::Mcap,
+                    &ReadOptions::default(),
+                )
+            })
+            .or_raise(Kind::Cloud)?;
+        arrays::points_array(py, &cloud.points)
     })
 }

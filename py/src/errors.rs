@@ -3,10 +3,11 @@
 //! ```text
 //! ValueError
 //!  └─ GoalgraspError          also: a Rust panic caught at the boundary
+//!      ├─ SceneError          scene files (goalgrasp::Scene)
 //!      ├─ CloudError          reading point clouds (goalgrasp::io)
 //!      ├─ FitError            superquadric recovery and shapes (sq_fit)
 //!      ├─ KinematicsError     URDF, FK/IK, collision (kinematics)
-//!      └─ PlanningError       grasp selection and motion planning
+//!      └─ PlanningError       grasp generation, selection and motion planning
 //! ```
 //!
 //! The message is the Rust error's `Display`, followed by its `source()` chain
@@ -21,6 +22,12 @@ create_exception!(
     GoalgraspError,
     PyValueError,
     "Base class of every goalgrasp error; also raised for an internal error (a Rust panic)."
+);
+create_exception!(
+    goalgrasp,
+    SceneError,
+    GoalgraspError,
+    "A scene file is unreadable or invalid (TOML syntax, unknown keys, bad values, robot or arms)."
 );
 create_exception!(
     goalgrasp,
@@ -44,16 +51,17 @@ create_exception!(
     goalgrasp,
     PlanningError,
     GoalgraspError,
-    "Grasp selection or motion planning failed."
+    "Grasp generation failed, or no grasp could be planned."
 );
 
 /// Which exception class a Rust error becomes.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Kind {
+    Base,
+    Scene,
     Cloud,
     Fit,
     Kinematics,
-    #[allow(dead_code)] // raised by the planning bindings once the pipeline lands
     Planning,
 }
 
@@ -62,6 +70,8 @@ impl Kind {
     pub(crate) fn err(self, msg: impl Into<String>) -> PyErr {
         let msg = msg.into();
         match self {
+            Kind::Base => GoalgraspError::new_err(msg),
+            Kind::Scene => SceneError::new_err(msg),
             Kind::Cloud => CloudError::new_err(msg),
             Kind::Fit => FitError::new_err(msg),
             Kind::Kinematics => KinematicsError::new_err(msg),
@@ -97,6 +107,24 @@ impl<T, E: std::error::Error> OrRaise<T> for Result<T, E> {
     }
 }
 
+/// The exception class of a pipeline error (by the stage that failed).
+pub(crate) fn pipeline_kind(e: &goalgrasp::Error) -> Kind {
+    use goalgrasp::Error as E;
+    match e {
+        E::Scene(_) => Kind::Scene,
+        E::Cloud(_) => Kind::Cloud,
+        E::Fit(_) => Kind::Fit,
+        E::Kinematics(_) => Kind::Kinematics,
+        E::Grasp(_) | E::Planning(_) => Kind::Planning,
+        _ => Kind::Base,
+    }
+}
+
+/// Converts a pipeline `Result`, choosing the class by the failed stage.
+pub(crate) fn or_raise_pipeline<T>(r: Result<T, goalgrasp::Error>) -> PyResult<T> {
+    r.map_err(|e| pipeline_kind(&e).err(message(&e)))
+}
+
 /// The text of a panic payload.
 fn panic_text(payload: &(dyn std::any::Any + Send)) -> &str {
     if let Some(s) = payload.downcast_ref::<&str>() {
@@ -125,6 +153,7 @@ pub(crate) fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("GoalgraspError", py.get_type::<GoalgraspError>())?;
+    m.add("SceneError", py.get_type::<SceneError>())?;
     m.add("CloudError", py.get_type::<CloudError>())?;
     m.add("FitError", py.get_type::<FitError>())?;
     m.add("KinematicsError", py.get_type::<KinematicsError>())?;

@@ -6,7 +6,8 @@
 //!   ([`fit`]), `Superquadric` ([`superquadric`]).
 //! - `Robot` ([`robot`]): URDF chains, FK, Jacobian, manipulability, IK, the IK
 //!   sampler and situated manipulability, box obstacles and collision checks.
-//! - `read_cloud`, `read_cloud_info` ([`cloud`]).
+//! - `Scene`, `Pipeline`, `Plan` ([`pipeline`]): the whole method, cloud → plan.
+//! - `read_cloud`, `read_cloud_info`, `demo_cloud` ([`cloud`]).
 //! - `GoalgraspError` and its subclasses ([`errors`]).
 //!
 //! Every entry point runs inside [`errors::guard`], which turns a Rust panic into
@@ -19,6 +20,7 @@ mod arrays;
 mod cloud;
 mod errors;
 mod fit;
+mod pipeline;
 mod robot;
 mod superquadric;
 
@@ -46,9 +48,13 @@ fn _goalgrasp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<superquadric::Superquadric>()?;
     m.add_class::<fit::Fit>()?;
     m.add_class::<robot::Robot>()?;
+    m.add_class::<pipeline::Scene>()?;
+    m.add_class::<pipeline::Pipeline>()?;
+    m.add_class::<pipeline::Plan>()?;
     m.add_function(wrap_pyfunction!(fit::fit_superquadric, m)?)?;
     m.add_function(wrap_pyfunction!(cloud::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(cloud::read_cloud_info, m)?)?;
+    m.add_function(wrap_pyfunction!(cloud::demo_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(_force_panic, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // `__all__`: the public names only (not `_force_panic`, `__version__`).

@@ -39,6 +39,29 @@ impl Robot {
         }
     }
 
+    /// A robot whose collision world is built now, with `obstacles` in it.
+    pub(crate) fn with_obstacles(
+        model: Arc<Model>,
+        srdf: Option<String>,
+        margin: f64,
+        obstacles: Vec<Obstacle>,
+    ) -> kinematics::Result<Self> {
+        let collision = CollisionOptions {
+            margin,
+            srdf,
+            ..CollisionOptions::default()
+        };
+        let mut world = CollisionWorld::new(model.clone(), &collision)?;
+        for o in obstacles {
+            world.add_obstacle(o)?;
+        }
+        Ok(Self {
+            model,
+            collision,
+            world: RwLock::new(Some(world)),
+        })
+    }
+
     /// Runs `f` on the collision world, building it first if needed.
     fn with_world<R>(
         &self,

@@ -11,10 +11,18 @@ Entry points:
 - :func:`fit_superquadric` (points → :class:`Fit`), :class:`Superquadric`
 - :class:`Robot`: URDF chains, FK, Jacobian, manipulability, IK, IK sampling,
   situated manipulability, box obstacles, collision checks
-- :func:`read_cloud`, :func:`read_cloud_info`: PLY, PCD, NPY and MCAP clouds
+- :class:`Scene`, :class:`Pipeline`, :class:`Plan`: the whole method, cloud → plan
+- :func:`read_cloud`, :func:`read_cloud_info`: PLY, PCD, NPY and MCAP clouds;
+  :func:`demo_cloud`: the embedded demo recording
 - :class:`GoalgraspError` (a ``ValueError``) and its subclasses
-  :class:`CloudError`, :class:`FitError`, :class:`KinematicsError`,
-  :class:`PlanningError`
+  :class:`SceneError`, :class:`CloudError`, :class:`FitError`,
+  :class:`KinematicsError`, :class:`PlanningError`
+
+Example::
+
+    import goalgrasp
+    plan = goalgrasp.Pipeline(goalgrasp.Scene.demo()).plan(goalgrasp.demo_cloud())
+    print(plan.arm, plan.grasp_rank, plan.m_g_goal, plan.reach.shape, plan.transport.shape)
 """
 
 from ._goalgrasp import (
@@ -23,10 +31,15 @@ from ._goalgrasp import (
     FitError,
     GoalgraspError,
     KinematicsError,
+    Pipeline,
+    Plan,
     PlanningError,
     Robot,
+    Scene,
+    SceneError,
     Superquadric,
     __version__,
+    demo_cloud,
     fit_superquadric,
     read_cloud,
     read_cloud_info,
@@ -38,10 +51,15 @@ __all__ = [
     "FitError",
     "GoalgraspError",
     "KinematicsError",
+    "Pipeline",
+    "Plan",
     "PlanningError",
     "Robot",
+    "Scene",
+    "SceneError",
     "Superquadric",
     "__version__",
+    "demo_cloud",
     "fit_superquadric",
     "read_cloud",
     "read_cloud_info",

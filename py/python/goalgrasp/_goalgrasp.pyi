@@ -6,7 +6,7 @@ from typing import TypedDict, final, type_check_only
 
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import Self, disjoint_base
+from typing_extensions import Self
 
 __all__ = [
     "CloudError",
@@ -14,9 +14,14 @@ __all__ = [
     "FitError",
     "GoalgraspError",
     "KinematicsError",
+    "Pipeline",
+    "Plan",
     "PlanningError",
     "Robot",
+    "Scene",
+    "SceneError",
     "Superquadric",
+    "demo_cloud",
     "fit_superquadric",
     "read_cloud",
     "read_cloud_info",
@@ -35,6 +40,10 @@ class GoalgraspError(ValueError):
     (its message starts with ``internal error``).
     """
 
+class SceneError(GoalgraspError):
+    """A scene file is unreadable or invalid: TOML syntax, unknown keys, bad
+    values, a robot or arm that does not load, an arm's home in collision."""
+
 class CloudError(GoalgraspError):
     """A point cloud could not be read: missing file, unknown or malformed format, MCAP topic."""
 
@@ -47,10 +56,10 @@ class KinematicsError(GoalgraspError):
     vector, invalid pose (non-finite, not orthonormal), collision-model error."""
 
 class PlanningError(GoalgraspError):
-    """Grasp selection or motion planning failed."""
+    """Grasp generation failed, or no grasp of any arm could be planned (the
+    message has the rejection counts and the planner's reasons)."""
 
 @final
-@disjoint_base
 class Superquadric:
     """A superquadric (superellipsoid) in a rigid pose.
 
@@ -119,7 +128,6 @@ class Superquadric:
         """
 
 @final
-@disjoint_base
 class Fit:
     """The result of :func:`fit_superquadric`."""
 
@@ -186,7 +194,6 @@ def fit_superquadric(
     """
 
 @final
-@disjoint_base
 class Robot:
     """A kinematic chain ``base → tip`` of a URDF robot.
 
@@ -332,6 +339,164 @@ class Robot:
             KinematicsError: invalid pose, ``n`` = 0.
         """
 
+@final
+class Scene:
+    """A loaded, checked scene: robot and arms, hand, table, obstacles, camera,
+    the object's goal and the planner's options (a TOML scene file)."""
+
+    @staticmethod
+    def from_toml(path: _Path) -> Scene:
+        """Loads a scene file; relative paths in it resolve against its folder.
+
+        Raises:
+            SceneError: unreadable file, TOML syntax, unknown keys, bad values,
+                a robot or arm that does not load.
+        """
+    @staticmethod
+    def from_toml_string(text: str, base_dir: _Path | None = None) -> Scene:
+        """Parses scene text; relative paths resolve against ``base_dir`` (default ``.``).
+
+        Raises:
+            SceneError: as :meth:`from_toml`.
+        """
+    @staticmethod
+    def demo() -> Scene:
+        """The embedded demo scene: the two-armed robot at a table, a box-like
+        object on it, a goal in the middle (see :func:`demo_cloud`)."""
+    @property
+    def arms(self) -> list[str]:
+        """Names of the arms."""
+    @property
+    def cloud_frame(self) -> str:
+        """Frame of the clouds given to :meth:`Pipeline.plan`: ``"camera"`` or ``"world"``."""
+    @property
+    def camera_pose(self) -> _F64:
+        """The camera's optical frame (z forward, y down) in the world frame, (4, 4)."""
+    def home(self, arm: str) -> _F64:
+        """The arm's home configuration, (dof,).
+
+        Raises:
+            SceneError: no such arm.
+        """
+    def robot(self, arm: str) -> Robot:
+        """The arm as a :class:`Robot` whose collision world holds the scene's
+        table and obstacles (the other arms held at their homes).
+
+        Raises:
+            SceneError: no such arm.
+        """
+
+@final
+class Pipeline:
+    """A scene made ready to plan in: the hand and the collision world of every arm.
+
+    Raises:
+        SceneError: an arm's home configuration is in collision.
+        PlanningError: an invalid hand.
+        KinematicsError: robot collision geometry that does not load.
+    """
+
+    def __new__(cls, scene: Scene) -> Self: ...
+    def plan(
+        self, points: npt.ArrayLike, *, strategy: str | None = None, seed: int | None = None
+    ) -> Plan:
+        """Runs the whole method on a cloud (N, 3) in the scene's cloud frame:
+        fit the object's superquadric, generate grasps, keep those executable at
+        the start and at the goal, rank them, plan reach and transport trying
+        grasps in rank order; of the arms that succeed, the one whose grasp has
+        the higher m_g at the goal is kept.
+
+        Args:
+            points: the cloud; NaN points are dropped.
+            strategy: ``"mg-goal"``, ``"mg-start"``, ``"mg-mean"``, ``"random"``
+                or ``"generated"``; the scene's (default mg-goal) if None.
+            seed: seed of every random choice; the scene's if None.
+
+        Raises:
+            FitError: no object could be recovered (or points not (N, 3)).
+            PlanningError: no grasp of any arm could be planned.
+            SceneError: an unknown strategy.
+        """
+
+@final
+class Plan:
+    """The result of :meth:`Pipeline.plan`: the object, the grasp and the paths."""
+
+    @property
+    def superquadric(self) -> Superquadric:
+        """The fitted superquadric (world frame)."""
+    @property
+    def residual(self) -> float:
+        """RMS radial distance (m) of the fit."""
+    @property
+    def object_start(self) -> _F64:
+        """The object's frame at the start (the superquadric's pose), (4, 4)."""
+    @property
+    def object_goal(self) -> _F64:
+        """The object's frame at the goal, (4, 4)."""
+    @property
+    def arm(self) -> str:
+        """The arm that executes the plan."""
+    @property
+    def grasp_rank(self) -> int:
+        """Rank of the planned grasp among the arm's ranked grasps (0 = first)."""
+    @property
+    def grasp_pose(self) -> _F64:
+        """The grasp: the hand's TCP in the object frame, (4, 4)."""
+    @property
+    def tool_start(self) -> _F64:
+        """The arm's tool pose (base frame) grasping the object at the start, (4, 4)."""
+    @property
+    def tool_goal(self) -> _F64:
+        """The arm's tool pose (base frame) with the object at the goal, (4, 4)."""
+    @property
+    def m_g_goal(self) -> float:
+        """Situated grasp manipulability of the grasp at the goal."""
+    @property
+    def m_g_start(self) -> float:
+        """Situated grasp manipulability of the grasp at the start."""
+    @property
+    def width(self) -> float:
+        """Gripper opening at contact (m)."""
+    @property
+    def reach(self) -> _F64:
+        """Home → pre-grasp → grasp, (K, dof)."""
+    @property
+    def transport(self) -> _F64:
+        """Grasp → lift → above the goal → goal, (L, dof)."""
+    @property
+    def steps(self) -> int:
+        """Path steps of both phases (the paper's measure)."""
+    @property
+    def length(self) -> float:
+        """Joint-space length of both phases (rad)."""
+    @property
+    def candidates(self) -> int:
+        """Grasp candidates generated for the arm."""
+    @property
+    def kept(self) -> int:
+        """Grasps kept (executable at the start and the goal) for the arm."""
+    @property
+    def rejected(self) -> dict[str, int]:
+        """Candidates rejected, by the first check they failed (``aperture``,
+        ``hand_collision_goal``, ``no_ik_start``, ...)."""
+    @property
+    def timings(self) -> dict[str, float]:
+        """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""
+    @property
+    def cloud(self) -> _F64:
+        """The cloud's finite points in the world frame, (N, 3)."""
+    @property
+    def arms(self) -> list[ArmOutcome]:
+        """Every arm's outcome."""
+
+@type_check_only
+class ArmOutcome(TypedDict):
+    arm: str
+    kept: int
+    success_rank: int | None
+    failures: list[str]
+
 @type_check_only
 class CloudInfo(TypedDict):
     points: int
@@ -370,6 +535,10 @@ def read_cloud_info(path: _Path, topic: str | None = None) -> CloudInfo:
     Raises:
         CloudError: as :func:`read_cloud`.
     """
+
+def demo_cloud() -> _F64:
+    """The embedded demo recording (camera frame), (N, 3): the demo scene
+    (:meth:`Scene.demo`) seen by a virtual depth camera."""
 
 def _force_panic(detached: bool = False) -> None:
     """Panics in Rust on purpose (tests of the panic guard); raises GoalgraspError."""

@@ -1,0 +1,354 @@
+//! `goalgrasp.Scene`, `goalgrasp.Pipeline` and `goalgrasp.Plan`: the whole method.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use goalgrasp::assets;
+use goalgrasp::pipeline::{parse_strategy, rejection_counts, PlanOptions};
+
+use crate::arrays::{self, NonFinite};
+use crate::errors::{guard, or_raise_pipeline, Kind};
+use crate::robot::Robot;
+use crate::superquadric::Superquadric;
+
+/// A loaded, checked scene: robot and arms, hand, table, obstacles, camera,
+/// the object's goal and the planner's options (a TOML scene file).
+#[pyclass(module = "goalgrasp", frozen)]
+pub struct Scene {
+    inner: goalgrasp::Scene,
+}
+
+#[pymethods]
+impl Scene {
+    /// Loads a scene file; relative paths in it resolve against its folder.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        guard(|| {
+            let inner = or_raise_pipeline(py.detach(|| goalgrasp::Scene::from_file(&path)))?;
+            Ok(Self { inner })
+        })
+    }
+
+    /// Parses scene text; relative paths resolve against ``base_dir``.
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir=None))]
+    fn from_toml_string(py: Python<'_>, text: String, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        guard(|| {
+            let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
+            let inner =
+                or_raise_pipeline(py.detach(|| goalgrasp::Scene::from_toml_str(&text, &base)))?;
+            Ok(Self { inner })
+        })
+    }
+
+    /// The embedded demo scene (two-armed robot at a table; see :func:`demo_cloud`).
+    #[staticmethod]
+    fn demo(py: Python<'_>) -> PyResult<Self> {
+        guard(|| {
+            let inner = or_raise_pipeline(py.detach(|| {
+                goalgrasp::Scene::from_toml_str(assets::DEMO_SCENE_TOML, Path::new("."))
+            }))?;
+            Ok(Self { inner })
+        })
+    }
+
+    /// Names of the arms.
+    #[getter]
+    fn arms(&self) -> Vec<String> {
+        self.inner.arms.iter().map(|a| a.name.clone()).collect()
+    }
+
+    /// Frame of the clouds given to :meth:`Pipeline.plan`: ``"camera"`` or ``"world"``.
+    #[getter]
+    fn cloud_frame(&self) -> &str {
+        &self.inner.spec.camera.cloud_frame
+    }
+
+    /// The camera's optical frame in the world frame, 4x4.
+    #[getter]
+    fn camera_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.inner.camera_pose()))
+    }
+
+    /// The arm's home configuration, (dof,).
+    fn home<'py>(&self, py: Python<'py>, arm: &str) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        guard(|| {
+            let a = self.arm(arm)?;
+            Ok(numpy::PyArray1::from_slice(py, &a.home))
+        })
+    }
+
+    /// The arm as a :class:`Robot` whose collision world holds the scene's
+    /// table and obstacles (the other arms held at their homes).
+    fn robot(&self, py: Python<'_>, arm: &str) -> PyResult<Robot> {
+        guard(|| {
+            let a = self.arm(arm)?;
+            let model: Arc<_> = a.model.clone();
+            let srdf = self.inner.srdf.clone();
+            let margin = self.inner.spec.options.margin;
+            let obstacles = self.inner.obstacles();
+            py.detach(|| Robot::with_obstacles(model, srdf, margin, obstacles))
+                .map_err(|e| Kind::Kinematics.err(crate::errors::message(&e)))
+        })
+    }
+}
+
+impl Scene {
+    fn arm(&self, name: &str) -> PyResult<&goalgrasp::scene::Arm> {
+        self.inner
+            .arms
+            .iter()
+            .find(|a| a.name == name)
+            .ok_or_else(|| {
+                Kind::Scene.err(format!(
+                    "no arm `{name}` in the scene (have: {})",
+                    self.arms().join(", ")
+                ))
+            })
+    }
+}
+
+/// A scene made ready to plan in (hand and collision worlds of every arm).
+#[pyclass(module = "goalgrasp", frozen)]
+pub struct Pipeline {
+    inner: goalgrasp::Pipeline,
+}
+
+#[pymethods]
+impl Pipeline {
+    #[new]
+    fn new(py: Python<'_>, scene: &Scene) -> PyResult<Self> {
+        guard(|| {
+            let s = scene.inner.clone();
+            let inner = or_raise_pipeline(py.detach(|| goalgrasp::Pipeline::new(s)))?;
+            Ok(Self { inner })
+        })
+    }
+
+    /// Runs the whole method on a cloud (N, 3) in the scene's cloud frame.
+    #[pyo3(signature = (points, *, strategy=None, seed=None))]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        strategy: Option<String>,
+        seed: Option<u64>,
+    ) -> PyResult<Plan> {
+        guard(|| {
+            let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
+            let defaults = &self.inner.scene().spec.options;
+            let seed = seed.unwrap_or(defaults.seed);
+            let name = strategy.unwrap_or_else(|| defaults.strategy.clone());
+            let po = PlanOptions {
+                strategy: or_raise_pipeline(parse_strategy(&name, seed))?,
+                seed,
+            };
+            let inner = or_raise_pipeline(py.detach(|| self.inner.plan_with(&pts, &po)))?;
+            Ok(Plan { inner })
+        })
+    }
+}
+
+/// The result of :meth:`Pipeline.plan`: the object, the grasp and the paths.
+#[pyclass(module = "goalgrasp", frozen)]
+pub struct Plan {
+    inner: goalgrasp::Plan,
+}
+
+impl Plan {
+    fn grasp(&self) -> PyResult<(usize, &goalgrasp::grasp_gen::RankedGrasp)> {
+        self.inner
+            .grasp()
+            .ok_or_else(|| Kind::Planning.err("the plan has no grasp"))
+    }
+
+    fn paths(&self) -> PyResult<&goalgrasp::motion::PickPlace> {
+        self.inner
+            .paths()
+            .ok_or_else(|| Kind::Planning.err("the plan has no paths"))
+    }
+}
+
+fn path_array<'py>(py: Python<'py>, path: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let cols = path.first().map_or(0, Vec::len);
+    let flat: Vec<f64> = path.iter().flatten().copied().collect();
+    arrays::matrix(py, path.len(), cols, flat)
+}
+
+#[pymethods]
+impl Plan {
+    /// The fitted superquadric (world frame).
+    #[getter]
+    fn superquadric(&self) -> Superquadric {
+        Superquadric {
+            inner: self.inner.superquadric,
+        }
+    }
+
+    /// RMS radial distance (m) of the fit.
+    #[getter]
+    fn residual(&self) -> f64 {
+        self.inner.fit.residual
+    }
+
+    /// The object's frame at the start (the superquadric's pose), 4x4.
+    #[getter]
+    fn object_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.inner.object_start))
+    }
+
+    /// The object's frame at the goal, 4x4.
+    #[getter]
+    fn object_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.inner.object_goal))
+    }
+
+    /// The arm that executes the plan.
+    #[getter]
+    fn arm(&self) -> &str {
+        &self.inner.outcome().arm
+    }
+
+    /// Rank of the planned grasp among the arm's ranked grasps (0 = first).
+    #[getter]
+    fn grasp_rank(&self) -> PyResult<usize> {
+        guard(|| Ok(self.grasp()?.0))
+    }
+
+    /// The grasp: the hand's TCP in the object frame, 4x4.
+    #[getter]
+    fn grasp_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.grasp()?.1.object_to_tcp))
+    }
+
+    /// The arm's tool pose (base frame) grasping the object at the start, 4x4.
+    #[getter]
+    fn tool_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.grasp()?.1.tool_start))
+    }
+
+    /// The arm's tool pose (base frame) with the object at the goal, 4x4.
+    #[getter]
+    fn tool_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::pose_array(py, &self.grasp()?.1.tool_goal))
+    }
+
+    /// Situated grasp manipulability of the grasp at the goal.
+    #[getter]
+    fn m_g_goal(&self) -> PyResult<f64> {
+        guard(|| Ok(self.grasp()?.1.m_g_goal))
+    }
+
+    /// Situated grasp manipulability of the grasp at the start.
+    #[getter]
+    fn m_g_start(&self) -> PyResult<f64> {
+        guard(|| Ok(self.grasp()?.1.m_g_start))
+    }
+
+    /// Gripper opening at contact (m).
+    #[getter]
+    fn width(&self) -> PyResult<f64> {
+        guard(|| Ok(self.grasp()?.1.width))
+    }
+
+    /// Home → pre-grasp → grasp, (K, dof).
+    #[getter]
+    fn reach<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| path_array(py, &self.paths()?.reach))
+    }
+
+    /// Grasp → lift → above the goal → goal, (L, dof).
+    #[getter]
+    fn transport<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| path_array(py, &self.paths()?.transport))
+    }
+
+    /// Path steps of both phases (the paper's measure).
+    #[getter]
+    fn steps(&self) -> PyResult<usize> {
+        guard(|| Ok(self.paths()?.steps))
+    }
+
+    /// Joint-space length of both phases (rad).
+    #[getter]
+    fn length(&self) -> PyResult<f64> {
+        guard(|| Ok(self.paths()?.length))
+    }
+
+    /// Grasp candidates generated for the arm.
+    #[getter]
+    fn candidates(&self) -> usize {
+        self.inner.outcome().grasps.candidates
+    }
+
+    /// Grasps kept (executable at start and goal) for the arm.
+    #[getter]
+    fn kept(&self) -> usize {
+        self.inner.outcome().grasps.len()
+    }
+
+    /// Candidates rejected, by the first check they failed.
+    #[getter]
+    fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let d = PyDict::new(py);
+            for (k, v) in rejection_counts(&self.inner.outcome().grasps.rejected) {
+                d.set_item(k, v)?;
+            }
+            Ok(d)
+        })
+    }
+
+    /// Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``.
+    #[getter]
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let t = &self.inner.timings;
+            let d = PyDict::new(py);
+            d.set_item("fit", t.fit.as_secs_f64() * 1e3)?;
+            d.set_item("grasps", t.grasps.as_secs_f64() * 1e3)?;
+            d.set_item("planning", t.planning.as_secs_f64() * 1e3)?;
+            d.set_item("total", t.total.as_secs_f64() * 1e3)?;
+            Ok(d)
+        })
+    }
+
+    /// The cloud's finite points in the world frame, (N, 3).
+    #[getter]
+    fn cloud<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| arrays::points_array(py, &self.inner.cloud))
+    }
+
+    /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None), ``failures``.
+    #[getter]
+    fn arms<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        guard(|| {
+            self.inner
+                .arms
+                .iter()
+                .map(|a| {
+                    let d = PyDict::new(py);
+                    d.set_item("arm", &a.arm)?;
+                    d.set_item("kept", a.grasps.len())?;
+                    d.set_item("success_rank", a.success.as_ref().map(|(r, _)| *r))?;
+                    d.set_item("failures", &a.failures)?;
+                    Ok(d)
+                })
+                .collect()
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let rank = self.inner.grasp().map(|(r, _)| r);
+        format!(
+            "Plan(arm={:?}, grasp_rank={rank:?}, {}, total_ms={:.1})",
+            self.inner.outcome().arm,
+            self.superquadric().describe(),
+            self.inner.timings.total.as_secs_f64() * 1e3
+        )
+    }
+}

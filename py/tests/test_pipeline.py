@@ -1,0 +1,121 @@
+"""goalgrasp.Scene / Pipeline / Plan: the whole method on the embedded demo and on scene files."""
+
+from __future__ import annotations
+
+import pathlib
+
+import numpy as np
+import pytest
+
+import goalgrasp
+from conftest import REPO
+
+
+@pytest.fixture(scope="module")
+def demo() -> tuple[goalgrasp.Scene, goalgrasp.Plan]:
+    scene = goalgrasp.Scene.demo()
+    return scene, goalgrasp.Pipeline(scene).plan(goalgrasp.demo_cloud())
+
+
+def test_demo_scene() -> None:
+    scene = goalgrasp.Scene.demo()
+    assert scene.arms == ["left", "right"]
+    assert scene.cloud_frame == "camera"
+    cam = scene.camera_pose
+    np.testing.assert_allclose(cam[:3, :3].T @ cam[:3, :3], np.eye(3), atol=1e-9)
+    np.testing.assert_allclose(cam[:3, 3], [1.5, 0.0, 1.45])
+    assert scene.home("left").shape == (7,)
+    with pytest.raises(goalgrasp.SceneError, match="no arm `middle`"):
+        scene.home("middle")
+
+
+def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -> None:
+    scene, plan = demo
+    assert plan.arm in scene.arms
+    robot = scene.robot(plan.arm)
+    reach, transport = plan.reach, plan.transport
+    assert reach.shape[1] == transport.shape[1] == robot.dof
+    # reach starts at home and ends where transport starts, at the grasp
+    np.testing.assert_allclose(reach[0], scene.home(plan.arm), atol=1e-9)
+    np.testing.assert_allclose(reach[-1], transport[0], atol=1e-9)
+    np.testing.assert_allclose(robot.fk(reach[-1]), plan.tool_start, atol=1e-3)
+    np.testing.assert_allclose(robot.fk(transport[-1]), plan.tool_goal, atol=1e-3)
+    # every waypoint within limits and clear of the table and obstacles
+    # (the transport carries the object, which the robot here does not)
+    for q in np.vstack([reach, transport]):
+        assert np.all(q >= robot.lower - 1e-9) and np.all(q <= robot.upper + 1e-9)
+    for q in reach:
+        assert robot.in_collision(q) is None, q
+    # the grasp is rigid: the tool moves with the object from start to goal
+    # (the arms' base, the torso, is the world frame)
+    moved = plan.object_goal @ np.linalg.inv(plan.object_start) @ plan.tool_start
+    np.testing.assert_allclose(moved, plan.tool_goal, atol=1e-6)
+    assert plan.m_g_goal > 0 and plan.m_g_start > 0
+    assert 0 < plan.width < 0.08
+    assert plan.steps > 0 and plan.length > 0
+    assert plan.kept <= plan.candidates and plan.candidates > 0
+    assert sum(plan.rejected.values()) >= 0
+    assert set(plan.timings) == {"fit", "grasps", "planning", "total"}
+    assert plan.timings["total"] >= plan.timings["fit"]
+    outcomes = {a["arm"]: a for a in plan.arms}
+    assert outcomes[plan.arm]["success_rank"] == plan.grasp_rank
+    assert "Plan(arm=" in repr(plan)
+
+
+def test_demo_object_goes_to_the_goal(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -> None:
+    _, plan = demo
+    # goal = { xy = [0.6, -0.1], yaw = 0.6 } in demo.toml; the object rests at its start height
+    np.testing.assert_allclose(plan.object_goal[:2, 3], [0.6, -0.1], atol=1e-9)
+    assert plan.object_goal[2, 3] == pytest.approx(plan.object_start[2, 3])
+    # the recording was made from a box at (0.55, -0.3, 0.83): the fit finds it
+    np.testing.assert_allclose(plan.object_start[:3, 3], [0.55, -0.3, 0.83], atol=0.02)
+    assert plan.cloud.shape[1] == 3 and np.isfinite(plan.cloud).all()
+
+
+def test_plan_is_deterministic(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -> None:
+    scene, plan = demo
+    again = goalgrasp.Pipeline(scene).plan(goalgrasp.demo_cloud())
+    np.testing.assert_array_equal(again.reach, plan.reach)
+    np.testing.assert_array_equal(again.transport, plan.transport)
+
+
+def test_scene_file_from_disk() -> None:
+    scene = goalgrasp.Scene.from_toml(REPO / "assets" / "scenes" / "demo.toml")
+    assert scene.arms == goalgrasp.Scene.demo().arms
+    cloud = goalgrasp.read_cloud(REPO / "assets" / "scenes" / "demo.mcap")
+    np.testing.assert_array_equal(cloud, goalgrasp.demo_cloud())
+
+
+def _demo_text() -> str:
+    return (REPO / "assets" / "scenes" / "demo.toml").read_text()
+
+
+def test_unreachable_goal_raises_planning_error() -> None:
+    text = _demo_text().replace("goal = { xy = [0.6, -0.1], yaw = 0.6 }", "goal = { xy = [4.0, 3.0], yaw = 0.6 }")
+    assert "4.0, 3.0" in text
+    pipe = goalgrasp.Pipeline(goalgrasp.Scene.from_toml_string(text))
+    with pytest.raises(goalgrasp.PlanningError, match="no grasp could be planned"):
+        pipe.plan(goalgrasp.demo_cloud())
+
+
+def test_bad_scenes_raise_scene_error(tmp_path: pathlib.Path) -> None:
+    with pytest.raises(goalgrasp.SceneError, match="cannot read"):
+        goalgrasp.Scene.from_toml(tmp_path / "none.toml")
+    with pytest.raises(goalgrasp.SceneError):
+        goalgrasp.Scene.from_toml_string("this is [not toml")
+    with pytest.raises(goalgrasp.SceneError, match="unknown field"):
+        goalgrasp.Scene.from_toml_string(_demo_text() + "\n[extra]\nfoo = 1\n")
+    with pytest.raises(goalgrasp.SceneError, match="no embedded file"):
+        goalgrasp.Scene.from_toml_string(_demo_text().replace('urdf = "embedded:bimanual"', 'urdf = "embedded:nope"'))
+
+
+def test_bad_plan_input() -> None:
+    pipe = goalgrasp.Pipeline(goalgrasp.Scene.demo())
+    with pytest.raises(goalgrasp.FitError, match=r"shape \(N, 3\)"):
+        pipe.plan(np.zeros((5, 2)))
+    with pytest.raises(goalgrasp.FitError):
+        pipe.plan(np.zeros((0, 3)))
+    with pytest.raises(goalgrasp.FitError):
+        pipe.plan(np.full((100, 3), np.nan))
+    with pytest.raises(goalgrasp.SceneError, match="unknown strategy"):
+        pipe.plan(goalgrasp.demo_cloud(), strategy="best")

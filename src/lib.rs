@@ -16,6 +16,7 @@ pub use sq_fit;
 
 pub mod assets;
 mod error;
+pub mod experiment;
 pub mod scene;
 pub use error::Error;
 pub use scene::Scene;

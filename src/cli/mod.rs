@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod demo;
+mod experiment;
 mod fit;
 mod kin;
 pub(crate) mod output;
@@ -33,6 +34,8 @@ enum Command {
     Fk(kin::FkArgs),
     /// Inverse kinematics: JSON array of 4×4 poses on stdin → joint vectors.
     Ik(kin::IkArgs),
+    /// Studies: `experiment paper` reproduces the paper's simulation tables.
+    Experiment(experiment::ExperimentArgs),
 }
 
 /// Whether the failing command asked for JSON (then the error goes to stdout as JSON too).
@@ -44,6 +47,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Fk(a) => a.json,
         Command::Fit(a) => a.json,
         Command::Ik(a) => a.json,
+        Command::Experiment(a) => a.json(),
     }
 }
 
@@ -67,6 +71,7 @@ pub fn main() -> ExitCode {
         Command::Plan(a) => plan::plan(a),
         Command::Fk(a) => kin::fk(a),
         Command::Ik(a) => kin::ik(a),
+        Command::Experiment(a) => experiment::experiment(a),
     });
     let err = match result {
         Ok(Ok(())) => return ExitCode::SUCCESS,

@@ -1,0 +1,236 @@
+//! `goalgrasp experiment paper`: the paper's simulation study (Tables I and II).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use serde_json::{json, Map, Value};
+
+use goalgrasp::experiment::{
+    household_objects, report_markdown, summarize, write_csv, write_plots, RunInfo,
+    StrategySummary, Study, StudyOptions, STRATEGIES,
+};
+
+#[derive(Args, Debug)]
+pub struct ExperimentArgs {
+    #[command(subcommand)]
+    pub which: Which,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Which {
+    /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
+    Paper(PaperArgs),
+}
+
+impl ExperimentArgs {
+    pub fn json(&self) -> bool {
+        match &self.which {
+            Which::Paper(a) => a.json,
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct PaperArgs {
+    /// Also yaw the start by 0, π/4, …, 7π/4 (Table II: 280 scenarios per object).
+    #[arg(long)]
+    pub rotations: bool,
+    /// Planner seeds per scenario and strategy.
+    #[arg(long, default_value_t = 5)]
+    pub runs: usize,
+    /// Object: box, can, ovoid or all.
+    #[arg(long, default_value = "box")]
+    pub object: String,
+    /// Arm(s): left, right or both (both: each strategy ranks the union of their grasps).
+    #[arg(long, default_value = "right")]
+    pub arm: String,
+    /// Worker threads (rayon pool); default: all logical CPUs.
+    #[arg(long)]
+    pub workers: Option<usize>,
+    /// Run only these scenarios (indices of the full list, repeatable or comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub scenario: Vec<usize>,
+    /// Base seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Grasps tried per trial before it counts as failed.
+    #[arg(long, default_value_t = 20)]
+    pub max_grasps: usize,
+    /// Write report.md, trials.csv, summary.json and the PNG plots here.
+    #[arg(long, default_value = "out/experiment")]
+    pub out: PathBuf,
+    /// Write no files.
+    #[arg(long)]
+    pub no_files: bool,
+    /// Print the per-strategy summary as JSON (and no progress bar).
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn experiment(a: &ExperimentArgs) -> Result<()> {
+    match &a.which {
+        Which::Paper(p) => paper(p),
+    }
+}
+
+fn strategy_json(s: &StrategySummary) -> Value {
+    let num = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+    json!({
+        "scenarios": s.scenarios,
+        "feasible": s.feasible,
+        "first_success": num(s.first_success),
+        "plan_time_ms": num(s.plan_time_ms),
+        "path_steps": num(s.path_steps),
+        "any_success": num(s.any_success),
+        "success_rank": num(s.success_rank),
+        "plan_time_median_ms": num(s.plan_time_median_ms),
+        "runs": s.runs,
+    })
+}
+
+fn paper(a: &PaperArgs) -> Result<()> {
+    let t0 = Instant::now();
+    let all = household_objects();
+    let objects = if a.object == "all" {
+        all
+    } else {
+        let o: Vec<_> = all.into_iter().filter(|o| o.name == a.object).collect();
+        if o.is_empty() {
+            bail!("unknown object `{}` (box, can, ovoid, all)", a.object);
+        }
+        o
+    };
+    let arms = match a.arm.as_str() {
+        "both" => vec!["left".to_string(), "right".to_string()],
+        other => vec![other.to_string()],
+    };
+    let opts = StudyOptions {
+        rotations: a.rotations,
+        runs: a.runs,
+        seed: a.seed,
+        objects,
+        arms,
+        max_grasps_tried: a.max_grasps.max(1),
+        ..StudyOptions::default()
+    };
+    let study = Study::demo(opts)?;
+    let all_scenarios = study.scenarios();
+    let scenarios: Vec<_> = if a.scenario.is_empty() {
+        all_scenarios
+    } else {
+        a.scenario
+            .iter()
+            .map(|&k| {
+                all_scenarios
+                    .get(k)
+                    .cloned()
+                    .with_context(|| format!("no scenario {k} (0…{})", all_scenarios.len() - 1))
+            })
+            .collect::<Result<_>>()?
+    };
+    let workers = a
+        .workers
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(workers)
+        .build()
+        .context("building the worker pool")?;
+    let bar = if a.json || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(scenarios.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} scenarios, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let outcomes = pool.install(|| study.run(&scenarios, &|| bar.inc(1)))?;
+    bar.finish_and_clear();
+    let wall = t0.elapsed().as_secs_f64();
+
+    let by_object = |name: &str| {
+        let mine: Vec<_> = outcomes
+            .iter()
+            .filter(|o| study.options().objects[o.scenario.object].name == name)
+            .cloned()
+            .collect();
+        summarize(&mine)
+    };
+    let total = summarize(&outcomes);
+    let per_object: Vec<(String, _)> = study
+        .options()
+        .objects
+        .iter()
+        .map(|o| (o.name.clone(), by_object(&o.name)))
+        .collect();
+    let mut top = Map::new();
+    for &name in &STRATEGIES {
+        let mut v = strategy_json(&total[name]);
+        let mut bo = Map::new();
+        for (on, s) in &per_object {
+            bo.insert(on.clone(), strategy_json(&s[name]));
+        }
+        v["by_object"] = Value::Object(bo);
+        top.insert(name.to_string(), v);
+    }
+    let summary = Value::Object(top);
+
+    if !a.no_files {
+        std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+        let mut info = RunInfo::detect();
+        info.command = std::iter::once("goalgrasp".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" ");
+        info.workers = workers;
+        info.wall_s = wall;
+        write_csv(&a.out.join("trials.csv"), &outcomes)?;
+        write_plots(&a.out, &study, &outcomes)?;
+        std::fs::write(
+            a.out.join("report.md"),
+            report_markdown(&study, &outcomes, &info),
+        )
+        .context("writing report.md")?;
+        std::fs::write(
+            a.out.join("summary.json"),
+            serde_json::to_string_pretty(&json!({
+                "command": info.command, "nproc": info.nproc, "cpu": info.cpu,
+                "workers": workers, "wall_s": wall, "strategies": summary,
+            }))?,
+        )
+        .context("writing summary.json")?;
+    }
+    if a.json {
+        println!("{summary}");
+    } else {
+        println!(
+            "{} scenarios, {} runs, {} workers, {:.1} s",
+            outcomes.len(),
+            a.runs,
+            workers,
+            wall
+        );
+        println!(
+            "{:<10} {:>9} {:>9} {:>14} {:>12} {:>11}",
+            "strategy", "feasible", "first", "any", "plan ms", "path steps"
+        );
+        for &name in &STRATEGIES {
+            let s = &total[name];
+            println!(
+                "{:<10} {:>9} {:>9.1} {:>14.1} {:>12.2} {:>11.1}",
+                name, s.feasible, s.first_success, s.any_success, s.plan_time_ms, s.path_steps
+            );
+        }
+        if !a.no_files {
+            println!("wrote {}", a.out.display());
+        }
+    }
+    Ok(())
+}

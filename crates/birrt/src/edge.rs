@@ -7,6 +7,9 @@ use crate::{Error, Result, Space, Validity};
 /// vanishing resolution overflowing the index arithmetic).
 const MAX_SEGMENTS: usize = 1 << 30;
 
+/// Relative slack of [`check_path`]'s joint-limit test (floating-point rounding only).
+const LIMIT_TOLERANCE: f64 = 1e-12;
+
 /// Number of sub-segments of an edge of weighted length `len` at absolute resolution `res`:
 /// `max(1, ceil(len / res))`, as OMPL's `validSegmentCount`.
 #[inline]
@@ -125,7 +128,8 @@ pub fn edge_valid<V: Validity + ?Sized>(
 ///
 /// Returns `Err((i, t))` if the configuration `interpolate(path[i], path[i + 1], t)` was found
 /// invalid (a one-vertex path reports `(0, 0.0)`). A vertex of the wrong length, non-finite or
-/// outside the joint limits is reported as invalid, and so is every path if the space or the
+/// outside the joint limits (beyond a rounding slack of 1e-12 of the joint's range) is
+/// reported as invalid, and so is every path if the space or the
 /// resolution is malformed (`(0, NaN)`). An empty path is valid.
 pub fn check_path<V: Validity + ?Sized>(
     space: &Space,
@@ -168,7 +172,18 @@ pub(crate) fn check_path_abs<V: Validity + ?Sized>(
     if path.is_empty() {
         return Ok(());
     }
-    if let Some(k) = path.iter().position(|q| !space.contains(q)) {
+    // Interpolated vertices may round a few ulps past a limit that an endpoint sits on.
+    let inside = |q: &[f64]| {
+        q.len() == space.dim()
+            && q.iter()
+                .zip(&space.lower)
+                .zip(&space.upper)
+                .all(|((x, lo), hi)| {
+                    let tol = LIMIT_TOLERANCE * (hi - lo);
+                    x.is_finite() && *x >= lo - tol && *x <= hi + tol
+                })
+    };
+    if let Some(k) = path.iter().position(|q| !inside(q)) {
         return Err(vertex_position(k, path.len()));
     }
     *checks += 1;

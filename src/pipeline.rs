@@ -360,7 +360,12 @@ impl Pipeline {
                 })
                 .collect();
             return Err(Error::Planning(format!(
-                "no grasp could be planned ({})",
+                "no grasp could be planned for the fitted superquadric (scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}]): {}",
+                sq.scale.x,
+                sq.scale.y,
+                sq.scale.z,
+                sq.epsilon[0],
+                sq.epsilon[1],
                 why.join("; ")
             )));
         };

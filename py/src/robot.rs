@@ -16,6 +16,9 @@ use goalgrasp::kinematics::{
 use crate::arrays;
 use crate::errors::{guard, Kind, OrRaise};
 
+/// Most IK solutions one call may ask for (bounds memory).
+const MAX_SOLUTIONS: usize = 100_000;
+
 /// A kinematic chain ``base → tip`` of a URDF robot, with a collision world
 /// (robot links and box obstacles in the base frame) built on first use.
 ///
@@ -104,11 +107,16 @@ impl Robot {
         Ok(q)
     }
 
-    fn sampler(n: usize) -> SamplerOptions {
-        SamplerOptions {
+    fn sampler(n: usize) -> PyResult<SamplerOptions> {
+        if n > MAX_SOLUTIONS {
+            return Err(
+                Kind::Kinematics.err(format!("`n` must be at most {MAX_SOLUTIONS}, got {n}"))
+            );
+        }
+        Ok(SamplerOptions {
             solutions: n,
             ..SamplerOptions::default()
-        }
+        })
     }
 }
 
@@ -411,7 +419,7 @@ impl Robot {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
             let target = arrays::pose(pose, "pose", Kind::Kinematics)?;
-            let opts = Self::sampler(n);
+            let opts = Self::sampler(n)?;
             let set = py
                 .detach(|| self.with_world(|w| w.ik_solutions(&target, &opts, seed)))
                 .or_raise(Kind::Kinematics)?;
@@ -433,7 +441,7 @@ impl Robot {
     ) -> PyResult<(f64, usize)> {
         guard(|| {
             let target = arrays::pose(pose, "pose", Kind::Kinematics)?;
-            let opts = Self::sampler(n);
+            let opts = Self::sampler(n)?;
             let s = py
                 .detach(|| self.with_world(|w| w.situated_manipulability(&target, &opts, seed)))
                 .or_raise(Kind::Kinematics)?;

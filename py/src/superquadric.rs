@@ -10,6 +10,11 @@ use goalgrasp::sq_fit;
 use crate::arrays::{self, NonFinite};
 use crate::errors::{guard, Kind, OrRaise};
 
+/// Most samples [`Superquadric::sample`] may make (bounds memory).
+const MAX_SAMPLES: f64 = 2e7;
+/// Largest mesh resolution (2·1024² triangles).
+const MAX_RESOLUTION: usize = 1024;
+
 /// Two arrays: points and normals, or vertices and triangles.
 type ArrayPair<'py, T> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<T>>);
 
@@ -111,6 +116,16 @@ impl Superquadric {
                 );
             }
             let sq = self.inner;
+            // The surface of a convex shape in the box [-a,a]x[-b,b]x[-c,c] is at most the
+            // box's, 8(ab + bc + ca): a bound on the sample count before allocating it.
+            let (a, b, c) = (sq.scale.x, sq.scale.y, sq.scale.z);
+            let d = spacing.max(1e-4 * sq.scale.max());
+            let bound = 8.0 * (a * b + b * c + c * a) / (d * d);
+            if bound > MAX_SAMPLES {
+                return Err(Kind::Fit.err(format!(
+                    "`spacing` {spacing} is too small for this shape: up to {bound:.3e} samples (limit {MAX_SAMPLES:.0e})"
+                )));
+            }
             let samples = py.detach(|| sq.sample(spacing));
             let pts: Vec<Point3<f64>> = samples.iter().map(|s| s.point).collect();
             let nrm: Vec<Point3<f64>> = samples
@@ -129,9 +144,9 @@ impl Superquadric {
     #[pyo3(signature = (resolution=16))]
     fn mesh<'py>(&self, py: Python<'py>, resolution: usize) -> PyResult<ArrayPair<'py, i64>> {
         guard(|| {
-            if resolution > 4096 {
+            if resolution > MAX_RESOLUTION {
                 return Err(Kind::Fit.err(format!(
-                    "`resolution` must be at most 4096, got {resolution}"
+                    "`resolution` must be at most {MAX_RESOLUTION}, got {resolution}"
                 )));
             }
             let sq = self.inner;

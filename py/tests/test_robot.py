@@ -197,6 +197,7 @@ def test_threads_share_one_robot(panda: goalgrasp.Robot) -> None:
         (lambda r: r.ik(np.full((4, 4), np.nan)), "non-finite"),
         (lambda r: r.ik_solutions(np.eye(4)[[0, 1, 2, 2]]), "last row"),
         (lambda r: r.ik_solutions(np.eye(4), n=0), "invalid argument"),
+        (lambda r: r.ik_solutions(np.eye(4), n=10**6), "at most 100000"),
         (lambda r: r.situated_manipulability(2 * np.eye(4)), "pose"),
         (lambda r: r.add_box("b", [0, 0], [1, 1, 1]), r"shape \(3,\)"),
         (lambda r: r.add_box("b", [0, 0, 0], [1, 0, 1]), "half_extents"),

@@ -102,7 +102,9 @@ def test_bad_query_points_raise_fit_error() -> None:
     with pytest.raises(goalgrasp.FitError, match="spacing"):
         sq.sample(0.0)
     with pytest.raises(goalgrasp.FitError, match="resolution"):
-        sq.mesh(100_000)
+        sq.mesh(1025)
+    with pytest.raises(goalgrasp.FitError, match="too small"):
+        goalgrasp.Superquadric([1, 1, 1], [1, 1]).sample(1e-6)
     # an empty query is not an error: it has an empty answer
     assert sq.inside_outside(np.zeros((0, 3))).shape == (0,)
 

@@ -116,11 +116,12 @@ class Superquadric:
             ``(points, normals)``, both (M, 3), world frame; normals are unit and outward.
 
         Raises:
-            FitError: ``spacing`` not finite and > 0.
+            FitError: ``spacing`` not finite and > 0, or so small that more than
+                2e7 samples could result.
         """
     def mesh(self, resolution: int = 16) -> tuple[_F64, _I64]:
         """Closed world-frame triangle mesh with ``resolution`` latitude bands
-        (clamped to at least 3, at most 4096) and twice as many longitudes.
+        (clamped to at least 3; at most 1024) and twice as many longitudes.
 
         Returns:
             ``(vertices (V, 3) float64, triangles (T, 3) int64)``, counter-clockwise
@@ -326,7 +327,7 @@ class Robot:
             (K, dof) with K ≤ n; 0 rows if the pose is unreachable.
 
         Raises:
-            KinematicsError: invalid pose, ``n`` = 0.
+            KinematicsError: invalid pose, ``n`` = 0 or ``n`` > 100000.
         """
     def situated_manipulability(
         self, pose: npt.ArrayLike, n: int = 100, seed: int = 0
@@ -336,7 +337,7 @@ class Robot:
         :meth:`ik_solutions` and their number (``(0.0, 0)`` if unreachable).
 
         Raises:
-            KinematicsError: invalid pose, ``n`` = 0.
+            KinematicsError: invalid pose, ``n`` = 0 or ``n`` > 100000.
         """
 
 @final

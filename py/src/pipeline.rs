@@ -209,8 +209,8 @@ impl Plan {
 
     /// The arm that executes the plan.
     #[getter]
-    fn arm(&self) -> &str {
-        &self.inner.outcome().arm
+    fn arm(&self) -> PyResult<String> {
+        guard(|| Ok(self.inner.outcome().arm.clone()))
     }
 
     /// Rank of the planned grasp among the arm's ranked grasps (0 = first).
@@ -281,14 +281,14 @@ impl Plan {
 
     /// Grasp candidates generated for the arm.
     #[getter]
-    fn candidates(&self) -> usize {
-        self.inner.outcome().grasps.candidates
+    fn candidates(&self) -> PyResult<usize> {
+        guard(|| Ok(self.inner.outcome().grasps.candidates))
     }
 
     /// Grasps kept (executable at start and goal) for the arm.
     #[getter]
-    fn kept(&self) -> usize {
-        self.inner.outcome().grasps.len()
+    fn kept(&self) -> PyResult<usize> {
+        guard(|| Ok(self.inner.outcome().grasps.len()))
     }
 
     /// Candidates rejected, by the first check they failed.
@@ -342,13 +342,15 @@ impl Plan {
         })
     }
 
-    fn __repr__(&self) -> String {
-        let rank = self.inner.grasp().map(|(r, _)| r);
-        format!(
-            "Plan(arm={:?}, grasp_rank={rank:?}, {}, total_ms={:.1})",
-            self.inner.outcome().arm,
-            self.superquadric().describe(),
-            self.inner.timings.total.as_secs_f64() * 1e3
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        guard(|| {
+            let rank = self.inner.grasp().map(|(r, _)| r);
+            Ok(format!(
+                "Plan(arm={:?}, grasp_rank={rank:?}, {}, total_ms={:.1})",
+                self.inner.outcome().arm,
+                self.superquadric().describe(),
+                self.inner.timings.total.as_secs_f64() * 1e3
+            ))
+        })
     }
 }

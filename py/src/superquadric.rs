@@ -85,8 +85,8 @@ impl Superquadric {
 
     /// Enclosed volume (m³).
     #[getter]
-    fn volume(&self) -> f64 {
-        self.inner.volume()
+    fn volume(&self) -> PyResult<f64> {
+        guard(|| Ok(self.inner.volume()))
     }
 
     /// Inside–outside function F of world points, shape (N,): < 1 inside, 1 on, > 1 outside.

@@ -225,3 +225,31 @@ def test_bad_urdf(tmp_path: pathlib.Path) -> None:
         goalgrasp.Robot.from_urdf(tmp_path / "r.urdf", "panda_link0", "panda_link8", srdf=tmp_path / "missing.srdf")
     with pytest.raises(goalgrasp.KinematicsError, match="unknown embedded robot"):
         goalgrasp.Robot.embedded("ur5")
+
+
+def test_ur5_from_disk_six_joints() -> None:
+    root = DATA / "robots" / "example-robot-data"
+    ur = goalgrasp.Robot.from_urdf(
+        data_file("robots/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"),
+        "base_link",
+        "tool0",
+        package_roots=[f"example-robot-data={root}"],
+        srdf=data_file("robots/example-robot-data/robots/ur_description/srdf/ur5.srdf"),
+    )
+    assert ur.dof == 6
+    assert ur.joint_names[0] == "shoulder_pan_joint"
+    q = np.array([0.3, -1.2, 1.4, -1.6, -1.5, 0.2])
+    j = ur.jacobian(q)
+    assert j.shape == (6, 6)
+    assert ur.manipulability(q) == pytest.approx(abs(np.linalg.det(j)), rel=1e-9)
+    target = ur.fk(q)
+    sol = ur.ik(target, seed=2)
+    assert sol is not None
+    np.testing.assert_allclose(ur.fk(sol), target, atol=1e-4)
+    # a 6-DOF arm has finitely many IK branches: distinct solutions, all reaching the pose
+    sols = ur.ik_solutions(target, n=16)
+    assert 1 <= len(sols) <= 16
+    for s in sols:
+        np.testing.assert_allclose(ur.fk(s), target, atol=1e-4)
+    with pytest.raises(goalgrasp.KinematicsError, match="7 values, the chain has 6"):
+        ur.fk(np.zeros(7))

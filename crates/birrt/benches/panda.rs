@@ -51,7 +51,7 @@ fn bench(c: &mut Criterion) {
 
     for (name, o) in [
         (
-            "default (step 0.2, resolution 0.01, verify 4x, 50 shortcuts)",
+            "default (step 0.2, resolution 0.01, verify 4x, 20 shortcuts)",
             PlannerOptions::default(),
         ),
         (

@@ -22,8 +22,25 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         object_start: common::resting(0.45, 0.25, 0.105),
         object_goal: common::resting(0.55, -0.1, 0.105),
     };
-    let gopts = GenerateOptions::default();
-    let opts = EvalOptions::default();
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    let mut gopts = GenerateOptions::default();
+    if let Some(s) = env("SPACING") {
+        gopts.spacing = s;
+    }
+    let mut opts = EvalOptions::default();
+    if let Some(v) = env("RANK_SOLUTIONS") {
+        opts.sampler.solutions = v as usize;
+    }
+    if let Some(v) = env("RANK_SEEDS") {
+        opts.sampler.branch_seeds = v as usize;
+    }
+    if let Some(v) = env("RANK_ITERS") {
+        opts.sampler.ik.max_iterations = v as usize;
+    }
+    if let Some(v) = env("RANK_PER") {
+        opts.sampler.ik.iterations_per_start = v as usize;
+    }
+    println!("ranking sampler: {:?}", opts.sampler);
     // warm up
     let c = generate(&hand, &sq, &gopts)?;
     let _ = evaluate(&c, &hand, &sq, &ctx, &opts)?;

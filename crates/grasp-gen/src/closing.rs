@@ -16,6 +16,11 @@ use crate::hand::Hand;
 /// of the point where the finger stops.
 pub const CONTACT_TOLERANCE: f64 = 0.002;
 
+/// Largest angle between a contact's surface normal and the closing direction:
+/// the friction cone of μ = 0.5 (`atan 0.5`, 26.6°). Pinching an edge or a
+/// corner of an object too wide for the hand fails this.
+pub const FRICTION_ANGLE: f64 = 0.463_647_609_000_806_1;
+
 /// Ends of the chord are found to this accuracy, metres.
 const CHORD_TOLERANCE: f64 = 1e-6;
 
@@ -52,6 +57,12 @@ pub enum CloseFailure {
         /// The width at contact, metres.
         width: f64,
     },
+    /// The surface normal at the finger's contact lies outside the friction
+    /// cone ([`FRICTION_ANGLE`]) about the closing direction: the object would slip.
+    Slip {
+        /// Which finger.
+        finger: usize,
+    },
     /// The palm cannot be kept off the object.
     Palm,
 }
@@ -83,6 +94,24 @@ impl Gauge {
             half: sq.scale,
             lipschitz: sq.scale.map(|s| 1.0 / (s * s)).sum().sqrt(),
         }
+    }
+
+    /// Direction of the gradient of `F` (the outward normal on the surface), shape frame.
+    fn gradient(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        let u = (x.x * self.inv.x).abs().powf(self.p2);
+        let v = (x.y * self.inv.y).abs().powf(self.p2);
+        let w = (x.z * self.inv.z).abs().powf(self.p1);
+        let d = |t: f64, p: f64, c: f64| if c == 0.0 { 0.0 } else { p * t / c };
+        let s = if u + v > 0.0 {
+            self.q * (u + v).powf(self.q - 1.0)
+        } else {
+            0.0
+        };
+        Vector3::new(
+            s * d(u, self.p2, x.x),
+            s * d(v, self.p2, x.y),
+            d(w, self.p1, x.z),
+        )
     }
 
     /// `G(x) = F(x)^(ε1/2)`: 1 on the surface, convex, homogeneous of degree 1.
@@ -263,21 +292,38 @@ fn measure(hand: &Hand, view: &View<'_>) -> Result<(f64, f64), CloseFailure> {
             .expect("just added")
             .1;
         let (mut stop, mut pad) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for &(chord, in_pad) in chords {
+        let mut at = Point3::origin();
+        for (k, &(chord, in_pad)) in chords.iter().enumerate() {
             if let Some((a, b)) = chord {
                 // reach measured outward from the centre: side·x
                 let r = if place.side > 0.0 { b } else { -a };
-                stop = stop.max(r);
+                if r > stop {
+                    stop = r;
+                    let (dy, z) = (k / zs.len(), zs[k % zs.len()].0);
+                    at = Point3::new(
+                        place.side * r,
+                        place.y + 0.5 * f.width * (dy as f64 - 1.0),
+                        z,
+                    );
+                }
                 if in_pad {
                     pad = pad.max(r);
                 }
             }
         }
-        stops.push((stop, pad));
+        stops.push((stop, pad, at));
     }
-    for (i, (place, &(stop, pad))) in places.iter().zip(&stops).enumerate() {
+    let cos_cone = FRICTION_ANGLE.cos();
+    for (i, (place, &(stop, pad, at))) in places.iter().zip(&stops).enumerate() {
         if !stop.is_finite() || pad < stop - CONTACT_TOLERANCE {
             return Err(CloseFailure::NoContact { finger: i });
+        }
+        let n = view
+            .m
+            .rotation
+            .inverse_transform_vector(&view.gauge.gradient(&(view.m * at).coords));
+        if place.side * n.x < cos_cone * n.norm() {
+            return Err(CloseFailure::Slip { finger: i });
         }
         if place.side > 0.0 {
             x_hi = x_hi.max(stop);
@@ -323,7 +369,9 @@ impl Hand {
     /// `−z` if the object would come closer than `palm_clearance` to the palm face
     /// within the palm's footprint (a hand stopped by the palm while approaching).
     /// Each finger must touch within its pad (`finger.depth` from the tip,
-    /// [`CONTACT_TOLERANCE`]) and the width must lie in the aperture range.
+    /// [`CONTACT_TOLERANCE`]) with the surface normal there inside the friction
+    /// cone about the closing direction ([`FRICTION_ANGLE`]), and the width must
+    /// lie in the aperture range.
     ///
     /// Returns the adjusted TCP pose and the closure.
     pub fn close(

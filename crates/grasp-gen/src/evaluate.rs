@@ -63,15 +63,21 @@ pub struct EvalOptions {
 }
 
 impl EvalOptions {
-    /// The sampler setting used for ranking: 24 solutions, 2 branch seeds,
-    /// 100 iterations for each branch-seeking solve.
+    /// The sampler setting used for ranking: 24 strata of the free joint
+    /// (instead of 100), 3 branch seeds, 900 iterations for a branch-seeking
+    /// solve (15 restarts; the sampler gives up on a pose when its first such
+    /// solve fails, and with the default 300 it does so for about half of the
+    /// seeds on reachable horizontal grasps near the table; 900 finds 17 of 20)
+    /// and 20 iterations per warm-started stratum solve (the strata are 4× wider). On the cracker-box scene of `examples/grasp_stats.rs`
+    /// it keeps the same grasps as the default sampler but one and ranks them
+    /// with Spearman ρ ≈ 0.99 against it.
     pub fn ranking_sampler() -> SamplerOptions {
         SamplerOptions {
             solutions: 24,
-            branch_seeds: 2,
+            branch_seeds: 3,
             ik: IkOptions {
-                max_iterations: 100,
-                iterations_per_start: 12,
+                max_iterations: 900,
+                iterations_per_start: 20,
                 ..IkOptions::default()
             },
             ..SamplerOptions::default()
@@ -132,6 +138,8 @@ pub struct Rejections {
     pub too_narrow: usize,
     /// A finger does not touch the object within its pad.
     pub no_contact: usize,
+    /// A contact normal lies outside the friction cone (an edge or corner pinch).
+    pub slip: usize,
     /// The palm cannot be kept off the object.
     pub palm: usize,
     /// The closed hand hits an obstacle at the goal.
@@ -150,9 +158,9 @@ pub struct Rejections {
 
 impl Rejections {
     /// Rejections for the hand not closing on the object (too wide, too narrow,
-    /// no contact, palm).
+    /// no contact, slip, palm).
     pub fn aperture(&self) -> usize {
-        self.too_wide + self.too_narrow + self.no_contact + self.palm
+        self.too_wide + self.too_narrow + self.no_contact + self.slip + self.palm
     }
 
     /// All rejections.
@@ -169,12 +177,13 @@ impl fmt::Display for Rejections {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "aperture {} (too wide {}, too narrow {}, no contact {}, palm {}), \
+            "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
              hand collision at goal {}, at start {}, no IK at goal {}, at start {}",
             self.aperture(),
             self.too_wide,
             self.too_narrow,
             self.no_contact,
+            self.slip,
             self.palm,
             self.hand_collision_goal,
             self.hand_collision_start,
@@ -385,6 +394,7 @@ pub fn evaluate(
                 }
                 CloseFailure::TooNarrow { .. } => rejected.too_narrow += 1,
                 CloseFailure::NoContact { .. } => rejected.no_contact += 1,
+                CloseFailure::Slip { .. } => rejected.slip += 1,
                 CloseFailure::Palm => rejected.palm += 1,
             },
             Err(Verdict::HandGoal(name)) => {

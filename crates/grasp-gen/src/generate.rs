@@ -53,6 +53,29 @@ pub struct Candidate {
 }
 
 impl Candidate {
+    /// A candidate from a TCP pose of your own (object frame): the hand is
+    /// closed on `sq` as in [`generate`].
+    pub fn from_pose(
+        index: usize,
+        hand: &Hand,
+        sq: &Superquadric,
+        nominal: &Isometry3<f64>,
+        palm_clearance: f64,
+    ) -> Self {
+        let (object_to_tcp, closure) = match hand.close(sq, nominal, palm_clearance) {
+            Ok((pose, c)) => (pose, Ok(c)),
+            Err(e) => (*nominal, Err(e)),
+        };
+        Candidate {
+            index,
+            sample: index,
+            tilt: 0.0,
+            nominal: *nominal,
+            object_to_tcp,
+            closure,
+        }
+    }
+
     /// The opening at contact, if the hand closes on the object.
     pub fn width(&self) -> Option<f64> {
         self.closure.as_ref().ok().map(|c| c.width)

@@ -39,7 +39,7 @@ mod evaluate;
 mod generate;
 mod hand;
 
-pub use closing::{CloseFailure, Closure, CONTACT_TOLERANCE};
+pub use closing::{CloseFailure, Closure, CONTACT_TOLERANCE, FRICTION_ANGLE};
 pub use error::{Error, Result};
 pub use evaluate::{
     evaluate, rank, Context, EvalOptions, GraspSet, RankedGrasp, Rejections, Strategy,

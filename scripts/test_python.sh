@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the goalgrasp wheel, installs it into a fresh virtual environment and
-# tests the installed wheel: pytest (py/tests) and mypy.stubtest on the stubs.
+# tests the installed wheel: pytest (py/tests), mypy.stubtest on the stubs and
+# mypy --strict on the tests (which type-check against the installed stubs).
 # Called by scripts/test.sh; needs python3 (with venv) and network access to PyPI.
 #
 # Environment:
@@ -62,4 +63,6 @@ fi
 
 echo "== stubtest"
 "$VPY" -m mypy.stubtest goalgrasp --mypy-config-file "$ROOT/py/stubtest.ini"
+echo "== mypy --strict on the tests (the installed stubs in use)"
+"$VPY" -m mypy --config-file "$ROOT/py/stubtest.ini" "$ROOT/py/tests"
 echo "python: all passed"

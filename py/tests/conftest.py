@@ -34,7 +34,8 @@ def rotation(rx: float, ry: float, rz: float) -> np.ndarray:
     rx_ = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     ry_ = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
     rz_ = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rz_ @ ry_ @ rx_
+    r: np.ndarray = rz_ @ ry_ @ rx_
+    return r
 
 
 def transform(r: np.ndarray, t: np.ndarray | list[float]) -> np.ndarray:

@@ -98,7 +98,7 @@ def test_bad_query_points_raise_fit_error() -> None:
     with pytest.raises(goalgrasp.FitError, match=r"got shape \(3,\)"):
         sq.radial_distance(np.zeros(3))
     with pytest.raises(goalgrasp.FitError, match="row 1 is not finite"):
-        sq.inside_outside([[0, 0, 0], [0, np.nan, 0]])
+        sq.inside_outside(np.array([[0, 0, 0], [0, np.nan, 0]]))
     with pytest.raises(goalgrasp.FitError, match="spacing"):
         sq.sample(0.0)
     with pytest.raises(goalgrasp.FitError, match="resolution"):

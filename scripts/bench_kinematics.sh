@@ -8,7 +8,12 @@
 #   scripts/bench_kinematics.sh --ik-bench     # also the criterion IK bench
 #   scripts/bench_kinematics.sh --ours-only    # skip the peer scripts
 #   scripts/bench_kinematics.sh --summary-only --runs 2   # only rebuild summary.md from run1..run2
-#   VENV=/path/to/venv PEERS=/path/to/peers scripts/bench_kinematics.sh
+#   VENV=/path/to/venv PEERS=/path/to/peers OUT=/tmp/x scripts/bench_kinematics.sh
+#
+# Our parts are built once up front (cargo build --release --example ik_stats,
+# cargo bench --no-run) and the binaries run directly in every run, which is
+# what `cargo bench -p goalgrasp-kinematics --bench fk -- --noplot` and
+# `cargo run --release -p goalgrasp-kinematics --example ik_stats` execute.
 #
 # Output: target/bench/kinematics/run<k>/ (raw logs, criterion estimates,
 # ik_stats JSON), target/bench/kinematics/summary.md (table, spread over runs).
@@ -20,7 +25,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 PEERS="${PEERS:-$ROOT/../shared/peers}"
 VENV="${VENV:-$ROOT/.venv-peers}"
-OUT="$ROOT/target/bench/kinematics"
+OUT="${OUT:-$ROOT/target/bench/kinematics}"
 RUNS=2
 IK_BENCH=0
 PEER_RUNS=1
@@ -31,7 +36,7 @@ while [ $# -gt 0 ]; do
     --ik-bench) IK_BENCH=1 ;;
     --ours-only) PEER_RUNS=0 ;;
     --summary-only) SUMMARY_ONLY=1 ;;
-    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "error: unknown argument $1" >&2; exit 2 ;;
   esac
   shift
@@ -72,13 +77,31 @@ step() { # step NAME LOGFILE CMD...: run, log, say how long and the load
 }
 peer() { (cd "$PEERS" && "$PY" "$1.py"); }
 
-# Build first so that compiling does not land inside a timed part.
+# Build once, then run the same binaries in every run: no compile (and no wait
+# for the shared target dir's lock) inside a timed part, and no rebuild from a
+# colleague's edit between runs.
+bench_exe() { # bench_exe NAME: build the criterion bench, print its executable
+  cargo bench -p goalgrasp-kinematics --bench "$1" --no-run --message-format=json |
+    "$PY" -c 'import json, sys
+for line in sys.stdin:
+    m = json.loads(line)
+    if m.get("reason") == "compiler-artifact" and m["target"]["name"] == sys.argv[1] and m.get("executable"):
+        print(m["executable"])' "$1" | tail -1
+}
 cargo build --release -p goalgrasp-kinematics --example ik_stats
-cargo bench -p goalgrasp-kinematics --bench fk --no-run
-if [ "$IK_BENCH" = 1 ]; then cargo bench -p goalgrasp-kinematics --bench ik --no-run; fi
+IK_STATS="$ROOT/target/release/examples/ik_stats"
+FK_EXE="$(bench_exe fk)"
+[ -x "$FK_EXE" ] || { echo "error: no fk bench executable" >&2; exit 1; }
+if [ "$IK_BENCH" = 1 ]; then
+  IK_EXE="$(bench_exe ik)"
+  [ -x "$IK_EXE" ] || { echo "error: no ik bench executable" >&2; exit 1; }
+fi
+export CRITERION_HOME="$ROOT/target/criterion"
+crit() { (cd "$ROOT/crates/kinematics" && "$@"); } # cargo bench runs benches from the package dir
 
 for k in $(seq 1 "$RUNS"); do
   RUN="$OUT/run$k"
+  rm -rf "$RUN"
   mkdir -p "$RUN"
   echo "######## run $k of $RUNS"
   cut -d' ' -f1-3 /proc/loadavg > "$RUN/load_start.txt"
@@ -87,25 +110,25 @@ for k in $(seq 1 "$RUNS"); do
     step bench_pinocchio_cpp "$RUN/bench_pinocchio_cpp.txt" peer bench_pinocchio_cpp
     step bench_tracik "$RUN/bench_tracik.txt" peer bench_tracik
   fi
-  step "cargo bench --bench fk" "$RUN/fk_bench.txt" \
-    cargo bench -p goalgrasp-kinematics --bench fk -- --noplot
+  step "bench fk (cargo bench -p goalgrasp-kinematics --bench fk -- --noplot)" "$RUN/fk_bench.txt" \
+    crit "$FK_EXE" --bench --noplot
   mkdir -p "$RUN/criterion"
   for d in "$ROOT"/target/criterion/panda/*/; do
     n="$(basename "$d")"
     [ -f "$d/new/estimates.json" ] && cp "$d/new/estimates.json" "$RUN/criterion/$n.json"
   done
   if [ "$IK_BENCH" = 1 ]; then
-    step "cargo bench --bench ik" "$RUN/ik_bench.txt" \
-      cargo bench -p goalgrasp-kinematics --bench ik -- --noplot
+    step "bench ik (cargo bench -p goalgrasp-kinematics --bench ik -- --noplot)" "$RUN/ik_bench.txt" \
+      crit "$IK_EXE" --bench --noplot
     for n in ik_mid_seed ik_into_mid_seed; do
       f="$ROOT/target/criterion/panda/$n/new/estimates.json"
       [ -f "$f" ] && cp "$f" "$RUN/criterion/$n.json"
     done
   fi
-  step "ik_stats (mid-range init)" "$RUN/ik_stats_mid.txt" \
-    cargo run --release -p goalgrasp-kinematics --example ik_stats -- --json "$RUN/ik_stats_mid.json"
-  step "ik_stats (random init)" "$RUN/ik_stats_random.txt" \
-    cargo run --release -p goalgrasp-kinematics --example ik_stats -- --init random --json "$RUN/ik_stats_random.json"
+  step "ik_stats, mid-range init (cargo run --release -p goalgrasp-kinematics --example ik_stats)" \
+    "$RUN/ik_stats_mid.txt" "$IK_STATS" --json "$RUN/ik_stats_mid.json"
+  step "ik_stats, random init (... --example ik_stats -- --init random)" \
+    "$RUN/ik_stats_random.txt" "$IK_STATS" --init random --json "$RUN/ik_stats_random.json"
   cut -d' ' -f1-3 /proc/loadavg > "$RUN/load_end.txt"
 done
 fi

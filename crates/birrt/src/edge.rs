@@ -24,6 +24,30 @@ pub(crate) fn segments(len: f64, res: f64) -> usize {
     }
 }
 
+/// The state `v/n` of the way from `a` to `b` (`0 < v < n`), computed so that the edges
+/// `a → b` and `b → a` give bitwise the same states: from the nearer end, and the midpoint as
+/// `a/2 + b/2`. Thus a path checked in one direction (a goal-tree edge grows from the goal)
+/// re-checks identically in the other.
+#[inline]
+pub(crate) fn edge_point(a: &[f64], b: &[f64], v: u64, n: u64, out: &mut [f64]) {
+    let twice = 2 * v;
+    if twice == n {
+        for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+            *o = 0.5 * x + 0.5 * y;
+        }
+    } else if twice < n {
+        let t = v as f64 / n as f64;
+        for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+            *o = x + t * (y - x);
+        }
+    } else {
+        let t = (n - v) as f64 / n as f64;
+        for ((o, x), y) in out.iter_mut().zip(a).zip(b) {
+            *o = y + t * (x - y);
+        }
+    }
+}
+
 /// Core edge check: `b` first (if `check_end`), then the interior states
 /// `a + k/n (b − a)`, `k = 1..n−1`, `n = segments(d(a, b), res_abs)`, in bisection order
 /// (midpoint, then the quarter points, then the eighths, ...). Every interior state is
@@ -63,11 +87,10 @@ pub(crate) fn check_edge<V: Validity + ?Sized>(
         while j < count {
             let v = (j * n64) >> level;
             if v != 0 && v != ((j - 1) * n64) >> level && v != ((j + 1) * n64) >> level {
-                let t = v as f64 / nf;
-                interpolate(a, b, t, buf);
+                edge_point(a, b, v, n64, buf);
                 *checks += 1;
                 if !validity.is_valid(scratch, buf) {
-                    return Err(t);
+                    return Err(v as f64 / nf);
                 }
             }
             j += 2;
@@ -202,7 +225,7 @@ pub(crate) fn check_path_abs<V: Validity + ?Sized>(
 
 /// A straight joint-space move from `a` to `b`, e.g. a short approach or lift: checks `a`, `b`
 /// and the segment at `resolution` (normalized, as in [`edge_valid`]) and returns the
-/// `n + 1` evenly spaced states `a, …, b` that were checked (`n = ceil(d(a, b) /
+/// `n + 1` evenly spaced states `a, …, b` that were checked (bit for bit) (`n = ceil(d(a, b) /
 /// (resolution · extent))`, at least 1).
 ///
 /// # Errors
@@ -257,9 +280,15 @@ pub fn straight_line<V: Validity + ?Sized>(
     let n = segments(space.distance(a, b), res_abs);
     Ok((0..=n)
         .map(|k| {
-            let mut q = vec![0.0; a.len()];
-            interpolate(a, b, k as f64 / n as f64, &mut q);
-            q
+            if k == 0 {
+                a.to_vec()
+            } else if k == n {
+                b.to_vec()
+            } else {
+                let mut q = vec![0.0; a.len()];
+                edge_point(a, b, k as u64, n as u64, &mut q);
+                q
+            }
         })
         .collect())
 }
@@ -339,6 +368,23 @@ mod tests {
             Err(1.0)
         );
         assert_eq!(r.seen.into_inner().unwrap().len(), 1);
+    }
+
+    #[test]
+    fn edge_states_are_the_same_in_both_directions() {
+        let (a, b) = ([0.1, -2.3, 1.7], [-1.9, 2.2, 0.3000001]);
+        for n in 2..40u64 {
+            let (mut p, mut q) = ([0.0; 3], [0.0; 3]);
+            for v in 1..n {
+                edge_point(&a, &b, v, n, &mut p);
+                edge_point(&b, &a, n - v, n, &mut q);
+                assert_eq!(p.map(f64::to_bits), q.map(f64::to_bits), "n {n} v {v}");
+                let t = v as f64 / n as f64;
+                for k in 0..3 {
+                    assert!((p[k] - (a[k] + t * (b[k] - a[k]))).abs() < 1e-14);
+                }
+            }
+        }
     }
 
     #[test]

@@ -38,14 +38,14 @@ pub struct Plan {
     /// still fails — the edge grazes an obstacle between checked states — is kept whole, as it
     /// passed the check itself.)
     pub path: Vec<Vec<f64>>,
-    /// The shortcut waypoints (few vertices; what a trajectory generator wants). Their edges
-    /// passed the planning resolution's check, and their subdivision [`path`](Self::path) the
-    /// verification; to use them directly at the fine resolution, re-check them with
-    /// [`check_path`](crate::check_path).
+    /// The shortcut waypoints (few vertices; what a trajectory generator wants). They pass
+    /// [`check_path`](crate::check_path) at the planning resolution; their subdivision
+    /// [`path`](Self::path) passes the verification (re-check the waypoints with `check_path`
+    /// to use them directly at the fine resolution).
     pub waypoints: Vec<Vec<f64>>,
-    /// The path through the two trees, before any post-processing. Its edges were checked at
-    /// the planning resolution; they were re-checked at the verification resolution only if
-    /// the shortcut path failed that check (then the returned raw path passed it).
+    /// The path through the two trees, before any post-processing. It passes
+    /// [`check_path`](crate::check_path) at the planning resolution (and at the verification
+    /// resolution if the first smoothed path failed it).
     pub raw_path: Vec<Vec<f64>>,
     /// Iterations of the search.
     pub iterations: usize,
@@ -316,8 +316,8 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         // Shortcut at the planning resolution (cheap). With verification, check the resampled
         // result at the fine resolution; only if that fails, verify the raw path (cut it out
         // and go on searching if it fails) and shortcut it again with every check at the fine
-        // resolution (then the waypoints are verified edge by edge, and resampled edges whose
-        // segments fail are kept whole).
+        // resolution as well (then the waypoints are verified edge by edge, and resampled edges
+        // whose segments fail are kept whole).
         let raw_flat: Vec<f64> = raw_path.iter().flatten().copied().collect();
         let mut flat = raw_flat.clone();
         let coarse = self.res_abs;
@@ -326,10 +326,9 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
             &mut flat,
             &mut self.rng,
             opts.shortcut_iterations,
-            coarse,
-            false,
+            &[coarse],
         );
-        shortcut_deterministic(&mut self.ck, &mut flat, coarse);
+        shortcut_deterministic(&mut self.ck, &mut flat, &[coarse]);
         let rstep = opts.resample_step.unwrap_or(opts.step) * self.space.extent();
         let to_vecs = |flat: &[f64]| -> Vec<Vec<f64>> {
             flat.chunks_exact(dim).map(<[f64]>::to_vec).collect()
@@ -352,15 +351,15 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
                 return None;
             }
             flat.clone_from(&raw_flat);
+            let both = [coarse, fine];
             shortcut_random(
                 &mut self.ck,
                 &mut flat,
                 &mut self.rng,
                 opts.shortcut_iterations,
-                fine,
-                true,
+                &both,
             );
-            shortcut_deterministic(&mut self.ck, &mut flat, fine);
+            shortcut_deterministic(&mut self.ck, &mut flat, &both);
             waypoints = to_vecs(&flat);
             path = resample(&mut self.ck, &waypoints, rstep, Some(fine));
         }

@@ -36,6 +36,14 @@ impl<'p, V: Validity + ?Sized> Checker<'p, V> {
     }
 
     #[inline]
+    /// Edge check at every resolution of `res` in turn (the end only at the first).
+    pub fn edge_all(&mut self, a: &[f64], b: &[f64], res: &[f64], check_end: bool) -> bool {
+        res.iter()
+            .enumerate()
+            .all(|(k, &r)| self.edge(a, b, r, check_end && k == 0).is_ok())
+    }
+
+    #[inline]
     pub fn edge(&mut self, a: &[f64], b: &[f64], res_abs: f64, check_end: bool) -> Result<(), f64> {
         check_edge(
             self.space,
@@ -85,17 +93,16 @@ fn point_at(space: &Space, pts: &[f64], cum: &[f64], i: usize, s: f64, out: &mut
 
 /// Random shortcuts: `iterations` times, pick two points `p1`, `p2` uniformly by arc length on
 /// different edges of the flat path `pts`; if the straight edge between them is valid at
-/// `res_abs` and shorter by at least 0.1 % of the path length, it replaces the part of the path between them. Never
-/// lengthens the path. With `check_pieces`, the two remaining pieces of the cut edges
-/// (`v_i1 → p1`, `p2 → v_i2+1`) are checked too, so that every edge of the result has been
-/// checked exactly as [`check_path`](crate::check_path) at `res_abs` would check it.
+/// every resolution of `res` and shorter by at least 0.1 % of the path length, it replaces the
+/// part of the path between them. Never lengthens the path. The two remaining pieces of the
+/// cut edges (`v_i1 → p1`, `p2 → v_i2+1`) are checked too, so that every edge of the result
+/// has been checked exactly as [`check_path`](crate::check_path) at each resolution would.
 pub(crate) fn shortcut_random<V: Validity + ?Sized, R: Rng>(
     ck: &mut Checker<'_, V>,
     pts: &mut Vec<f64>,
     rng: &mut R,
     iterations: usize,
-    res_abs: f64,
-    check_pieces: bool,
+    res: &[f64],
 ) {
     let space = ck.space;
     let dim = space.dim();
@@ -133,16 +140,10 @@ pub(crate) fn shortcut_random<V: Validity + ?Sized, R: Rng>(
         if old - new < MIN_GAIN * total {
             continue;
         }
-        if !ck.valid(&p1) || ck.edge(&p1, &p2, res_abs, true).is_err() {
-            continue;
-        }
-        if check_pieces
-            && (ck
-                .edge(&pts[i1 * dim..(i1 + 1) * dim], &p1, res_abs, false)
-                .is_err()
-                || ck
-                    .edge(&p2, &pts[(i2 + 1) * dim..(i2 + 2) * dim], res_abs, false)
-                    .is_err())
+        if !ck.valid(&p1)
+            || !ck.edge_all(&p1, &p2, res, true)
+            || !ck.edge_all(&pts[i1 * dim..(i1 + 1) * dim], &p1, res, false)
+            || !ck.edge_all(&p2, &pts[(i2 + 1) * dim..(i2 + 2) * dim], res, false)
         {
             continue;
         }
@@ -163,12 +164,12 @@ pub(crate) fn shortcut_random<V: Validity + ?Sized, R: Rng>(
 }
 
 /// Deterministic pass: from each vertex in turn, connect to the farthest later vertex whose
-/// straight edge is valid at `res_abs` (and not longer than the path between them), dropping
+/// straight edge is valid at every resolution of `res` (and not longer than the path between them), dropping
 /// the vertices in between.
 pub(crate) fn shortcut_deterministic<V: Validity + ?Sized>(
     ck: &mut Checker<'_, V>,
     pts: &mut Vec<f64>,
-    res_abs: f64,
+    res: &[f64],
 ) {
     let space = ck.space;
     let dim = space.dim();
@@ -182,7 +183,7 @@ pub(crate) fn shortcut_deterministic<V: Validity + ?Sized>(
             if space.distance(a, b) > cum[j] - cum[i] {
                 continue;
             }
-            if ck.edge(a, b, res_abs, false).is_ok() {
+            if ck.edge_all(a, b, res, false) {
                 pts.drain((i + 1) * dim..j * dim);
                 cumulative(space, pts, &mut cum);
                 break;

@@ -17,7 +17,7 @@ fn point() -> impl Strategy<Value = Vec<f64>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 160, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 10000, ..ProptestConfig::default() })]
 
     #[test]
     fn returned_paths_are_valid_at_a_finer_resolution(

@@ -1,0 +1,74 @@
+//! Generation + validation + MgGoal ranking on the embedded Panda: the YCB
+//! cracker box (0.16 x 0.06 x 0.21 m, ε = 0.1) standing on the table at a
+//! start and a goal pose, Franka hand, ≥ 300 candidates before filtering.
+//!
+//! `cargo bench -p goalgrasp-grasp-gen --bench grasps`
+#![allow(missing_docs)] // criterion_group! defines an undocumented `pub fn`
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use grasp_gen::{evaluate, generate, Context, EvalOptions, GenerateOptions, Hand};
+use kinematics::SamplerOptions;
+
+fn bench(c: &mut Criterion) {
+    let hand = Hand::franka();
+    let sq = common::cracker();
+    let world = common::world(&[]);
+    let ctx = Context {
+        start: &world,
+        goal: &world,
+        object_start: common::resting(0.45, 0.25, 0.105),
+        object_goal: common::resting(0.55, -0.1, 0.105),
+    };
+    let opts = EvalOptions::default();
+    for spacing in [0.03, 0.02] {
+        let gopts = GenerateOptions {
+            spacing,
+            ..Default::default()
+        };
+        let cands = generate(&hand, &sq, &gopts).unwrap();
+        assert!(cands.len() >= 300, "{} candidates", cands.len());
+        let set = evaluate(&cands, &hand, &sq, &ctx, &opts).unwrap();
+        eprintln!(
+            "spacing {spacing}: {} candidates, {}",
+            cands.len(),
+            set.summary()
+        );
+        let n = cands.len();
+        c.bench_function(&format!("generate/{n}"), |b| {
+            b.iter(|| generate(&hand, &sq, &gopts).unwrap())
+        });
+        let mut g = c.benchmark_group("ranking sampler");
+        g.sample_size(10);
+        g.bench_function(format!("generate+evaluate+rank (MgGoal)/{n}"), |b| {
+            b.iter(|| {
+                let cands = generate(&hand, &sq, &gopts).unwrap();
+                evaluate(&cands, &hand, &sq, &ctx, &opts).unwrap()
+            })
+        });
+        g.finish();
+    }
+    // the paper's setting: the default 100-solution sampler
+    let gopts = GenerateOptions {
+        spacing: 0.03,
+        ..Default::default()
+    };
+    let paper = EvalOptions {
+        sampler: SamplerOptions::default(),
+        ..EvalOptions::default()
+    };
+    let mut g = c.benchmark_group("default sampler");
+    g.sample_size(10);
+    g.bench_function("generate+evaluate+rank (MgGoal, 100 solutions)", |b| {
+        b.iter(|| {
+            let cands = generate(&hand, &sq, &gopts).unwrap();
+            evaluate(&cands, &hand, &sq, &ctx, &paper).unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -77,12 +77,12 @@ impl Robot {
             }
         }
         let mut w = self.world.write().unwrap_or_else(|e| e.into_inner());
-        if w.is_none() {
-            *w = Some(CollisionWorld::new(self.model.clone(), &self.collision)?);
-        }
         match w.as_ref() {
-            Some(w) => f(w),
-            None => unreachable!("the world was just built"),
+            Some(world) => f(world),
+            None => {
+                let built = CollisionWorld::new(self.model.clone(), &self.collision)?;
+                f(w.insert(built))
+            }
         }
     }
 
@@ -92,12 +92,12 @@ impl Robot {
         f: impl FnOnce(&mut CollisionWorld) -> kinematics::Result<R>,
     ) -> kinematics::Result<R> {
         let mut w = self.world.write().unwrap_or_else(|e| e.into_inner());
-        if w.is_none() {
-            *w = Some(CollisionWorld::new(self.model.clone(), &self.collision)?);
-        }
         match w.as_mut() {
-            Some(w) => f(w),
-            None => unreachable!("the world was just built"),
+            Some(world) => f(world),
+            None => {
+                let built = CollisionWorld::new(self.model.clone(), &self.collision)?;
+                f(w.insert(built))
+            }
         }
     }
 

@@ -886,6 +886,43 @@ pub struct RunInfo {
     pub wall_s: f64,
     /// When (UTC, as `date -u` prints it), if known.
     pub date: String,
+    /// Load averages (1, 5, 15 min, /proc/loadavg) when the study started and ended:
+    /// the planning times are wall-clock, so a loaded machine inflates them.
+    pub load: [Option<[f64; 3]>; 2],
+}
+
+/// The current UTC time as `YYYY-MM-DD HH:MM UTC`.
+pub fn utc_now() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs()) as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // civil from days (H. Hinnant)
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02} UTC",
+        rem / 3600,
+        (rem % 3600) / 60
+    )
+}
+
+/// The 1, 5 and 15 minute load averages of this machine (/proc/loadavg), if readable.
+pub fn load_average() -> Option<[f64; 3]> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    let v: Vec<f64> = s
+        .split_whitespace()
+        .take(3)
+        .filter_map(|x| x.parse().ok())
+        .collect();
+    (v.len() == 3).then(|| [v[0], v[1], v[2]])
 }
 
 impl RunInfo {
@@ -906,6 +943,12 @@ impl RunInfo {
             ..Self::default()
         }
     }
+}
+
+fn load_txt(l: Option<[f64; 3]>) -> String {
+    l.map_or("unknown".into(), |l| {
+        format!("{:.1}/{:.1}/{:.1}", l[0], l[1], l[2])
+    })
 }
 
 fn paper_name(s: &str) -> &'static str {
@@ -941,7 +984,7 @@ pub fn report_markdown(study: &Study, outcomes: &[ScenarioOutcome], info: &RunIn
     let _ = writeln!(
         s,
         "Command: `{}`  \nMachine: {} logical CPUs (`nproc`), {}; {} worker threads; \
-         wall-clock {:.1} s{}.\n",
+         wall-clock {:.1} s{}; load average (1/5/15 min) {} at the start, {} at the end.\n",
         info.command,
         info.nproc,
         info.cpu,
@@ -951,7 +994,9 @@ pub fn report_markdown(study: &Study, outcomes: &[ScenarioOutcome], info: &RunIn
             String::new()
         } else {
             format!(", {}", info.date)
-        }
+        },
+        load_txt(info.load[0]),
+        load_txt(info.load[1]),
     );
     let objects: Vec<usize> = {
         let mut v: Vec<usize> = outcomes.iter().map(|x| x.scenario.object).collect();

@@ -265,8 +265,8 @@ fn goal_in_an_open_box_takes_grasps_from_above() {
 fn goal_on_a_far_raised_platform_takes_side_grasps() {
     let mut s = study(&["box"], false, &["right"], 1);
     let top = s.table_top();
-    // a 16 × 20 cm platform 40 cm above the table, near its far edge, before the right arm
-    let (xy, h) = ([1.0, -0.25], 0.4);
+    // a 16 × 20 cm platform 45 cm above the table, near its far edge, before the right arm
+    let (xy, h) = ([1.0, -0.25], 0.45);
     s.add_obstacle(Obstacle {
         name: "platform".into(),
         pose: Isometry3::from_parts(

@@ -9,8 +9,8 @@ use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 
 use goalgrasp::experiment::{
-    household_objects, report_markdown, summarize, write_csv, write_plots, RunInfo,
-    StrategySummary, Study, StudyOptions, STRATEGIES,
+    household_objects, load_average, report_markdown, summarize, utc_now, write_csv, write_plots,
+    RunInfo, StrategySummary, Study, StudyOptions, STRATEGIES,
 };
 
 #[derive(Args, Debug)]
@@ -65,6 +65,9 @@ pub struct PaperArgs {
     /// Write no files.
     #[arg(long)]
     pub no_files: bool,
+    /// Print the scenarios (index, object, cell, yaw step, start x, y) as JSON and stop.
+    #[arg(long)]
+    pub list: bool,
     /// Print the per-strategy summary as JSON (and no progress bar).
     #[arg(long)]
     pub json: bool,
@@ -93,6 +96,7 @@ fn strategy_json(s: &StrategySummary) -> Value {
 
 fn paper(a: &PaperArgs) -> Result<()> {
     let t0 = Instant::now();
+    let load_start = load_average();
     let all = household_objects();
     let objects = if a.object == "all" {
         all
@@ -118,6 +122,22 @@ fn paper(a: &PaperArgs) -> Result<()> {
     };
     let study = Study::demo(opts)?;
     let all_scenarios = study.scenarios();
+    if a.list {
+        let list: Vec<Value> = all_scenarios
+            .iter()
+            .map(|s| {
+                json!({
+                    "index": s.index,
+                    "object": study.options().objects[s.object].name,
+                    "cell": s.cell,
+                    "yaw_step": s.yaw_step,
+                    "start_xy": [s.object_start.translation.x, s.object_start.translation.y],
+                })
+            })
+            .collect();
+        println!("{}", Value::Array(list));
+        return Ok(());
+    }
     let scenarios: Vec<_> = if a.scenario.is_empty() {
         all_scenarios
     } else {
@@ -191,6 +211,8 @@ fn paper(a: &PaperArgs) -> Result<()> {
             .join(" ");
         info.workers = workers;
         info.wall_s = wall;
+        info.load = [load_start, load_average()];
+        info.date = utc_now();
         write_csv(&a.out.join("trials.csv"), &outcomes)?;
         write_plots(&a.out, &study, &outcomes)?;
         std::fs::write(
@@ -202,7 +224,7 @@ fn paper(a: &PaperArgs) -> Result<()> {
             a.out.join("summary.json"),
             serde_json::to_string_pretty(&json!({
                 "command": info.command, "nproc": info.nproc, "cpu": info.cpu,
-                "workers": workers, "wall_s": wall, "strategies": summary,
+                "workers": workers, "wall_s": wall, "load_average": info.load, "strategies": summary,
             }))?,
         )
         .context("writing summary.json")?;

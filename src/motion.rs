@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::birrt::{self, Goal, PlannerOptions, Space};
-use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Model};
+use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Model, SamplerOptions};
 
 /// Options of [`plan_pick_place`].
 #[derive(Clone, Debug)]
@@ -58,8 +58,21 @@ pub struct PickPlace {
 #[non_exhaustive]
 pub enum MotionError {
     /// No collision-free pre-grasp / grasp configuration with a free approach.
-    #[error("no collision-free approach to the grasp at the start")]
-    NoApproach,
+    #[error("no collision-free approach to the grasp at the start ({solutions} IK solutions: {no_ik} without a pre-grasp IK, {pre_blocked} pre-grasps in collision{}, {approach_blocked} approaches blocked{})", first(.pre_contact), first(.approach_contact))]
+    NoApproach {
+        /// Grasp IK solutions tried.
+        solutions: usize,
+        /// Without an IK solution of the pre-grasp near them.
+        no_ik: usize,
+        /// Whose pre-grasp configuration is in collision.
+        pre_blocked: usize,
+        /// The first contact at a pre-grasp.
+        pre_contact: Option<String>,
+        /// Whose straight approach is blocked.
+        approach_blocked: usize,
+        /// The first blocked approach's reason.
+        approach_contact: Option<String>,
+    },
     /// No lift from the grasp configuration.
     #[error("cannot lift the object from its start")]
     NoLift,
@@ -75,6 +88,11 @@ pub enum MotionError {
     /// The world could not be built (bad geometry).
     #[error("{0}")]
     World(#[from] kinematics::Error),
+}
+
+fn first(c: &Option<String>) -> String {
+    c.as_ref()
+        .map_or(String::new(), |c| format!(" (first: {c})"))
 }
 
 /// Solves IK for `target` near `near` (warm start, few restarts).
@@ -131,35 +149,90 @@ pub fn plan_pick_place(
         approach_world.allow("object", l);
     }
     let grasp_start = object_start * object_to_tool;
-    let pregrasp_pose = grasp_start
-        * Isometry3::from_parts(
-            Translation3::new(0.0, 0.0, -opts.pregrasp),
-            Default::default(),
-        );
-    // Pre-grasp roots: warm IK from each grasp solution, with a free straight approach.
+    // Pre-grasp roots, each with a free straight approach to a grasp configuration.
+    // First from the grasp's own IK solutions (warm IK of the retreated pose), then,
+    // if none works, from a fresh IK sample of the pre-grasp pose (warm IK back to
+    // the grasp), and at half the retreat.
     let mut roots = Vec::new();
     let mut approaches = Vec::new();
-    for q in start_solutions {
-        let Some(pre) = (if opts.pregrasp > 0.0 {
-            ik_near(model, &pregrasp_pose, q)
+    let (mut no_ik, mut pre_blocked, mut approach_blocked) = (0, 0, 0);
+    let (mut pre_contact, mut approach_contact) = (None, None);
+    let mut cd = reach_world.data();
+    let retreats = if opts.pregrasp > 0.0 {
+        vec![opts.pregrasp, opts.pregrasp * 0.5]
+    } else {
+        vec![0.0]
+    };
+    'retreats: for retreat in retreats {
+        let pregrasp_pose = grasp_start
+            * Isometry3::from_parts(Translation3::new(0.0, 0.0, -retreat), Default::default());
+        let sampled: Vec<Vec<f64>> = if retreat > 0.0 {
+            let so = SamplerOptions {
+                solutions: 24,
+                branch_seeds: 3,
+                ..SamplerOptions::default()
+            };
+            reach_world
+                .ik_solutions(&pregrasp_pose, &so, opts.planner.seed)
+                .map(|s| s.solutions)
+                .unwrap_or_default()
         } else {
-            Some(q.clone())
-        }) else {
-            continue;
+            Vec::new()
         };
-        if !reach_world.is_free(&mut reach_world.data(), &pre) {
-            continue;
+        let pairs = start_solutions
+            .iter()
+            .map(|q| {
+                (
+                    if retreat > 0.0 {
+                        ik_near(model, &pregrasp_pose, q)
+                    } else {
+                        Some(q.clone())
+                    },
+                    Some(q.clone()),
+                )
+            })
+            .chain(
+                sampled
+                    .iter()
+                    .map(|pre| (Some(pre.clone()), ik_near(model, &grasp_start, pre))),
+            );
+        for (pre, grasp) in pairs {
+            let (Some(pre), Some(q)) = (pre, grasp) else {
+                no_ik += 1;
+                continue;
+            };
+            if let Some(c) = reach_world.check(&mut cd, &pre) {
+                pre_blocked += 1;
+                pre_contact.get_or_insert(c.to_string());
+                continue;
+            }
+            match birrt::straight_line(&space, &approach_world, &pre, &q, res) {
+                Ok(seg) => {
+                    roots.push(pre);
+                    approaches.push(seg);
+                }
+                Err(e) => {
+                    approach_blocked += 1;
+                    approach_contact.get_or_insert(e.to_string());
+                }
+            }
+            if roots.len() >= 16 {
+                break 'retreats;
+            }
         }
-        if let Ok(seg) = birrt::straight_line(&space, &approach_world, &pre, q, res) {
-            roots.push(pre);
-            approaches.push(seg);
-        }
-        if roots.len() >= 16 {
+        if !roots.is_empty() {
             break;
         }
     }
     if roots.is_empty() {
-        return Err(MotionError::NoApproach);
+        return Err(MotionError::NoApproach {
+            solutions: start_solutions.len(),
+            no_ik,
+            pre_blocked,
+            pre_contact,
+            approach_blocked,
+            approach_contact,
+        });
     }
     let reach = birrt::plan(
         &space,

@@ -21,6 +21,9 @@ pub use crate::plane::Plane;
 pub struct CloudOptions {
     /// Voxel-grid cell size (0: no downsampling).
     pub voxel_size: f64,
+    /// Points farther than this from the camera are ignored (a pass-through range
+    /// filter, as PCL's tutorials use on `table_scene_mug_stereo_textured`).
+    pub max_distance: f64,
     /// Neighbours of the statistical outlier filter (0: no filtering).
     pub outlier_neighbors: usize,
     /// A point is an outlier if its mean neighbour distance exceeds the cloud's
@@ -62,6 +65,7 @@ impl Default for CloudOptions {
     fn default() -> Self {
         Self {
             voxel_size: 0.004,
+            max_distance: f64::INFINITY,
             outlier_neighbors: 8,
             outlier_std_ratio: 2.0,
             find_table: true,
@@ -162,10 +166,24 @@ fn finite(p: &Point3<f64>) -> bool {
 /// proportional to the occupied cells, not to the input. `size <= 0` keeps every
 /// finite point.
 pub fn voxel_downsample(points: &[Point3<f64>], size: f64) -> (Vec<Point3<f64>>, usize) {
+    voxel_downsample_where(points, size, |_| true)
+}
+
+/// [`voxel_downsample`] of the finite points that satisfy `keep`; the count returned
+/// is that of the non-finite points only.
+pub fn voxel_downsample_where(
+    points: &[Point3<f64>],
+    size: f64,
+    keep: impl Fn(&Point3<f64>) -> bool,
+) -> (Vec<Point3<f64>>, usize) {
     let mut dropped = 0;
     if size.is_nan() || size <= 0.0 {
-        let out: Vec<_> = points.iter().filter(|p| finite(p)).copied().collect();
-        let dropped = points.len() - out.len();
+        let dropped = points.iter().filter(|p| !finite(p)).count();
+        let out: Vec<_> = points
+            .iter()
+            .filter(|p| finite(p) && keep(p))
+            .copied()
+            .collect();
         return (out, dropped);
     }
     let inv = 1.0 / size;
@@ -174,6 +192,9 @@ pub fn voxel_downsample(points: &[Point3<f64>], size: f64) -> (Vec<Point3<f64>>,
     for p in points {
         if !finite(p) {
             dropped += 1;
+            continue;
+        }
+        if !keep(p) {
             continue;
         }
         let k = [
@@ -365,6 +386,9 @@ fn check(opts: &CloudOptions) -> Result<()> {
     if !(opts.voxel_size.is_finite() && opts.voxel_size >= 0.0) {
         return Err(invalid("voxel_size", "must be finite and >= 0"));
     }
+    if opts.max_distance.is_nan() || opts.max_distance <= 0.0 {
+        return Err(invalid("max_distance", "must be > 0"));
+    }
     if !pos(opts.cluster_tolerance) {
         return Err(invalid("cluster_tolerance", "must be finite and > 0"));
     }
@@ -398,11 +422,17 @@ pub fn segment(
     if points.is_empty() {
         return Err(Error::EmptyCloud);
     }
-    let (down, dropped) = voxel_downsample(points, opts.voxel_size);
-    if down.is_empty() {
+    let maxd2 = opts.max_distance * opts.max_distance;
+    let (down, dropped) = voxel_downsample_where(points, opts.voxel_size, |p| {
+        (p - camera).norm_squared() <= maxd2
+    });
+    if dropped == points.len() {
         return Err(Error::AllNonFinite {
             count: points.len(),
         });
+    }
+    if down.is_empty() {
+        return Err(Error::EmptyCloud);
     }
     let downsampled = down.len();
     let cluster = |pts: &[Point3<f64>]| {

@@ -90,9 +90,9 @@ impl Default for Starts {
         Self {
             axis_orders: true,
             epsilon: vec![[1.0, 1.0], [0.3, 0.3]],
-            screen_points: 200,
-            screen_iters: 15,
-            refine: 2,
+            screen_points: 150,
+            screen_iters: 25,
+            refine: 3,
         }
     }
 }
@@ -138,7 +138,7 @@ impl Default for FitOptions {
             starts: Starts::default(),
             table: None,
             table_weight: 1.0,
-            max_points: 800,
+            max_points: 500,
             inlier_distance: 0.004,
             min_size: 0.002,
             tolerance: 1e-6,
@@ -349,11 +349,12 @@ struct LmOut {
 }
 
 impl Problem<'_> {
-    fn sigma(&self, ev: &Eval, buf: &mut Vec<f64>) -> f64 {
-        buf.clear();
-        buf.extend(self.points.iter().map(|p| ev.residual(p, None).abs()));
-        let mid = buf.len() / 2;
-        let (_, med, _) = buf.select_nth_unstable_by(mid, f64::total_cmp);
+    fn sigma_of(&self, abs_res: &mut [f64]) -> f64 {
+        if abs_res.is_empty() {
+            return self.opts.robust.min_sigma;
+        }
+        let mid = abs_res.len() / 2;
+        let (_, med, _) = abs_res.select_nth_unstable_by(mid, f64::total_cmp);
         (1.4826 * *med).max(self.opts.robust.min_sigma)
     }
 
@@ -361,11 +362,15 @@ impl Problem<'_> {
         self.opts.table_weight * self.points.len() as f64
     }
 
-    fn cost(&self, s: &State, k: f64) -> f64 {
+    /// Robust cost at `s`; the absolute residuals go to `abs_res`.
+    fn cost(&self, s: &State, k: f64, abs_res: &mut Vec<f64>) -> f64 {
         let ev = Eval::new(s, self.opts.cost);
         let mut c = 0.0;
+        abs_res.clear();
         for p in self.points {
-            c += loss(self.opts.robust.loss, ev.residual(p, None), k).0;
+            let r = ev.residual(p, None);
+            abs_res.push(r.abs());
+            c += loss(self.opts.robust.loss, r, k).0;
         }
         if let Some(pl) = &self.opts.table {
             c += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
@@ -373,13 +378,16 @@ impl Problem<'_> {
         c
     }
 
-    fn lm(&self, mut s: State, max_iters: usize, buf: &mut Vec<f64>) -> LmOut {
+    fn lm(&self, mut s: State, max_iters: usize, bufs: &mut [Vec<f64>; 2]) -> LmOut {
         let mut lambda = 1e-3;
         let mut iters = 0;
+        let [cur, cand_res] = bufs;
+        // residuals of the current state (for σ); refreshed by accepted steps
+        self.cost(&s, 1.0, cur);
         for _ in 0..max_iters {
             iters += 1;
             let ev = Eval::new(&s, self.opts.cost);
-            let sigma = self.sigma(&ev, buf);
+            let sigma = self.sigma_of(cur);
             let k = self.opts.robust.k * sigma;
             let mut h = Mat11::zeros();
             let mut g = Vec11::zeros();
@@ -389,7 +397,7 @@ impl Problem<'_> {
                 let r = ev.residual(p, Some(&mut j));
                 let (rho, w) = loss(self.opts.robust.loss, r, k);
                 c0 += rho;
-                h.ger(w, &j, &j, 1.0);
+                h.syger(w, &j, &j, 1.0);
                 g.axpy(w * r, &j, 1.0);
             }
             if let Some(pl) = &self.opts.table {
@@ -406,7 +414,7 @@ impl Problem<'_> {
                     let sm = s.step(&d, f64::MIN, f64::MAX);
                     jt[i] = (table_gap(&sp, pl) - table_gap(&sm, pl)) / (2.0 * hstep);
                 }
-                h.ger(wt, &jt, &jt, 1.0);
+                h.syger(wt, &jt, &jt, 1.0);
                 g.axpy(wt * r0, &jt, 1.0);
             }
             let mut improved = false;
@@ -422,8 +430,9 @@ impl Problem<'_> {
                 };
                 let d = -ch.solve(&g);
                 let cand = s.step(&d, self.ln_min, self.ln_max);
-                let c1 = self.cost(&cand, k);
+                let c1 = self.cost(&cand, k, cand_res);
                 if c1.is_finite() && c1 < c0 {
+                    std::mem::swap(cur, cand_res);
                     converged = (c0 - c1) <= self.opts.tolerance * c0;
                     s = cand;
                     lambda = (lambda / 3.0).max(1e-9);
@@ -547,16 +556,46 @@ fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<Matri
         // largest spread as x, then y, smallest as z
         axes
     };
-    let (x, y, z) = (
+    // A near-equal pair of spreads leaves the rotation within that pair's plane
+    // undetermined (a square seen at 45° looks like a diamond to LM): add bases
+    // rotated by 45° within each such pair.
+    let n = points.len() as f64;
+    let mean = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let spread = |v: &Vector3<f64>| {
+        points
+            .iter()
+            .map(|p| (p.coords - mean).dot(v).powi(2))
+            .sum::<f64>()
+    };
+    let cols = [
         base.column(0).into_owned(),
         base.column(1).into_owned(),
         base.column(2).into_owned(),
-    );
-    let mut frames = vec![base];
-    if opts.starts.axis_orders {
-        // z ← x and z ← y (cyclic permutations keep right-handedness)
-        frames.push(Matrix3::from_columns(&[y, z, x]));
-        frames.push(Matrix3::from_columns(&[z, x, y]));
+    ];
+    let sp = cols.map(|c| spread(&c));
+    let mut bases = vec![base];
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    for (i, j) in [(0usize, 1usize), (1, 2), (2, 0)] {
+        if sp[i].max(sp[j]) < 1.5 * sp[i].min(sp[j]) {
+            let mut c = cols;
+            c[i] = (cols[i] + cols[j]) * h;
+            c[j] = (cols[j] - cols[i]) * h;
+            bases.push(Matrix3::from_columns(&c));
+        }
+    }
+    let mut frames = Vec::new();
+    for b in bases {
+        let (x, y, z) = (
+            b.column(0).into_owned(),
+            b.column(1).into_owned(),
+            b.column(2).into_owned(),
+        );
+        frames.push(b);
+        if opts.starts.axis_orders {
+            // z ← x and z ← y (cyclic permutations keep right-handedness)
+            frames.push(Matrix3::from_columns(&[y, z, x]));
+            frames.push(Matrix3::from_columns(&[z, x, y]));
+        }
     }
     Ok(frames)
 }
@@ -687,8 +726,9 @@ pub fn fit_ranked(
     let rank =
         |pr: &Problem, st: &State| pr.score(st) / tau2 + penalty.map_or(0.0, |f| f(&st.sq()));
     let run_screen = |s: &State| {
-        let mut buf = Vec::with_capacity(screen.points.len());
-        let out = screen.lm(*s, opts.starts.screen_iters, &mut buf);
+        let n = screen.points.len();
+        let mut bufs = [Vec::with_capacity(n), Vec::with_capacity(n)];
+        let out = screen.lm(*s, opts.starts.screen_iters, &mut bufs);
         (rank(&screen, &out.state), out)
     };
     let mut screened: Vec<(f64, LmOut)> = if opts.parallel {
@@ -700,8 +740,9 @@ pub fn fit_ranked(
     let mut iterations: usize = screened.iter().map(|s| s.1.iters).sum();
     let n_ref = opts.starts.refine.clamp(1, screened.len());
     let run_full = |s: &(f64, LmOut)| {
-        let mut buf = Vec::with_capacity(full.points.len());
-        let out = full.lm(s.1.state, opts.max_iters, &mut buf);
+        let n = full.points.len();
+        let mut bufs = [Vec::with_capacity(n), Vec::with_capacity(n)];
+        let out = full.lm(s.1.state, opts.max_iters, &mut bufs);
         (rank(&full, &out.state), out)
     };
     let refined: Vec<(f64, LmOut)> = if opts.parallel {

@@ -96,6 +96,35 @@ impl Superquadric {
         (u + v).powf(e2 / e1) + w
     }
 
+    /// Gradient of `ln F` at an object-frame point (parallel to the outward normal
+    /// there); computed in log space, so it is finite far from and close to the centre.
+    pub fn grad_ln_inside_outside_local(&self, q: &Point3<f64>) -> Vector3<f64> {
+        const TINY: f64 = 1e-12;
+        let [e1, e2] = self.epsilon;
+        let ax = (q.x / self.scale.x).abs().max(TINY);
+        let ay = (q.y / self.scale.y).abs().max(TINY);
+        let az = (q.z / self.scale.z).abs().max(TINY);
+        let lu = 2.0 / e2 * ax.ln();
+        let lv = 2.0 / e2 * ay.ln();
+        let lw = 2.0 / e1 * az.ln();
+        let m = lu.max(lv);
+        let ls = m + ((lu - m).exp() + (lv - m).exp()).ln();
+        let lg = e2 / e1 * ls;
+        let m2 = lg.max(lw);
+        let lf = m2 + ((lg - m2).exp() + (lw - m2).exp()).ln();
+        let wg = (lg - lf).exp();
+        let ww = (lw - lf).exp();
+        let su = (lu - ls).exp();
+        let sv = (lv - ls).exp();
+        let k1 = 2.0 / e1;
+        let sg = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
+        Vector3::new(
+            wg * su * k1 / (ax * self.scale.x) * sg(q.x),
+            wg * sv * k1 / (ay * self.scale.y) * sg(q.y),
+            ww * k1 / (az * self.scale.z) * sg(q.z),
+        )
+    }
+
     /// Inside–outside function `F` of a world point: 1 on the surface, < 1 inside.
     pub fn inside_outside(&self, p: &Point3<f64>) -> f64 {
         self.inside_outside_local(&self.to_local(p))

@@ -368,16 +368,28 @@ impl ViewCheck {
         if self.img.is_none() {
             return 1.0;
         }
-        let spacing = (sq.scale.max() / 25.0).max(1e-4);
+        // a scaled UV-sphere grid projected radially onto the surface (cheap; the
+        // share is what matters, not equal spacing)
+        const N: usize = 14;
         let mut seen = 0usize;
         let mut bad = 0usize;
-        for s in sq.sample(spacing) {
-            if s.normal.dot(&(self.camera - s.point)) <= 0.0 {
-                continue;
-            }
-            seen += 1;
-            if self.violates(&s.point) {
-                bad += 1;
+        let cam_local = sq.to_local(&self.camera);
+        for i in 0..=N {
+            let th = std::f64::consts::PI * (i as f64 + 0.5) / (N as f64 + 1.0);
+            for j in 0..2 * N {
+                let ph = std::f64::consts::PI * j as f64 / N as f64;
+                let d = Vector3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos())
+                    .component_mul(&sq.scale);
+                let f = sq.inside_outside_local(&Point3::from(d));
+                let q = Point3::from(d * f.powf(-sq.epsilon[0] / 2.0));
+                let n = sq.grad_ln_inside_outside_local(&q);
+                if n.dot(&(cam_local - q)) <= 0.0 {
+                    continue;
+                }
+                seen += 1;
+                if self.violates(&(sq.pose * q)) {
+                    bad += 1;
+                }
             }
         }
         if seen == 0 {

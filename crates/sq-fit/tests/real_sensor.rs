@@ -1,0 +1,137 @@
+//! Real sensor clouds from PCL's test data (Kinect / stereo), camera optical frame.
+
+mod common;
+
+use nalgebra::{Point3, Vector3};
+use sq_fit::cloud::{segment, CloudOptions};
+use sq_fit::{recover, RecoverOptions};
+
+#[test]
+fn milk_carton_fits_a_box_with_its_visible_extents() {
+    let pcd = common::read_pcd(&common::data("clouds/pcd/milk_color.pcd")).unwrap();
+    assert_eq!(pcd.points.len(), 13_704);
+    // segmented object without a table: no table, the carton is the one cluster
+    let opts = RecoverOptions::default();
+    let r = recover(&pcd.points, Point3::origin(), &opts).unwrap();
+    assert!(
+        r.table.is_none(),
+        "a carton face must not be taken for a table"
+    );
+    let sq = r.fit.superquadric;
+    println!(
+        "milk: {:?} stats {:?} timings {:?}",
+        sq, r.fit.stats, r.timings
+    );
+    assert!(
+        sq.epsilon[0] < 0.5 && sq.epsilon[1] < 0.5,
+        "box exponents, got {:?}",
+        sq.epsilon
+    );
+    // visible extents of the cloud along the fitted axes (the carton is seen from
+    // its front: two faces visible, the depth axis is only half seen)
+    let rot = sq.pose.rotation;
+    let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
+    for p in &r.object_points {
+        let l = rot.inverse_transform_vector(&p.coords);
+        lo = lo.inf(&l);
+        hi = hi.sup(&l);
+    }
+    let visible = (hi - lo) * 0.5;
+    println!("visible half extents {visible:?} fitted {:?}", sq.scale);
+    // The fitted box covers what is seen (never more than 1 cm short on an axis) and
+    // its thinnest axis — fully seen across the carton's front — matches the visible
+    // extent within 1 cm. The long axis and the depth axis come out 2.5 cm and 5 cm
+    // longer than seen: without a table there is no mirroring and no resting
+    // constraint, so the hidden side is unconstrained (reported, not hidden).
+    for k in 0..3 {
+        assert!(
+            sq.scale[k] >= visible[k] - 0.01,
+            "axis {k}: {} < visible {}",
+            sq.scale[k],
+            visible[k]
+        );
+    }
+    let thin = sq.scale.imin();
+    assert!(
+        (sq.scale[thin] - visible[thin]).abs() <= 0.01,
+        "thin axis {} vs visible {}",
+        sq.scale[thin],
+        visible[thin]
+    );
+    // for comparison: the Solina–Bajcsy cost
+    let sb = RecoverOptions {
+        fit: sq_fit::fit::FitOptions {
+            cost: sq_fit::fit::Cost::SolinaBajcsy,
+            robust: sq_fit::fit::Robust {
+                min_sigma: 1e-9,
+                ..Default::default()
+            },
+            ..Default::default()
+        },
+        ..RecoverOptions::default()
+    };
+    let r2 = recover(&pcd.points, Point3::origin(), &sb).unwrap();
+    println!(
+        "milk, Solina-Bajcsy cost: scale {:?} eps {:?}",
+        r2.fit.superquadric.scale, r2.fit.superquadric.epsilon
+    );
+    assert!(r2.fit.superquadric.epsilon.iter().all(|e| *e < 0.5));
+    assert!(r.fit.stats.inlier_share > 0.8, "{:?}", r.fit.stats);
+}
+
+#[test]
+fn mug_table_scene_finds_table_and_mug() {
+    let pcd = common::read_pcd(&common::data(
+        "clouds/pcd/table_scene_mug_stereo_textured.pcd",
+    ))
+    .unwrap();
+    assert_eq!((pcd.width, pcd.height), (640, 480));
+    let nan = pcd.points.iter().filter(|p| !p.x.is_finite()).count();
+    assert!(nan > 10_000, "organized cloud with holes");
+    // the scene's background (a floor ~2 m away) is a bigger plane than the table:
+    // crop to 1.5 m as PCL's cylinder-segmentation tutorial does with this file
+    let copts = CloudOptions {
+        max_distance: 1.5,
+        ..CloudOptions::default()
+    };
+    let seg = segment(&pcd.points, Point3::origin(), &copts).unwrap();
+    assert_eq!(seg.dropped_nonfinite, nan);
+    let table = seg.table.expect("table plane");
+    // normal toward the camera (at the origin of the optical frame)
+    assert!(table.signed_distance(&Point3::origin()) > 0.3);
+    println!(
+        "table {table:?}, {} inliers; clusters {:?}",
+        seg.table_inliers,
+        seg.clusters.iter().map(|c| c.len()).collect::<Vec<_>>()
+    );
+    // the mug: a cluster a few cm across, standing on the table, roughly 8–12 cm tall
+    let mug = seg
+        .clusters
+        .iter()
+        .find(|c| {
+            let h = c
+                .iter()
+                .map(|p| table.signed_distance(p))
+                .fold(f64::MIN, f64::max);
+            let cen = sq_fit::cloud::centroid(c);
+            let r = c
+                .iter()
+                .map(|p| (table.project(p) - table.project(&cen)).norm())
+                .fold(0.0, f64::max);
+            (0.06..0.15).contains(&h) && (0.03..0.12).contains(&r)
+        })
+        .expect("a mug-sized cluster on the table");
+    let ropts = RecoverOptions {
+        cloud: copts,
+        ..RecoverOptions::default()
+    };
+    let r = recover(&pcd.points, Point3::origin(), &ropts).unwrap();
+    println!(
+        "mug cluster {} points; recovered {:?} stats {:?} timings {:?}",
+        mug.len(),
+        r.fit.superquadric,
+        r.fit.stats,
+        r.timings
+    );
+    assert!(r.table.is_some());
+}

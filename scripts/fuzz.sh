@@ -10,6 +10,8 @@
 # aborts, timeouts and OOMs but not memory errors; the crate is unsafe-free).
 # Seeds are copied from the real files (../shared/data, assets/, tests/fixtures)
 # into fuzz/corpus/<target>/ (git-ignored); crashes land in fuzz/artifacts/<target>/.
+# FUZZ_JOBS=N forks N workers; FUZZ_KEEP_GOING=1 records crashes and goes on.
+# Known crashes, minimized, are kept in fuzz/regressions/<target>/.
 # Not run by CI (see docs/robustness.md).
 set -euo pipefail
 
@@ -55,6 +57,8 @@ BIN="$ROOT/fuzz/target/$(rustc -vV | sed -n 's/^host: //p')/release"
 status=0
 fork_flags=""
 [ "$JOBS" -gt 1 ] && fork_flags="-fork=$JOBS"
+# FUZZ_KEEP_GOING=1: fork mode that records a crash and goes on (past a known one).
+[ "${FUZZ_KEEP_GOING:-0}" = 1 ] && fork_flags="-fork=$JOBS -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1"
 for t in "${TARGETS[@]}"; do
     case $t in
         cloud_*) max_len=262144 ;;

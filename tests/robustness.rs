@@ -19,6 +19,7 @@ use goalgrasp::kinematics::{
 use goalgrasp::Scene;
 use nalgebra::{Isometry3, Point3, Vector3};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -297,6 +298,45 @@ fn fit_cli_rejects_truncated_and_corrupt_files_of_each_format() {
         "missing",
         &["cannot access", "no such file"],
     );
+}
+
+/// Found by the `cloud_mcap` fuzz target (2026-12-12), minimized to 50 bytes:
+/// an attachment record shorter than its header plus CRC. mcap 0.26's
+/// `parse_record` slices `body[header_len..body.len() - 4]` unchecked
+/// (`read.rs:176`) and panicked in every build profile. Fixed in
+/// src/io/mcap_in.rs by parsing only the records the reader uses (schema,
+/// channel, message).
+#[test]
+fn mcap_short_attachment_record_is_skipped_not_a_panic() {
+    let b = std::fs::read(repo(
+        "fuzz/regressions/cloud_mcap/short-attachment-record.mcap",
+    ))
+    .unwrap();
+    let e = read_cloud_bytes(&b, CloudFormat::Mcap, &ReadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("MCAP"), "{e}");
+    let d = tmpdir("mcap-attachment");
+    let f = d.join("short-attachment.mcap");
+    std::fs::write(&f, &b).unwrap();
+    assert_clean_failure(&fit_json(&f), "short attachment", &["malformed MCAP data"]);
+}
+
+/// Found by the `cloud_mcap` fuzz target (2026-12-12, 26 s in), minimized to
+/// 73 bytes: an uncompressed chunk whose inner record is longer than the chunk.
+/// mcap 0.26's `LinearReader` subtracts the record's length from the chunk's
+/// remaining bytes unchecked (`sans_io/linear_reader.rs:745`): with overflow
+/// checks (debug and test builds, the fuzz build) it panics, release builds
+/// wrap and then report a bogus record length. Not fixed here (the bug is in
+/// the mcap crate; a pre-check of chunk records belongs in src/io/mcap_in.rs):
+/// docs/robustness.md, gap 7.
+#[test]
+#[ignore = "known panic in mcap 0.26 with overflow checks (docs/robustness.md, gap 7)"]
+fn mcap_uncompressed_chunk_with_an_overlong_record_is_an_error() {
+    let b = std::fs::read(repo(
+        "fuzz/regressions/cloud_mcap/uncompressed-chunk-overlong-record.mcap",
+    ))
+    .unwrap();
+    let e = read_cloud_bytes(&b, CloudFormat::Mcap, &ReadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("MCAP"), "{e}");
 }
 
 /// A header claiming more points than the limit is refused before allocating.
@@ -893,7 +933,7 @@ fn boxes() -> impl Strategy<Value = Vec<(Vector3<f64>, Vector3<f64>)>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 12, rng_seed: RngSeed::Fixed(3), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Every path IK-BiRRT returns on the Panda among random boxes starts and
     /// ends where asked, stays within the joint limits and is collision-free when

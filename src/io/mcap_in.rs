@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use base64::Engine as _;
-use mcap::records::Record;
+use mcap::records::{op, Record};
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion};
 
@@ -100,6 +100,11 @@ fn scan(
                 rest = &rest[n..];
             }
             LinearReadEvent::Record { opcode, data } => {
+                // Only these records matter here; parsing no others also keeps
+                // mcap 0.26's `parse_record` from panicking on a short attachment.
+                if !matches!(opcode, op::SCHEMA | op::CHANNEL | op::MESSAGE) {
+                    continue;
+                }
                 match mcap::parse_record(opcode, data).map_err(mcap_err)? {
                     Record::Schema { header, .. } => {
                         schemas.entry(header.id).or_insert(header.name);

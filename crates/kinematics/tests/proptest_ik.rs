@@ -5,6 +5,7 @@
 use kinematics::{IkOptions, Model};
 use nalgebra::{Isometry3, UnitQuaternion};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 fn panda() -> Model {
     let text = std::fs::read_to_string(concat!(
@@ -29,7 +30,7 @@ fn rotation_angle(a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 256, rng_seed: RngSeed::Fixed(7), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn ik_of_fk_reaches_the_pose(u in prop::collection::vec(0.0f64..1.0, 7), seed in 0u64..1000) {

@@ -19,3 +19,13 @@ if [ -f py/pyproject.toml ]; then
   echo "== python wheel + pytest"
   bash scripts/test_python.sh
 fi
+# The Ray example (issue 7): the study as independent tasks on a local 2-worker
+# cluster gives the same rows as one process. Uses the test-profile CLI built above.
+echo "== ray study example"
+TARGET_DIR=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')
+cargo build --profile test -p goalgrasp --bin goalgrasp
+RAY_VENV="$TARGET_DIR/ray-venv"
+[ -x "$RAY_VENV/bin/python" ] || python3 -m venv "$RAY_VENV"
+"$RAY_VENV/bin/python" -m pip install --quiet --upgrade pip
+"$RAY_VENV/bin/python" -m pip install --quiet "ray==2.60.0" pytest
+GOALGRASP_BIN="$TARGET_DIR/debug/goalgrasp" "$RAY_VENV/bin/python" -m pytest -p no:cacheprovider examples/test_ray_study.py

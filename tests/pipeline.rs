@@ -82,7 +82,10 @@ fn demo_plans_and_paths_recheck_collision_free() {
     for (got, want) in s.iter().zip([0.03, 0.045, 0.08]) {
         assert!((got - want).abs() < 0.012, "scale {s:?}");
     }
-    assert!(!plan.clutter.is_empty(), "the can beside the box is clutter");
+    assert!(
+        !plan.clutter.is_empty(),
+        "the can beside the box is clutter"
+    );
     let (_, g) = plan.grasp().unwrap();
     assert!(g.solutions_goal > 0 && g.solutions_start > 0);
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal

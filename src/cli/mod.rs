@@ -75,7 +75,17 @@ pub fn main() -> ExitCode {
     });
     let err = match result {
         Ok(Ok(())) => return ExitCode::SUCCESS,
-        Ok(Err(e)) => format!("{e:#}"),
+        Ok(Err(e)) => {
+            // Each cause once: many errors already print their source in their own message.
+            let mut msg = e.to_string();
+            for cause in e.chain().skip(1) {
+                let t = cause.to_string();
+                if !msg.contains(&t) {
+                    msg = format!("{msg}: {t}");
+                }
+            }
+            msg
+        }
         Err(p) => {
             let msg = p
                 .downcast_ref::<String>()

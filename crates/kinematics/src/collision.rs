@@ -733,87 +733,64 @@ impl CollisionWorld {
         }
     }
 
+    /// The first colliding pair at the placed configuration, as the two bodies,
+    /// without allocating. Order: robot–obstacle, attached–obstacle, self, attached–robot
+    /// (obstacle contacts are the most likely, so they are tested first).
+    fn first_contact(&self, d: &CollisionData) -> Option<(&Body, &Body)> {
+        let m = self.margin;
+        let env = self.env_pairs.iter().map(|&(i, j)| {
+            (
+                &self.robot[i as usize],
+                &d.robot[i as usize],
+                &self.env[j as usize],
+                &self.env[j as usize].offset,
+            )
+        });
+        let att_env = self.att_env_pairs.iter().map(|&(i, j)| {
+            (
+                &self.attached[i as usize],
+                &d.attached[i as usize],
+                &self.env[j as usize],
+                &self.env[j as usize].offset,
+            )
+        });
+        let own = self.self_pairs.iter().map(|&(i, j)| {
+            (
+                &self.robot[i as usize],
+                &d.robot[i as usize],
+                &self.robot[j as usize],
+                &d.robot[j as usize],
+            )
+        });
+        let att_robot = self.att_robot_pairs.iter().map(|&(i, j)| {
+            (
+                &self.attached[i as usize],
+                &d.attached[i as usize],
+                &self.robot[j as usize],
+                &d.robot[j as usize],
+            )
+        });
+        env.chain(att_env)
+            .chain(own)
+            .chain(att_robot)
+            .find(|(a, fa, b, fb)| bodies_collide(a, fa, b, fb, m))
+            .map(|(a, _, b, _)| (a, b))
+    }
+
     /// The first contact at configuration `q`, or `None` if it is collision-free.
     /// `q` must have the model's length and be finite (see [`Model::check_q`]).
     pub fn check(&self, d: &mut CollisionData, q: &[f64]) -> Option<Contact> {
         self.place(d, q);
-        let m = self.margin;
-        for &(i, j) in &self.env_pairs {
-            let (a, b) = (&self.robot[i as usize], &self.env[j as usize]);
-            if bodies_collide(a, &d.robot[i as usize], b, &b.offset, m) {
-                return Some(Contact {
-                    a: a.name.clone(),
-                    b: b.name.clone(),
-                });
-            }
-        }
-        for &(i, j) in &self.att_env_pairs {
-            let (a, b) = (&self.attached[i as usize], &self.env[j as usize]);
-            if bodies_collide(a, &d.attached[i as usize], b, &b.offset, m) {
-                return Some(Contact {
-                    a: a.name.clone(),
-                    b: b.name.clone(),
-                });
-            }
-        }
-        for &(i, j) in &self.self_pairs {
-            let (a, b) = (&self.robot[i as usize], &self.robot[j as usize]);
-            if bodies_collide(a, &d.robot[i as usize], b, &d.robot[j as usize], m) {
-                return Some(Contact {
-                    a: a.name.clone(),
-                    b: b.name.clone(),
-                });
-            }
-        }
-        for &(i, j) in &self.att_robot_pairs {
-            let (a, b) = (&self.attached[i as usize], &self.robot[j as usize]);
-            if bodies_collide(a, &d.attached[i as usize], b, &d.robot[j as usize], m) {
-                return Some(Contact {
-                    a: a.name.clone(),
-                    b: b.name.clone(),
-                });
-            }
-        }
-        None
+        self.first_contact(d).map(|(a, b)| Contact {
+            a: a.name.clone(),
+            b: b.name.clone(),
+        })
     }
 
     /// Whether `q` is collision-free (no allocation).
     pub fn is_free(&self, d: &mut CollisionData, q: &[f64]) -> bool {
         self.place(d, q);
-        let m = self.margin;
-        self.env_pairs.iter().all(|&(i, j)| {
-            !bodies_collide(
-                &self.robot[i as usize],
-                &d.robot[i as usize],
-                &self.env[j as usize],
-                &self.env[j as usize].offset,
-                m,
-            )
-        }) && self.att_env_pairs.iter().all(|&(i, j)| {
-            !bodies_collide(
-                &self.attached[i as usize],
-                &d.attached[i as usize],
-                &self.env[j as usize],
-                &self.env[j as usize].offset,
-                m,
-            )
-        }) && self.self_pairs.iter().all(|&(i, j)| {
-            !bodies_collide(
-                &self.robot[i as usize],
-                &d.robot[i as usize],
-                &self.robot[j as usize],
-                &d.robot[j as usize],
-                m,
-            )
-        }) && self.att_robot_pairs.iter().all(|&(i, j)| {
-            !bodies_collide(
-                &self.attached[i as usize],
-                &d.attached[i as usize],
-                &self.robot[j as usize],
-                &d.robot[j as usize],
-                m,
-            )
-        })
+        self.first_contact(d).is_none()
     }
 
     /// Checked form of [`CollisionWorld::check`].

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Isometry3, Translation3, Vector3};
 
 use crate::birrt::{self, Goal, PlannerOptions, Space};
-use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Model, SamplerOptions};
+use crate::kinematics::{self, CollisionWorld, Data, Geometry, IkOptions, Model, SamplerOptions};
 
 /// Options of [`plan_pick_place`].
 #[derive(Clone, Debug)]
@@ -96,15 +96,14 @@ fn first(c: &Option<String>) -> String {
 }
 
 /// Solves IK for `target` near `near` (warm start, few restarts).
-fn ik_near(model: &Model, target: &Isometry3<f64>, near: &[f64]) -> Option<Vec<f64>> {
-    let mut d = model.data();
+fn ik_near(model: &Model, d: &mut Data, target: &Isometry3<f64>, near: &[f64]) -> Option<Vec<f64>> {
     let opts = IkOptions {
         max_iterations: 200,
         iterations_per_start: 100,
         ..IkOptions::default()
     };
     model
-        .ik(&mut d, target, Some(near), &opts)
+        .ik(d, target, Some(near), &opts)
         .ok()
         .map(|s| s.q)
         .filter(|q| q.iter().zip(near).all(|(a, b)| (a - b).abs() < 1.0))
@@ -158,6 +157,7 @@ pub fn plan_pick_place(
     let (mut no_ik, mut pre_blocked, mut approach_blocked) = (0, 0, 0);
     let (mut pre_contact, mut approach_contact) = (None, None);
     let mut cd = reach_world.data();
+    let mut kd = model.data();
     let retreats = if opts.pregrasp > 0.0 {
         vec![opts.pregrasp, opts.pregrasp * 0.5]
     } else {
@@ -166,58 +166,63 @@ pub fn plan_pick_place(
     'retreats: for retreat in retreats {
         let pregrasp_pose = grasp_start
             * Isometry3::from_parts(Translation3::new(0.0, 0.0, -retreat), Default::default());
-        let sampled: Vec<Vec<f64>> = if retreat > 0.0 {
-            let so = SamplerOptions {
-                solutions: 24,
-                branch_seeds: 3,
-                ..SamplerOptions::default()
-            };
-            reach_world
-                .ik_solutions(&pregrasp_pose, &so, opts.planner.seed)
-                .map(|s| s.solutions)
-                .unwrap_or_default()
-        } else {
-            Vec::new()
-        };
-        let pairs = start_solutions
-            .iter()
-            .map(|q| {
-                (
-                    if retreat > 0.0 {
-                        ik_near(model, &pregrasp_pose, q)
-                    } else {
-                        Some(q.clone())
-                    },
-                    Some(q.clone()),
-                )
-            })
-            .chain(
-                sampled
+        // Stage 0: from the grasp's own IK solutions; stage 1, only if stage 0 gave no
+        // root: a fresh IK sample of the pre-grasp pose, each solved back to the grasp.
+        for stage in 0..2 {
+            let pairs: Vec<(Option<Vec<f64>>, Option<Vec<f64>>)> = if stage == 0 {
+                start_solutions
                     .iter()
-                    .map(|pre| (Some(pre.clone()), ik_near(model, &grasp_start, pre))),
-            );
-        for (pre, grasp) in pairs {
-            let (Some(pre), Some(q)) = (pre, grasp) else {
-                no_ik += 1;
-                continue;
+                    .map(|q| {
+                        let pre = if retreat > 0.0 {
+                            ik_near(model, &mut kd, &pregrasp_pose, q)
+                        } else {
+                            Some(q.clone())
+                        };
+                        (pre, Some(q.clone()))
+                    })
+                    .collect()
+            } else if roots.is_empty() && retreat > 0.0 {
+                let so = SamplerOptions {
+                    solutions: 24,
+                    branch_seeds: 3,
+                    ..SamplerOptions::default()
+                };
+                reach_world
+                    .ik_solutions(&pregrasp_pose, &so, opts.planner.seed)
+                    .map(|s| s.solutions)
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(|pre| {
+                        let q = ik_near(model, &mut kd, &grasp_start, &pre);
+                        (Some(pre), q)
+                    })
+                    .collect()
+            } else {
+                break;
             };
-            if let Some(c) = reach_world.check(&mut cd, &pre) {
-                pre_blocked += 1;
-                pre_contact.get_or_insert(c.to_string());
-                continue;
-            }
-            match birrt::straight_line(&space, &approach_world, &pre, &q, res) {
-                Ok(seg) => {
-                    roots.push(pre);
-                    approaches.push(seg);
+            for (pre, grasp) in pairs {
+                let (Some(pre), Some(q)) = (pre, grasp) else {
+                    no_ik += 1;
+                    continue;
+                };
+                if let Some(c) = reach_world.check(&mut cd, &pre) {
+                    pre_blocked += 1;
+                    pre_contact.get_or_insert(c.to_string());
+                    continue;
                 }
-                Err(e) => {
-                    approach_blocked += 1;
-                    approach_contact.get_or_insert(e.to_string());
+                match birrt::straight_line(&space, &approach_world, &pre, &q, res) {
+                    Ok(seg) => {
+                        roots.push(pre);
+                        approaches.push(seg);
+                    }
+                    Err(e) => {
+                        approach_blocked += 1;
+                        approach_contact.get_or_insert(e.to_string());
+                    }
                 }
-            }
-            if roots.len() >= 16 {
-                break 'retreats;
+                if roots.len() >= 16 {
+                    break 'retreats;
+                }
             }
         }
         if !roots.is_empty() {
@@ -265,7 +270,8 @@ pub fn plan_pick_place(
         Translation3::from(Vector3::new(0.0, 0.0, opts.lift)),
         Default::default(),
     );
-    let lift_q = ik_near(model, &(up * grasp_start), &grasp_q).ok_or(MotionError::NoLift)?;
+    let lift_q =
+        ik_near(model, &mut kd, &(up * grasp_start), &grasp_q).ok_or(MotionError::NoLift)?;
     let lift_seg = birrt::straight_line(&space, &carry_ends, &grasp_q, &lift_q, res)
         .map_err(|_| MotionError::NoLift)?;
     if !carry.is_free(&mut carry.data(), &lift_q) {
@@ -275,7 +281,7 @@ pub fn plan_pick_place(
     let mut above = Vec::new();
     let mut lowerings = Vec::new();
     for q in goal_solutions {
-        let Some(a) = ik_near(model, &(up * grasp_goal), q) else {
+        let Some(a) = ik_near(model, &mut kd, &(up * grasp_goal), q) else {
             continue;
         };
         if !carry.is_free(&mut carry.data(), &a) {

@@ -96,6 +96,10 @@ fn first(c: &Option<String>) -> String {
 }
 
 /// Solves IK for `target` near `near` (warm start, few restarts).
+/// A pre-grasp configuration and the grasp configuration it approaches, either
+/// missing where its IK did not converge.
+type PrePair = (Option<Vec<f64>>, Option<Vec<f64>>);
+
 fn ik_near(model: &Model, d: &mut Data, target: &Isometry3<f64>, near: &[f64]) -> Option<Vec<f64>> {
     let opts = IkOptions {
         max_iterations: 200,
@@ -169,7 +173,7 @@ pub fn plan_pick_place(
         // Stage 0: from the grasp's own IK solutions; stage 1, only if stage 0 gave no
         // root: a fresh IK sample of the pre-grasp pose, each solved back to the grasp.
         for stage in 0..2 {
-            let pairs: Vec<(Option<Vec<f64>>, Option<Vec<f64>>)> = if stage == 0 {
+            let pairs: Vec<PrePair> = if stage == 0 {
                 start_solutions
                     .iter()
                     .map(|q| {

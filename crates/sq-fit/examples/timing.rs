@@ -43,6 +43,15 @@ fn main() {
             recover(&c.points, c.camera.position(), &opts).unwrap();
         });
         let stats = fit::fit(&pts, &fo).unwrap().stats;
+        let tm = r.timings;
+        let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+        println!(
+            "  stages: preprocess {:.2} ms, symmetry {:.2} ms, fit(s) {:.2} ms, mirrored kept: {}",
+            ms(tm.preprocess),
+            ms(tm.symmetry),
+            ms(tm.fit),
+            r.symmetry_plane.is_some()
+        );
         println!(
             "case {i}: {} cloud pts, {} object pts; fit {:.2} ms ({} iters), violation {:.3} ms, recover {:.2} ms",
             c.points.len(),

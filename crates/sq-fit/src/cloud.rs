@@ -6,7 +6,7 @@
 //! included) and unorganized ones alike, in any frame, given the camera position
 //! in that frame.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
@@ -343,42 +343,120 @@ pub fn ransac_plane(
     (count >= min_inliers.max(3)).then_some((pl, count))
 }
 
-/// Euclidean clusters (kd-tree flood fill with `tolerance`), largest first, keeping
-/// sizes in `[min_size, max_size]`.
+/// Euclidean clusters (the connected components of "closer than `tolerance`"),
+/// largest first, keeping sizes in `[min_size, max_size]`; each cluster's points are
+/// in input order, and clusters of equal size in the order of their first point.
+///
+/// A grid of cells `tolerance/√3` wide holds the points: all points of one cell are
+/// within `tolerance` of each other, so the components are found between cells,
+/// and a pair of neighbouring cells is compared point by point only while the two
+/// are not yet joined. On a voxel-filtered cloud this takes a fraction of the
+/// per-point radius queries of the textbook flood fill.
 pub fn euclidean_clusters(
     points: &[Point3<f64>],
     tolerance: f64,
     min_size: usize,
     max_size: usize,
 ) -> Vec<Vec<Point3<f64>>> {
-    let idx = PointIndex::new(points);
-    let mut label = vec![false; points.len()];
-    let mut out = Vec::new();
-    let mut queue = VecDeque::new();
-    let mut nb = Vec::new();
-    for s in 0..points.len() {
-        if label[s] {
-            continue;
+    if points.is_empty() || !(tolerance.is_finite() && tolerance > 0.0) {
+        return Vec::new();
+    }
+    let h = tolerance / 3f64.sqrt();
+    let key = |p: &Point3<f64>| {
+        // saturating casts keep far-off (finite) points in the edge cells
+        (
+            (p.x / h).floor() as i64,
+            (p.y / h).floor() as i64,
+            (p.z / h).floor() as i64,
+        )
+    };
+    // cell of every point, and the points of every cell (contiguous in `order`)
+    let mut cell_of: FxMap<(i64, i64, i64), u32> = FxMap::default();
+    let mut keys = Vec::new();
+    let pc: Vec<u32> = points
+        .iter()
+        .map(|p| {
+            let k = key(p);
+            *cell_of.entry(k).or_insert_with(|| {
+                keys.push(k);
+                (keys.len() - 1) as u32
+            })
+        })
+        .collect();
+    let nc = keys.len();
+    let mut start = vec![0u32; nc + 1];
+    for &c in &pc {
+        start[c as usize + 1] += 1;
+    }
+    for i in 0..nc {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut order = vec![0u32; points.len()];
+    for (i, &c) in pc.iter().enumerate() {
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    let members = |c: usize| &order[start[c] as usize..start[c + 1] as usize];
+    let mut parent: Vec<u32> = (0..nc as u32).collect();
+    fn find(parent: &mut [u32], mut i: u32) -> u32 {
+        while parent[i as usize] != i {
+            let g = parent[parent[i as usize] as usize];
+            parent[i as usize] = g;
+            i = g;
         }
-        label[s] = true;
-        queue.push_back(s);
-        let mut members = Vec::new();
-        while let Some(i) = queue.pop_front() {
-            members.push(points[i]);
-            idx.within(&points[i], tolerance, &mut nb);
-            for &j in &nb {
-                if !label[j] {
-                    label[j] = true;
-                    queue.push_back(j);
+        i
+    }
+    let tol2 = tolerance * tolerance;
+    for c in 0..nc {
+        let (x, y, z) = keys[c];
+        // half of the 5×5×5 neighbourhood: each pair of cells is visited once
+        for dx in -2i64..=2 {
+            for dy in -2i64..=2 {
+                for dz in -2i64..=2 {
+                    if (dx, dy, dz) <= (0, 0, 0) {
+                        continue;
+                    }
+                    let Some(&n) = cell_of.get(&(
+                        x.saturating_add(dx),
+                        y.saturating_add(dy),
+                        z.saturating_add(dz),
+                    )) else {
+                        continue;
+                    };
+                    let (rc, rn) = (find(&mut parent, c as u32), find(&mut parent, n));
+                    if rc == rn {
+                        continue;
+                    }
+                    let near = members(c).iter().any(|&i| {
+                        let p = &points[i as usize];
+                        members(n as usize)
+                            .iter()
+                            .any(|&j| (points[j as usize] - p).norm_squared() <= tol2)
+                    });
+                    if near {
+                        // the smaller root wins: the result does not depend on visit order
+                        let (lo, hi) = (rc.min(rn), rc.max(rn));
+                        parent[hi as usize] = lo;
+                    }
                 }
             }
         }
-        if members.len() >= min_size && members.len() <= max_size {
-            out.push(members);
-        }
     }
-    out.sort_by_key(|c| std::cmp::Reverse(c.len()));
-    out
+    // components in the order of their first point, members in input order
+    let mut comp_of_root: FxMap<u32, usize> = FxMap::default();
+    let mut comps: Vec<Vec<Point3<f64>>> = Vec::new();
+    for (i, &c) in pc.iter().enumerate() {
+        let r = find(&mut parent, c);
+        let k = *comp_of_root.entry(r).or_insert_with(|| {
+            comps.push(Vec::new());
+            comps.len() - 1
+        });
+        comps[k].push(points[i]);
+    }
+    comps.retain(|c| c.len() >= min_size && c.len() <= max_size);
+    comps.sort_by_key(|c| std::cmp::Reverse(c.len()));
+    comps
 }
 
 fn check(opts: &CloudOptions) -> Result<()> {
@@ -549,6 +627,65 @@ mod tests {
         let rot = nalgebra::Rotation3::from_euler_angles(1.0, 0.3, -0.5);
         let cam = rot * Point3::new(0.6, -0.6, 0.7);
         (pts.iter().map(|p| rot * p).collect(), cam)
+    }
+
+    #[test]
+    fn grid_clusters_are_the_connected_components() {
+        // blobs, chains and strays at random; the components by brute force
+        for seed in 0..20u64 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            let tol = 0.01;
+            let mut pts = Vec::new();
+            for _ in 0..rng.random_range(1..6) {
+                let c = Vector3::new(
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(-0.3..0.3),
+                    rng.random_range(-0.3..0.3),
+                );
+                for _ in 0..rng.random_range(1..80) {
+                    let d = Vector3::new(
+                        rng.random_range(-0.03..0.03),
+                        rng.random_range(-0.03..0.03),
+                        rng.random_range(-0.03..0.03),
+                    );
+                    pts.push(Point3::from(c + d));
+                }
+            }
+            let n = pts.len();
+            let mut comp = vec![usize::MAX; n];
+            let mut sizes = Vec::new();
+            for s in 0..n {
+                if comp[s] != usize::MAX {
+                    continue;
+                }
+                let id = sizes.len();
+                comp[s] = id;
+                let mut stack = vec![s];
+                let mut size = 0;
+                while let Some(i) = stack.pop() {
+                    size += 1;
+                    for j in 0..n {
+                        if comp[j] == usize::MAX && (pts[j] - pts[i]).norm() <= tol {
+                            comp[j] = id;
+                            stack.push(j);
+                        }
+                    }
+                }
+                sizes.push(size);
+            }
+            let got = euclidean_clusters(&pts, tol, 1, usize::MAX);
+            assert_eq!(got.len(), sizes.len(), "seed {seed}");
+            assert_eq!(got.iter().map(Vec::len).sum::<usize>(), n);
+            for c in &got {
+                // every cluster is exactly one brute-force component
+                let id = comp[pts.iter().position(|p| p == &c[0]).unwrap()];
+                assert_eq!(c.len(), sizes[id], "seed {seed}");
+                for p in c {
+                    assert_eq!(comp[pts.iter().position(|q| q == p).unwrap()], id);
+                }
+            }
+            assert!(got.windows(2).all(|w| w[0].len() >= w[1].len()));
+        }
     }
 
     #[test]

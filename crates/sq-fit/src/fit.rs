@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::plane::Plane;
-use crate::superquadric::{Superquadric, EPS_MAX, EPS_MIN};
+use crate::superquadric::{LnF, Superquadric, EPS_MAX, EPS_MIN};
 
 type Vec11 = SVector<f64, 11>;
 type Mat11 = SMatrix<f64, 11, 11>;
@@ -242,22 +242,14 @@ impl Eval {
         const TINY: f64 = 1e-10;
         let q = self.rt * (p.coords - self.t);
         let (e1, e2) = (self.e1, self.e2);
-        let ax = (q.x.abs() * self.inv_s.x).max(TINY);
-        let ay = (q.y.abs() * self.inv_s.y).max(TINY);
-        let az = (q.z.abs() * self.inv_s.z).max(TINY);
-        let (lx, ly, lz) = (ax.ln(), ay.ln(), az.ln());
-        let lu = 2.0 / e2 * lx;
-        let lv = 2.0 / e2 * ly;
-        let lw = 2.0 / e1 * lz;
-        let m = lu.max(lv);
-        let ls = m + ((lu - m).exp() + (lv - m).exp()).ln();
-        let lg = e2 / e1 * ls;
-        let m2 = lg.max(lw);
-        let lf = m2 + ((lg - m2).exp() + (lw - m2).exp()).ln();
+        let l = LnF::new(&q, &self.inv_s, e1, e2, TINY);
+        let (lx, ly, lf, ls, lg, lw) = (l.lx, l.ly, l.lf, l.ls, l.lg, l.lw);
+        let (ax, ay, az) = (l.ax, l.ay, l.az);
         let qn = q.norm();
+        let mut h = 0.0;
         let (r, dr_dlf, dr_de1_explicit, dr_dlnabc) = match self.cost {
             Cost::Radial => {
-                let h = (-0.5 * e1 * lf).exp();
+                h = (-0.5 * e1 * lf).exp();
                 (qn * (1.0 - h), qn * 0.5 * e1 * h, qn * 0.5 * lf * h, 0.0)
             }
             Cost::SolinaBajcsy => {
@@ -272,10 +264,7 @@ impl Eval {
             }
         };
         if let Some(j) = jac {
-            let wg = (lg - lf).exp();
-            let ww = (lw - lf).exp();
-            let su = (lu - ls).exp();
-            let sv = (lv - ls).exp();
+            let (wg, ww, su, sv) = (l.wg, l.ww, l.su, l.sv);
             let k1 = 2.0 / e1;
             let sgn = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
             // ∂lnF/∂q
@@ -286,7 +275,7 @@ impl Eval {
             );
             let mut dq = gq * dr_dlf;
             if self.cost == Cost::Radial && qn > 0.0 {
-                dq += q * ((1.0 - (-0.5 * e1 * lf).exp()) / qn);
+                dq += q * ((1.0 - h) / qn);
             }
             let dlf_la = -wg * su * k1;
             let dlf_lb = -wg * sv * k1;
@@ -334,6 +323,35 @@ fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
 fn table_gap(s: &State, plane: &Plane) -> f64 {
     let sq = s.sq();
     -sq.support(&-plane.normal) - plane.offset
+}
+
+/// [`table_gap`] and its gradient w.r.t. the step parameters. The support value is
+/// a maximum over the surface, so (envelope theorem) its derivative w.r.t. pose and
+/// sizes is that of the support point held fixed; only the exponents, which move the
+/// point along the surface, take finite differences.
+fn table_gap_grad(s: &State, plane: &Plane) -> (f64, Vec11) {
+    let sq = s.sq();
+    let d = -plane.normal.into_inner();
+    let m = s.rot.inverse_transform_vector(&d);
+    let p = sq.local_support_point(&m).coords;
+    let gap = -(d.dot(&s.t) + m.dot(&p)) - plane.offset;
+    let rot = p.cross(&m);
+    let mut j = Vec11::zeros();
+    for i in 0..3 {
+        j[i] = -m[i];
+        j[3 + i] = -rot[i];
+        j[6 + i] = -m[i] * p[i];
+    }
+    let h = 1e-6;
+    for k in 0..2 {
+        let mut d = Vec11::zeros();
+        d[9 + k] = h;
+        let sp = s.step(&d, f64::MIN, f64::MAX);
+        d[9 + k] = -h;
+        let sm = s.step(&d, f64::MIN, f64::MAX);
+        j[9 + k] = (table_gap(&sp, plane) - table_gap(&sm, plane)) / (2.0 * h);
+    }
+    (gap, j)
 }
 
 struct Problem<'a> {
@@ -402,18 +420,8 @@ impl Problem<'_> {
             }
             if let Some(pl) = &self.opts.table {
                 let wt = self.table_weight();
-                let r0 = table_gap(&s, pl);
+                let (r0, jt) = table_gap_grad(&s, pl);
                 c0 += 0.5 * wt * r0 * r0;
-                let mut jt = Vec11::zeros();
-                for i in 0..11 {
-                    let mut d = Vec11::zeros();
-                    let hstep = 1e-6;
-                    d[i] = hstep;
-                    let sp = s.step(&d, f64::MIN, f64::MAX);
-                    d[i] = -hstep;
-                    let sm = s.step(&d, f64::MIN, f64::MAX);
-                    jt[i] = (table_gap(&sp, pl) - table_gap(&sm, pl)) / (2.0 * hstep);
-                }
                 h.syger(wt, &jt, &jt, 1.0);
                 g.axpy(wt * r0, &jt, 1.0);
             }
@@ -812,6 +820,38 @@ mod tests {
             eps,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn table_gap_gradient_matches_finite_differences() {
+        let plane = Plane {
+            normal: nalgebra::Unit::new_normalize(Vector3::new(0.1, -0.2, 1.0)),
+            offset: 0.3,
+        };
+        for e in [[0.3, 0.3], [1.0, 1.0], [1.6, 0.5]] {
+            let s = State {
+                rot: UnitQuaternion::from_euler_angles(0.5, -0.4, 0.9),
+                t: Vector3::new(0.01, 0.02, 0.5),
+                ln_s: Vector3::new(0.04f64.ln(), 0.03f64.ln(), 0.06f64.ln()),
+                e,
+            };
+            let (g, j) = table_gap_grad(&s, &plane);
+            assert!((g - table_gap(&s, &plane)).abs() < 1e-12);
+            for i in 0..11 {
+                let h = 1e-6;
+                let mut d = Vec11::zeros();
+                d[i] = h;
+                let sp = s.step(&d, f64::MIN, f64::MAX);
+                d[i] = -h;
+                let sm = s.step(&d, f64::MIN, f64::MAX);
+                let fd = (table_gap(&sp, &plane) - table_gap(&sm, &plane)) / (2.0 * h);
+                assert!(
+                    (fd - j[i]).abs() < 1e-5,
+                    "eps {e:?} param {i}: {fd} vs {}",
+                    j[i]
+                );
+            }
+        }
     }
 
     #[test]

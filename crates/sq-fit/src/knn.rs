@@ -52,20 +52,4 @@ impl PointIndex {
                 .map(|r| r.distance),
         );
     }
-
-    /// Indices of all points within `radius` (unsorted), appended to `out`.
-    pub(crate) fn within(&self, p: &Point3<f64>, radius: f64, out: &mut Vec<usize>) {
-        out.clear();
-        let Some(t) = self.tree.as_ref() else {
-            return;
-        };
-        out.extend(
-            t.query(&arr(p))
-                .within::<SquaredEuclidean<f64>>(radius * radius)
-                .unsorted()
-                .execute()
-                .into_iter()
-                .map(|r| r.item as usize),
-        );
-    }
 }

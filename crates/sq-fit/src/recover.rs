@@ -122,12 +122,28 @@ pub fn recover(
     let penalty = |sq: &crate::Superquadric| view.as_ref().map_or(0.0, |v| v.violation(sq));
     let pen: Option<&(dyn Fn(&crate::Superquadric) -> f64 + Sync)> =
         if view.is_some() { Some(&penalty) } else { None };
-    let mut f = fit_ranked(&fitted, &fopts, pen)?;
+    let both = sym_plane.is_some() && view.is_some();
+    // the completion is a guess: with a view check, the fit of the observed points
+    // alone competes with it (on two threads when the fit may use the pool)
+    let (f, plain) = match (both, fopts.parallel) {
+        (true, true) => {
+            let (a, b) = rayon::join(
+                || fit_ranked(&fitted, &fopts, pen),
+                || fit_ranked(&object, &fopts, pen),
+            );
+            (a?, Some(b?))
+        }
+        (true, false) => (
+            fit_ranked(&fitted, &fopts, pen)?,
+            Some(fit_ranked(&object, &fopts, pen)?),
+        ),
+        (false, _) => (fit_ranked(&fitted, &fopts, pen)?, None),
+    };
+    let mut f = f;
     let mut fitted = fitted;
     let mut sym_plane = sym_plane;
-    if sym_plane.is_some() && view.is_some() {
-        // the completion is a guess: keep it only if it explains the view better
-        let plain = fit_ranked(&object, &fopts, pen)?;
+    if let Some(plain) = plain {
+        // keep the completion only if it explains the view better
         let tau2 = fopts.inlier_distance.powi(2);
         let rank = |sq: &crate::Superquadric| {
             let trunc = object

@@ -36,6 +36,81 @@ pub(crate) fn spow(x: f64, e: f64) -> f64 {
     }
 }
 
+/// `ln a + ln b` by log-sum-exp `ln(e^a + e^b)`, with the shares `e^a/(e^a+e^b)` and
+/// `e^b/(e^a+e^b)`: one `exp` and one `ln` where the textbook form takes three.
+#[inline(always)]
+fn lse2(a: f64, b: f64) -> (f64, f64, f64) {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    let t = (lo - hi).exp();
+    let inv = 1.0 / (1.0 + t);
+    // ln(1 + t) with t ∈ (0, 1]: `ln` is exact enough here and far cheaper than `ln_1p`
+    let l = hi + (1.0 + t).ln();
+    if a >= b {
+        (l, inv, t * inv)
+    } else {
+        (l, t * inv, inv)
+    }
+}
+
+/// `ln F` of an object-frame point with the intermediate terms its derivatives need.
+///
+/// `F = (u + v)^(ε2/ε1) + w` with `u = |x/a|^(2/ε2)`, … is evaluated in log space so
+/// that thin exponents (ε = 0.1 raises to the 20th power) neither overflow nor
+/// underflow; eight transcendental calls in all, the cost that dominates the fit.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LnF {
+    /// `ln F`.
+    pub lf: f64,
+    /// `ln |x/a|`, `ln |y/b|` (floored).
+    pub lx: f64,
+    pub ly: f64,
+    /// `ln(u + v)`.
+    pub ls: f64,
+    /// `ε2/ε1 · ln(u + v)` and `ln w`.
+    pub lg: f64,
+    pub lw: f64,
+    /// `u/(u+v)`, `v/(u+v)`.
+    pub su: f64,
+    pub sv: f64,
+    /// `(u+v)^(ε2/ε1)/F`, `w/F`.
+    pub wg: f64,
+    pub ww: f64,
+    /// `|x/a|`, `|y/b|`, `|z/c|`, floored at the `tiny` given.
+    pub ax: f64,
+    pub ay: f64,
+    pub az: f64,
+}
+
+impl LnF {
+    #[inline(always)]
+    pub(crate) fn new(q: &Vector3<f64>, inv_s: &Vector3<f64>, e1: f64, e2: f64, tiny: f64) -> Self {
+        let ax = (q.x.abs() * inv_s.x).max(tiny);
+        let ay = (q.y.abs() * inv_s.y).max(tiny);
+        let az = (q.z.abs() * inv_s.z).max(tiny);
+        let (lx, ly, lz) = (ax.ln(), ay.ln(), az.ln());
+        let k2 = 2.0 / e2;
+        let (ls, su, sv) = lse2(k2 * lx, k2 * ly);
+        let lg = e2 / e1 * ls;
+        let lw = 2.0 / e1 * lz;
+        let (lf, wg, ww) = lse2(lg, lw);
+        Self {
+            lf,
+            lx,
+            ly,
+            ls,
+            lg,
+            lw,
+            su,
+            sv,
+            wg,
+            ww,
+            ax,
+            ay,
+            az,
+        }
+    }
+}
+
 impl Superquadric {
     /// A validated superquadric.
     ///
@@ -99,30 +174,33 @@ impl Superquadric {
     /// Gradient of `ln F` at an object-frame point (parallel to the outward normal
     /// there); computed in log space, so it is finite far from and close to the centre.
     pub fn grad_ln_inside_outside_local(&self, q: &Point3<f64>) -> Vector3<f64> {
-        const TINY: f64 = 1e-12;
         let [e1, e2] = self.epsilon;
-        let ax = (q.x / self.scale.x).abs().max(TINY);
-        let ay = (q.y / self.scale.y).abs().max(TINY);
-        let az = (q.z / self.scale.z).abs().max(TINY);
-        let lu = 2.0 / e2 * ax.ln();
-        let lv = 2.0 / e2 * ay.ln();
-        let lw = 2.0 / e1 * az.ln();
-        let m = lu.max(lv);
-        let ls = m + ((lu - m).exp() + (lv - m).exp()).ln();
-        let lg = e2 / e1 * ls;
-        let m2 = lg.max(lw);
-        let lf = m2 + ((lg - m2).exp() + (lw - m2).exp()).ln();
-        let wg = (lg - lf).exp();
-        let ww = (lw - lf).exp();
-        let su = (lu - ls).exp();
-        let sv = (lv - ls).exp();
+        let l = LnF::new(&q.coords, &self.scale.map(|v| 1.0 / v), e1, e2, 1e-12);
         let k1 = 2.0 / e1;
         let sg = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
         Vector3::new(
-            wg * su * k1 / (ax * self.scale.x) * sg(q.x),
-            wg * sv * k1 / (ay * self.scale.y) * sg(q.y),
-            ww * k1 / (az * self.scale.z) * sg(q.z),
+            l.wg * l.su * k1 / (l.ax * self.scale.x) * sg(q.x),
+            l.wg * l.sv * k1 / (l.ay * self.scale.y) * sg(q.y),
+            l.ww * k1 / (l.az * self.scale.z) * sg(q.z),
         )
+    }
+
+    /// Where the ray from the centre through the object-frame point `d` meets the
+    /// surface, and the outward normal direction there (unnormalised).
+    ///
+    /// One log-space evaluation serves both: `F(λx) = λ^(2/ε1)·F(x)`, so the
+    /// surface point is `d·F(d)^(−ε1/2)` and `∇ln F` along the ray only shrinks.
+    pub(crate) fn ray_point_and_normal(&self, d: &Vector3<f64>) -> (Point3<f64>, Vector3<f64>) {
+        let [e1, e2] = self.epsilon;
+        let l = LnF::new(d, &self.scale.map(|v| 1.0 / v), e1, e2, 1e-12);
+        let k1 = 2.0 / e1;
+        let sg = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
+        let n = Vector3::new(
+            l.wg * l.su * k1 / (l.ax * self.scale.x) * sg(d.x),
+            l.wg * l.sv * k1 / (l.ay * self.scale.y) * sg(d.y),
+            l.ww * k1 / (l.az * self.scale.z) * sg(d.z),
+        );
+        (Point3::from(d * (-0.5 * e1 * l.lf).exp()), n)
     }
 
     /// Inside–outside function `F` of a world point: 1 on the surface, < 1 inside.
@@ -141,8 +219,9 @@ impl Superquadric {
         if r == 0.0 {
             return -self.scale.min();
         }
-        let f = self.inside_outside_local(&q);
-        r * (1.0 - f.powf(-self.epsilon[0] / 2.0))
+        let [e1, e2] = self.epsilon;
+        let l = LnF::new(&q.coords, &self.scale.map(|v| 1.0 / v), e1, e2, 1e-300);
+        r * (1.0 - (-0.5 * e1 * l.lf).exp())
     }
 
     /// Object-frame surface point at latitude `eta` ∈ [−π/2, π/2] and longitude `omega`.

@@ -342,6 +342,27 @@ pub struct ViewCheck {
     img: Option<RangeImage>,
     tol: f64,
     camera: Point3<f64>,
+    /// Unit directions of the surface probes of [`ViewCheck::violation`].
+    dirs: Vec<Vector3<f64>>,
+}
+
+/// A UV-sphere grid of directions, projected radially onto each shape (cheap; the
+/// share is what matters, not equal spacing).
+fn probe_directions() -> Vec<Vector3<f64>> {
+    const N: usize = 14;
+    let mut v = Vec::with_capacity((N + 1) * 2 * N);
+    for i in 0..=N {
+        let th = std::f64::consts::PI * (i as f64 + 0.5) / (N as f64 + 1.0);
+        for j in 0..2 * N {
+            let ph = std::f64::consts::PI * j as f64 / N as f64;
+            v.push(Vector3::new(
+                th.sin() * ph.cos(),
+                th.sin() * ph.sin(),
+                th.cos(),
+            ));
+        }
+    }
+    v
 }
 
 impl ViewCheck {
@@ -351,6 +372,7 @@ impl ViewCheck {
             img: RangeImage::new(observed, camera, opts),
             tol: opts.depth_tolerance,
             camera,
+            dirs: probe_directions(),
         }
     }
 
@@ -368,28 +390,17 @@ impl ViewCheck {
         if self.img.is_none() {
             return 1.0;
         }
-        // a scaled UV-sphere grid projected radially onto the surface (cheap; the
-        // share is what matters, not equal spacing)
-        const N: usize = 14;
         let mut seen = 0usize;
         let mut bad = 0usize;
         let cam_local = sq.to_local(&self.camera);
-        for i in 0..=N {
-            let th = std::f64::consts::PI * (i as f64 + 0.5) / (N as f64 + 1.0);
-            for j in 0..2 * N {
-                let ph = std::f64::consts::PI * j as f64 / N as f64;
-                let d = Vector3::new(th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos())
-                    .component_mul(&sq.scale);
-                let f = sq.inside_outside_local(&Point3::from(d));
-                let q = Point3::from(d * f.powf(-sq.epsilon[0] / 2.0));
-                let n = sq.grad_ln_inside_outside_local(&q);
-                if n.dot(&(cam_local - q)) <= 0.0 {
-                    continue;
-                }
-                seen += 1;
-                if self.violates(&(sq.pose * q)) {
-                    bad += 1;
-                }
+        for u in &self.dirs {
+            let (q, n) = sq.ray_point_and_normal(&u.component_mul(&sq.scale));
+            if n.dot(&(cam_local - q)) <= 0.0 {
+                continue;
+            }
+            seen += 1;
+            if self.violates(&(sq.pose * q)) {
+                bad += 1;
             }
         }
         if seen == 0 {

@@ -170,13 +170,10 @@ fn fit_cli_drops_non_finite_points_and_says_how_many() {
     assert!(v["object_points"].as_u64().unwrap() as usize <= good);
 }
 
-/// A cloud of only a table (a noisy plane, nothing on it) is not rejected: the
-/// plane is not taken as a table with nothing on it, so the whole plane is
-/// clustered and fitted as a flat object. Documented as a gap in
-/// docs/robustness.md; this test pins that it at least ends cleanly and says
-/// there is no table.
+/// A cloud of only a table (a noisy plane, nothing on it) is rejected up front,
+/// wherever the camera is, and with `--no-table` too (then the one cluster is flat).
 #[test]
-fn fit_cli_on_a_table_only_cloud_ends_cleanly() {
+fn fit_cli_rejects_a_table_only_cloud() {
     let d = tmpdir("table");
     let mut rng = StdRng::seed_from_u64(1);
     let pts: Vec<_> = (0..5000)
@@ -188,14 +185,20 @@ fn fit_cli_on_a_table_only_cloud_ends_cleanly() {
             )
         })
         .collect();
-    let r = fit_json(&npy_file(&d, "table.npy", &pts));
-    assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
-    if r.code == 0 {
-        let v: serde_json::Value = serde_json::from_str(r.stdout.trim()).unwrap();
-        assert!(v["table"].is_null(), "{v}");
-    } else {
-        assert_clean_failure(&r, "table only", &[]);
+    let f = npy_file(&d, "table.npy", &pts);
+    let only = ["the cloud holds only a plane (the table): no object stands on it"];
+    assert_clean_failure(&fit_json(&f), "table only", &only);
+    let path = f.to_str().unwrap();
+    for cam in ["0,0,1.5", "1.5,0.2,0.9", "0,0,0"] {
+        let r = cli(&["fit", path, "--camera", cam, "--json"]);
+        assert_clean_failure(&r, &format!("table only, camera {cam}"), &only);
     }
+    let r = cli(&["fit", path, "--no-table", "--json"]);
+    assert_clean_failure(
+        &r,
+        "table only, --no-table",
+        &["the object cluster is flat", "a table with nothing on it"],
+    );
 }
 
 /// The demo recording with everything above the table top removed, and other
@@ -235,10 +238,10 @@ fn plan_cli_on_degenerate_clouds_is_a_clear_error() {
             "--json",
         ])
     };
-    let line = assert_clean_failure(&plan("table_only.npy", &table), "table only", &[]);
-    assert!(
-        line.contains("fit:") || line.contains("planning:"),
-        "{line}"
+    assert_clean_failure(
+        &plan("table_only.npy", &table),
+        "table only",
+        &["fit: the cloud holds only a plane (the table): no object stands on it"],
     );
     assert_clean_failure(
         &plan("empty.npy", &[]),

@@ -126,6 +126,29 @@ def test_degenerate_cloud_raises_fit_error() -> None:
         goalgrasp.fit_superquadric(plane, table=False, mirror=False)
 
 
+def test_table_only_clouds_raise_fit_error() -> None:
+    # a 0.6 m square of table with 2 mm sensor noise and nothing on it
+    rng = np.random.default_rng(1)
+    table = np.column_stack([rng.uniform(-0.3, 0.3, (5000, 2)), 0.7 + rng.uniform(-0.002, 0.002, 5000)])
+    only = r"the cloud holds only a plane \(the table\): no object stands on it"
+    with pytest.raises(goalgrasp.FitError, match=only):
+        goalgrasp.fit_superquadric(table)
+    with pytest.raises(goalgrasp.FitError, match=only):
+        goalgrasp.fit_superquadric(table, camera=[1.5, 0.2, 0.9])
+    with pytest.raises(goalgrasp.FitError, match="the object cluster is flat"):
+        goalgrasp.fit_superquadric(table, table=False, mirror=False)
+    # the real table of PCL's mug scene, cropped to 1.5 m, the mug cut away
+    cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
+    fit = goalgrasp.fit_superquadric(cloud)
+    assert fit.table is not None
+    normal, offset = fit.table
+    finite = cloud[np.isfinite(cloud).all(axis=1)]
+    near = finite[(np.linalg.norm(finite, axis=1) <= 1.5) & (finite @ normal - offset < 0.008)]
+    assert len(near) > 50_000
+    with pytest.raises(goalgrasp.FitError, match=only):
+        goalgrasp.fit_superquadric(near)
+
+
 def test_bad_camera_raises_fit_error() -> None:
     with pytest.raises(goalgrasp.FitError, match="camera"):
         goalgrasp.fit_superquadric(np.zeros((10, 3)), camera=[0, 0])

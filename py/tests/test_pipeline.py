@@ -119,3 +119,15 @@ def test_bad_plan_input() -> None:
         pipe.plan(np.full((100, 3), np.nan))
     with pytest.raises(goalgrasp.SceneError, match="unknown strategy"):
         pipe.plan(goalgrasp.demo_cloud(), strategy="best")
+
+
+def test_table_only_cloud_raises_fit_error() -> None:
+    # the demo recording with everything above the table top (0.75 m) cut away
+    scene = goalgrasp.Scene.demo()
+    cloud = goalgrasp.demo_cloud()
+    cam = scene.camera_pose
+    world_z = cloud @ cam[2, :3] + cam[2, 3]
+    table = cloud[world_z < 0.755]
+    assert 1000 < len(table) < len(cloud)
+    with pytest.raises(goalgrasp.FitError, match=r"only a plane \(the table\): no object stands on it"):
+        goalgrasp.Pipeline(scene).plan(table)

@@ -485,9 +485,15 @@ fn check(opts: &CloudOptions) -> Result<()> {
 /// points stand above it on the camera side (a face of a lone object has its
 /// other faces behind it).
 ///
+/// A plane that forms a cluster, with nothing above it and next to nothing behind
+/// it (clusters of under 5 % of its points; a lone object's face has its other
+/// faces there), is a bare table: [`Error::OnlyPlane`] (exactly coplanar points give
+/// [`Error::DegenerateCloud`] instead).
+///
 /// # Errors
 /// [`Error::EmptyCloud`], [`Error::AllNonFinite`], [`Error::InvalidParameter`] for
-/// bad options or a non-finite camera, [`Error::NoCluster`] if no cluster is left.
+/// bad options or a non-finite camera, [`Error::OnlyPlane`] for a cloud of only the
+/// table, [`Error::NoCluster`] if no cluster is left.
 pub fn segment(
     points: &[Point3<f64>],
     camera: Point3<f64>,
@@ -564,6 +570,34 @@ pub fn segment(
             } else {
                 cl
             };
+            if !carries {
+                // nothing stands on the plane; a lone object's face has its other
+                // faces behind it, a bare table has nothing off the plane at all
+                let behind: Vec<Point3<f64>> = down
+                    .iter()
+                    .filter(|p| {
+                        let h = pl.signed_distance(p);
+                        h < -opts.min_height && h >= -opts.max_height
+                    })
+                    .copied()
+                    .collect();
+                let on: Vec<Point3<f64>> = down
+                    .iter()
+                    .filter(|p| pl.signed_distance(p).abs() <= opts.plane_distance)
+                    .copied()
+                    .collect();
+                // (a real table's edge may show a little below it; too few or too
+                // sparse points on the plane are no table)
+                let behind_n: usize = cluster(&behind).0.iter().map(Vec::len).sum();
+                if behind_n * 20 < on.len() && !cluster(&on).0.is_empty() {
+                    // exactly coplanar (or collinear) points keep their own error
+                    crate::fit::principal_axes(&down)?;
+                    return Err(Error::OnlyPlane {
+                        on_plane: cnt,
+                        points: down.len(),
+                    });
+                }
+            }
             if carries || opts.known_table.is_some() {
                 table = Some(pl);
                 table_inliers = cnt;
@@ -737,12 +771,26 @@ mod tests {
             segment(&nan, Point3::origin(), &o).unwrap_err(),
             Error::AllNonFinite { count: 10 }
         );
-        // a bare plane: the plane is found but nothing stands on it
+        // a bare plane: the plane is found but nothing stands on it, so it is no
+        // table to put an object on; exactly coplanar points are degenerate, a
+        // noisy plane is a bare table
         let flat: Vec<_> = (0..2500)
             .map(|i| Point3::new((i % 50) as f64 * 0.01, (i / 50) as f64 * 0.01, 0.0))
             .collect();
-        let s = segment(&flat, Point3::new(0.2, 0.2, 1.0), &o).unwrap();
-        assert!(s.table.is_none(), "no object on it, so not a table");
+        assert_eq!(
+            segment(&flat, Point3::new(0.2, 0.2, 1.0), &o).unwrap_err(),
+            Error::DegenerateCloud { rank: 2 }
+        );
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let noisy: Vec<_> = flat
+            .iter()
+            .map(|p| p + Vector3::z() * rng.random_range(-0.002..0.002))
+            .collect();
+        let e = segment(&noisy, Point3::new(0.2, 0.2, 1.0), &o).unwrap_err();
+        assert!(
+            matches!(e, Error::OnlyPlane { on_plane, points } if on_plane == points),
+            "{e:?}"
+        );
         let sparse: Vec<_> = (0..20).map(|i| Point3::new(i as f64, 0.0, 0.0)).collect();
         assert_eq!(
             segment(&sparse, Point3::origin(), &o).unwrap_err(),

@@ -30,6 +30,28 @@ pub enum Error {
     /// RANSAC found no supporting plane with objects on it.
     #[error("no table plane found")]
     NoPlane,
+    /// The cloud is a plane (a table) and nothing else: nothing stands on it and
+    /// nothing lies behind it (as a lone object's other faces would).
+    #[error(
+        "the cloud holds only a plane (the table): no object stands on it ({on_plane} of {points} points lie on the plane)"
+    )]
+    OnlyPlane {
+        /// Points (after downsampling) within the plane distance of the plane.
+        on_plane: usize,
+        /// Points after downsampling.
+        points: usize,
+    },
+    /// Without a table, the object cluster is flat: a bare table or a single face
+    /// seen head-on, not a solid to fit.
+    #[error(
+        "the object cluster is flat: its {points} points lie within {rms_mm:.1} mm (RMS) of a plane (a table with nothing on it?)"
+    )]
+    FlatCluster {
+        /// Points of the cluster.
+        points: usize,
+        /// RMS distance to the cluster's least-squares plane (mm).
+        rms_mm: f64,
+    },
     /// Nothing is left once the table and small clusters are removed.
     #[error("no object cluster left after segmentation")]
     NoCluster,

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit_ranked, Fit, FitOptions};
+use crate::fit::{fit_ranked, principal_axes, Fit, FitOptions};
 use crate::plane::Plane;
 use crate::symmetry::{complete, SymmetryOptions, ViewCheck};
 
@@ -82,13 +82,30 @@ pub struct Recovery {
     pub timings: Timings,
 }
 
+/// [`Error::FlatCluster`] if `points` lie flat on a plane: their RMS distance to
+/// their least-squares plane is within half of `plane_distance` (the table's
+/// thickness: sensor noise) and under 5 % of their narrower in-plane spread.
+fn flat_cluster(points: &[Point3<f64>], plane_distance: f64) -> Result<Option<Error>> {
+    let (_, _, vals) = principal_axes(points)?;
+    let rms = vals[2].max(0.0).sqrt();
+    if !(rms <= 0.5 * plane_distance && rms <= 0.05 * vals[1].max(0.0).sqrt()) {
+        return Ok(None);
+    }
+    Ok(Some(Error::FlatCluster {
+        points: points.len(),
+        rms_mm: rms * 1e3,
+    }))
+}
+
 /// Recovers the superquadric of one object from one depth view.
 ///
 /// `points` are in any frame; `camera` is the sensor's optical centre in that frame.
 ///
 /// # Errors
 /// Those of [`segment`] and [`fit`]: [`Error::EmptyCloud`], [`Error::AllNonFinite`],
-/// [`Error::NoCluster`], [`Error::TooFewPoints`], [`Error::DegenerateCloud`], …
+/// [`Error::OnlyPlane`], [`Error::NoCluster`], [`Error::TooFewPoints`],
+/// [`Error::DegenerateCloud`], …; without a table, [`Error::FlatCluster`] if the
+/// object's points lie flat on a plane.
 pub fn recover(
     points: &[Point3<f64>],
     camera: Point3<f64>,
@@ -104,6 +121,12 @@ pub fn recover(
     seg.clusters.sort_by_key(|c| std::cmp::Reverse(c.len()));
     let t1 = Instant::now();
     let table = seg.table.filter(|_| opts.use_table);
+    if table.is_none() {
+        // without a table to rest on, a flat cluster is no solid (a bare table)
+        if let Some(e) = flat_cluster(&object, opts.cloud.plane_distance)? {
+            return Err(e);
+        }
+    }
     let (fitted, sym_plane, sym_score) = match (&table, opts.mirror) {
         (Some(tb), true) => {
             let c = complete(&object, tb, camera, &opts.symmetry);

@@ -135,3 +135,50 @@ fn mug_table_scene_finds_table_and_mug() {
     );
     assert!(r.table.is_some());
 }
+
+/// The table of PCL's mug scene with the mug (everything above the table) cut
+/// away: a real table with nothing on it is rejected, not fitted.
+#[test]
+fn the_real_table_alone_is_rejected() {
+    let pcd = common::read_pcd(&common::data(
+        "clouds/pcd/table_scene_mug_stereo_textured.pcd",
+    ))
+    .unwrap();
+    let copts = CloudOptions {
+        max_distance: 1.5,
+        ..CloudOptions::default()
+    };
+    let seg = segment(&pcd.points, Point3::origin(), &copts).unwrap();
+    let table = seg.table.expect("table plane");
+    let near: Vec<Point3<f64>> = pcd
+        .points
+        .iter()
+        .filter(|p| p.coords.norm() <= 1.5 && table.signed_distance(p) < 0.008)
+        .copied()
+        .collect();
+    println!("table part: {} points", near.len());
+    assert!(near.len() > 50_000, "{}", near.len());
+    let ropts = RecoverOptions {
+        cloud: copts,
+        ..RecoverOptions::default()
+    };
+    let e = recover(&near, Point3::origin(), &ropts).unwrap_err();
+    println!("{e}");
+    assert!(
+        matches!(e, sq_fit::Error::OnlyPlane { .. }),
+        "the bare real table: {e:?}"
+    );
+    // without the table search, the same points are a flat cluster
+    let e = recover(
+        &near,
+        Point3::origin(),
+        &RecoverOptions {
+            use_table: false,
+            mirror: false,
+            ..ropts.clone()
+        },
+    )
+    .unwrap_err();
+    println!("{e}");
+    assert!(matches!(e, sq_fit::Error::FlatCluster { .. }), "{e:?}");
+}

@@ -199,7 +199,9 @@ impl Pipeline {
     /// Runs the whole method on a cloud in the scene's cloud frame.
     ///
     /// # Errors
-    /// [`Error::Fit`] if no object can be recovered, [`Error::Planning`] if no
+    /// [`Error::Fit`] if no object can be recovered, [`Error::Planning`] if the
+    /// object at its goal would be inside an obstacle or the table
+    /// ([`Scene::goal_collision`], checked before any grasp is generated) or if no
     /// grasp of any arm plans (the message has the rejection counts and the
     /// planner's reasons).
     pub fn plan_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Plan, Error> {
@@ -236,6 +238,12 @@ impl Pipeline {
         let geometry = Geometry::Convex {
             points: local.hull_points(12),
         };
+        // The object must fit at its goal: say so before any grasp is generated.
+        if let Some(w) = self.worlds.first() {
+            if let Some(why) = self.scene.goal_collision(w, &geometry, &object_goal)? {
+                return Err(Error::Planning(why));
+            }
+        }
         // Clutter: other clusters on the table, as convex hulls.
         let mut clutter = Vec::new();
         let mut worlds = self.worlds.clone();

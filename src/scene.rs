@@ -10,8 +10,15 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
-use crate::kinematics::{Geometry, Model, Obstacle, PackageRoots, RobotDescription};
+use crate::kinematics::{
+    CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
+};
 use crate::Error;
+
+/// How far the object at its goal may sink into the table (m) before
+/// [`Scene::goal_collision`] calls it inside the table: the fit's error at the
+/// resting contact.
+pub const GOAL_TABLE_SLACK: f64 = 0.01;
 
 /// A pose written as `xyz` (m) and `rpy` (rad, URDF convention).
 #[derive(Clone, Debug, Default, Deserialize, PartialEq)]
@@ -429,6 +436,50 @@ impl Scene {
             .chain(&self.spec.obstacles)
             .map(BoxSpec::obstacle)
             .collect()
+    }
+
+    /// Why the object cannot be at its goal: the obstacle (or the table) that a
+    /// body of `geometry` (the object, in its own frame) at `goal` (world frame)
+    /// would be inside of, as a message; `None` if the goal is free. `world`
+    /// holds the scene's obstacles (any arm's collision world). The object rests
+    /// on the table, so the table is checked with the object raised by
+    /// [`GOAL_TABLE_SLACK`] (fit noise may sink it that far).
+    ///
+    /// # Errors
+    /// [`Error::Kinematics`] for a bad geometry or pose.
+    pub fn goal_collision(
+        &self,
+        world: &CollisionWorld,
+        geometry: &Geometry,
+        goal: &Isometry3<f64>,
+    ) -> Result<Option<String>, Error> {
+        let table = self.spec.table.as_ref().map(|t| t.name.as_str());
+        let where_ = |what: &str| {
+            let t = goal.translation.vector;
+            format!(
+                "the object at its goal ({:.3}, {:.3}, {:.3}) would be inside {what}: move the goal or the obstacle",
+                t.x, t.y, t.z
+            )
+        };
+        let ignore: Vec<&str> = table.into_iter().collect();
+        if let Some(hit) = world.shape_hits_obstacle(geometry, goal, &ignore)? {
+            return Ok(Some(where_(&format!("obstacle `{hit}`"))));
+        }
+        if let Some(t) = table {
+            let others: Vec<&str> = world
+                .obstacle_names()
+                .into_iter()
+                .filter(|n| *n != t)
+                .collect();
+            let raised = Translation3::new(0.0, 0.0, GOAL_TABLE_SLACK + world.margin()) * goal;
+            if world
+                .shape_hits_obstacle(geometry, &raised, &others)?
+                .is_some()
+            {
+                return Ok(Some(where_(&format!("the table `{t}`"))));
+            }
+        }
+        Ok(None)
     }
 
     /// The camera's optical frame in the world.

@@ -596,6 +596,12 @@ fn plan_cli_goal_in_collision_or_out_of_reach_is_a_clear_error() {
     let line = assert_clean_failure(&plan_json(&f), "goal in collision", &["planning"]);
     assert!(line.contains("blocker") || line.contains("goal"), "{line}");
     assert!(t.elapsed() < Duration::from_secs(120));
+    // ... and it is said up front, naming the obstacle, before any grasp is made
+    assert!(
+        line.contains("the object at its goal") && line.contains("inside obstacle `blocker`"),
+        "{line}"
+    );
+    assert!(!line.contains("candidates"), "{line}");
     // A goal 3 m away.
     let far = demo_scene_text().replace(
         "goal = { xy = [0.6, -0.1], yaw = 0.6 }",
@@ -614,6 +620,73 @@ fn plan_cli_goal_in_collision_or_out_of_reach_is_a_clear_error() {
     let f = d.join("home_hit.toml");
     std::fs::write(&f, home_hit).unwrap();
     assert_clean_failure(&plan_json(&f), "home in collision", &["home", "collision"]);
+}
+
+/// The goal inside an obstacle or inside the table is refused before grasp
+/// generation, naming what it hits; nothing is written. A goal beside the
+/// obstacle, or resting on the table, still plans.
+#[test]
+fn plan_cli_refuses_a_goal_inside_an_obstacle_or_the_table_up_front() {
+    let d = tmpdir("goal-inside");
+    let plan_files = |scene: &str, tag: &str| {
+        let f = d.join(format!("{tag}.toml"));
+        std::fs::write(&f, scene).unwrap();
+        let (mcap, png) = (d.join(format!("{tag}.mcap")), d.join(format!("{tag}.png")));
+        let _ = std::fs::remove_file(&mcap);
+        let _ = std::fs::remove_file(&png);
+        let r = cli(&[
+            "plan",
+            "--scene",
+            f.to_str().unwrap(),
+            "--cloud",
+            &demo_cloud(),
+            "--mcap",
+            mcap.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+            "--json",
+        ]);
+        (r, mcap.exists() || png.exists())
+    };
+    let goal = "goal = { xy = [0.6, -0.1], yaw = 0.6 }";
+    // a thin post through the goal (a small obstacle: only the object hits it)
+    let post = with_obstacle(
+        &demo_scene_text(),
+        "post",
+        [0.6, -0.1, 0.9],
+        [0.02, 0.02, 0.3],
+    );
+    let (r, written) = plan_files(&post, "post");
+    assert_clean_failure(
+        &r,
+        "goal inside a post",
+        &[
+            "planning: the object at its goal (0.600, -0.100,",
+            "inside obstacle `post`",
+        ],
+    );
+    assert!(!written, "output files left behind");
+    // the goal sunk into the table
+    let sunk = demo_scene_text().replace(goal, "goal = { xy = [0.6, -0.1], z = 0.7, yaw = 0.6 }");
+    assert_ne!(sunk, demo_scene_text());
+    let (r, written) = plan_files(&sunk, "sunk");
+    assert_clean_failure(
+        &r,
+        "goal inside the table",
+        &["the object at its goal", "inside the table `table`"],
+    );
+    assert!(!written, "output files left behind");
+    // the post 20 cm away from the goal: no complaint about the goal
+    let beside = with_obstacle(
+        &demo_scene_text(),
+        "post",
+        [0.6, 0.15, 0.9],
+        [0.02, 0.02, 0.3],
+    );
+    let (r, written) = plan_files(&beside, "beside");
+    assert!(!r.stderr.contains("at its goal"), "{}", r.stderr);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(written);
 }
 
 #[test]

@@ -98,6 +98,23 @@ def test_unreachable_goal_raises_planning_error() -> None:
         pipe.plan(goalgrasp.demo_cloud())
 
 
+def test_goal_in_collision_raises_planning_error_naming_the_obstacle() -> None:
+    # a box standing where the object must go
+    box = '[[obstacles]]\nname = "blocker"\ncenter = [0.6, -0.1, 0.85]\nsize = [0.3, 0.3, 0.2]\n\n[camera]'
+    text = _demo_text().replace("[camera]", box, 1)
+    assert "blocker" in text
+    pipe = goalgrasp.Pipeline(goalgrasp.Scene.from_toml_string(text))
+    with pytest.raises(goalgrasp.PlanningError, match=r"the object at its goal .* inside obstacle `blocker`"):
+        pipe.plan(goalgrasp.demo_cloud())
+    # the goal sunk into the table
+    text = _demo_text().replace(
+        "goal = { xy = [0.6, -0.1], yaw = 0.6 }", "goal = { xy = [0.6, -0.1], z = 0.7, yaw = 0.6 }"
+    )
+    pipe = goalgrasp.Pipeline(goalgrasp.Scene.from_toml_string(text))
+    with pytest.raises(goalgrasp.PlanningError, match="inside the table `table`"):
+        pipe.plan(goalgrasp.demo_cloud())
+
+
 def test_bad_scenes_raise_scene_error(tmp_path: pathlib.Path) -> None:
     with pytest.raises(goalgrasp.SceneError, match="cannot read"):
         goalgrasp.Scene.from_toml(tmp_path / "none.toml")

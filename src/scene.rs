@@ -280,7 +280,7 @@ fn read_text(base: &Path, spec: &str, embedded: &[(&str, &str)]) -> Result<Strin
             });
     }
     let p = base.join(spec);
-    std::fs::read_to_string(&p)
+    crate::io::read_regular_text(&p, crate::io::MAX_TEXT_FILE_BYTES)
         .map_err(|e| Error::Scene(format!("cannot read {}: {e}", p.display())))
 }
 
@@ -292,7 +292,7 @@ impl Scene {
     /// robot/arm that does not load.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, Error> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
+        let text = crate::io::read_regular_text(path, crate::io::MAX_TEXT_FILE_BYTES)
             .map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
         let base = path
             .parent()

@@ -342,6 +342,163 @@ fn mcap_uncompressed_chunk_with_an_overlong_record_is_an_error() {
     assert!(e.to_string().contains("MCAP"), "{e}");
 }
 
+/// `cli` with a deadline: a command that blocks (a FIFO opened for reading) or
+/// reads forever (`/dev/zero`) is killed and fails the test.
+fn cli_within(args: &[&str], limit: Duration) -> Run {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_goalgrasp"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t.elapsed() > limit {
+            child.kill().unwrap();
+            let _ = child.wait();
+            panic!("{args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    Run {
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+/// Device files, FIFOs and directories given as a cloud, a scene, a URDF or a
+/// hand are refused before they are opened: `/dev/zero` is not read until memory
+/// runs out, a FIFO does not block the CLI waiting for a writer.
+#[test]
+fn device_files_and_fifos_are_refused_not_read() {
+    let d = tmpdir("devices");
+    let fifo = d.join("cloud.ply");
+    let _ = std::fs::remove_file(&fifo);
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let fifo = fifo.to_str().unwrap().to_string();
+    let dir = d.to_str().unwrap().to_string();
+    let limit = Duration::from_secs(20);
+    let cases: Vec<(&str, &str, &str)> = vec![
+        (
+            "/dev/zero",
+            "a character device, not a regular file",
+            "zero",
+        ),
+        (&fifo, "a FIFO (named pipe), not a regular file", "fifo"),
+        (&dir, "a directory, not a regular file", "dir"),
+    ];
+    for (path, says, tag) in &cases {
+        let r = cli_within(&["fit", path, "--json"], limit);
+        assert_clean_failure(&r, &format!("fit {tag}"), &["cannot access", says]);
+        let r = cli_within(
+            &["plan", "--scene", path, "--cloud", &demo_cloud(), "--json"],
+            limit,
+        );
+        assert_clean_failure(
+            &r,
+            &format!("plan --scene {tag}"),
+            &["scene: cannot read", says],
+        );
+        let r = cli_within(
+            &[
+                "plan",
+                "--scene",
+                repo("assets/scenes/demo.toml").to_str().unwrap(),
+                "--cloud",
+                path,
+                "--json",
+            ],
+            limit,
+        );
+        assert_clean_failure(&r, &format!("plan --cloud {tag}"), &["cannot access", says]);
+        let r = cli_within(&["urdf", path], limit);
+        assert_clean_failure(&r, &format!("urdf {tag}"), &["cannot read", says]);
+        // named inside a scene: the robot's URDF, the hand
+        for key in [
+            "urdf = \"embedded:bimanual\"",
+            "hand = \"embedded:franka_hand\"",
+        ] {
+            let (k, _) = key.split_once(" = ").unwrap();
+            let text = demo_scene_text().replace(key, &format!("{k} = \"{path}\""));
+            assert_ne!(text, demo_scene_text());
+            let f = d.join(format!("{tag}_{k}.toml"));
+            std::fs::write(&f, text).unwrap();
+            let r = cli_within(
+                &[
+                    "plan",
+                    "--scene",
+                    f.to_str().unwrap(),
+                    "--cloud",
+                    &demo_cloud(),
+                    "--json",
+                ],
+                limit,
+            );
+            assert_clean_failure(
+                &r,
+                &format!("scene {k} {tag}"),
+                &["scene: cannot read", says],
+            );
+        }
+    }
+    // the library: an I/O error of kind InvalidInput
+    let e = goalgrasp::io::read_cloud(Path::new("/dev/zero"), &ReadOptions::default()).unwrap_err();
+    match e {
+        goalgrasp::io::IoError::Io { source, .. } => {
+            assert_eq!(source.kind(), std::io::ErrorKind::InvalidInput)
+        }
+        other => panic!("{other:?}"),
+    }
+    let e = Scene::from_file("/dev/zero").unwrap_err().to_string();
+    assert!(e.contains("a character device"), "{e}");
+    let e = RobotDescription::from_urdf_file(&fifo, &PackageRoots::default()).unwrap_err();
+    assert!(format!("{e:#}").contains("cannot read"), "{e}");
+}
+
+/// Headers announcing 10¹² points (PLY, PCD, NPY through the CLI; MCAP in
+/// `io::mcap_in` unit tests) are refused from the header, before anything is
+/// allocated for the points (24 TB), under the default limit of 5·10⁷.
+#[test]
+fn trillion_point_headers_are_refused_before_allocating() {
+    let d = tmpdir("trillion");
+    let ply = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty double x\nproperty double y\nproperty double z\nend_header\n\0\0\0\0".to_vec();
+    let pcd = b"VERSION 0.7\nFIELDS x y z\nSIZE 8 8 8\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1000000\nHEIGHT 1000000\nPOINTS 1000000000000\nDATA binary\n\0\0\0\0".to_vec();
+    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+    let mut h =
+        "{'descr': '<f8', 'fortran_order': False, 'shape': (1000000000000, 3), }".to_string();
+    while (10 + h.len() + 1) % 64 != 0 {
+        h.push(' ');
+    }
+    h.push('\n');
+    npy.extend((h.len() as u16).to_le_bytes());
+    npy.extend(h.as_bytes());
+    for (ext, bytes) in [("ply", ply), ("pcd", pcd), ("npy", npy)] {
+        let f = d.join(format!("trillion.{ext}"));
+        std::fs::write(&f, &bytes).unwrap();
+        let t = Instant::now();
+        let r = cli_within(
+            &["fit", f.to_str().unwrap(), "--json"],
+            Duration::from_secs(20),
+        );
+        assert_clean_failure(
+            &r,
+            &format!("trillion {ext}"),
+            &[
+                &format!("{} data claims 1000000000000 points", ext.to_uppercase()),
+                "more than the limit of 50000000",
+            ],
+        );
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "{ext}: {:?}",
+            t.elapsed()
+        );
+    }
+}
+
 /// A header claiming more points than the limit is refused before allocating.
 #[test]
 fn huge_claims_are_refused_with_the_numbers() {

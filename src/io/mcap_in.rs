@@ -673,6 +673,51 @@ mod tests {
         assert!(e.is_empty());
     }
 
+    /// A whole MCAP file (uncompressed chunks) whose PointCloud2 message claims
+    /// 10⁶ × 10⁶ = 10¹² points over 12 bytes of data: refused from the header,
+    /// with the numbers, before anything is allocated for the points.
+    #[test]
+    fn mcap_claiming_a_trillion_points_is_refused_before_allocating() {
+        let msg = cloud2(xyz(), 1_000_000, 1_000_000, 12, 12_000_000, &[0u8; 12]);
+        let mut out = std::io::Cursor::new(Vec::new());
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .create(&mut out)
+            .unwrap();
+        let schema = w
+            .add_schema("sensor_msgs/msg/PointCloud2", "ros2msg", b"")
+            .unwrap();
+        let ch = w
+            .add_channel(schema, "/points", "cdr", &std::collections::BTreeMap::new())
+            .unwrap();
+        let header = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: 0,
+            log_time: 1,
+            publish_time: 1,
+        };
+        w.write_to_known_channel(&header, &msg).unwrap();
+        w.finish().unwrap();
+        drop(w);
+        let bytes = out.into_inner();
+        let e = read(&bytes, &ReadOptions::default()).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                IoError::TooLarge {
+                    claimed: 1_000_000_000_000,
+                    max: 50_000_000,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "MCAP data claims 1000000000000 points, more than the limit of 50000000"
+        );
+    }
+
     fn fox(stride: u64, data: Vec<u8>) -> Foxglove {
         Foxglove {
             stamp_ns: None,

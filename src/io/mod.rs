@@ -227,12 +227,16 @@ impl Default for ReadOptions {
 /// Reads a point cloud from a file, choosing the format by extension and
 /// falling back to the file's first bytes.
 ///
+/// Only regular files are read, and only as many bytes as the file had when
+/// opened: a device (`/dev/zero`), a FIFO, a socket or a directory is an error,
+/// not a read that never ends or blocks.
+///
 /// # Errors
-/// [`IoError::Io`] if the file cannot be read, [`IoError::UnknownFormat`] if
+/// [`IoError::Io`] if the file cannot be read or is not a regular file, [`IoError::UnknownFormat`] if
 /// neither extension nor content is recognised, and the errors of
 /// [`read_cloud_bytes`].
 pub fn read_cloud(path: &Path, opts: &ReadOptions) -> Result<PointCloud, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Io {
+    let bytes = read_regular_file(path, u64::MAX).map_err(|source| IoError::Io {
         path: path.to_owned(),
         source,
     })?;
@@ -268,6 +272,84 @@ pub fn read_cloud_bytes(
         CloudFormat::Mcap => mcap_in::read(bytes, opts),
     }
 }
+
+/// What kind of file a non-regular file is, for error messages.
+fn file_kind(t: &std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// Reads a whole regular file of at most `max_bytes` bytes. Devices, FIFOs,
+/// sockets and directories are refused before they are opened (reading
+/// `/dev/zero` never ends, opening a FIFO blocks until a writer comes), and no
+/// more bytes are read than the file had when it was looked at, so memory is
+/// bounded by the file's size even if it grows.
+///
+/// # Errors
+/// The operating system's, or [`std::io::ErrorKind::InvalidInput`] for a file
+/// that is not regular or is larger than `max_bytes`.
+pub fn read_regular_file(path: &Path, max_bytes: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::Read as _;
+    let invalid = |msg: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, msg);
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        let kind = file_kind(&meta.file_type());
+        return Err(invalid(if kind.starts_with("not") {
+            kind.to_string()
+        } else {
+            format!("{kind}, not a regular file")
+        }));
+    }
+    let len = meta.len();
+    if len > max_bytes {
+        return Err(invalid(format!(
+            "the file has {len} bytes, more than the limit of {max_bytes}"
+        )));
+    }
+    let mut bytes = Vec::with_capacity(usize::try_from(len).unwrap_or(0));
+    std::fs::File::open(path)?
+        .take(len)
+        .read_to_end(&mut bytes)?;
+    Ok(bytes)
+}
+
+/// Reads a whole regular text file (UTF-8) of at most `max_bytes` bytes; see
+/// [`read_regular_file`].
+///
+/// # Errors
+/// As [`read_regular_file`], and [`std::io::ErrorKind::InvalidData`] for text
+/// that is not UTF-8.
+pub fn read_regular_text(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    String::from_utf8(read_regular_file(path, max_bytes)?).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text: {e}"),
+        )
+    })
+}
+
+/// Largest scene, URDF, SRDF or hand file read (bytes): real ones are a few
+/// hundred kB.
+pub const MAX_TEXT_FILE_BYTES: u64 = 64 << 20;
 
 /// Writes `bytes` to `path`, mapping the error.
 pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), IoError> {

@@ -213,6 +213,61 @@ fn pose_frame(p: &urdf_rs::Pose) -> Option<Frame> {
     })
 }
 
+/// Largest URDF file read (bytes); real ones are a few hundred kB.
+const MAX_URDF_BYTES: u64 = 64 << 20;
+
+/// The file's size if it is a regular file; devices (`/dev/zero` reads forever),
+/// FIFOs (opening one blocks), sockets and directories are refused unopened.
+fn check_regular(path: &Path) -> std::io::Result<u64> {
+    let meta = std::fs::metadata(path)?;
+    if meta.is_file() {
+        return Ok(meta.len());
+    }
+    let t = meta.file_type();
+    let mut kind = if t.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file"
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            kind = "a character device";
+        } else if t.is_block_device() {
+            kind = "a block device";
+        } else if t.is_fifo() {
+            kind = "a FIFO (named pipe)";
+        } else if t.is_socket() {
+            kind = "a socket";
+        }
+    }
+    let msg = if kind.starts_with("not") {
+        kind.to_string()
+    } else {
+        format!("{kind}, not a regular file")
+    };
+    Err(std::io::Error::new(std::io::ErrorKind::InvalidInput, msg))
+}
+
+/// A regular UTF-8 file of at most [`MAX_URDF_BYTES`], read no further than its
+/// size when looked at.
+fn read_regular_text(path: &Path) -> std::io::Result<String> {
+    use std::io::Read as _;
+    let len = check_regular(path)?;
+    if len > MAX_URDF_BYTES {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            format!("the file has {len} bytes, more than the limit of {MAX_URDF_BYTES}"),
+        ));
+    }
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(len)
+        .read_to_string(&mut text)?;
+    Ok(text)
+}
+
 /// Reads the vertices of a binary or ASCII STL file, scaled.
 ///
 /// # Errors
@@ -221,6 +276,7 @@ pub fn read_stl_vertices(
     path: &Path,
     scale: &Vector3<f64>,
 ) -> std::result::Result<Vec<Point3<f64>>, String> {
+    check_regular(path).map_err(|e| format!("cannot open: {e}"))?;
     let mut file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
     let mesh = stl_io::read_stl(&mut file).map_err(|e| format!("not a readable STL file: {e}"))?;
     if mesh.vertices.is_empty() {
@@ -253,7 +309,7 @@ impl RobotDescription {
     /// [`Error::Io`] if the file cannot be read, then as [`RobotDescription::from_urdf_str`].
     pub fn from_urdf_file(path: impl AsRef<Path>, roots: &PackageRoots) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        let text = read_regular_text(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;

@@ -104,6 +104,8 @@ fn ik_near(model: &Model, d: &mut Data, target: &Isometry3<f64>, near: &[f64]) -
     let opts = IkOptions {
         max_iterations: 200,
         iterations_per_start: 100,
+        // the first start is the nearby guess: let it finish before any restart
+        stall_window: 0,
         ..IkOptions::default()
     };
     model

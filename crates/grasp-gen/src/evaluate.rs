@@ -64,10 +64,10 @@ pub struct EvalOptions {
 
 impl EvalOptions {
     /// The sampler setting used for ranking: 24 strata of the free joint
-    /// (instead of 100), 3 branch seeds, 900 iterations for a branch-seeking
-    /// solve (15 restarts; the sampler gives up on a pose when its first such
-    /// solve fails, and with the default 300 it does so for about half of the
-    /// seeds on reachable horizontal grasps near the table; 900 finds 17 of 20)
+    /// (instead of 100), 3 branch seeds, 300 iterations for a branch-seeking
+    /// solve (the sampler gives up on a pose when its first such solve fails; with
+    /// the IK's stall cut, 300 keeps as many grasps of the cracker-box scene as 900
+    /// did without it, 158 against 153, in 40 % less time)
     /// and 20 iterations per warm-started stratum solve (the strata are 4× wider). On the cracker-box scene of `examples/grasp_stats.rs`
     /// it keeps the same grasps as the default sampler but one and ranks them
     /// with Spearman ρ ≈ 0.99 against it.
@@ -76,7 +76,7 @@ impl EvalOptions {
             solutions: 24,
             branch_seeds: 3,
             ik: IkOptions {
-                max_iterations: 900,
+                max_iterations: 300,
                 iterations_per_start: 20,
                 ..IkOptions::default()
             },

@@ -32,6 +32,14 @@ pub struct IkOptions {
     /// A joint held at its initial value (the redundancy parameter of a 7-DOF
     /// arm, swept by the IK sampler); `None` moves every joint.
     pub locked_joint: Option<usize>,
+    /// Stall cut: every `stall_window` iterations of a start, the start is
+    /// abandoned for a random restart unless its cost fell below `stall_ratio` of
+    /// what it was a window before. LM in a local minimum otherwise spends the rest
+    /// of `iterations_per_start` there; 0 turns the cut off (a warm-started solve
+    /// that must stay near its initial guess wants that).
+    pub stall_window: usize,
+    /// See `stall_window`.
+    pub stall_ratio: f64,
 }
 
 impl Default for IkOptions {
@@ -45,6 +53,8 @@ impl Default for IkOptions {
             seed: 0,
             rotation_weight: 0.5,
             locked_joint: None,
+            stall_window: 5,
+            stall_ratio: 0.5,
         }
     }
 }
@@ -203,6 +213,7 @@ impl Model {
             // `data.jacobian` stay valid across rejected steps, where q does not move.
             let mut jjt = Matrix6::<f64>::zeros();
             let mut jacobian_current = false;
+            let mut checkpoint = cost;
             loop {
                 if cost < best_cost {
                     best_cost = cost;
@@ -224,6 +235,12 @@ impl Model {
                 }
                 if it >= opts.iterations_per_start {
                     break;
+                }
+                if opts.stall_window > 0 && it > 0 && it % opts.stall_window == 0 {
+                    if cost > opts.stall_ratio * checkpoint {
+                        break;
+                    }
+                    checkpoint = cost;
                 }
                 it += 1;
                 total += 1;

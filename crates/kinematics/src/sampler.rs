@@ -172,6 +172,8 @@ impl CollisionWorld {
         let ik = IkOptions {
             locked_joint: Some(k),
             max_iterations: opts.ik.iterations_per_start,
+            // a stall would restart from a random configuration, off this branch
+            stall_window: 0,
             ..opts.ik.clone()
         };
         // no restarts happen within one start's budget, so the rng is never drawn

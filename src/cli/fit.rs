@@ -89,6 +89,12 @@ pub fn fit(a: &FitArgs) -> Result<()> {
         "source": cloud.source,
         "time_ms": t0.elapsed().as_secs_f64() * 1e3,
         "fit_ms": r.timings.total.as_secs_f64() * 1e3,
+        "timings_ms": {
+            "preprocess": r.timings.preprocess.as_secs_f64() * 1e3,
+            "symmetry": r.timings.symmetry.as_secs_f64() * 1e3,
+            "fit": r.timings.fit.as_secs_f64() * 1e3,
+            "total": r.timings.total.as_secs_f64() * 1e3,
+        },
     });
     if a.json {
         println!("{out}");

@@ -327,12 +327,12 @@ fn mcap_short_attachment_record_is_skipped_not_a_panic() {
 /// 73 bytes: an uncompressed chunk whose inner record is longer than the chunk.
 /// mcap 0.26's `LinearReader` subtracts the record's length from the chunk's
 /// remaining bytes unchecked (`sans_io/linear_reader.rs:745`): with overflow
-/// checks (debug and test builds, the fuzz build) it panics, release builds
-/// wrap and then report a bogus record length. Not fixed here (the bug is in
-/// the mcap crate; a pre-check of chunk records belongs in src/io/mcap_in.rs):
-/// docs/robustness.md, gap 7.
+/// checks (debug and test builds, the fuzz build) it panicked, release builds
+/// wrapped and then reported a bogus record length. Fixed in src/io/mcap_in.rs
+/// (`check_uncompressed_chunks`): the records of every uncompressed chunk are
+/// walked before the data reaches mcap. This test runs with overflow checks
+/// (the test profile).
 #[test]
-#[ignore = "known panic in mcap 0.26 with overflow checks (docs/robustness.md, gap 7)"]
 fn mcap_uncompressed_chunk_with_an_overlong_record_is_an_error() {
     let b = std::fs::read(repo(
         "fuzz/regressions/cloud_mcap/uncompressed-chunk-overlong-record.mcap",
@@ -340,6 +340,28 @@ fn mcap_uncompressed_chunk_with_an_overlong_record_is_an_error() {
     .unwrap();
     let e = read_cloud_bytes(&b, CloudFormat::Mcap, &ReadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("MCAP"), "{e}");
+    assert!(e.to_string().contains("left in the chunk"), "{e}");
+    let d = tmpdir("mcap-overlong");
+    let f = d.join("overlong.mcap");
+    std::fs::write(&f, &b).unwrap();
+    assert_clean_failure(
+        &fit_json(&f),
+        "overlong chunk record",
+        &["malformed MCAP data", "uncompressed chunk at byte 8"],
+    );
+    // an inner record whose header does not fit in the chunk: the same
+    let mut short = b[..8].to_vec();
+    let mut chunk = Vec::new();
+    chunk.extend([0u8; 24]); // start, end, uncompressed size
+    chunk.extend([0u8; 4]); // crc
+    chunk.extend(0u32.to_le_bytes()); // compression ""
+    chunk.extend(5u64.to_le_bytes()); // 5 bytes of records
+    chunk.extend([0x05, 1, 0, 0, 0]);
+    short.push(0x06);
+    short.extend((chunk.len() as u64).to_le_bytes());
+    short.extend(&chunk);
+    let e = read_cloud_bytes(&short, CloudFormat::Mcap, &ReadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("too few for a record header"), "{e}");
 }
 
 /// `cli` with a deadline: a command that blocks (a FIFO opened for reading) or

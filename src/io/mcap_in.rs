@@ -58,6 +58,95 @@ struct Scan {
     first_cloud: Option<usize>,
 }
 
+fn le_u64(b: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(
+        b.get(at..at.checked_add(8)?)?.try_into().ok()?,
+    ))
+}
+
+fn le_u32(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(
+        b.get(at..at.checked_add(4)?)?.try_into().ok()?,
+    ))
+}
+
+/// Walks the file's top-level records and the records inside every uncompressed
+/// chunk, checking that each inner record fits in what is left of its chunk.
+///
+/// mcap 0.26's `LinearReader` subtracts an inner record's length from the
+/// chunk's remaining bytes unchecked (`sans_io/linear_reader.rs:745`): a record
+/// longer than its uncompressed chunk panics with overflow checks (debug and
+/// test builds, fuzzing) and wraps in release builds. This finds that case
+/// first and reports it. Anything else that is wrong with the file (truncation,
+/// bad lengths at the top level, bad chunk headers) ends the walk silently: the
+/// mcap reader reports those itself.
+fn check_uncompressed_chunks(bytes: &[u8]) -> Result<(), IoError> {
+    const MAGIC: &[u8] = b"\x89MCAP0\r\n";
+    const HEAD: usize = 9; // opcode + u64 length
+    if !bytes.starts_with(MAGIC) {
+        return Ok(());
+    }
+    let mut p = MAGIC.len();
+    while let (Some(&opcode), Some(len)) = (bytes.get(p), le_u64(bytes, p + 1)) {
+        let body = p + HEAD;
+        let Some(end) = usize::try_from(len).ok().and_then(|l| body.checked_add(l)) else {
+            return Ok(());
+        };
+        if opcode == op::FOOTER {
+            return Ok(());
+        }
+        // (mcap streams a chunk's records before the whole chunk is read, so a
+        // chunk cut short by the end of the file is walked as far as it goes)
+        if opcode == op::CHUNK {
+            // start, end time, uncompressed size (u64 ×3), crc (u32), compression
+            // (u32 length + bytes), records (u64 length + bytes)
+            let Some(clen) = le_u32(bytes, body + 28) else {
+                return Ok(());
+            };
+            let rec_len_at = body + 32 + clen as usize;
+            let Some(records_len) = le_u64(bytes, rec_len_at) else {
+                return Ok(());
+            };
+            let start = rec_len_at + 8;
+            if start > end || records_len > (end - start) as u64 {
+                return Ok(()); // a bad chunk header: mcap says so
+            }
+            if clen == 0 {
+                let mut q = start;
+                let mut left = records_len;
+                while left > 0 {
+                    let inner = || format!("uncompressed chunk at byte {p}, record at byte {q}");
+                    if left < HEAD as u64 {
+                        return Err(bad(format!(
+                            "{}: {left} bytes left in the chunk, too few for a record header",
+                            inner()
+                        )));
+                    }
+                    let Some(n) = le_u64(bytes, q + 1) else {
+                        return Ok(()); // the file ends here: mcap says so
+                    };
+                    if n > left - HEAD as u64 {
+                        return Err(bad(format!(
+                            "{}: record with opcode {} of {n} bytes is longer than the {} bytes left in the chunk",
+                            inner(),
+                            bytes[q],
+                            left - HEAD as u64
+                        )));
+                    }
+                    // HEAD + n <= left <= records_len, which fits in a usize
+                    q += HEAD + n as usize;
+                    left -= HEAD as u64 + n;
+                }
+            }
+        }
+        if end >= bytes.len() {
+            return Ok(());
+        }
+        p = end;
+    }
+    Ok(())
+}
+
 /// Reads every record of the file (so a damaged file is reported whatever is
 /// asked), counting messages per topic and keeping message `index` of the
 /// topic `want` (or of the first cloud topic when `want` is `None`).
@@ -70,6 +159,7 @@ fn scan(
     if bytes.is_empty() {
         return Err(bad("empty input"));
     }
+    check_uncompressed_chunks(bytes)?;
     // Records may be larger than the file (compressed chunks) but not wildly:
     // bound what a corrupt length can make the reader allocate.
     let limit = bytes

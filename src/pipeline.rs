@@ -103,6 +103,33 @@ impl Plan {
     }
 }
 
+/// The result of [`Pipeline::grasps_with`]: everything before motion planning.
+#[derive(Clone, Debug)]
+pub struct Grasps {
+    /// The fitted superquadric in the world frame.
+    pub superquadric: Superquadric,
+    /// Fit statistics.
+    pub fit: FitStats,
+    /// The object's frame at the start (= the superquadric's pose).
+    pub object_start: Isometry3<f64>,
+    /// The object's frame at the goal.
+    pub object_goal: Isometry3<f64>,
+    /// The object's collision geometry (its superquadric's hull) in the object frame.
+    pub object_geometry: Geometry,
+    /// The cloud in the world frame (finite points).
+    pub cloud: Vec<Point3<f64>>,
+    /// Clutter obstacles found on the table (convex hull points).
+    pub clutter: Vec<Vec<Point3<f64>>>,
+    /// Every arm's name and ranked grasps.
+    pub arms: Vec<(String, GraspSet)>,
+    /// The arms' collision worlds with the clutter, as the grasps were checked in.
+    worlds: Vec<CollisionWorld>,
+    /// Time of the fit (preprocessing, completion, fit).
+    pub fit_time: Duration,
+    /// Time of grasp generation, validation and ranking (all arms).
+    pub grasp_time: Duration,
+}
+
 /// Options the caller may override per call.
 #[derive(Clone, Debug)]
 pub struct PlanOptions {
@@ -196,15 +223,15 @@ impl Pipeline {
         self.plan_with(cloud, &self.default_options()?)
     }
 
-    /// Runs the whole method on a cloud in the scene's cloud frame.
+    /// The method up to the ranked grasps, without motion planning: the fit, the
+    /// clutter, and every arm's candidates validated at the start and the goal
+    /// and ranked (what `goalgrasp grasps` prints).
     ///
     /// # Errors
     /// [`Error::Fit`] if no object can be recovered, [`Error::Planning`] if the
     /// object at its goal would be inside an obstacle or the table
-    /// ([`Scene::goal_collision`], checked before any grasp is generated) or if no
-    /// grasp of any arm plans (the message has the rejection counts and the
-    /// planner's reasons).
-    pub fn plan_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Plan, Error> {
+    /// ([`Scene::goal_collision`], checked before any grasp is generated).
+    pub fn grasps_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Grasps, Error> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let cam = self.scene.camera_pose();
@@ -292,11 +319,57 @@ impl Pipeline {
             })
             .collect::<Result<_, _>>()?;
         let grasp_time = t1.elapsed();
+        Ok(Grasps {
+            superquadric: sq,
+            fit: rec.fit.stats,
+            object_start,
+            object_goal,
+            object_geometry: geometry,
+            cloud: world_points
+                .into_iter()
+                .filter(|p| p.coords.iter().all(|c| c.is_finite()))
+                .collect(),
+            clutter,
+            arms: self
+                .scene
+                .arms
+                .iter()
+                .map(|a| a.name.clone())
+                .zip(sets)
+                .collect(),
+            worlds,
+            fit_time,
+            grasp_time,
+        })
+    }
+
+    /// Runs the whole method on a cloud in the scene's cloud frame.
+    ///
+    /// # Errors
+    /// As [`Pipeline::grasps_with`], and [`Error::Planning`] if no grasp of any arm
+    /// plans (the message has the rejection counts and the planner's reasons).
+    pub fn plan_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Plan, Error> {
+        let t0 = Instant::now();
+        let spec = &self.scene.spec;
+        let g = self.grasps_with(cloud, po)?;
+        let Grasps {
+            superquadric: sq,
+            fit,
+            object_start,
+            object_goal,
+            object_geometry: geometry,
+            cloud: world_points,
+            clutter,
+            arms: sets,
+            worlds,
+            fit_time,
+            grasp_time,
+        } = g;
         let t2 = Instant::now();
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
             .enumerate()
-            .map(|(k, set)| {
+            .map(|(k, (_, set))| {
                 let arm = &self.scene.arms[k];
                 let mopts = MotionOptions {
                     planner: birrt::PlannerOptions {
@@ -379,14 +452,11 @@ impl Pipeline {
         };
         Ok(Plan {
             superquadric: sq,
-            fit: rec.fit.stats,
+            fit,
             object_start,
             object_goal,
             object_geometry: geometry,
-            cloud: world_points
-                .into_iter()
-                .filter(|p| p.coords.iter().all(|c| c.is_finite()))
-                .collect(),
+            cloud: world_points,
             clutter,
             arms,
             chosen,

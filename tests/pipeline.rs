@@ -347,3 +347,70 @@ fn bad_input_end_to_end_is_a_clear_error_and_leaves_no_output() {
     assert!(err.starts_with("error: "));
     assert!(!png_out.exists());
 }
+
+#[test]
+fn cli_grasps_lists_each_arms_ranked_grasps_consistently_with_plan() {
+    let scene = repo("assets/scenes/demo.toml");
+    let cloud = repo("assets/scenes/demo.mcap");
+    let (s, c) = (scene.to_str().unwrap(), cloud.to_str().unwrap());
+    for (strategy, key) in [("mg-goal", "mg_goal"), ("mg-start", "mg_start")] {
+        let (code, out, err) = cli(&[
+            "grasps",
+            "--scene",
+            s,
+            "--cloud",
+            c,
+            "--strategy",
+            strategy,
+            "--top",
+            "0",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(!v["superquadric"]["scale"].is_null());
+        let arms = v["arms"].as_array().unwrap();
+        assert_eq!(arms.len(), 2);
+        for a in arms {
+            let g = a["grasps"].as_array().unwrap();
+            assert_eq!(g.len() as u64, a["kept"].as_u64().unwrap());
+            assert!(!g.is_empty(), "{a}");
+            // ranked by the strategy's m_g, best first
+            let m: Vec<f64> = g.iter().map(|x| x[key].as_f64().unwrap()).collect();
+            assert!(m.windows(2).all(|w| w[0] >= w[1]), "{strategy}: {m:?}");
+            // every candidate is kept or rejected for exactly one reason
+            let r = &a["rejected"];
+            let rejected: u64 = [
+                "aperture",
+                "hand_collision_goal",
+                "hand_collision_start",
+                "no_ik_goal",
+                "no_ik_start",
+            ]
+            .iter()
+            .map(|k| r[*k].as_u64().unwrap())
+            .sum();
+            assert_eq!(rejected + g.len() as u64, a["candidates"].as_u64().unwrap());
+        }
+    }
+    // the grasp `plan` executes is the one `grasps` lists at that arm and rank
+    let (code, out, err) = cli(&["plan", "--scene", s, "--cloud", c, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let p: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let (_, out, _) = cli(&["grasps", "--scene", s, "--cloud", c, "--top", "0", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let arm = v["arms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["arm"] == p["arm"])
+        .unwrap();
+    let rank = p["grasp"]["rank"].as_u64().unwrap() as usize;
+    assert_eq!(arm["grasps"][rank]["pose"], p["grasp"]["pose"]);
+    assert_eq!(arm["grasps"][rank]["mg_goal"], p["grasp"]["mg_goal"]);
+    // bad input: a clear error, as JSON
+    let (code, out, _) = cli(&["grasps", "--scene", s, "--cloud", s, "--json"]);
+    assert_ne!(code, 0);
+    let e: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(!e["error"].as_str().unwrap().is_empty());
+}

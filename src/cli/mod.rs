@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 mod demo;
 mod experiment;
 mod fit;
+mod grasps;
 mod kin;
 pub(crate) mod output;
 pub(crate) mod plan;
@@ -28,6 +29,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Fit a superquadric to the object in a cloud (PLY, PCD, NPY, MCAP).
     Fit(fit::FitArgs),
+    /// Ranked grasps of the object in a cloud, per arm, without motion planning.
+    Grasps(grasps::GraspsArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
     Urdf(kin::UrdfArgs),
     /// Forward kinematics: JSON array of joint vectors on stdin → poses, Jacobians, manipulability.
@@ -46,6 +49,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Plan(a) => a.json,
         Command::Fk(a) => a.json,
         Command::Fit(a) => a.json,
+        Command::Grasps(a) => a.json,
         Command::Ik(a) => a.json,
         Command::Experiment(a) => a.json(),
     }
@@ -68,6 +72,7 @@ pub fn main() -> ExitCode {
         Command::Demo(a) => demo::demo(a),
         Command::Urdf(a) => kin::urdf(a),
         Command::Fit(a) => fit::fit(a),
+        Command::Grasps(a) => grasps::grasps(a),
         Command::Plan(a) => plan::plan(a),
         Command::Fk(a) => kin::fk(a),
         Command::Ik(a) => kin::ik(a),

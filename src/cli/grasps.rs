@@ -1,0 +1,162 @@
+//! `goalgrasp grasps`: the method up to the ranked grasps, without motion planning.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+use serde_json::{json, Value};
+
+use goalgrasp::io::{read_cloud, ReadOptions};
+use goalgrasp::kinematics::Frame;
+use goalgrasp::pipeline::{parse_strategy, rejection_counts, Grasps};
+use goalgrasp::{Pipeline, Scene};
+
+#[derive(Args, Debug)]
+pub struct GraspsArgs {
+    /// Scene file (TOML).
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// The cloud: PLY, PCD, NPY or MCAP, in the scene's cloud frame.
+    #[arg(long)]
+    pub cloud: PathBuf,
+    /// MCAP topic (default: the first point-cloud topic).
+    #[arg(long)]
+    pub topic: Option<String>,
+    /// Ranking strategy (default: the scene's, mg-goal).
+    #[arg(long, value_parser = ["mg-goal", "mg-start", "mg-mean", "random", "generated"])]
+    pub strategy: Option<String>,
+    /// Seed of every random choice (default: the scene's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// How many of the best grasps of each arm to list (0: all).
+    #[arg(long, default_value_t = 10)]
+    pub top: usize,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn rows(iso: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+    Frame::from_isometry(iso).to_rows()
+}
+
+/// The JSON form of the ranked grasps.
+fn summary(g: &Grasps, top: usize) -> Value {
+    let sq = &g.superquadric;
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let arms: Vec<Value> = g
+        .arms
+        .iter()
+        .map(|(name, set)| {
+            let rejected: serde_json::Map<String, Value> = rejection_counts(&set.rejected)
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), json!(v)))
+                .collect();
+            let n = if top == 0 {
+                set.len()
+            } else {
+                top.min(set.len())
+            };
+            let grasps: Vec<Value> = set.grasps[..n]
+                .iter()
+                .enumerate()
+                .map(|(rank, r)| {
+                    // the approach axis (TCP z) at the goal, in the world
+                    let z = r.tool_goal.rotation * nalgebra::Vector3::z();
+                    json!({
+                        "rank": rank,
+                        "pose": rows(&r.object_to_tcp),
+                        "mg_goal": r.m_g_goal,
+                        "mg_start": r.m_g_start,
+                        "solutions_goal": r.solutions_goal,
+                        "solutions_start": r.solutions_start,
+                        "width": r.width,
+                        "approach_goal": [z.x, z.y, z.z],
+                    })
+                })
+                .collect();
+            json!({ "arm": name, "candidates": set.candidates, "kept": set.len(),
+                    "rejected": rejected, "grasps": grasps })
+        })
+        .collect();
+    json!({
+        "superquadric": {
+            "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
+            "epsilon": sq.epsilon,
+            "pose": rows(&sq.pose),
+            "residual": g.fit.residual,
+            "points_used": g.fit.points_used,
+            "time_ms": ms(g.fit_time),
+        },
+        "object_goal": rows(&g.object_goal),
+        "candidates": g.arms.first().map_or(0, |(_, s)| s.candidates),
+        "clutter": g.clutter.len(),
+        "arms": arms,
+        "timings_ms": {
+            "fit": ms(g.fit_time),
+            "grasps": ms(g.grasp_time),
+            "total": ms(g.fit_time + g.grasp_time),
+        },
+    })
+}
+
+pub fn grasps(a: &GraspsArgs) -> Result<()> {
+    let scene = Scene::from_file(&a.scene)?;
+    let cloud = read_cloud(
+        &a.cloud,
+        &ReadOptions {
+            topic: a.topic.clone(),
+            ..ReadOptions::default()
+        },
+    )
+    .with_context(|| a.cloud.display().to_string())?;
+    let pipeline = Pipeline::new(scene)?;
+    let mut po = pipeline.default_options()?;
+    if let Some(s) = a.seed {
+        po.seed = s;
+    }
+    if let Some(s) = &a.strategy {
+        po.strategy = parse_strategy(s, po.seed)?;
+    }
+    let g = pipeline.grasps_with(&cloud.points, &po)?;
+    if a.json {
+        println!("{}", summary(&g, a.top));
+        return Ok(());
+    }
+    let sq = &g.superquadric;
+    println!(
+        "superquadric: scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}] ({} points); {} clutter obstacle(s)",
+        sq.scale.x, sq.scale.y, sq.scale.z, sq.epsilon[0], sq.epsilon[1], g.fit.points_used, g.clutter.len()
+    );
+    for (name, set) in &g.arms {
+        println!("arm `{name}`: {}", set.summary());
+        let n = if a.top == 0 {
+            set.len()
+        } else {
+            a.top.min(set.len())
+        };
+        if n > 0 {
+            println!("  rank   m_g goal  m_g start  IK goal/start  width (m)  approach at goal");
+        }
+        for (rank, r) in set.grasps[..n].iter().enumerate() {
+            let z = r.tool_goal.rotation * nalgebra::Vector3::z();
+            println!(
+                "  {rank:>4}  {:>9.4}  {:>9.4}  {:>6}/{:<6}  {:>9.3}  [{:+.2}, {:+.2}, {:+.2}]",
+                r.m_g_goal,
+                r.m_g_start,
+                r.solutions_goal,
+                r.solutions_start,
+                r.width,
+                z.x,
+                z.y,
+                z.z
+            );
+        }
+    }
+    println!(
+        "time: fit {:.1} ms, grasps {:.1} ms",
+        g.fit_time.as_secs_f64() * 1e3,
+        g.grasp_time.as_secs_f64() * 1e3
+    );
+    Ok(())
+}

@@ -19,7 +19,8 @@
 //!
 //! Side outputs, in `$BENCH_COLLISION_OUT` (default `target/bench/collision`):
 //! `configs.json` (the scene, the 5000 configurations and our verdict and first
-//! contact for each: the input of `scripts/peer_collision_pinocchio.py`) and
+//! contact for each, and 1000 near-contact configurations with our verdicts: the
+//! input of `scripts/peer_collision_pinocchio.py`) and
 //! `sampler_stats.json` (solution counts of the timed calls).
 #![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
 
@@ -48,6 +49,8 @@ const PANDA_SRDF: &str = concat!(
 );
 const N_CONFIGS: usize = 5000;
 const CONFIG_SEED: u64 = 4;
+/// Free/colliding pairs bisected to the contact boundary for the agreement check.
+const N_BOUNDARY_PAIRS: usize = 500;
 const SAMPLER_SEED: u64 = 0;
 
 /// (name, full size x y z in m, centre, yaw about z in rad). The table is the OMPL
@@ -212,6 +215,39 @@ fn bench(c: &mut Criterion) {
         100.0 * free.len() as f64 / qs.len() as f64,
         w.self_pair_count()
     );
+    // Near-contact configurations for the agreement check: free q_i and colliding q_j
+    // paired in list order, bisected along the joint-space segment until the two ends
+    // are 1e-5 rad apart (max joint difference), both ends kept (free side first).
+    let colliding: Vec<&Vec<f64>> = qs
+        .iter()
+        .zip(&verdicts)
+        .filter(|(_, v)| v.is_some())
+        .map(|(q, _)| q)
+        .collect();
+    let mut boundary: Vec<Vec<f64>> = Vec::new();
+    for (a, b) in free.iter().zip(&colliding).take(N_BOUNDARY_PAIRS) {
+        let (mut lo, mut hi) = (a.clone(), (*b).clone());
+        let mut mid = vec![0.0; lo.len()];
+        while lo
+            .iter()
+            .zip(&hi)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            > 1e-5
+        {
+            for k in 0..mid.len() {
+                mid[k] = 0.5 * (lo[k] + hi[k]);
+            }
+            if w.is_free(&mut d, &mid) {
+                lo.clone_from(&mid);
+            } else {
+                hi.clone_from(&mid);
+            }
+        }
+        boundary.push(lo);
+        boundary.push(hi);
+    }
+    let boundary_free: Vec<bool> = boundary.iter().map(|q| w.is_free(&mut d, q)).collect();
     let configs = json!({
         "urdf": std::fs::canonicalize(PANDA_COLLISION_URDF).unwrap(),
         "srdf": std::fs::canonicalize(PANDA_SRDF).unwrap(),
@@ -227,6 +263,8 @@ fn bench(c: &mut Criterion) {
         "q": qs,
         "free": verdicts.iter().map(|v| v.is_none()).collect::<Vec<_>>(),
         "contact": verdicts.iter().map(|v| v.as_ref().map(|c| [c.a.clone(), c.b.clone()])).collect::<Vec<_>>(),
+        "boundary_q": boundary,
+        "boundary_free": boundary_free,
     });
     let stats = json!({
         "single": {"pose": iso_json(&pose), "solutions": set.len(), "m_g": mg.m_g,

@@ -9,7 +9,9 @@ contact per q), builds the same robot and scene in Pinocchio + coal, and
   configuration (median over batches of the whole list; also on the free-only subset,
   where no early exit is possible), from Python;
 * checks agreement of the free/colliding verdicts with ours, and explains every
-  disagreement (coal's smallest distance over the enabled pairs and the pairs involved).
+  disagreement (coal's smallest distance over the enabled pairs and the pairs involved),
+  on the random q and on near-contact q (a free and a colliding q bisected until they
+  are 1e-5 rad apart, both ends; there coal's distance shows how close to contact they are).
 
 Collision pairs are those our CollisionWorld tests: every pair of robot geometries on
 different joints (links rigidly fixed together are skipped, e.g. hand and fingers),
@@ -21,8 +23,9 @@ Two robot geometry variants (both timed, both checked):
              end spheres (3 coal geometries);
   capsule  - the same after our loader's rule: a cylinder with two same-radius spheres
              at its ends (within 1e-6 m) becomes one coal.Capsule; what does not fit the
-             rule (panda_hand: its cylinder is rotated by 1.57, not pi/2, so its ends
-             miss the spheres by 6e-5 m) stays as it is.
+             rule (panda_hand and the second shape of panda_link7: their cylinders are
+             turned by 1.57, not pi/2, so their ends miss the spheres by more than 1e-6 m,
+             6e-5 m for the hand) stays as it is.
 
 With --cpp, the same query also runs in a C++ loop (no Python in it): the script writes
 each variant's geometry (shape, size, parent joint, placement), pairs and q list to a
@@ -336,6 +339,25 @@ def run_variant(cfg, variant, batches, exe=None, workdir="."):
         dmin = min(float(dr.min_distance) for dr in gd.distanceResults)
         disagreements.append({"index": k, "ours_free": b, "coal_free": a, "ours_contact": cfg["contact"][k],
                               "coal_min_distance": dmin, "coal_close_pairs": sorted(set(pairs))})
+    # near-contact configurations (bisected to 1e-5 rad of our boundary)
+    bq = [np.array(q) for q in cfg.get("boundary_q", [])]
+    bours = cfg.get("boundary_free", [])
+    bcoal, bdist = [], []
+    for q in bq:
+        bcoal.append(not query(q))
+        pin.updateGeometryPlacements(model, data, gm, gd, q)
+        pin.computeDistances(gm, gd)
+        bdist.append(min(float(dr.min_distance) for dr in gd.distanceResults))
+    bdis = [{"index": k, "ours_free": o, "coal_free": c, "coal_min_distance": dd}
+            for k, (o, c, dd) in enumerate(zip(bours, bcoal, bdist)) if o != c]
+    side = lambda want: [dd for o, dd in zip(bours, bdist) if o == want]
+    boundary = {
+        "configs": len(bq), "agree": len(bq) - len(bdis), "disagreements": bdis,
+        "coal_distance_ours_free": {"median": statistics.median(side(True)), "min": min(side(True)), "max": max(side(True))}
+        if side(True) else None,
+        "coal_distance_ours_colliding": {"median": statistics.median(side(False)), "min": min(side(False)),
+                                         "max": max(side(False))} if side(False) else None,
+    }
     free_qs = [q for q, f in zip(qs, coal_free) if f]
     all_t = time_per_call(query, qs, batches)
     free_t = time_per_call(query, free_qs, batches)
@@ -351,6 +373,7 @@ def run_variant(cfg, variant, batches, exe=None, workdir="."):
     floor = time_per_call(empty, qs, max(3, batches // 2))
     cpp = run_cpp(exe, cfg, gm, variant, 2 * batches + 1, workdir) if exe else None
     return {
+        "boundary": boundary,
         "cpp": cpp,
         "variant": variant,
         "robot_geometries": gm.ngeoms - len(cfg["obstacles"]),
@@ -399,6 +422,15 @@ def main(argv=None):
                   f"free only: {c['us_free_only']['median']:.2f} us; C++ free count {c['free']} (Python {r['coal_free']})")
         print(f"  verdicts: coal free {r['coal_free']}, ours free {r['ours_free']}, agree {r['agree']}/{r['configs']} "
               f"({100 * r['agree_share']:.2f}%)")
+        b = r["boundary"]
+        if b["configs"]:
+            fmt = lambda x: "n/a" if x is None else (f"median {x['median'] * 1e3:.4f} mm, range {x['min'] * 1e3:.4f} to "
+                                                     f"{x['max'] * 1e3:.4f} mm")
+            print(f"  near-contact q (bisected to 1e-5 rad): agree {b['agree']}/{b['configs']}; coal min distance where ours "
+                  f"is free: {fmt(b['coal_distance_ours_free'])}; where ours collides: {fmt(b['coal_distance_ours_colliding'])}")
+            for d in b["disagreements"][:10]:
+                print(f"    boundary q#{d['index']}: ours {'free' if d['ours_free'] else 'hit'}, coal "
+                      f"{'free' if d['coal_free'] else 'hit'}, coal min distance {d['coal_min_distance'] * 1e3:.5f} mm")
         for d in r["disagreements"][:10]:
             print(f"    q#{d['index']}: ours {'free' if d['ours_free'] else 'hit ' + ' vs '.join(d['ours_contact'])}, "
                   f"coal {'free' if d['coal_free'] else 'hit'}; coal min distance {d['coal_min_distance'] * 1e3:.3f} mm; "

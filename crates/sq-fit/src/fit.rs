@@ -114,6 +114,13 @@ pub struct FitOptions {
     pub table: Option<Plane>,
     /// Weight of the table contact, relative to the whole data term.
     pub table_weight: f64,
+    /// Weight (per point, 1/m² of excess) of the penalty on extent nothing
+    /// supports: along each axis, `(2·size − spread of the points)₊²`. Where the
+    /// view leaves a size undetermined (the hidden depth of a box seen from the
+    /// front, with nothing mirrored to stand for its back), the data term is flat
+    /// and LM drifts; this picks the smallest shape that explains the points.
+    /// Used only without `table` (see the fit of a segmented cloud); 0 turns it off.
+    pub hidden_weight: f64,
     /// At most this many points are used (a seeded random subset); 0: all.
     pub max_points: usize,
     /// Distance (m) under which a point counts as an inlier in [`FitStats`] and in the
@@ -138,6 +145,7 @@ impl Default for FitOptions {
             starts: Starts::default(),
             table: None,
             table_weight: 1.0,
+            hidden_weight: HIDDEN_WEIGHT,
             max_points: 500,
             inlier_distance: 0.004,
             min_size: 0.002,
@@ -319,6 +327,32 @@ fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
     }
 }
 
+/// Default [`FitOptions::hidden_weight`]: 2 cm of unsupported extent cost as much as
+/// every point lying 0.3 mm off the surface. Weak on purpose: on the synthetic study
+/// (with tables, here switched on for every fit) 2e-4 cut the worst shape error from 45 % to 8 %
+/// and the p90 from 1.7 % to 1.4 % of the longest semi-axis, while 2e-3 flattened
+/// curved backs (median 0.6 % → 1.3 %).
+pub const HIDDEN_WEIGHT: f64 = 2e-4;
+
+/// Spread (max − min) of the points along the state's axes.
+fn spreads(points: &[Point3<f64>], s: &State) -> Vector3<f64> {
+    let rt = s.rot.to_rotation_matrix().into_inner().transpose();
+    let mut lo = Vector3::repeat(f64::MAX);
+    let mut hi = Vector3::repeat(f64::MIN);
+    for p in points {
+        let q = rt * p.coords;
+        lo = lo.inf(&q);
+        hi = hi.sup(&q);
+    }
+    hi - lo
+}
+
+/// Unsupported extent per axis, `(2·size − spread)₊`.
+fn hidden_excess(points: &[Point3<f64>], s: &State) -> Vector3<f64> {
+    let sp = spreads(points, s);
+    Vector3::from_fn(|k, _| (2.0 * s.ln_s[k].exp() - sp[k]).max(0.0))
+}
+
 /// Table contact residual: height of the lowest point above the plane.
 fn table_gap(s: &State, plane: &Plane) -> f64 {
     let sq = s.sq();
@@ -376,6 +410,17 @@ impl Problem<'_> {
         (1.4826 * *med).max(self.opts.robust.min_sigma)
     }
 
+    /// The hidden-extent weight in effect: none with a table, whose contact and the
+    /// mirrored points already bound the shape (and whose occluded bottom the
+    /// spread of the points would wrongly call unsupported).
+    fn hidden_weight(&self) -> f64 {
+        if self.opts.table.is_some() {
+            0.0
+        } else {
+            self.opts.hidden_weight
+        }
+    }
+
     fn table_weight(&self) -> f64 {
         self.opts.table_weight * self.points.len() as f64
     }
@@ -392,6 +437,10 @@ impl Problem<'_> {
         }
         if let Some(pl) = &self.opts.table {
             c += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
+        }
+        if self.hidden_weight() > 0.0 {
+            let w = self.hidden_weight() * self.points.len() as f64;
+            c += 0.5 * w * hidden_excess(self.points, s).norm_squared();
         }
         c
     }
@@ -424,6 +473,19 @@ impl Problem<'_> {
                 c0 += 0.5 * wt * r0 * r0;
                 h.syger(wt, &jt, &jt, 1.0);
                 g.axpy(wt * r0, &jt, 1.0);
+            }
+            if self.hidden_weight() > 0.0 {
+                // Gauss–Newton in the sizes; the spreads are held at this state's axes
+                let w = self.hidden_weight() * self.points.len() as f64;
+                let ex = hidden_excess(self.points, &s);
+                for k in 0..3 {
+                    if ex[k] > 0.0 {
+                        let dk = 2.0 * s.ln_s[k].exp();
+                        c0 += 0.5 * w * ex[k] * ex[k];
+                        h[(6 + k, 6 + k)] += w * dk * dk;
+                        g[6 + k] += w * ex[k] * dk;
+                    }
+                }
             }
             let mut improved = false;
             let mut converged = false;
@@ -467,6 +529,9 @@ impl Problem<'_> {
         c /= self.points.len() as f64;
         if let Some(pl) = &self.opts.table {
             c += self.opts.table_weight * table_gap(s, pl).powi(2);
+        }
+        if self.hidden_weight() > 0.0 {
+            c += self.hidden_weight() * hidden_excess(self.points, s).norm_squared();
         }
         c
     }

@@ -38,26 +38,19 @@ fn milk_carton_fits_a_box_with_its_visible_extents() {
     }
     let visible = (hi - lo) * 0.5;
     println!("visible half extents {visible:?} fitted {:?}", sq.scale);
-    // The fitted box covers what is seen (never more than 1 cm short on an axis) and
-    // its thinnest axis — fully seen across the carton's front — matches the visible
-    // extent within 1 cm. The long axis and the depth axis come out 2.5 cm and 5 cm
-    // longer than seen: without a table there is no mirroring and no resting
-    // constraint, so the hidden side is unconstrained (reported, not hidden).
+    // Issue 3: sizes within 1 cm of the visible extents on every axis. Without a
+    // table there is no mirroring and no resting constraint: the hidden depth is
+    // bounded by the fit's unsupported-extent term, which keeps it at what is seen.
     for k in 0..3 {
         assert!(
-            sq.scale[k] >= visible[k] - 0.01,
-            "axis {k}: {} < visible {}",
+            (sq.scale[k] - visible[k]).abs() <= 0.01,
+            "axis {k}: fitted {} vs visible {}",
             sq.scale[k],
             visible[k]
         );
     }
-    let thin = sq.scale.imin();
-    assert!(
-        (sq.scale[thin] - visible[thin]).abs() <= 0.01,
-        "thin axis {} vs visible {}",
-        sq.scale[thin],
-        visible[thin]
-    );
+    // Not asserted (a strict xfail in py/tests/test_fit.py): the box does not hold the
+    // whole view, one end of the long axis (~2.5 cm of it) lies outside.
     // for comparison: the Solina–Bajcsy cost
     let sb = RecoverOptions {
         fit: sq_fit::fit::FitOptions {

@@ -414,3 +414,31 @@ fn cli_grasps_lists_each_arms_ranked_grasps_consistently_with_plan() {
     let e: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(!e["error"].as_str().unwrap().is_empty());
 }
+
+#[test]
+fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
+    // the PCL milk-carton scan as recorded in MCAP (ROS 2 PointCloud2), in the
+    // workcell of tests/fixtures/milk_scene.toml
+    let scene = Scene::from_file(repo("tests/fixtures/milk_scene.toml")).unwrap();
+    let cloud = goalgrasp::io::read_cloud(
+        &repo("../shared/data/clouds/mcap/milk_pointcloud2.mcap"),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(cloud.points.len(), 13_704);
+    let p = Pipeline::new(scene).unwrap();
+    let plan = p.plan(&cloud.points).expect("the milk carton plans");
+    let sq = plan.superquadric;
+    // a box, standing: its longest axis is vertical, its bottom on the table
+    assert!(sq.epsilon[0] < 0.5 && sq.epsilon[1] < 0.5, "{sq:?}");
+    let long = sq.scale.imax();
+    let axis = sq.pose.rotation * Vector3::ith(long, 1.0);
+    assert!(axis.z.abs() > 0.98, "long axis {axis:?}");
+    let top = p.scene().spec.table.clone().unwrap().top();
+    let bottom = sq.pose.translation.z - sq.scale[long];
+    assert!(
+        (bottom - top).abs() < 0.02,
+        "bottom {bottom} vs table {top}"
+    );
+    recheck(&p, &plan);
+}

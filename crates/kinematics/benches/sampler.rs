@@ -11,6 +11,8 @@
 //! - `mg_sampler/situated_manipulability_1thread`: one `situated_manipulability`
 //!   call, `SamplerOptions::default()` (100 solutions), a hand-down grasp pose above
 //!   the table, inside a one-thread rayon pool (target < 2 ms).
+//! - `mg_sampler/situated_manipulability_1thread_full100`: the same on the first pose
+//!   of the batch grid where all 100 strata have a solution (the full load).
 //! - `mg_sampler/situated_manipulability_batch500_2threads`: the batch form over 500
 //!   poses (a grid over the table, some out of reach or inside a box) in a
 //!   two-thread pool (target < 500 ms).
@@ -197,6 +199,27 @@ fn bench(c: &mut Criterion) {
         batch_once.as_secs_f64() * 1e3
     );
 
+    // (a') the first grid pose where all 100 strata have a solution, on one thread
+    let full_pose = batch
+        .iter()
+        .position(|s| s.count >= opts.solutions)
+        .map(|i| poses[i]);
+    let full_set = full_pose.map(|p| {
+        one.install(|| w.ik_solutions(&p, &opts, SAMPLER_SEED))
+            .unwrap()
+    });
+    if let (Some(p), Some(s)) = (&full_pose, &full_set) {
+        eprintln!(
+            "full pose ({:.3}, {:.3}, {:.3}): {} solutions, {} IK solves, {} in collision",
+            p.translation.x,
+            p.translation.y,
+            p.translation.z,
+            s.len(),
+            s.attempts,
+            s.in_collision
+        );
+    }
+
     // (c) configurations for both sides
     let qs = common::random_qs(&m, N_CONFIGS, CONFIG_SEED);
     let mut d = w.data();
@@ -271,6 +294,9 @@ fn bench(c: &mut Criterion) {
                    "attempts": set.attempts, "in_collision": set.in_collision},
         "batch": {"poses": poses.len(), "with_solutions": reachable, "full": full,
                   "solutions": solutions, "first_call_ms": batch_once.as_secs_f64() * 1e3},
+        "full": full_pose.as_ref().zip(full_set.as_ref()).map(|(p, s)| json!({
+            "pose": iso_json(p), "solutions": s.len(), "m_g": s.mean_manipulability(),
+            "attempts": s.attempts, "in_collision": s.in_collision})),
         "collision": {"configs": qs.len(), "free": free.len()},
         "target_ms": {"single": 2.0, "batch": 500.0},
     });
@@ -295,6 +321,22 @@ fn bench(c: &mut Criterion) {
             })
         })
     });
+    if let Some(p) = full_pose {
+        g.bench_function("situated_manipulability_1thread_full100", |b| {
+            b.iter_custom(|iters| {
+                one.install(|| {
+                    let t = Instant::now();
+                    for _ in 0..iters {
+                        black_box(
+                            w.situated_manipulability(black_box(&p), &opts, SAMPLER_SEED)
+                                .unwrap(),
+                        );
+                    }
+                    t.elapsed()
+                })
+            })
+        });
+    }
     g.sample_size(10)
         .measurement_time(Duration::from_secs(8))
         .warm_up_time(Duration::from_secs(1));

@@ -128,6 +128,7 @@ for k in range(1, runs + 1):
         "when": load_line[0] if load_line else "?",
         "load": load_line[-1].split("load average:")[-1].strip() if load_line else "?",
         "single_ns": crit(run, "mg_sampler", "situated_manipulability_1thread"),
+        "full_ns": crit(run, "mg_sampler", "situated_manipulability_1thread_full100"),
         "batch_ns": crit(run, "mg_sampler", "situated_manipulability_batch500_2threads"),
         "free_ns": crit(run, "collision_scene", "is_free_random"),
         "free_only_ns": crit(run, "collision_scene", "is_free_free_only"),
@@ -167,11 +168,12 @@ P("Robot: example-robot-data `panda_collision.urdf` (capsules written as cylinde
 P("")
 P("## IK sampler against its targets")
 P("")
-P("| run | one m_g, 1 thread (ms) | ours / target 2 ms | paper ~2 s / ours | 500 poses, 2 threads (ms) | ours / target 500 ms | per pose (ms) |")
-P("|---|---|---|---|---|---|---|")
+P("| run | one m_g, 1 thread (ms) | ours / target 2 ms | paper ~2 s / ours | one m_g, all 100 found (ms) | ours / target 2 ms | 500 poses, 2 threads (ms) | ours / target 500 ms | per pose (ms) |")
+P("|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    s, b = r["single_ns"], r["batch_ns"]
+    s, b, fu = r["single_ns"], r["batch_ns"], r["full_ns"]
     P(f"| {r['run']} | {f(s and s / 1e6, '{:.3f}')} | {f(div(s, 2e6), '{:.2f}')} | {f(div(2e9, s), '{:,.0f}×')} | "
+      f"{f(fu and fu / 1e6, '{:.3f}')} | {f(div(fu, 2e6), '{:.2f}')} | "
       f"{f(b and b / 1e6, '{:.1f}')} | {f(div(b, 500e6), '{:.2f}')} | {f(b and b / 1e6 / 500, '{:.3f}')} |")
 st = next((r["stats"] for r in rows if r["stats"]), None)
 if st:
@@ -182,6 +184,12 @@ if st:
       f"{sg['solutions']} collision-free solutions found ({sg['attempts']} IK solves, {sg['in_collision']} rejected for collision), "
       f"m_g = {sg['m_g']:.4f}. Fewer than 100 because the free joint (q7) is feasible over only part of its range "
       "for a fixed hand pose: the strata outside it have no solution.")
+    fl = st.get("full")
+    if fl:
+        t = [row[3] for row in fl["pose"][:3]]
+        P(f"All 100 found: the first pose of the batch grid whose set is full, ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) m: "
+          f"{fl['solutions']} solutions ({fl['attempts']} IK solves, {fl['in_collision']} rejected for collision), "
+          f"m_g = {fl['m_g']:.4f}; the same call, one thread.")
     P(f"Batch: `situated_manipulability_batch` over {bt['poses']} poses (x 0.30–0.95, y −0.55–0.55, z 0.05–0.65 m; "
       f"hand down and tilted 30°) in a 2-thread pool: {bt['with_solutions']} poses with solutions "
       f"({bt['full']} with all 100), {bt['solutions']} solutions in all; the rest are out of reach or inside a box.")

@@ -65,11 +65,12 @@ def test_real_kinect_milk_carton() -> None:
     # its observed points are on the surface (real Kinect noise: mm)
     d = np.abs(sq.radial_distance(obj))
     assert np.median(d) < 2e-3 and fit.inlier_share > 0.8, (np.median(d), fit)
-    # the view spans 25 cm along the carton: the longest axis is at least that long
+    # the view spans 25 cm along the carton: the longest axis matches it within 1 cm
+    # (issue 3: sizes within 1 cm of the visible extents)
     centred = obj - obj.mean(0)
     span = np.ptp(centred @ np.linalg.svd(centred, full_matrices=False)[2][0])
     assert 0.24 < span < 0.27
-    assert span / 2 < sq.scale.max() < 0.2, sq
+    assert abs(sq.scale.max() - span / 2) < 0.01, sq
 
 
 @pytest.mark.xfail(

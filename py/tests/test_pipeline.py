@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import goalgrasp
-from conftest import REPO
+from conftest import REPO, data_file
 
 
 @pytest.fixture(scope="module")
@@ -148,3 +148,22 @@ def test_table_only_cloud_raises_fit_error() -> None:
     assert 1000 < len(table) < len(cloud)
     with pytest.raises(goalgrasp.FitError, match=r"only a plane \(the table\): no object stands on it"):
         goalgrasp.Pipeline(scene).plan(table)
+
+
+def test_real_kinect_milk_carton_scan_plans() -> None:
+    # the PCL milk-carton scan recorded as ROS 2 PointCloud2 in MCAP, placed in the
+    # demo workcell by tests/fixtures/milk_scene.toml (three-finger hand)
+    scene = goalgrasp.Scene.from_toml(REPO / "tests" / "fixtures" / "milk_scene.toml")
+    cloud = goalgrasp.read_cloud(data_file("clouds/mcap/milk_pointcloud2.mcap"))
+    assert cloud.shape == (13_704, 3)
+    plan = goalgrasp.Pipeline(scene).plan(cloud)
+    sq = plan.superquadric
+    assert max(sq.epsilon) < 0.5, sq
+    # standing: the longest axis is vertical
+    long_axis = sq.pose[:3, int(np.argmax(sq.scale))]
+    assert abs(long_axis[2]) > 0.98, long_axis
+    robot = scene.robot(plan.arm)
+    np.testing.assert_allclose(plan.reach[0], scene.home(plan.arm), atol=1e-9)
+    for q in plan.reach:
+        assert robot.in_collision(q) is None, q
+    np.testing.assert_allclose(robot.fk(plan.transport[-1]), plan.tool_goal, atol=1e-3)

@@ -139,13 +139,15 @@ def test_table_only_clouds_raise_fit_error() -> None:
     with pytest.raises(goalgrasp.FitError, match="the object cluster is flat"):
         goalgrasp.fit_superquadric(table, table=False, mirror=False)
     # the real table of PCL's mug scene, cropped to 1.5 m, the mug cut away
+    # (uncropped, the floor 2 m away is the biggest plane)
     cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
-    fit = goalgrasp.fit_superquadric(cloud)
+    finite = cloud[np.isfinite(cloud).all(axis=1)]
+    cropped = finite[np.linalg.norm(finite, axis=1) <= 1.5]
+    fit = goalgrasp.fit_superquadric(cropped)
     assert fit.table is not None
     normal, offset = fit.table
-    finite = cloud[np.isfinite(cloud).all(axis=1)]
-    near = finite[(np.linalg.norm(finite, axis=1) <= 1.5) & (finite @ normal - offset < 0.008)]
-    assert len(near) > 50_000
+    near = cropped[cropped @ normal - offset < 0.008]
+    assert 50_000 < len(near) < len(cropped)
     with pytest.raises(goalgrasp.FitError, match=only):
         goalgrasp.fit_superquadric(near)
 

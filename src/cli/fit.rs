@@ -3,12 +3,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use nalgebra::Point3;
 use serde_json::json;
 
-use goalgrasp::io::{read_cloud, ReadOptions};
 use goalgrasp::sq_fit::{recover, RecoverOptions};
 
 #[derive(Args, Debug)]
@@ -48,14 +47,7 @@ pub fn parse_xyz(s: &str) -> Result<[f64; 3], String> {
 
 pub fn fit(a: &FitArgs) -> Result<()> {
     let t0 = Instant::now();
-    let cloud = read_cloud(
-        &a.cloud,
-        &ReadOptions {
-            topic: a.topic.clone(),
-            ..ReadOptions::default()
-        },
-    )
-    .with_context(|| a.cloud.display().to_string())?;
+    let cloud = crate::cli::plan::read_input_cloud(&a.cloud, a.topic.clone())?;
     if cloud.is_empty() {
         bail!("{}: the cloud has no points", a.cloud.display());
     }

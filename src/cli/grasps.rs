@@ -1,33 +1,18 @@
 //! `goalgrasp grasps`: the method up to the ranked grasps, without motion planning.
 
-use std::path::PathBuf;
-
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 
-use goalgrasp::io::{read_cloud, ReadOptions};
 use goalgrasp::kinematics::Frame;
-use goalgrasp::pipeline::{parse_strategy, rejection_counts, Grasps};
-use goalgrasp::{Pipeline, Scene};
+use goalgrasp::pipeline::{rejection_counts, Grasps};
+
+use crate::cli::plan::Input;
 
 #[derive(Args, Debug)]
 pub struct GraspsArgs {
-    /// Scene file (TOML).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// The cloud: PLY, PCD, NPY or MCAP, in the scene's cloud frame.
-    #[arg(long)]
-    pub cloud: PathBuf,
-    /// MCAP topic (default: the first point-cloud topic).
-    #[arg(long)]
-    pub topic: Option<String>,
-    /// Ranking strategy (default: the scene's, mg-goal).
-    #[arg(long, value_parser = ["mg-goal", "mg-start", "mg-mean", "random", "generated"])]
-    pub strategy: Option<String>,
-    /// Seed of every random choice (default: the scene's).
-    #[arg(long)]
-    pub seed: Option<u64>,
+    #[command(flatten)]
+    pub input: Input,
     /// How many of the best grasps of each arm to list (0: all).
     #[arg(long, default_value_t = 10)]
     pub top: usize,
@@ -101,23 +86,7 @@ fn summary(g: &Grasps, top: usize) -> Value {
 }
 
 pub fn grasps(a: &GraspsArgs) -> Result<()> {
-    let scene = Scene::from_file(&a.scene)?;
-    let cloud = read_cloud(
-        &a.cloud,
-        &ReadOptions {
-            topic: a.topic.clone(),
-            ..ReadOptions::default()
-        },
-    )
-    .with_context(|| a.cloud.display().to_string())?;
-    let pipeline = Pipeline::new(scene)?;
-    let mut po = pipeline.default_options()?;
-    if let Some(s) = a.seed {
-        po.seed = s;
-    }
-    if let Some(s) = &a.strategy {
-        po.strategy = parse_strategy(s, po.seed)?;
-    }
+    let (pipeline, cloud, po) = a.input.load()?;
     let g = pipeline.grasps_with(&cloud.points, &po)?;
     if a.json {
         println!("{}", summary(&g, a.top));

@@ -6,13 +6,14 @@ use anyhow::{Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
 
-use goalgrasp::io::{read_cloud, ReadOptions};
+use goalgrasp::io::{read_cloud, PointCloud, ReadOptions};
 use goalgrasp::kinematics::Frame;
 use goalgrasp::pipeline::{parse_strategy, rejection_counts, PlanOptions};
 use goalgrasp::{Pipeline, Plan, Scene};
 
+/// The scene, the cloud and the per-call options that `plan` and `grasps` share.
 #[derive(Args, Debug)]
-pub struct PlanArgs {
+pub struct Input {
     /// Scene file (TOML).
     #[arg(long)]
     pub scene: PathBuf,
@@ -28,6 +29,41 @@ pub struct PlanArgs {
     /// Seed of every random choice (default: the scene's).
     #[arg(long)]
     pub seed: Option<u64>,
+}
+
+impl Input {
+    /// The pipeline of the scene, the cloud's points and the per-call options.
+    pub fn load(&self) -> Result<(Pipeline, PointCloud, PlanOptions)> {
+        let scene = Scene::from_file(&self.scene)?;
+        let cloud = read_input_cloud(&self.cloud, self.topic.clone())?;
+        let pipeline = Pipeline::new(scene)?;
+        let mut po: PlanOptions = pipeline.default_options()?;
+        if let Some(s) = self.seed {
+            po.seed = s;
+        }
+        if let Some(s) = &self.strategy {
+            po.strategy = parse_strategy(s, po.seed)?;
+        }
+        Ok((pipeline, cloud, po))
+    }
+}
+
+/// Reads a cloud file (any supported format), naming the file in the error.
+pub fn read_input_cloud(path: &Path, topic: Option<String>) -> Result<PointCloud> {
+    read_cloud(
+        path,
+        &ReadOptions {
+            topic,
+            ..ReadOptions::default()
+        },
+    )
+    .with_context(|| path.display().to_string())
+}
+
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub input: Input,
     /// Write a Foxglove MCAP of the scene and the plan here.
     #[arg(long)]
     pub mcap: Option<PathBuf>,
@@ -93,32 +129,12 @@ pub fn summary(plan: &Plan) -> Value {
 
 /// Reads the cloud, plans, prints, writes the outputs.
 pub fn run(
-    scene_path: &Path,
-    cloud_path: &Path,
-    topic: Option<String>,
-    strategy: Option<&str>,
-    seed: Option<u64>,
+    input: &Input,
     mcap: Option<&Path>,
     png: Option<&Path>,
     json_out: bool,
 ) -> Result<Value> {
-    let scene = Scene::from_file(scene_path)?;
-    let cloud = read_cloud(
-        cloud_path,
-        &ReadOptions {
-            topic,
-            ..ReadOptions::default()
-        },
-    )
-    .with_context(|| cloud_path.display().to_string())?;
-    let pipeline = Pipeline::new(scene)?;
-    let mut po: PlanOptions = pipeline.default_options()?;
-    if let Some(s) = seed {
-        po.seed = s;
-    }
-    if let Some(s) = strategy {
-        po.strategy = parse_strategy(s, po.seed)?;
-    }
+    let (pipeline, cloud, po) = input.load()?;
     let plan = pipeline.plan_with(&cloud.points, &po)?;
     let out = summary(&plan);
     if let Some(path) = mcap {
@@ -168,15 +184,5 @@ pub fn run(
 }
 
 pub fn plan(a: &PlanArgs) -> Result<()> {
-    run(
-        &a.scene,
-        &a.cloud,
-        a.topic.clone(),
-        a.strategy.as_deref(),
-        a.seed,
-        a.mcap.as_deref(),
-        a.png.as_deref(),
-        a.json,
-    )
-    .map(|_| ())
+    run(&a.input, a.mcap.as_deref(), a.png.as_deref(), a.json).map(|_| ())
 }

@@ -30,7 +30,8 @@ use crate::{Error, Result};
 /// Options of the IK sampler.
 #[derive(Clone, Debug)]
 pub struct SamplerOptions {
-    /// How many solutions to aim for (the number of strata).
+    /// How many solutions to aim for: the number of strata of the free joint
+    /// (see [`CollisionWorld::ik_solutions`] for how many come back).
     pub solutions: usize,
     /// The joint swept over its range; `None` = the last joint for 7+ DOF
     /// chains, no sweep for fewer.
@@ -183,8 +184,12 @@ impl CollisionWorld {
             .then(|| m.ik_result(&d.kin).to_vec())
     }
 
-    /// Up to `opts.solutions` distinct, collision-free IK solutions of the tool at
-    /// `pose` (base frame), spread over the self-motion manifold. Deterministic
+    /// Distinct, collision-free IK solutions of the tool at `pose` (base frame),
+    /// spread over the self-motion manifold: one per stratum of the free joint and
+    /// per branch found through it, so usually fewer than `opts.solutions` (strata
+    /// outside the feasible range of the free joint have none) and, where two
+    /// branches cross the same strata, possibly more (109 for 100 strata was seen
+    /// on the Panda). Non-redundant arms: the distinct seeded solutions. Deterministic
     /// for a seed whatever the number of threads. A pose out of reach gives an
     /// empty set quickly.
     ///

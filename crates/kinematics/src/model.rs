@@ -97,7 +97,7 @@ pub struct Data {
     pub tool: Frame,
     /// Geometric Jacobian of the tool origin, linear rows first.
     pub jacobian: Matrix6xX<f64>,
-    /// Link frames from the last [`Model::link_frames`].
+    /// Link frames from the last [`Model::link_frames_from_fk`].
     pub link_frames: Vec<Frame>,
     pub(crate) ik: crate::ik::IkScratch,
 }

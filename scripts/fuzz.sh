@@ -12,7 +12,7 @@
 # into fuzz/corpus/<target>/ (git-ignored); crashes land in fuzz/artifacts/<target>/.
 # FUZZ_JOBS=N forks N workers; FUZZ_KEEP_GOING=1 records crashes and goes on.
 # Known crashes, minimized, are kept in fuzz/regressions/<target>/.
-# Not run by CI (see docs/robustness.md).
+# CI (scripts/test.sh) runs it for 60 s per target without a sanitizer.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -50,9 +50,16 @@ seed cloud_pcd "$ROOT"/fuzz/seeds/cloud_pcd/*
 seed cloud_npy "$ROOT"/fuzz/seeds/cloud_npy/*
 
 cd "$ROOT/fuzz"
+# the binaries are looked up below in fuzz/target, whatever CARGO_TARGET_DIR says
+export CARGO_TARGET_DIR="$ROOT/fuzz/target"
 # Build every target once, then run the binaries directly, so that each target
 # gets its SECONDS of fuzzing (not a rebuild when the sources changed meanwhile).
-cargo fuzz build --sanitizer "$SANITIZER" 2>&1 | grep -E '^(error|warning: unused)|Finished' || true
+if ! cargo fuzz build --sanitizer "$SANITIZER" >"$ROOT/fuzz/last-build.log" 2>&1; then
+    echo "!! cargo fuzz build failed:" >&2
+    tail -n 30 "$ROOT/fuzz/last-build.log" >&2
+    exit 1
+fi
+grep -E '^(warning: unused)|Finished' "$ROOT/fuzz/last-build.log" || true
 BIN="$ROOT/fuzz/target/$(rustc -vV | sed -n 's/^host: //p')/release"
 status=0
 fork_flags=""

@@ -5,17 +5,21 @@ from __future__ import annotations
 import threading
 import time
 
+import numpy as np
+
 import goalgrasp
 from conftest import data_file
 
 
 def test_a_long_fit_lets_other_threads_run() -> None:
-    cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
+    # eight copies of the scene (2.5 M points, the same after the voxel grid): one call
+    # long enough to watch (0.2-0.3 s here), however fast the fit itself gets
+    cloud = np.tile(goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd")), (8, 1))
     span: dict[str, float] = {}
 
     def work() -> None:
         span["start"] = time.perf_counter()
-        goalgrasp.fit_superquadric(cloud)  # ~0.1-0.3 s of Rust on 307,200 points
+        goalgrasp.fit_superquadric(cloud)
         span["end"] = time.perf_counter()
 
     ticks: list[float] = []

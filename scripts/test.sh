@@ -29,11 +29,14 @@ RAY_VENV="$TARGET_DIR/ray-venv"
 "$RAY_VENV/bin/python" -m pip install --quiet --upgrade pip
 "$RAY_VENV/bin/python" -m pip install --quiet "ray==2.60.0" pytest
 GOALGRASP_BIN="$TARGET_DIR/debug/goalgrasp" "$RAY_VENV/bin/python" -m pytest -p no:cacheprovider examples/test_ray_study.py
-# Fuzzing smoke run (issue 8): each reader's libFuzzer target for FUZZ_SECONDS (60) from
+# Fuzzing smoke run (issue 8): the readers' libFuzzer targets for FUZZ_SECONDS (60) from
 # the seed corpora, without a sanitizer; cargo-fuzz is installed if missing. FUZZ_SECONDS=0
 # skips it. The 10-minute runs and the ASan run are in docs/robustness.md.
 if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
   echo "== fuzz smoke (${FUZZ_SECONDS:-60} s per target)"
   command -v cargo-fuzz >/dev/null || cargo install --locked cargo-fuzz --version 0.13.2
-  FUZZ_SANITIZER=none bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}"
+  # urdf is left out: libFuzzer aborts on any panic, even one caught, and RustyXML under
+  # urdf-rs panics on unbound namespace prefixes (caught in kinematics::urdf, an error for
+  # users; crates/kinematics/tests/bad_input.rs). Run it with `scripts/fuzz.sh 600 urdf`.
+  FUZZ_SANITIZER=none bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}" cloud_ply cloud_pcd cloud_npy cloud_mcap scene hand
 fi

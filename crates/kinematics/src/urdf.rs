@@ -203,6 +203,26 @@ fn finite3(v: &[f64; 3]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
+/// `urdf_rs::read_from_string`, with its XML layer's panics turned into errors: on an
+/// attribute whose namespace prefix it cannot bind, RustyXML 0.3 panics ("No namespace
+/// prefix bound") while urdf-rs re-serialises the document (found by fuzzing;
+/// `fuzz/regressions/urdf/unbound-namespace-prefix.urdf`).
+fn parse_urdf(text: &str) -> Result<urdf_rs::Robot> {
+    match std::panic::catch_unwind(|| urdf_rs::read_from_string(text)) {
+        Ok(r) => r.map_err(|e| Error::MalformedUrdf(e.to_string())),
+        Err(p) => {
+            let why = p
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| p.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown".into());
+            Err(Error::MalformedUrdf(format!(
+                "the XML parser failed: {why}"
+            )))
+        }
+    }
+}
+
 fn pose_frame(p: &urdf_rs::Pose) -> Option<Frame> {
     if !finite3(&p.xyz.0) || !finite3(&p.rpy.0) {
         return None;
@@ -331,8 +351,7 @@ impl RobotDescription {
     /// duplicate names, dangling links, several roots or loops, and
     /// [`Error::InvalidJoint`] for zero axes, non-finite origins or bad limits.
     pub fn from_urdf_str(text: &str, roots: &PackageRoots) -> Result<Self> {
-        let robot =
-            urdf_rs::read_from_string(text).map_err(|e| Error::MalformedUrdf(e.to_string()))?;
+        let robot = parse_urdf(text)?;
         let mut link_index = HashMap::new();
         let mut links = Vec::with_capacity(robot.links.len());
         for l in &robot.links {

@@ -21,6 +21,19 @@ fn malformed_xml_is_an_error() {
     assert!(matches!(e, Error::MalformedUrdf(_)), "{e}");
 }
 
+/// Found by the CI fuzz smoke: RustyXML (under urdf-rs) panics on an attribute whose
+/// namespace prefix it cannot bind; it is an error here, not a panic.
+#[test]
+fn unbound_namespace_prefix_is_an_error_not_a_panic() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fuzz/regressions/urdf/unbound-namespace-prefix.urdf"
+    ))
+    .unwrap();
+    let e = Model::from_urdf_str(&text, "panda_link0", "panda_link8").unwrap_err();
+    assert!(e.to_string().contains("the XML parser failed"), "{e}");
+}
+
 #[test]
 fn unknown_links_and_non_chains_are_named() {
     let e = Model::from_urdf_str(TWO_LINK, "base", "nope").unwrap_err();

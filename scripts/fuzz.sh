@@ -10,7 +10,8 @@
 # aborts, timeouts and OOMs but not memory errors; the crate is unsafe-free).
 # Seeds are copied from the real files (../shared/data, assets/, tests/fixtures)
 # into fuzz/corpus/<target>/ (git-ignored); crashes land in fuzz/artifacts/<target>/.
-# FUZZ_JOBS=N forks N workers; FUZZ_KEEP_GOING=1 records crashes and goes on.
+# FUZZ_JOBS=N forks N workers; FUZZ_KEEP_GOING=1 records crashes and goes on;
+# FUZZ_SEED=N fixes libFuzzer's random seed.
 # Known crashes, minimized, are kept in fuzz/regressions/<target>/.
 # CI (scripts/test.sh) runs it for 60 s per target without a sanitizer.
 set -euo pipefail
@@ -63,6 +64,9 @@ grep -E '^(warning: unused)|Finished' "$ROOT/fuzz/last-build.log" || true
 BIN="$ROOT/fuzz/target/$(rustc -vV | sed -n 's/^host: //p')/release"
 status=0
 fork_flags=""
+# FUZZ_SEED=N: libFuzzer's own random seed, so a run repeats (CI sets it)
+seed_flag=""
+[ -n "${FUZZ_SEED:-}" ] && seed_flag="-seed=$FUZZ_SEED"
 [ "$JOBS" -gt 1 ] && fork_flags="-fork=$JOBS"
 # FUZZ_KEEP_GOING=1: fork mode that records a crash and goes on (past a known one).
 [ "${FUZZ_KEEP_GOING:-0}" = 1 ] && fork_flags="-fork=$JOBS -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1"
@@ -77,7 +81,7 @@ for t in "${TARGETS[@]}"; do
     if ! "$BIN/$t" "$ROOT/fuzz/corpus/$t" \
         -artifact_prefix="$ROOT/fuzz/artifacts/$t/" \
         -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -timeout=10 \
-        -max_len="$max_len" $fork_flags -print_final_stats=1 \
+        -max_len="$max_len" $fork_flags $seed_flag -print_final_stats=1 \
         >"$ROOT/fuzz/last-$t.log" 2>&1; then
         echo "!! $t: crash, see fuzz/artifacts/$t/ and fuzz/last-$t.log"
         grep -E '^(==[0-9]+==|SUMMARY|artifact_prefix|Test unit written|thread .* panicked)' "$ROOT/fuzz/last-$t.log" | head -n 8

@@ -4,10 +4,9 @@ use anyhow::Result;
 use clap::Args;
 use serde_json::{json, Value};
 
-use goalgrasp::kinematics::Frame;
-use goalgrasp::pipeline::{rejection_counts, Grasps};
+use goalgrasp::pipeline::Grasps;
 
-use crate::cli::plan::Input;
+use crate::cli::plan::{rejected_json, rows, superquadric_json, Input};
 
 #[derive(Args, Debug)]
 pub struct GraspsArgs {
@@ -21,27 +20,24 @@ pub struct GraspsArgs {
     pub json: bool,
 }
 
-fn rows(iso: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
-    Frame::from_isometry(iso).to_rows()
+/// How many of `len` grasps `--top` lists (0: all).
+fn shown(top: usize, len: usize) -> usize {
+    if top == 0 {
+        len
+    } else {
+        top.min(len)
+    }
 }
 
 /// The JSON form of the ranked grasps.
 fn summary(g: &Grasps, top: usize) -> Value {
-    let sq = &g.superquadric;
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     let arms: Vec<Value> = g
         .arms
         .iter()
         .map(|(name, set)| {
-            let rejected: serde_json::Map<String, Value> = rejection_counts(&set.rejected)
-                .into_iter()
-                .map(|(k, v)| (k.to_string(), json!(v)))
-                .collect();
-            let n = if top == 0 {
-                set.len()
-            } else {
-                top.min(set.len())
-            };
+            let rejected = rejected_json(&set.rejected);
+            let n = shown(top, set.len());
             let grasps: Vec<Value> = set.grasps[..n]
                 .iter()
                 .enumerate()
@@ -65,14 +61,7 @@ fn summary(g: &Grasps, top: usize) -> Value {
         })
         .collect();
     json!({
-        "superquadric": {
-            "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
-            "epsilon": sq.epsilon,
-            "pose": rows(&sq.pose),
-            "residual": g.fit.residual,
-            "points_used": g.fit.points_used,
-            "time_ms": ms(g.fit_time),
-        },
+        "superquadric": superquadric_json(&g.superquadric, &g.fit, g.fit_time),
         "object_goal": rows(&g.object_goal),
         "candidates": g.arms.first().map_or(0, |(_, s)| s.candidates),
         "clutter": g.clutter.len(),
@@ -99,11 +88,7 @@ pub fn grasps(a: &GraspsArgs) -> Result<()> {
     );
     for (name, set) in &g.arms {
         println!("arm `{name}`: {}", set.summary());
-        let n = if a.top == 0 {
-            set.len()
-        } else {
-            a.top.min(set.len())
-        };
+        let n = shown(a.top, set.len());
         if n > 0 {
             println!("  rank   m_g goal  m_g start  IK goal/start  width (m)  approach at goal");
         }

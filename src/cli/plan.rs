@@ -75,8 +75,35 @@ pub struct PlanArgs {
     pub json: bool,
 }
 
-fn rows(iso: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
+/// A pose as the 4×4 row-major nested list the JSON forms print.
+pub fn rows(iso: &nalgebra::Isometry3<f64>) -> [[f64; 4]; 4] {
     Frame::from_isometry(iso).to_rows()
+}
+
+/// The `superquadric` object of `plan --json` and `grasps --json` (as `fit` prints it).
+pub fn superquadric_json(
+    sq: &goalgrasp::sq_fit::Superquadric,
+    fit: &goalgrasp::sq_fit::fit::FitStats,
+    fit_time: std::time::Duration,
+) -> Value {
+    json!({
+        "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
+        "epsilon": sq.epsilon,
+        "pose": rows(&sq.pose),
+        "residual": fit.residual,
+        "points_used": fit.points_used,
+        "time_ms": fit_time.as_secs_f64() * 1e3,
+    })
+}
+
+/// Rejection counts by reason, as a JSON object.
+pub fn rejected_json(r: &goalgrasp::grasp_gen::Rejections) -> Value {
+    Value::Object(
+        rejection_counts(r)
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), json!(v)))
+            .collect(),
+    )
 }
 
 /// The JSON summary of a plan (the kept-stable form of `plan --json`).
@@ -89,19 +116,9 @@ pub fn summary(plan: &Plan) -> Value {
     });
     let paths = plan.paths();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
-    let rejected: serde_json::Map<String, Value> = rejection_counts(&o.grasps.rejected)
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), json!(v)))
-        .collect();
+    let rejected = rejected_json(&o.grasps.rejected);
     json!({
-        "superquadric": {
-            "scale": [sq.scale.x, sq.scale.y, sq.scale.z],
-            "epsilon": sq.epsilon,
-            "pose": rows(&sq.pose),
-            "residual": plan.fit.residual,
-            "points_used": plan.fit.points_used,
-            "time_ms": ms(plan.timings.fit),
-        },
+        "superquadric": superquadric_json(sq, &plan.fit, plan.timings.fit),
         "object_goal": rows(&plan.object_goal),
         "candidates": o.grasps.candidates,
         "kept": o.grasps.len(),

@@ -73,12 +73,34 @@ pub enum MotionError {
         /// The first blocked approach's reason.
         approach_contact: Option<String>,
     },
-    /// No lift from the grasp configuration.
-    #[error("cannot lift the object from its start")]
-    NoLift,
+    /// No grasp configuration with a free straight lift of the object.
+    #[error("cannot lift the object from its start ({roots} grasp configurations: {no_ik} without a lift IK, {blocked} lifted poses in collision{}, {path_blocked} lifts blocked on the way)", first(.contact))]
+    NoLift {
+        /// Grasp configurations (approach roots) tried.
+        roots: usize,
+        /// Without an IK solution of the lifted pose near them.
+        no_ik: usize,
+        /// Whose lifted configuration is in collision.
+        blocked: usize,
+        /// The first contact of a lifted configuration.
+        contact: Option<String>,
+        /// Whose straight lift is blocked between the ends.
+        path_blocked: usize,
+    },
     /// No collision-free configuration above the goal with a free lowering.
-    #[error("no collision-free lowering onto the goal")]
-    NoLowering,
+    #[error("no collision-free lowering onto the goal ({solutions} goal IK solutions: {no_ik} without an IK above the goal, {blocked} above the goal in collision{}, {path_blocked} lowerings blocked)", first(.contact))]
+    NoLowering {
+        /// Goal IK solutions tried.
+        solutions: usize,
+        /// Without an IK solution above the goal near them.
+        no_ik: usize,
+        /// Whose configuration above the goal is in collision.
+        blocked: usize,
+        /// The first contact above the goal.
+        contact: Option<String>,
+        /// Whose straight lowering is blocked.
+        path_blocked: usize,
+    },
     /// The reach search failed.
     #[error("reach: {0}")]
     Reach(birrt::Error),
@@ -245,25 +267,6 @@ pub fn plan_pick_place(
             approach_contact,
         });
     }
-    let reach = birrt::plan(
-        &space,
-        &reach_world,
-        home,
-        Goal::Set {
-            initial: roots.clone(),
-            sampler: None,
-        },
-        &opts.planner,
-    )
-    .map_err(MotionError::Reach)?;
-    let k = reach.goal_index.min(approaches.len() - 1);
-    let grasp_q = approaches[k]
-        .last()
-        .cloned()
-        .unwrap_or_else(|| reach.goal.clone());
-    let mut reach_path = reach.path.clone();
-    reach_path.extend(approaches[k].iter().skip(1).cloned());
-
     // Transport world: the object rides in the hand.
     let tool_to_object = object_to_tool.inverse();
     let mut carry = world.clone();
@@ -276,34 +279,98 @@ pub fn plan_pick_place(
         Translation3::from(Vector3::new(0.0, 0.0, opts.lift)),
         Default::default(),
     );
-    let lift_q =
-        ik_near(model, &mut kd, &(up * grasp_start), &grasp_q).ok_or(MotionError::NoLift)?;
-    let lift_seg = birrt::straight_line(&space, &carry_ends, &grasp_q, &lift_q, res)
-        .map_err(|_| MotionError::NoLift)?;
-    if !carry.is_free(&mut carry.data(), &lift_q) {
-        return Err(MotionError::NoLift);
+    // A grasp configuration that cannot lift the object is no goal for the reach:
+    // check each root's lift before searching, so the reach ends where the
+    // transport can begin (and a grasp whose every root fails costs no search).
+    let mut carry_data = carry.data();
+    let mut lifts = Vec::with_capacity(roots.len());
+    let (n_roots, mut no_ik, mut blocked, mut path_blocked) = (roots.len(), 0, 0, 0);
+    let mut contact = None;
+    let mut kept = 0;
+    for i in 0..roots.len() {
+        let grasp_q = approaches[i]
+            .last()
+            .cloned()
+            .unwrap_or_else(|| roots[i].clone());
+        let Some(l) = ik_near(model, &mut kd, &(up * grasp_start), &grasp_q) else {
+            no_ik += 1;
+            continue;
+        };
+        if let Some(c) = carry.check(&mut carry_data, &l) {
+            blocked += 1;
+            contact.get_or_insert(c.to_string());
+            continue;
+        }
+        let Ok(seg) = birrt::straight_line(&space, &carry_ends, &grasp_q, &l, res) else {
+            path_blocked += 1;
+            continue;
+        };
+        roots.swap(kept, i);
+        approaches.swap(kept, i);
+        lifts.push((l, seg));
+        kept += 1;
+    }
+    roots.truncate(kept);
+    approaches.truncate(kept);
+    if roots.is_empty() {
+        return Err(MotionError::NoLift {
+            roots: n_roots,
+            no_ik,
+            blocked,
+            contact,
+            path_blocked,
+        });
     }
     let grasp_goal = object_goal * object_to_tool;
     let mut above = Vec::new();
     let mut lowerings = Vec::new();
+    let (mut no_ik, mut blocked, mut path_blocked) = (0, 0, 0);
+    let mut contact = None;
     for q in goal_solutions {
         let Some(a) = ik_near(model, &mut kd, &(up * grasp_goal), q) else {
+            no_ik += 1;
             continue;
         };
-        if !carry.is_free(&mut carry.data(), &a) {
+        if let Some(c) = carry.check(&mut carry_data, &a) {
+            blocked += 1;
+            contact.get_or_insert(c.to_string());
             continue;
         }
-        if let Ok(seg) = birrt::straight_line(&space, &carry_ends, &a, q, res) {
-            above.push(a);
-            lowerings.push(seg);
+        match birrt::straight_line(&space, &carry_ends, &a, q, res) {
+            Ok(seg) => {
+                above.push(a);
+                lowerings.push(seg);
+            }
+            Err(_) => path_blocked += 1,
         }
         if above.len() >= 16 {
             break;
         }
     }
     if above.is_empty() {
-        return Err(MotionError::NoLowering);
+        return Err(MotionError::NoLowering {
+            solutions: goal_solutions.len(),
+            no_ik,
+            blocked,
+            contact,
+            path_blocked,
+        });
     }
+    let reach = birrt::plan(
+        &space,
+        &reach_world,
+        home,
+        Goal::Set {
+            initial: roots,
+            sampler: None,
+        },
+        &opts.planner,
+    )
+    .map_err(MotionError::Reach)?;
+    let k = reach.goal_index.min(approaches.len() - 1);
+    let mut reach_path = reach.path;
+    reach_path.extend(approaches[k].iter().skip(1).cloned());
+    let (lift_q, lift_seg) = lifts.swap_remove(k);
     let transport = birrt::plan(
         &space,
         &carry,

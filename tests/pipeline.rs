@@ -38,10 +38,16 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let space = goalgrasp::birrt::Space::from_model(&arm.model).unwrap();
     let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
     assert_eq!(paths.reach.first().unwrap(), &arm.home);
+    // one motion: the transport starts where the reach ends, with the tool at the grasp
+    assert_eq!(paths.reach.last(), paths.transport.first());
+    let (_, g) = plan.grasp().unwrap();
+    let mut d = arm.model.data();
+    let at_grasp = arm.model.fk(&mut d, paths.reach.last().unwrap()).unwrap();
+    assert!((at_grasp.translation.vector - g.tool_start.translation.vector).norm() < 1e-4);
+    assert!(at_grasp.rotation.angle_to(&g.tool_start.rotation) < 1e-3);
     // reach: the arm alone never touches table, obstacles or clutter
     check_path(&space, &world, &paths.reach, fine).unwrap();
     // transport: the object rides in the hand; it may touch the table only at the ends
-    let (_, g) = plan.grasp().unwrap();
     let tool_to_object = (plan.object_start.inverse() * g.tool_start).inverse();
     let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
     let mut carry = world.clone();
@@ -57,7 +63,6 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let inner = &paths.transport[2..paths.transport.len() - 2];
     check_path(&space, &strict, inner, fine).unwrap();
     // the transport ends with the object at its goal
-    let mut d = arm.model.data();
     let end = arm
         .model
         .fk(&mut d, paths.transport.last().unwrap())

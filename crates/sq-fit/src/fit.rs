@@ -22,6 +22,7 @@ use rayon::prelude::*;
 use crate::error::{Error, Result};
 use crate::plane::Plane;
 use crate::superquadric::{LnF, Superquadric, EPS_MAX, EPS_MIN};
+use crate::symmetry::ViewCheck;
 
 type Vec11 = SVector<f64, 11>;
 type Mat11 = SMatrix<f64, 11, 11>;
@@ -121,6 +122,18 @@ pub struct FitOptions {
     /// and LM drifts; this picks the smallest shape that explains the points.
     /// Used only without `table` (see the fit of a segmented cloud); 0 turns it off.
     pub hidden_weight: f64,
+    /// Weight of the silhouette term, relative to the whole data term (used when the
+    /// fit is given a view, see [`fit_ranked`]): probes spread over the surface,
+    /// hidden side included, are pulled back inside the observed silhouette, in
+    /// metres at their depth. A convex object projects inside its own silhouette,
+    /// so what pokes out grew into space the camera saw past: the hidden depth of
+    /// a box seen from above its front, which the points alone leave free. 0 turns
+    /// it off.
+    pub silhouette_weight: f64,
+    /// Probes lower than this (m) above the table are exempt from the silhouette
+    /// term: segmentation removes the object's points within the table's thickness,
+    /// so its silhouette stops short of the table.
+    pub silhouette_band: f64,
     /// At most this many points are used (a seeded random subset); 0: all.
     pub max_points: usize,
     /// Distance (m) under which a point counts as an inlier in [`FitStats`] and in the
@@ -146,6 +159,8 @@ impl Default for FitOptions {
             table: None,
             table_weight: 1.0,
             hidden_weight: HIDDEN_WEIGHT,
+            silhouette_weight: 1.0,
+            silhouette_band: 0.012,
             max_points: 500,
             inlier_distance: 0.004,
             min_size: 0.002,
@@ -327,6 +342,39 @@ fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
     }
 }
 
+/// A fixed surface point of the silhouette term: the spherical-product angles
+/// `(η, ω)` as logarithms of their |cos| and |sin|, and the octant.
+struct Probe {
+    sign: [f64; 3],
+    ln_cos_eta: f64,
+    ln_sin_eta: f64,
+    ln_cos_omega: f64,
+    ln_sin_omega: f64,
+}
+
+/// An 8 × 16 grid in `(η, ω)`, off the axes (where a logarithm would be −∞). On thin
+/// exponents the points gather at edges and corners, which is where a shape
+/// leaves its silhouette first.
+static SILHOUETTE_PROBES: std::sync::LazyLock<Vec<Probe>> = std::sync::LazyLock::new(|| {
+    const M: usize = 8;
+    let mut v = Vec::with_capacity(2 * M * M);
+    for i in 0..M {
+        let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / M as f64;
+        for k in 0..2 * M {
+            let omega = -std::f64::consts::PI + std::f64::consts::PI * (k as f64 + 0.5) / M as f64;
+            let (ce, se, co, so) = (eta.cos(), eta.sin(), omega.cos(), omega.sin());
+            v.push(Probe {
+                sign: [(ce * co).signum(), (ce * so).signum(), se.signum()],
+                ln_cos_eta: ce.abs().ln(),
+                ln_sin_eta: se.abs().ln(),
+                ln_cos_omega: co.abs().ln(),
+                ln_sin_omega: so.abs().ln(),
+            });
+        }
+    }
+    v
+});
+
 /// Default [`FitOptions::hidden_weight`]: 2 cm of unsupported extent cost as much as
 /// every point lying 0.3 mm off the surface. Weak on purpose: on the synthetic study
 /// (with tables, here switched on for every fit) 2e-4 cut the worst shape error from 45 % to 8 %
@@ -391,6 +439,7 @@ fn table_gap_grad(s: &State, plane: &Plane) -> (f64, Vec11) {
 struct Problem<'a> {
     points: &'a [Point3<f64>],
     opts: &'a FitOptions,
+    view: Option<&'a ViewCheck>,
     ln_min: f64,
     ln_max: f64,
 }
@@ -410,14 +459,65 @@ impl Problem<'_> {
         (1.4826 * *med).max(self.opts.robust.min_sigma)
     }
 
-    /// The hidden-extent weight in effect: none with a table, whose contact and the
-    /// mirrored points already bound the shape (and whose occluded bottom the
-    /// spread of the points would wrongly call unsupported).
+    /// The hidden-extent weight in effect: none with a table, whose contact, the
+    /// mirrored points and the silhouette already bound the shape (and whose
+    /// occluded bottom the spread of the points would wrongly call unsupported).
     fn hidden_weight(&self) -> f64 {
         if self.opts.table.is_some() {
             0.0
         } else {
             self.opts.hidden_weight
+        }
+    }
+
+    /// Per-probe weight of the silhouette term (0: off).
+    fn silhouette_weight(&self) -> f64 {
+        match self.view {
+            Some(_) if self.opts.silhouette_weight > 0.0 => {
+                self.opts.silhouette_weight * self.points.len() as f64
+                    / SILHOUETTE_PROBES.len() as f64
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// Calls `f(r, ∂r/∂step)` for each silhouette probe of `s` outside the silhouette.
+    fn silhouette(&self, s: &State, mut f: impl FnMut(f64, &Vec11)) {
+        let Some(view) = self.view else {
+            return;
+        };
+        let r = s.rot.to_rotation_matrix();
+        let scale = s.ln_s.map(f64::exp);
+        let [e1, e2] = s.e;
+        let mut j = Vec11::zeros();
+        for pr in SILHOUETTE_PROBES.iter() {
+            // the spherical product at fixed (η, ω): 3 exponentials per probe
+            let q = Vector3::new(
+                pr.sign[0] * scale.x * (e1 * pr.ln_cos_eta + e2 * pr.ln_cos_omega).exp(),
+                pr.sign[1] * scale.y * (e1 * pr.ln_cos_eta + e2 * pr.ln_sin_omega).exp(),
+                pr.sign[2] * scale.z * (e1 * pr.ln_sin_eta).exp(),
+            );
+            let p = Point3::from(s.t + r * q);
+            if let Some(pl) = &self.opts.table {
+                if pl.signed_distance(&p) < self.opts.silhouette_band {
+                    continue;
+                }
+            }
+            let Some((e, gp)) = view.silhouette_excess(&p) else {
+                continue;
+            };
+            let dl = r.inverse_transform_vector(&gp);
+            let rot = q.cross(&dl);
+            for k in 0..3 {
+                j[k] = dl[k];
+                j[3 + k] = rot[k];
+                j[6 + k] = dl[k] * q[k];
+            }
+            j[9] = dl.x * q.x * pr.ln_cos_eta
+                + dl.y * q.y * pr.ln_cos_eta
+                + dl.z * q.z * pr.ln_sin_eta;
+            j[10] = dl.x * q.x * pr.ln_cos_omega + dl.y * q.y * pr.ln_sin_omega;
+            f(e, &j);
         }
     }
 
@@ -441,6 +541,10 @@ impl Problem<'_> {
         if self.hidden_weight() > 0.0 {
             let w = self.hidden_weight() * self.points.len() as f64;
             c += 0.5 * w * hidden_excess(self.points, s).norm_squared();
+        }
+        let ws = self.silhouette_weight();
+        if ws > 0.0 {
+            self.silhouette(s, |r, _| c += 0.5 * ws * r * r);
         }
         c
     }
@@ -486,6 +590,14 @@ impl Problem<'_> {
                         g[6 + k] += w * ex[k] * dk;
                     }
                 }
+            }
+            let ws = self.silhouette_weight();
+            if ws > 0.0 {
+                self.silhouette(&s, |r, j| {
+                    c0 += 0.5 * ws * r * r;
+                    h.syger(ws, j, j, 1.0);
+                    g.axpy(ws * r, j, 1.0);
+                });
             }
             let mut improved = false;
             let mut converged = false;
@@ -533,8 +645,37 @@ impl Problem<'_> {
         if self.hidden_weight() > 0.0 {
             c += self.hidden_weight() * hidden_excess(self.points, s).norm_squared();
         }
-        c
+        c + self.silhouette_score(s)
     }
+
+    /// The silhouette energy per point, as the data term counts it in [`Problem::score`].
+    fn silhouette_score(&self, s: &State) -> f64 {
+        if self.view.is_none() || self.opts.silhouette_weight <= 0.0 {
+            return 0.0;
+        }
+        let mut e = 0.0;
+        self.silhouette(s, |r, _| e += r * r);
+        self.opts.silhouette_weight * e / SILHOUETTE_PROBES.len() as f64
+    }
+}
+
+/// The silhouette energy of `sq` against `view`, in the units of the mean squared
+/// residual (m²): [`FitOptions::silhouette_weight`] times the mean squared excess
+/// of the probes. What a fit in that view pays for leaving its silhouette.
+pub(crate) fn silhouette_score(sq: &Superquadric, opts: &FitOptions, view: &ViewCheck) -> f64 {
+    let pr = Problem {
+        points: &[],
+        opts,
+        view: Some(view),
+        ln_min: f64::MIN,
+        ln_max: f64::MAX,
+    };
+    pr.silhouette_score(&State {
+        rot: sq.pose.rotation,
+        t: sq.pose.translation.vector,
+        ln_s: sq.scale.map(f64::ln),
+        e: sq.epsilon,
+    })
 }
 
 fn check_points(points: &[Point3<f64>]) -> Result<()> {
@@ -744,6 +885,17 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
     fit_ranked(points, opts, None)
 }
 
+/// [`fit`] against one observed view: starts are ranked by their truncated residual
+/// score (in units of `inlier_distance²`) plus [`ViewCheck::violation`], and, with
+/// [`FitOptions::silhouette_weight`], the fit keeps the shape inside the view's
+/// silhouette.
+///
+/// # Errors
+/// As [`fit`].
+pub fn fit_in_view(points: &[Point3<f64>], opts: &FitOptions, view: &ViewCheck) -> Result<Fit> {
+    fit_with(points, opts, Some(view), None)
+}
+
 /// [`fit`] with an extra penalty in the ranking of starts (e.g.
 /// [`crate::symmetry::ViewCheck::violation`]): each start's rank is its truncated
 /// residual score (in units of `inlier_distance²`) plus `penalty(sq)`.
@@ -753,6 +905,16 @@ pub fn fit(points: &[Point3<f64>], opts: &FitOptions) -> Result<Fit> {
 pub fn fit_ranked(
     points: &[Point3<f64>],
     opts: &FitOptions,
+    penalty: Option<&(dyn Fn(&Superquadric) -> f64 + Sync)>,
+) -> Result<Fit> {
+    fit_with(points, opts, None, penalty)
+}
+
+/// The fit; the rank penalty is `penalty`, else the view's violation.
+fn fit_with(
+    points: &[Point3<f64>],
+    opts: &FitOptions,
+    view: Option<&ViewCheck>,
     penalty: Option<&(dyn Fn(&Superquadric) -> f64 + Sync)>,
 ) -> Result<Fit> {
     check_points(points)?;
@@ -779,12 +941,14 @@ pub fn fit_ranked(
     let screen = Problem {
         points: &screen_pts,
         opts,
+        view,
         ln_min,
         ln_max,
     };
     let full = Problem {
         points: &used,
         opts,
+        view,
         ln_min,
         ln_max,
     };
@@ -796,8 +960,14 @@ pub fn fit_ranked(
     }
     let n_starts = starts.len();
     let tau2 = opts.inlier_distance.powi(2).max(1e-300);
-    let rank =
-        |pr: &Problem, st: &State| pr.score(st) / tau2 + penalty.map_or(0.0, |f| f(&st.sq()));
+    let rank = |pr: &Problem, st: &State| {
+        let pen = match (penalty, view) {
+            (Some(f), _) => f(&st.sq()),
+            (None, Some(v)) => v.violation(&st.sq()),
+            (None, None) => 0.0,
+        };
+        pr.score(st) / tau2 + pen
+    };
     let run_screen = |s: &State| {
         let n = screen.points.len();
         let mut bufs = [Vec::with_capacity(n), Vec::with_capacity(n)];
@@ -914,6 +1084,68 @@ mod tests {
                     (fd - j[i]).abs() < 1e-5,
                     "eps {e:?} param {i}: {fd} vs {}",
                     j[i]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn silhouette_gradient_matches_finite_differences() {
+        // the view: a thin box seen from above its front; the shape probed is
+        // thicker, so its back pokes out of the silhouette
+        let seen = Superquadric::new(
+            Isometry3::translation(0.0, 0.0, 0.8),
+            Vector3::new(0.08, 0.03, 0.1),
+            [0.2, 0.2],
+        )
+        .unwrap();
+        let camera = Point3::new(0.0, -0.6, 1.3);
+        let pts: Vec<Point3<f64>> = seen
+            .sample(0.003)
+            .iter()
+            .filter(|x| x.normal.dot(&(camera - x.point)) > 0.0)
+            .map(|x| x.point)
+            .collect();
+        let view = ViewCheck::new(&pts, camera, &crate::symmetry::SymmetryOptions::default());
+        let opts = FitOptions::default();
+        let pr = Problem {
+            points: &pts,
+            opts: &opts,
+            view: Some(&view),
+            ln_min: f64::MIN,
+            ln_max: f64::MAX,
+        };
+        for e in [[0.3, 0.3], [1.0, 0.6]] {
+            let s = State {
+                rot: UnitQuaternion::from_euler_angles(0.05, -0.1, 0.2),
+                t: Vector3::new(0.003, 0.02, 0.79),
+                ln_s: Vector3::new(0.09f64.ln(), 0.08f64.ln(), 0.11f64.ln()),
+                e,
+            };
+            let energy = |s: &State| {
+                let mut c = 0.0;
+                pr.silhouette(s, |r, _| c += 0.5 * r * r);
+                c
+            };
+            let mut grad = Vec11::zeros();
+            let mut n = 0;
+            pr.silhouette(&s, |r, j| {
+                grad.axpy(r, j, 1.0);
+                n += 1;
+            });
+            assert!(n >= 5, "{n} probes outside");
+            for i in 0..11 {
+                let h = 1e-6;
+                let mut d = Vec11::zeros();
+                d[i] = h;
+                let cp = energy(&s.step(&d, f64::MIN, f64::MAX));
+                d[i] = -h;
+                let cm = energy(&s.step(&d, f64::MIN, f64::MAX));
+                let fd = (cp - cm) / (2.0 * h);
+                assert!(
+                    (fd - grad[i]).abs() <= 1e-3 * grad.amax() + 1e-9,
+                    "eps {e:?} param {i}: analytic {} vs fd {fd}",
+                    grad[i]
                 );
             }
         }

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit_ranked, principal_axes, Fit, FitOptions};
+use crate::fit::{fit, fit_in_view, principal_axes, Fit, FitOptions};
 use crate::plane::Plane;
 use crate::symmetry::{complete, SymmetryOptions, ViewCheck};
 
@@ -28,6 +28,13 @@ pub struct RecoverOptions {
     /// the fit's starts, and, with `mirror`, between the fit of the observed points
     /// and the fit of the completed ones.
     pub visibility_ranking: bool,
+    /// Keep the fit inside the object's silhouette ([`FitOptions::silhouette_weight`])
+    /// also when no table was found. Off by default: a cloud without a table was
+    /// segmented by someone else, and its outline may be their cut (a trimmed
+    /// bottom, a clipped gable) rather than where the camera saw past the object.
+    /// With a table, recover segments the object itself and exempts the band it
+    /// cuts at the table ([`FitOptions::silhouette_band`]).
+    pub silhouette_without_table: bool,
     /// The fit; its `table` is overwritten by the detected table when `use_table`.
     pub fit: FitOptions,
 }
@@ -41,6 +48,7 @@ impl Default for RecoverOptions {
             symmetry: SymmetryOptions::default(),
             use_table: true,
             visibility_ranking: true,
+            silhouette_without_table: false,
             fit: FitOptions::default(),
         }
     }
@@ -139,28 +147,28 @@ pub fn recover(
     if opts.use_table {
         fopts.table = table;
     }
+    fopts.silhouette_band = fopts.silhouette_band.max(2.0 * opts.cloud.plane_distance);
+    if table.is_none() && !opts.silhouette_without_table {
+        fopts.silhouette_weight = 0.0;
+    }
     let view = opts
         .visibility_ranking
         .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
     let penalty = |sq: &crate::Superquadric| view.as_ref().map_or(0.0, |v| v.violation(sq));
-    let pen: Option<&(dyn Fn(&crate::Superquadric) -> f64 + Sync)> =
-        if view.is_some() { Some(&penalty) } else { None };
+    let run = |pts: &[Point3<f64>]| match &view {
+        Some(v) => fit_in_view(pts, &fopts, v),
+        None => fit(pts, &fopts),
+    };
     let both = sym_plane.is_some() && view.is_some();
     // the completion is a guess: with a view check, the fit of the observed points
     // alone competes with it (on two threads when the fit may use the pool)
     let (f, plain) = match (both, fopts.parallel) {
         (true, true) => {
-            let (a, b) = rayon::join(
-                || fit_ranked(&fitted, &fopts, pen),
-                || fit_ranked(&object, &fopts, pen),
-            );
+            let (a, b) = rayon::join(|| run(&fitted), || run(&object));
             (a?, Some(b?))
         }
-        (true, false) => (
-            fit_ranked(&fitted, &fopts, pen)?,
-            Some(fit_ranked(&object, &fopts, pen)?),
-        ),
-        (false, _) => (fit_ranked(&fitted, &fopts, pen)?, None),
+        (true, false) => (run(&fitted)?, Some(run(&object)?)),
+        (false, _) => (run(&fitted)?, None),
     };
     let mut f = f;
     let mut fitted = fitted;
@@ -174,7 +182,10 @@ pub fn recover(
                 .map(|p| sq.radial_distance(p).powi(2).min(tau2))
                 .sum::<f64>()
                 / object.len() as f64;
-            trunc / tau2 + penalty(sq)
+            let sil = view
+                .as_ref()
+                .map_or(0.0, |v| crate::fit::silhouette_score(sq, &fopts, v));
+            (trunc + sil) / tau2 + penalty(sq)
         };
         if rank(&plain.superquadric) < rank(&f.superquadric) {
             f = plain;

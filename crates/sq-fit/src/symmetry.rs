@@ -84,6 +84,58 @@ struct RangeImage {
     /// lenient reference depth per cell (nearest front depth of the neighbourhood);
     /// infinity: not seen (the camera saw past the object there)
     depth: Vec<f64>,
+    /// distance (cells) from each cell to the nearest seen cell: 0 on the silhouette
+    dt: Vec<f64>,
+}
+
+/// Two-pass chamfer distance transform (weights 1 and √2, within 8 % of the
+/// Euclidean distance): per cell, the distance in cells to the nearest finite cell.
+fn distance_transform(depth: &[f64], w: usize, h: usize) -> Vec<f64> {
+    const D: f64 = std::f64::consts::SQRT_2;
+    let big = (w + h) as f64 * 2.0;
+    let mut d: Vec<f64> = depth
+        .iter()
+        .map(|v| if v.is_finite() { 0.0 } else { big })
+        .collect();
+    for j in 0..h {
+        for i in 0..w {
+            let k = j * w + i;
+            let mut m = d[k];
+            if i > 0 {
+                m = m.min(d[k - 1] + 1.0);
+            }
+            if j > 0 {
+                m = m.min(d[k - w] + 1.0);
+                if i > 0 {
+                    m = m.min(d[k - w - 1] + D);
+                }
+                if i + 1 < w {
+                    m = m.min(d[k - w + 1] + D);
+                }
+            }
+            d[k] = m;
+        }
+    }
+    for j in (0..h).rev() {
+        for i in (0..w).rev() {
+            let k = j * w + i;
+            let mut m = d[k];
+            if i + 1 < w {
+                m = m.min(d[k + 1] + 1.0);
+            }
+            if j + 1 < h {
+                m = m.min(d[k + w] + 1.0);
+                if i + 1 < w {
+                    m = m.min(d[k + w + 1] + D);
+                }
+                if i > 0 {
+                    m = m.min(d[k + w - 1] + D);
+                }
+            }
+            d[k] = m;
+        }
+    }
+    d
 }
 
 impl RangeImage {
@@ -185,6 +237,7 @@ impl RangeImage {
                 }
             }
         }
+        let dt = distance_transform(&depth, w as usize, h as usize);
         Some(Self {
             cam,
             x,
@@ -196,7 +249,63 @@ impl RangeImage {
             w,
             h,
             depth,
+            dt,
         })
+    }
+
+    /// How far (m, at the point's depth) `p` projects outside the silhouette, and
+    /// the gradient of that distance w.r.t. `p`; `None` where it projects inside (or
+    /// lies behind the camera).
+    #[inline]
+    fn outside(&self, p: &Point3<f64>) -> Option<(f64, Vector3<f64>)> {
+        let v = p - self.cam;
+        let vz = v.dot(&self.z);
+        if vz <= 0.0 {
+            return None;
+        }
+        let (px, py) = (v.dot(&self.x) / vz, v.dot(&self.y) / vz);
+        // continuous cell coordinates of the cell centres' lattice
+        let fu = px * self.inv_pix - self.u0 as f64 - 0.5;
+        let fv = py * self.inv_pix - self.v0 as f64 - 0.5;
+        let (wm, hm) = ((self.w - 1) as f64, (self.h - 1) as f64);
+        let (cu, cv) = (fu.clamp(0.0, wm), fv.clamp(0.0, hm));
+        // beyond the grid: the distance to its border plus the border's own
+        let (eu, ev) = (fu - cu, fv - cv);
+        let i0 = (cu.floor() as i64).min(self.w - 2).max(0);
+        let j0 = (cv.floor() as i64).min(self.h - 2).max(0);
+        let (tu, tv) = (cu - i0 as f64, cv - j0 as f64);
+        let at =
+            |i: i64, j: i64| self.dt[(j.min(self.h - 1) * self.w + i.min(self.w - 1)) as usize];
+        let (d00, d10, d01, d11) = (
+            at(i0, j0),
+            at(i0 + 1, j0),
+            at(i0, j0 + 1),
+            at(i0 + 1, j0 + 1),
+        );
+        let inner = d00 * (1.0 - tu) * (1.0 - tv)
+            + d10 * tu * (1.0 - tv)
+            + d01 * (1.0 - tu) * tv
+            + d11 * tu * tv;
+        let mut gu = (d10 - d00) * (1.0 - tv) + (d11 - d01) * tv;
+        let mut gv = (d01 - d00) * (1.0 - tu) + (d11 - d10) * tu;
+        let ext = (eu * eu + ev * ev).sqrt();
+        // a cell of slack: the silhouette's own outline is quantised to cells
+        let d = inner + ext - 1.0;
+        if d <= 0.0 {
+            return None;
+        }
+        if ext > 0.0 {
+            gu = if eu != 0.0 { eu / ext } else { gu };
+            gv = if ev != 0.0 { ev / ext } else { gv };
+        }
+        // metres per cell at this depth
+        let cell = vz / self.inv_pix;
+        let dpx = (self.x - self.z * px) / vz;
+        let dpy = (self.y - self.z * py) / vz;
+        Some((
+            d * cell,
+            (dpx * gu + dpy * gv) * (self.inv_pix * cell) + self.z * (d / self.inv_pix),
+        ))
     }
 
     /// Would the camera have seen this point (evidence against its plane)?
@@ -348,13 +457,12 @@ pub struct ViewCheck {
 
 /// A UV-sphere grid of directions, projected radially onto each shape (cheap; the
 /// share is what matters, not equal spacing).
-fn probe_directions() -> Vec<Vector3<f64>> {
-    const N: usize = 14;
-    let mut v = Vec::with_capacity((N + 1) * 2 * N);
-    for i in 0..=N {
-        let th = std::f64::consts::PI * (i as f64 + 0.5) / (N as f64 + 1.0);
-        for j in 0..2 * N {
-            let ph = std::f64::consts::PI * j as f64 / N as f64;
+fn probe_directions(n: usize) -> Vec<Vector3<f64>> {
+    let mut v = Vec::with_capacity((n + 1) * 2 * n);
+    for i in 0..=n {
+        let th = std::f64::consts::PI * (i as f64 + 0.5) / (n as f64 + 1.0);
+        for j in 0..2 * n {
+            let ph = std::f64::consts::PI * j as f64 / n as f64;
             v.push(Vector3::new(
                 th.sin() * ph.cos(),
                 th.sin() * ph.sin(),
@@ -372,8 +480,16 @@ impl ViewCheck {
             img: RangeImage::new(observed, camera, opts),
             tol: opts.depth_tolerance,
             camera,
-            dirs: probe_directions(),
+            dirs: probe_directions(14),
         }
+    }
+
+    /// How far (m) `p` projects outside the observed silhouette, with the gradient
+    /// w.r.t. `p`; `None` inside it. A convex object projects inside its own
+    /// silhouette wherever its surface is, seen or hidden: a shape that pokes out
+    /// grew into space the camera saw past.
+    pub fn silhouette_excess(&self, p: &Point3<f64>) -> Option<(f64, Vector3<f64>)> {
+        self.img.as_ref().and_then(|i| i.outside(p))
     }
 
     /// Would the camera have seen `p` (where it saw past the object, or in front

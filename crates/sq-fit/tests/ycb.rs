@@ -64,20 +64,27 @@ fn median(v: &[f64]) -> f64 {
     s[s.len() / 2]
 }
 
-/// Report of all five objects. The asserted bounds are sanity bounds only (the fit
-/// lands on the object, within a few cm): the box-like objects are NOT yet fitted
-/// to the few-mm accuracy of the synthetic study (see the crate report); the mug
-/// (handle, opening) and banana (bent) are not superquadrics at all.
+/// Report of all five objects. The three that are superquadric-like (box, can,
+/// bottle) hold to a few mm in every view: the hidden depth of the box seen from
+/// above its front, which its points alone leave free (it came out 2-3x too deep in
+/// four of the eight views), is bounded by the silhouette term of the fit. The mug
+/// (handle, opening) and the banana (bent) are not superquadrics: their median
+/// view is held to 1 cm, and the banana's worst view is printed, not asserted.
 #[test]
 fn ycb_objects_from_eight_views() {
-    for name in [
-        "003_cracker_box",
-        "005_tomato_soup_can",
-        "006_mustard_bottle",
-        "025_mug",
-        "011_banana",
+    for (name, worst_bound) in [
+        ("003_cracker_box", Some(0.008)),
+        ("005_tomato_soup_can", Some(0.008)),
+        ("006_mustard_bottle", Some(0.008)),
+        ("025_mug", Some(0.012)),
+        ("011_banana", None),
     ] {
-        let m = median(&run(name));
-        assert!(m < 0.04, "{name}: median Chamfer {m}");
+        let v = run(name);
+        let m = median(&v);
+        assert!(m < 0.01, "{name}: median Chamfer {m}");
+        if let Some(b) = worst_bound {
+            let worst = v.iter().copied().fold(0.0, f64::max);
+            assert!(worst < b, "{name}: worst view's Chamfer {worst}");
+        }
     }
 }

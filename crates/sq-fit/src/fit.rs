@@ -449,6 +449,23 @@ struct LmOut {
     iters: usize,
 }
 
+/// One state's per-point residuals, Jacobian rows and |residuals| (reordered by σ's median).
+struct Lin {
+    r: Vec<f64>,
+    j: Vec<Vec11>,
+    abs: Vec<f64>,
+}
+
+impl Lin {
+    fn with_capacity(n: usize) -> Self {
+        Self {
+            r: Vec::with_capacity(n),
+            j: Vec::with_capacity(n),
+            abs: Vec::with_capacity(n),
+        }
+    }
+}
+
 impl Problem<'_> {
     fn sigma_of(&self, abs_res: &mut [f64]) -> f64 {
         if abs_res.is_empty() {
@@ -525,16 +542,29 @@ impl Problem<'_> {
         self.opts.table_weight * self.points.len() as f64
     }
 
-    /// Robust cost at `s`; the absolute residuals go to `abs_res`.
-    fn cost(&self, s: &State, k: f64, abs_res: &mut Vec<f64>) -> f64 {
+    /// Robust cost at `s` (loss width `k`), keeping each point's residual and
+    /// Jacobian row in `out`: an accepted step's linearisation is the next
+    /// iteration's, so each iteration evaluates the points once.
+    fn linearize(&self, s: &State, k: f64, out: &mut Lin) -> f64 {
         let ev = Eval::new(s, self.opts.cost);
+        out.r.clear();
+        out.j.clear();
+        out.abs.clear();
         let mut c = 0.0;
-        abs_res.clear();
+        let mut j = Vec11::zeros();
         for p in self.points {
-            let r = ev.residual(p, None);
-            abs_res.push(r.abs());
+            let r = ev.residual(p, Some(&mut j));
+            out.r.push(r);
+            out.j.push(j);
+            out.abs.push(r.abs());
             c += loss(self.opts.robust.loss, r, k).0;
         }
+        c + self.extra_cost(s)
+    }
+
+    /// The terms of the cost besides the points: table contact, hidden extent, silhouette.
+    fn extra_cost(&self, s: &State) -> f64 {
+        let mut c = 0.0;
         if let Some(pl) = &self.opts.table {
             c += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
         }
@@ -549,27 +579,24 @@ impl Problem<'_> {
         c
     }
 
-    fn lm(&self, mut s: State, max_iters: usize, bufs: &mut [Vec<f64>; 2]) -> LmOut {
+    fn lm(&self, mut s: State, max_iters: usize, bufs: &mut [Lin; 2]) -> LmOut {
         let mut lambda = 1e-3;
         let mut iters = 0;
-        let [cur, cand_res] = bufs;
-        // residuals of the current state (for σ); refreshed by accepted steps
-        self.cost(&s, 1.0, cur);
+        let [cur, cand_lin] = bufs;
+        // the current state's residuals (for σ) and Jacobian; replaced by accepted steps'
+        self.linearize(&s, 1.0, cur);
         for _ in 0..max_iters {
             iters += 1;
-            let ev = Eval::new(&s, self.opts.cost);
-            let sigma = self.sigma_of(cur);
+            let sigma = self.sigma_of(&mut cur.abs);
             let k = self.opts.robust.k * sigma;
             let mut h = Mat11::zeros();
             let mut g = Vec11::zeros();
             let mut c0 = 0.0;
-            let mut j = Vec11::zeros();
-            for p in self.points {
-                let r = ev.residual(p, Some(&mut j));
-                let (rho, w) = loss(self.opts.robust.loss, r, k);
+            for (r, j) in cur.r.iter().zip(&cur.j) {
+                let (rho, w) = loss(self.opts.robust.loss, *r, k);
                 c0 += rho;
-                h.syger(w, &j, &j, 1.0);
-                g.axpy(w * r, &j, 1.0);
+                h.syger(w, j, j, 1.0);
+                g.axpy(w * r, j, 1.0);
             }
             if let Some(pl) = &self.opts.table {
                 let wt = self.table_weight();
@@ -612,9 +639,9 @@ impl Problem<'_> {
                 };
                 let d = -ch.solve(&g);
                 let cand = s.step(&d, self.ln_min, self.ln_max);
-                let c1 = self.cost(&cand, k, cand_res);
+                let c1 = self.linearize(&cand, k, cand_lin);
                 if c1.is_finite() && c1 < c0 {
-                    std::mem::swap(cur, cand_res);
+                    std::mem::swap(cur, cand_lin);
                     converged = (c0 - c1) <= self.opts.tolerance * c0;
                     s = cand;
                     lambda = (lambda / 3.0).max(1e-9);
@@ -970,7 +997,7 @@ fn fit_with(
     };
     let run_screen = |s: &State| {
         let n = screen.points.len();
-        let mut bufs = [Vec::with_capacity(n), Vec::with_capacity(n)];
+        let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
         let out = screen.lm(*s, opts.starts.screen_iters, &mut bufs);
         (rank(&screen, &out.state), out)
     };
@@ -984,7 +1011,7 @@ fn fit_with(
     let n_ref = opts.starts.refine.clamp(1, screened.len());
     let run_full = |s: &(f64, LmOut)| {
         let n = full.points.len();
-        let mut bufs = [Vec::with_capacity(n), Vec::with_capacity(n)];
+        let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
         let out = full.lm(s.1.state, opts.max_iters, &mut bufs);
         (rank(&full, &out.state), out)
     };

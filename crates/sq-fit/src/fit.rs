@@ -8,7 +8,7 @@
 //!
 //! Costs: the radial distance `|q|·(1 − F^(−ε1/2))` (metres, the default) or the
 //! Solina–Bajcsy volume-weighted `√(abc)·(F^ε1 − 1)`. A robust loss (Cauchy or
-//! Huber, scale re-estimated from the median absolute residual each iteration)
+//! Huber, scale re-estimated from the median absolute residual in the first iterations)
 //! re-weights the points. Several starts (principal-axis orders × exponent starts)
 //! are screened on a subsample, and the best are refined on all points used.
 
@@ -49,7 +49,8 @@ pub enum Loss {
     Cauchy,
 }
 
-/// Robust weighting. `σ = max(min_sigma, 1.4826·median|r|)` each iteration.
+/// Robust weighting. `σ = max(min_sigma, 1.4826·median|r|)` in each of the first
+/// `sigma_iters` iterations of an LM run, then held.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Robust {
     /// The loss.
@@ -58,6 +59,10 @@ pub struct Robust {
     pub k: f64,
     /// Floor of σ, in residual units (metres for [`Cost::Radial`]).
     pub min_sigma: f64,
+    /// Iterations of each LM run that re-estimate σ; then it is held, so the
+    /// cost stops moving under LM and the tolerance can end the run (re-estimated
+    /// every iteration, σ chases the fit and LM random-walks to its budget).
+    pub sigma_iters: usize,
 }
 
 impl Default for Robust {
@@ -66,6 +71,7 @@ impl Default for Robust {
             loss: Loss::Cauchy,
             k: 2.5,
             min_sigma: 0.0005,
+            sigma_iters: 5,
         }
     }
 }
@@ -164,7 +170,7 @@ impl Default for FitOptions {
             max_points: 500,
             inlier_distance: 0.004,
             min_size: 0.002,
-            tolerance: 1e-6,
+            tolerance: 1e-4,
             seed: 0,
             parallel: true,
         }
@@ -585,9 +591,12 @@ impl Problem<'_> {
         let [cur, cand_lin] = bufs;
         // the current state's residuals (for σ) and Jacobian; replaced by accepted steps'
         self.linearize(&s, 1.0, cur);
+        let mut sigma = 0.0;
         for _ in 0..max_iters {
             iters += 1;
-            let sigma = self.sigma_of(&mut cur.abs);
+            if iters <= self.opts.robust.sigma_iters.max(1) {
+                sigma = self.sigma_of(&mut cur.abs);
+            }
             let k = self.opts.robust.k * sigma;
             let mut h = Mat11::zeros();
             let mut g = Vec11::zeros();

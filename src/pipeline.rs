@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::grasp_gen::{
     self, Context, EvalOptions, GenerateOptions, GraspSet, Hand, RankedGrasp, Rejections, Strategy,
 };
-use crate::kinematics::{CollisionOptions, CollisionWorld, Geometry, Obstacle, SamplerOptions};
+use crate::kinematics::{CollisionOptions, CollisionWorld, Geometry, Obstacle};
 use crate::motion::{plan_pick_place, MotionOptions, PickPlace};
 use crate::scene::Scene;
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, RecoverOptions, Superquadric};
@@ -301,14 +301,6 @@ impl Pipeline {
             ..EvalOptions::default()
         };
         eopts.sampler.solutions = spec.options.ik_solutions.max(1);
-        if !matches!(po.strategy, Strategy::MgStart | Strategy::MgMean) {
-            // the ranking reads only the goal: at the start, a third of the strata
-            // (existence and roots for the reach)
-            eopts.start_sampler = Some(SamplerOptions {
-                solutions: (eopts.sampler.solutions / 3).max(4),
-                ..eopts.sampler.clone()
-            });
-        }
         let sets: Vec<GraspSet> = worlds
             .iter()
             .map(|w| {

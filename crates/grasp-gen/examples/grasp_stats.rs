@@ -85,7 +85,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         &ctx,
         &EvalOptions {
             sampler: SamplerOptions::default(),
-            start_sampler: None,
             strategy: Strategy::MgGoal,
             seed: 0,
         },

@@ -55,13 +55,6 @@ pub struct EvalOptions {
     /// setting ([`EvalOptions::ranking_sampler`]); the paper's ~100 solutions is
     /// `SamplerOptions::default()`.
     pub sampler: SamplerOptions,
-    /// IK sampler at the start, where it should differ from `sampler` (`None`: the
-    /// same). A ranking that does not read m_g at the start (m_g at the goal, the
-    /// random and generated orders) needs there only that a solution exists and
-    /// roots for the reach, so fewer strata save most of the start's IK; the
-    /// grasps' `m_g_start` then averages over those fewer solutions. Where it finds
-    /// no collision-free solution, `sampler` decides (no grasp is lost to it).
-    pub start_sampler: Option<SamplerOptions>,
     /// Ranking.
     pub strategy: Strategy,
     /// Seed of the IK sampler (candidate `i` at the goal uses
@@ -96,7 +89,6 @@ impl Default for EvalOptions {
     fn default() -> Self {
         Self {
             sampler: Self::ranking_sampler(),
-            start_sampler: None,
             strategy: Strategy::MgGoal,
             seed: 0,
         }
@@ -306,16 +298,11 @@ pub fn evaluate(
     check_shape(sq)?;
     check_pose("object_start", &ctx.object_start)?;
     check_pose("object_goal", &ctx.object_goal)?;
-    for (name, so) in [
-        ("sampler", Some(&opts.sampler)),
-        ("start_sampler", opts.start_sampler.as_ref()),
-    ] {
-        if so.is_some_and(|so| so.solutions == 0 || so.branch_seeds == 0) {
-            return Err(invalid_arg(
-                name,
-                "needs solutions > 0 and branch_seeds > 0",
-            ));
-        }
+    if opts.sampler.solutions == 0 || opts.sampler.branch_seeds == 0 {
+        return Err(invalid_arg(
+            "sampler",
+            "needs solutions > 0 and branch_seeds > 0",
+        ));
     }
     for c in candidates {
         check_pose("candidate object_to_tcp", &c.object_to_tcp)?;
@@ -347,15 +334,10 @@ pub fn evaluate(
         })
         .collect::<Result<_>>()?;
 
-    let ik = |world: &CollisionWorld,
-              pose: &Isometry3<f64>,
-              sampler: &SamplerOptions,
-              seed: u64|
-     -> Result<IkSet> {
-        let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), sampler, seed)?;
+    let ik = |world: &CollisionWorld, pose: &Isometry3<f64>, seed: u64| -> Result<IkSet> {
+        let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
         Ok(v.pop().unwrap_or_default())
     };
-    let start_sampler = opts.start_sampler.as_ref().unwrap_or(&opts.sampler);
     // IK at the goal, then at the start for those that reach the goal
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
         .par_iter()
@@ -367,23 +349,16 @@ pub fn evaluate(
                     Err(v) => return Ok(Err(v)),
                 };
                 let tool_goal = tool_of(&ctx.object_goal, &c.object_to_tcp, &tcp_in_tool_goal);
-                let ik_goal = ik(
-                    ctx.goal,
-                    &tool_goal,
-                    &opts.sampler,
-                    pose_seed(opts.seed, 2 * c.index),
-                )?;
+                let ik_goal = ik(ctx.goal, &tool_goal, pose_seed(opts.seed, 2 * c.index))?;
                 if ik_goal.is_empty() {
                     return Ok(Err(Verdict::NoIkGoal));
                 }
                 let tool_start = tool_of(&ctx.object_start, &c.object_to_tcp, &tcp_in_tool_start);
-                let seed_start = pose_seed(opts.seed, 2 * c.index + 1);
-                let mut ik_start = ik(ctx.start, &tool_start, start_sampler, seed_start)?;
-                if ik_start.is_empty() && opts.start_sampler.is_some() {
-                    // fewer strata may all have been in collision: the full sampler
-                    // decides, so the lighter one never loses a grasp
-                    ik_start = ik(ctx.start, &tool_start, &opts.sampler, seed_start)?;
-                }
+                let ik_start = ik(
+                    ctx.start,
+                    &tool_start,
+                    pose_seed(opts.seed, 2 * c.index + 1),
+                )?;
                 if ik_start.is_empty() {
                     return Ok(Err(Verdict::NoIkStart));
                 }

@@ -326,45 +326,6 @@ fn ranking_is_ordered_deterministic_and_solutions_reach_the_grasp() {
     )
     .unwrap();
     assert_eq!(key(&r1), key(&r2));
-    // a lighter sampler at the start (where its strata all collide, the full
-    // sampler decides): fewer start solutions, no grasp lost
-    let light = evaluate(
-        &c,
-        &hand,
-        &sq,
-        &ctx,
-        &EvalOptions {
-            start_sampler: Some(kinematics::SamplerOptions {
-                solutions: 4,
-                ..opts.sampler.clone()
-            }),
-            ..opts.clone()
-        },
-    )
-    .unwrap();
-    let goal_key = |s: &grasp_gen::GraspSet| -> Vec<(usize, f64)> {
-        s.grasps.iter().map(|g| (g.index, g.m_g_goal)).collect()
-    };
-    let lk = goal_key(&light);
-    // every grasp the full sampler keeps is kept (same m_g at the goal); the lighter
-    // strata may find a free start the full ones missed, never the reverse
-    assert!(goal_key(&set).iter().all(|g| lk.contains(g)));
-    assert!(lk.windows(2).all(|p| p[0].1 >= p[1].1));
-    let start_total =
-        |s: &grasp_gen::GraspSet| s.grasps.iter().map(|g| g.solutions_start).sum::<usize>();
-    assert!(start_total(&light) < start_total(&set));
-    assert!(light.grasps.iter().all(|g| g.solutions_start > 0));
-    let bad = EvalOptions {
-        start_sampler: Some(kinematics::SamplerOptions {
-            solutions: 0,
-            ..opts.sampler.clone()
-        }),
-        ..opts.clone()
-    };
-    let err = evaluate(&c, &hand, &sq, &ctx, &bad)
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("start_sampler"), "{err}");
     // IK solutions put the tool on the grasp, and the hand TCP on the object's grasp frame
     let m = w.model().clone();
     let mut d = m.data();

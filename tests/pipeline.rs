@@ -93,6 +93,17 @@ fn demo_plans_and_paths_recheck_collision_free() {
     );
     let (_, g) = plan.grasp().unwrap();
     assert!(g.solutions_goal > 0 && g.solutions_start > 0);
+    // the first grasp each arm ranks is the one that plans (lift and lowering are
+    // checked before the reach, so a grasp configuration that cannot lift is no goal)
+    for a in &plan.arms {
+        assert_eq!(
+            a.success.as_ref().map(|s| s.0),
+            Some(0),
+            "arm {}: {:?}",
+            a.arm,
+            a.failures
+        );
+    }
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
     let gs = &plan.outcome().grasps.grasps;
     assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));

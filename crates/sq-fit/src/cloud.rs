@@ -6,9 +6,6 @@
 //! included) and unorganized ones alike, in any frame, given the camera position
 //! in that frame.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -138,23 +135,8 @@ pub fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
     Point3::from(points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / points.len() as f64)
 }
 
-/// FxHash (rustc's hasher): fast and deterministic.
-#[derive(Default)]
-struct Fx(u64);
-impl Hasher for Fx {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for b in bytes {
-            self.write_u64(*b as u64);
-        }
-    }
-    fn write_u64(&mut self, i: u64) {
-        self.0 = (self.0.rotate_left(5) ^ i).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-}
-type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<Fx>>;
+// FxHash (rustc's hasher): fast, and deterministic (no random state).
+type FxMap<K, V> = rustc_hash::FxHashMap<K, V>;
 
 #[inline]
 fn finite(p: &Point3<f64>) -> bool {

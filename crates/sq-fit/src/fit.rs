@@ -215,6 +215,15 @@ struct State {
 }
 
 impl State {
+    fn of(sq: &Superquadric) -> Self {
+        Self {
+            rot: sq.pose.rotation,
+            t: sq.pose.translation.vector,
+            ln_s: sq.scale.map(f64::ln),
+            e: sq.epsilon,
+        }
+    }
+
     fn sq(&self) -> Superquadric {
         Superquadric {
             pose: Isometry3::from_parts(Translation3::from(self.t), self.rot),
@@ -455,11 +464,13 @@ struct LmOut {
     iters: usize,
 }
 
-/// One state's per-point residuals, Jacobian rows and |residuals| (reordered by σ's median).
+/// One state's per-point residuals, Jacobian rows and |residuals| (reordered by σ's
+/// median), and the silhouette probes' residuals and rows.
 struct Lin {
     r: Vec<f64>,
     j: Vec<Vec11>,
     abs: Vec<f64>,
+    sil: Vec<(f64, Vec11)>,
 }
 
 impl Lin {
@@ -468,6 +479,7 @@ impl Lin {
             r: Vec::with_capacity(n),
             j: Vec::with_capacity(n),
             abs: Vec::with_capacity(n),
+            sil: Vec::new(),
         }
     }
 }
@@ -565,24 +577,24 @@ impl Problem<'_> {
             out.abs.push(r.abs());
             c += loss(self.opts.robust.loss, r, k).0;
         }
-        c + self.extra_cost(s)
-    }
-
-    /// The terms of the cost besides the points: table contact, hidden extent, silhouette.
-    fn extra_cost(&self, s: &State) -> f64 {
-        let mut c = 0.0;
+        // the terms besides the points: table contact, hidden extent, silhouette
+        let mut extra = 0.0;
         if let Some(pl) = &self.opts.table {
-            c += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
+            extra += 0.5 * self.table_weight() * table_gap(s, pl).powi(2);
         }
         if self.hidden_weight() > 0.0 {
             let w = self.hidden_weight() * self.points.len() as f64;
-            c += 0.5 * w * hidden_excess(self.points, s).norm_squared();
+            extra += 0.5 * w * hidden_excess(self.points, s).norm_squared();
         }
+        out.sil.clear();
         let ws = self.silhouette_weight();
         if ws > 0.0 {
-            self.silhouette(s, |r, _| c += 0.5 * ws * r * r);
+            self.silhouette(s, |r, j| {
+                extra += 0.5 * ws * r * r;
+                out.sil.push((r, *j));
+            });
         }
-        c
+        c + extra
     }
 
     fn lm(&self, mut s: State, max_iters: usize, bufs: &mut [Lin; 2]) -> LmOut {
@@ -628,12 +640,10 @@ impl Problem<'_> {
                 }
             }
             let ws = self.silhouette_weight();
-            if ws > 0.0 {
-                self.silhouette(&s, |r, j| {
-                    c0 += 0.5 * ws * r * r;
-                    h.syger(ws, j, j, 1.0);
-                    g.axpy(ws * r, j, 1.0);
-                });
+            for (r, j) in &cur.sil {
+                c0 += 0.5 * ws * r * r;
+                h.syger(ws, j, j, 1.0);
+                g.axpy(ws * r, j, 1.0);
             }
             let mut improved = false;
             let mut converged = false;
@@ -681,37 +691,34 @@ impl Problem<'_> {
         if self.hidden_weight() > 0.0 {
             c += self.hidden_weight() * hidden_excess(self.points, s).norm_squared();
         }
-        c + self.silhouette_score(s)
-    }
-
-    /// The silhouette energy per point, as the data term counts it in [`Problem::score`].
-    fn silhouette_score(&self, s: &State) -> f64 {
-        if self.view.is_none() || self.opts.silhouette_weight <= 0.0 {
-            return 0.0;
+        if self.view.is_some() && self.opts.silhouette_weight > 0.0 {
+            // the silhouette energy per point, as the data term counts it
+            let mut e = 0.0;
+            self.silhouette(s, |r, _| e += r * r);
+            c += self.opts.silhouette_weight * e / SILHOUETTE_PROBES.len() as f64;
         }
-        let mut e = 0.0;
-        self.silhouette(s, |r, _| e += r * r);
-        self.opts.silhouette_weight * e / SILHOUETTE_PROBES.len() as f64
+        c
     }
 }
 
-/// The silhouette energy of `sq` against `view`, in the units of the mean squared
-/// residual (m²): [`FitOptions::silhouette_weight`] times the mean squared excess
-/// of the probes. What a fit in that view pays for leaving its silhouette.
-pub(crate) fn silhouette_score(sq: &Superquadric, opts: &FitOptions, view: &ViewCheck) -> f64 {
+/// How [`fit_in_view`] ranks `sq` as a fit of `points`: the truncated residual
+/// score with the table, hidden-extent and silhouette terms, in units of
+/// `inlier_distance²`, plus [`ViewCheck::violation`]. [`crate::recover`] ranks the
+/// fit of the completed view against that of the observed points with it.
+pub(crate) fn view_rank(
+    sq: &Superquadric,
+    points: &[Point3<f64>],
+    opts: &FitOptions,
+    view: &ViewCheck,
+) -> f64 {
     let pr = Problem {
-        points: &[],
+        points,
         opts,
         view: Some(view),
         ln_min: f64::MIN,
         ln_max: f64::MAX,
     };
-    pr.silhouette_score(&State {
-        rot: sq.pose.rotation,
-        t: sq.pose.translation.vector,
-        ln_s: sq.scale.map(f64::ln),
-        e: sq.epsilon,
-    })
+    pr.score(&State::of(sq)) / opts.inlier_distance.powi(2).max(1e-300) + view.violation(sq)
 }
 
 fn check_points(points: &[Point3<f64>]) -> Result<()> {

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit, fit_in_view, principal_axes, Fit, FitOptions};
+use crate::fit::{fit, fit_in_view, principal_axes, view_rank, Fit, FitOptions};
 use crate::plane::Plane;
 use crate::symmetry::{complete, SymmetryOptions, ViewCheck};
 
@@ -154,7 +154,6 @@ pub fn recover(
     let view = opts
         .visibility_ranking
         .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
-    let penalty = |sq: &crate::Superquadric| view.as_ref().map_or(0.0, |v| v.violation(sq));
     let run = |pts: &[Point3<f64>]| match &view {
         Some(v) => fit_in_view(pts, &fopts, v),
         None => fit(pts, &fopts),
@@ -173,20 +172,9 @@ pub fn recover(
     let mut f = f;
     let mut fitted = fitted;
     let mut sym_plane = sym_plane;
-    if let Some(plain) = plain {
-        // keep the completion only if it explains the view better
-        let tau2 = fopts.inlier_distance.powi(2);
-        let rank = |sq: &crate::Superquadric| {
-            let trunc = object
-                .iter()
-                .map(|p| sq.radial_distance(p).powi(2).min(tau2))
-                .sum::<f64>()
-                / object.len() as f64;
-            let sil = view
-                .as_ref()
-                .map_or(0.0, |v| crate::fit::silhouette_score(sq, &fopts, v));
-            (trunc + sil) / tau2 + penalty(sq)
-        };
+    if let (Some(plain), Some(v)) = (plain, &view) {
+        // keep the completion only if it explains the view (the observed points) better
+        let rank = |sq: &crate::Superquadric| view_rank(sq, &object, &fopts, v);
         if rank(&plain.superquadric) < rank(&f.superquadric) {
             f = plain;
             fitted = object.clone();

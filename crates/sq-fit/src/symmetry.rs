@@ -457,12 +457,13 @@ pub struct ViewCheck {
 
 /// A UV-sphere grid of directions, projected radially onto each shape (cheap; the
 /// share is what matters, not equal spacing).
-fn probe_directions(n: usize) -> Vec<Vector3<f64>> {
-    let mut v = Vec::with_capacity((n + 1) * 2 * n);
-    for i in 0..=n {
-        let th = std::f64::consts::PI * (i as f64 + 0.5) / (n as f64 + 1.0);
-        for j in 0..2 * n {
-            let ph = std::f64::consts::PI * j as f64 / n as f64;
+fn probe_directions() -> Vec<Vector3<f64>> {
+    const N: usize = 14;
+    let mut v = Vec::with_capacity((N + 1) * 2 * N);
+    for i in 0..=N {
+        let th = std::f64::consts::PI * (i as f64 + 0.5) / (N as f64 + 1.0);
+        for j in 0..2 * N {
+            let ph = std::f64::consts::PI * j as f64 / N as f64;
             v.push(Vector3::new(
                 th.sin() * ph.cos(),
                 th.sin() * ph.sin(),
@@ -480,7 +481,7 @@ impl ViewCheck {
             img: RangeImage::new(observed, camera, opts),
             tol: opts.depth_tolerance,
             camera,
-            dirs: probe_directions(14),
+            dirs: probe_directions(),
         }
     }
 

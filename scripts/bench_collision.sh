@@ -36,31 +36,12 @@ done
 case "$RUNS" in ''|*[!0-9]*|0) echo "error: --runs wants a positive integer" >&2; exit 2 ;; esac
 
 PY="$(VENV="$VENV" "$ROOT/scripts/setup_peers_venv.sh")"
+# shellcheck source=scripts/bench_common.sh
+. "$ROOT/scripts/bench_common.sh"
 FAILED=0
 if [ "$SUMMARY_ONLY" = 0 ]; then
 mkdir -p "$OUT"
-{
-  date -u +"%Y-%m-%dT%H:%M:%SZ"
-  uname -srm
-  nproc
-  grep -m1 'model name' /proc/cpuinfo || true
-  rustc --version
-  git -C "$ROOT" rev-parse --short HEAD
-  "$PY" --version
-  "$PY" -m pip list 2>/dev/null | grep -Ei '^(pin|libpinocchio|coal|numpy) ' || true
-} > "$OUT/environment.txt"
-
-step() { # step NAME LOGFILE CMD...: run, log, say how long and the load
-  local name="$1" log="$2"; shift 2
-  local t0=$SECONDS
-  echo "== $name  ->  ${log#"$ROOT"/}   (load $(cut -d' ' -f1-3 /proc/loadavg))"
-  if "$@" > "$log" 2>&1; then
-    echo "   ok ($((SECONDS - t0)) s)"
-  else
-    echo "   FAILED ($((SECONDS - t0)) s), see ${log#"$ROOT"/}" >&2
-    FAILED=1
-  fi
-}
+write_environment "$OUT/environment.txt" 'pin|libpinocchio|coal|numpy'
 
 EXE="$(cargo bench -p goalgrasp-kinematics --bench sampler --no-run --message-format=json |
   "$PY" -c 'import json, sys

@@ -112,6 +112,15 @@ pub enum MotionError {
     World(#[from] kinematics::Error),
 }
 
+/// Misses of the lift or lowering checks, by reason, for [`MotionError`].
+#[derive(Default)]
+struct Tally {
+    no_ik: usize,
+    blocked: usize,
+    contact: Option<String>,
+    path_blocked: usize,
+}
+
 fn first(c: &Option<String>) -> String {
     c.as_ref()
         .map_or(String::new(), |c| format!(" (first: {c})"))
@@ -283,71 +292,81 @@ pub fn plan_pick_place(
     // check each root's lift before searching, so the reach ends where the
     // transport can begin (and a grasp whose every root fails costs no search).
     let mut carry_data = carry.data();
+    // The straight vertical move between `q` and the configuration near it that
+    // puts the tool at `pose` (carrying the object): that configuration and the
+    // segment, from `q` when lifting, onto `q` when lowering; a miss is tallied.
+    let mut vertical = |q: &[f64], pose: &Isometry3<f64>, lifting: bool, t: &mut Tally| {
+        let Some(v) = ik_near(model, &mut kd, pose, q) else {
+            t.no_ik += 1;
+            return None;
+        };
+        if let Some(c) = carry.check(&mut carry_data, &v) {
+            t.blocked += 1;
+            t.contact.get_or_insert(c.to_string());
+            return None;
+        }
+        let (a, b) = if lifting { (q, &v[..]) } else { (&v[..], q) };
+        match birrt::straight_line(&space, &carry_ends, a, b, res) {
+            Ok(seg) => Some((v, seg)),
+            Err(_) => {
+                t.path_blocked += 1;
+                None
+            }
+        }
+    };
+    let lifted = up * grasp_start;
     let mut lifts = Vec::with_capacity(roots.len());
-    let (n_roots, mut no_ik, mut blocked, mut path_blocked) = (roots.len(), 0, 0, 0);
-    let mut contact = None;
+    let mut lift_tally = Tally::default();
     let mut kept = 0;
     for i in 0..roots.len() {
         let grasp_q = approaches[i]
             .last()
             .cloned()
             .unwrap_or_else(|| roots[i].clone());
-        let Some(l) = ik_near(model, &mut kd, &(up * grasp_start), &grasp_q) else {
-            no_ik += 1;
-            continue;
-        };
-        if let Some(c) = carry.check(&mut carry_data, &l) {
-            blocked += 1;
-            contact.get_or_insert(c.to_string());
-            continue;
+        if let Some(l) = vertical(&grasp_q, &lifted, true, &mut lift_tally) {
+            roots.swap(kept, i);
+            approaches.swap(kept, i);
+            lifts.push(l);
+            kept += 1;
         }
-        let Ok(seg) = birrt::straight_line(&space, &carry_ends, &grasp_q, &l, res) else {
-            path_blocked += 1;
-            continue;
-        };
-        roots.swap(kept, i);
-        approaches.swap(kept, i);
-        lifts.push((l, seg));
-        kept += 1;
     }
-    roots.truncate(kept);
-    approaches.truncate(kept);
-    if roots.is_empty() {
+    if kept == 0 {
+        let Tally {
+            no_ik,
+            blocked,
+            contact,
+            path_blocked,
+        } = lift_tally;
         return Err(MotionError::NoLift {
-            roots: n_roots,
+            roots: roots.len(),
             no_ik,
             blocked,
             contact,
             path_blocked,
         });
     }
-    let grasp_goal = object_goal * object_to_tool;
+    roots.truncate(kept);
+    approaches.truncate(kept);
+    let above_goal = up * (object_goal * object_to_tool);
     let mut above = Vec::new();
     let mut lowerings = Vec::new();
-    let (mut no_ik, mut blocked, mut path_blocked) = (0, 0, 0);
-    let mut contact = None;
+    let mut lower_tally = Tally::default();
     for q in goal_solutions {
-        let Some(a) = ik_near(model, &mut kd, &(up * grasp_goal), q) else {
-            no_ik += 1;
-            continue;
-        };
-        if let Some(c) = carry.check(&mut carry_data, &a) {
-            blocked += 1;
-            contact.get_or_insert(c.to_string());
-            continue;
-        }
-        match birrt::straight_line(&space, &carry_ends, &a, q, res) {
-            Ok(seg) => {
-                above.push(a);
-                lowerings.push(seg);
+        if let Some((a, seg)) = vertical(q, &above_goal, false, &mut lower_tally) {
+            above.push(a);
+            lowerings.push(seg);
+            if above.len() >= 16 {
+                break;
             }
-            Err(_) => path_blocked += 1,
-        }
-        if above.len() >= 16 {
-            break;
         }
     }
     if above.is_empty() {
+        let Tally {
+            no_ik,
+            blocked,
+            contact,
+            path_blocked,
+        } = lower_tally;
         return Err(MotionError::NoLowering {
             solutions: goal_solutions.len(),
             no_ik,

@@ -138,6 +138,15 @@ pub fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
 // FxHash (rustc's hasher): fast, and deterministic (no random state).
 type FxMap<K, V> = rustc_hash::FxHashMap<K, V>;
 
+/// `⌊v⌋ as i64`: `f64::floor` is a libm call on baseline x86-64 (no SSE4.1), and
+/// the grids and range images call it for every point. Saturates, and maps NaN to
+/// 0, as the cast does.
+#[inline]
+pub(crate) fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t.saturating_sub(i64::from((t as f64) > v))
+}
+
 #[inline]
 fn finite(p: &Point3<f64>) -> bool {
     p.x.is_finite() && p.y.is_finite() && p.z.is_finite()
@@ -180,9 +189,9 @@ pub fn voxel_downsample_where(
             continue;
         }
         let k = [
-            (p.x * inv).floor() as i64,
-            (p.y * inv).floor() as i64,
-            (p.z * inv).floor() as i64,
+            floor_i64(p.x * inv),
+            floor_i64(p.y * inv),
+            floor_i64(p.z * inv),
         ];
         let e = cells.entry(k).or_insert_with(|| {
             order += 1;
@@ -346,11 +355,7 @@ pub fn euclidean_clusters(
     let h = tolerance / 3f64.sqrt();
     let key = |p: &Point3<f64>| {
         // saturating casts keep far-off (finite) points in the edge cells
-        (
-            (p.x / h).floor() as i64,
-            (p.y / h).floor() as i64,
-            (p.z / h).floor() as i64,
-        )
+        (floor_i64(p.x / h), floor_i64(p.y / h), floor_i64(p.z / h))
     };
     // cell of every point, and the points of every cell (contiguous in `order`)
     let mut cell_of: FxMap<(i64, i64, i64), u32> = FxMap::default();
@@ -607,6 +612,34 @@ pub fn segment(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_i64_is_the_floor_cast() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            1.0,
+            -1e-300,
+            2.5e18,
+            -2.5e18,
+            1e30,
+            -1e30,
+            f64::MAX,
+            f64::MIN,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        vals.extend((0..10_000).map(|_| rng.random_range(-1e4..1e4)));
+        vals.extend((-40..40).map(|i| i as f64 * 0.25));
+        for v in vals {
+            assert_eq!(floor_i64(v), v.floor() as i64, "{v}");
+        }
+    }
     use rand::Rng;
 
     fn scene(seed: u64) -> (Vec<Point3<f64>>, Point3<f64>) {

@@ -337,6 +337,86 @@ impl Eval {
     }
 }
 
+/// `Σ ln xᵢ` over factors `xᵢ ≥ 1`, kept as the product's mantissa and binary
+/// exponent: one logarithm per sum instead of one per term (the Cauchy cost is a
+/// sum of logarithms, and a logarithm costs as much as the rest of its term).
+/// The mantissa is renormalised into [1, 2) after every factor, so the product
+/// cannot overflow; a non-finite factor makes the sum non-finite.
+struct LnSum {
+    mantissa: f64,
+    exponent: i64,
+    nonfinite: f64,
+}
+
+impl LnSum {
+    fn new() -> Self {
+        Self {
+            mantissa: 1.0,
+            exponent: 0,
+            nonfinite: 0.0,
+        }
+    }
+
+    #[inline]
+    fn add(&mut self, x: f64) {
+        if !x.is_finite() {
+            self.nonfinite += x;
+            return;
+        }
+        const EXP: u64 = 0x7ff << 52;
+        let bits = (self.mantissa * x).to_bits();
+        self.exponent += ((bits & EXP) >> 52) as i64 - 1023;
+        self.mantissa = f64::from_bits((bits & !EXP) | (1023 << 52));
+    }
+
+    fn value(&self) -> f64 {
+        self.mantissa.ln() + self.exponent as f64 * std::f64::consts::LN_2 + self.nonfinite
+    }
+}
+
+/// The robust cost of a set of residuals, summed as they come.
+struct CostSum {
+    loss: Loss,
+    k: f64,
+    plain: f64,
+    logs: LnSum,
+}
+
+impl CostSum {
+    fn new(loss: Loss, k: f64) -> Self {
+        Self {
+            loss,
+            k,
+            plain: 0.0,
+            logs: LnSum::new(),
+        }
+    }
+
+    /// Adds `ρ(r)`; returns the IRLS weight of `r`.
+    #[inline]
+    fn add(&mut self, r: f64) -> f64 {
+        match self.loss {
+            Loss::Cauchy => {
+                let x = 1.0 + (r / self.k).powi(2);
+                self.logs.add(x);
+                1.0 / x
+            }
+            l => {
+                let (rho, w) = loss(l, r, self.k);
+                self.plain += rho;
+                w
+            }
+        }
+    }
+
+    fn value(&self) -> f64 {
+        match self.loss {
+            Loss::Cauchy => 0.5 * self.k * self.k * self.logs.value(),
+            _ => self.plain,
+        }
+    }
+}
+
 #[inline]
 fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
     // (ρ(r), weight)
@@ -357,37 +437,38 @@ fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
     }
 }
 
-/// A fixed surface point of the silhouette term: the spherical-product angles
-/// `(η, ω)` as logarithms of their |cos| and |sin|, and the octant.
-struct Probe {
-    sign: [f64; 3],
-    ln_cos_eta: f64,
-    ln_sin_eta: f64,
-    ln_cos_omega: f64,
-    ln_sin_omega: f64,
+/// Rows (η) and columns (ω) of the silhouette probes' grid.
+const PROBE_ROWS: usize = 8;
+const PROBE_COLS: usize = 2 * PROBE_ROWS;
+/// Number of silhouette probes.
+const PROBES: usize = PROBE_ROWS * PROBE_COLS;
+
+/// The silhouette term's fixed surface points: an 8 × 16 grid in the
+/// spherical-product angles `(η, ω)`, off the axes (where a logarithm would be
+/// −∞), as the logarithms of their |cos| and |sin| and their signs. On thin
+/// exponents the points gather at edges and corners, which is where a shape
+/// leaves its silhouette first. A grid, because the product's powers factor
+/// over it: `|cos η|^ε1·|cos ω|^ε2` takes one exponential per row and one per
+/// column instead of three per probe.
+struct ProbeGrid {
+    /// Per row: `ln|cos η|`, `ln|sin η|`, sign of `sin η` (`cos η > 0`).
+    rows: [[f64; 3]; PROBE_ROWS],
+    /// Per column: `ln|cos ω|`, `ln|sin ω|`, signs of `cos ω` and `sin ω`.
+    cols: [[f64; 4]; PROBE_COLS],
 }
 
-/// An 8 × 16 grid in `(η, ω)`, off the axes (where a logarithm would be −∞). On thin
-/// exponents the points gather at edges and corners, which is where a shape
-/// leaves its silhouette first.
-static SILHOUETTE_PROBES: std::sync::LazyLock<Vec<Probe>> = std::sync::LazyLock::new(|| {
-    const M: usize = 8;
-    let mut v = Vec::with_capacity(2 * M * M);
-    for i in 0..M {
-        let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / M as f64;
-        for k in 0..2 * M {
-            let omega = -std::f64::consts::PI + std::f64::consts::PI * (k as f64 + 0.5) / M as f64;
-            let (ce, se, co, so) = (eta.cos(), eta.sin(), omega.cos(), omega.sin());
-            v.push(Probe {
-                sign: [(ce * co).signum(), (ce * so).signum(), se.signum()],
-                ln_cos_eta: ce.abs().ln(),
-                ln_sin_eta: se.abs().ln(),
-                ln_cos_omega: co.abs().ln(),
-                ln_sin_omega: so.abs().ln(),
-            });
-        }
-    }
-    v
+static SILHOUETTE_PROBES: std::sync::LazyLock<ProbeGrid> = std::sync::LazyLock::new(|| {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let rows = std::array::from_fn(|i| {
+        let eta = -FRAC_PI_2 + PI * (i as f64 + 0.5) / PROBE_ROWS as f64;
+        [eta.cos().ln(), eta.sin().abs().ln(), eta.sin().signum()]
+    });
+    let cols = std::array::from_fn(|k| {
+        let omega = -PI + PI * (k as f64 + 0.5) / PROBE_ROWS as f64;
+        let (co, so) = (omega.cos(), omega.sin());
+        [co.abs().ln(), so.abs().ln(), co.signum(), so.signum()]
+    });
+    ProbeGrid { rows, cols }
 });
 
 /// Default [`FitOptions::hidden_weight`]: 2 cm of unsupported extent cost as much as
@@ -509,8 +590,7 @@ impl Problem<'_> {
     fn silhouette_weight(&self) -> f64 {
         match self.view {
             Some(_) if self.opts.silhouette_weight > 0.0 => {
-                self.opts.silhouette_weight * self.points.len() as f64
-                    / SILHOUETTE_PROBES.len() as f64
+                self.opts.silhouette_weight * self.points.len() as f64 / PROBES as f64
             }
             _ => 0.0,
         }
@@ -525,34 +605,38 @@ impl Problem<'_> {
         let scale = s.ln_s.map(f64::exp);
         let [e1, e2] = s.e;
         let mut j = Vec11::zeros();
-        for pr in SILHOUETTE_PROBES.iter() {
-            // the spherical product at fixed (η, ω): 3 exponentials per probe
-            let q = Vector3::new(
-                pr.sign[0] * scale.x * (e1 * pr.ln_cos_eta + e2 * pr.ln_cos_omega).exp(),
-                pr.sign[1] * scale.y * (e1 * pr.ln_cos_eta + e2 * pr.ln_sin_omega).exp(),
-                pr.sign[2] * scale.z * (e1 * pr.ln_sin_eta).exp(),
-            );
-            let p = Point3::from(s.t + r * q);
-            if let Some(pl) = &self.opts.table {
-                if pl.signed_distance(&p) < self.opts.silhouette_band {
-                    continue;
+        let grid = &*SILHOUETTE_PROBES;
+        let col_pow: [[f64; 2]; PROBE_COLS] = std::array::from_fn(|k| {
+            let c = &grid.cols[k];
+            [c[2] * (e2 * c[0]).exp(), c[3] * (e2 * c[1]).exp()]
+        });
+        for row in &grid.rows {
+            let (ln_cos_eta, ln_sin_eta) = (row[0], row[1]);
+            let ce = (e1 * ln_cos_eta).exp();
+            let z = row[2] * scale.z * (e1 * ln_sin_eta).exp();
+            for (col, pw) in grid.cols.iter().zip(&col_pow) {
+                let (ln_cos_omega, ln_sin_omega) = (col[0], col[1]);
+                let q = Vector3::new(scale.x * ce * pw[0], scale.y * ce * pw[1], z);
+                let p = Point3::from(s.t + r * q);
+                if let Some(pl) = &self.opts.table {
+                    if pl.signed_distance(&p) < self.opts.silhouette_band {
+                        continue;
+                    }
                 }
+                let Some((e, gp)) = view.silhouette_excess(&p) else {
+                    continue;
+                };
+                let dl = r.inverse_transform_vector(&gp);
+                let rot = q.cross(&dl);
+                for k in 0..3 {
+                    j[k] = dl[k];
+                    j[3 + k] = rot[k];
+                    j[6 + k] = dl[k] * q[k];
+                }
+                j[9] = dl.x * q.x * ln_cos_eta + dl.y * q.y * ln_cos_eta + dl.z * q.z * ln_sin_eta;
+                j[10] = dl.x * q.x * ln_cos_omega + dl.y * q.y * ln_sin_omega;
+                f(e, &j);
             }
-            let Some((e, gp)) = view.silhouette_excess(&p) else {
-                continue;
-            };
-            let dl = r.inverse_transform_vector(&gp);
-            let rot = q.cross(&dl);
-            for k in 0..3 {
-                j[k] = dl[k];
-                j[3 + k] = rot[k];
-                j[6 + k] = dl[k] * q[k];
-            }
-            j[9] = dl.x * q.x * pr.ln_cos_eta
-                + dl.y * q.y * pr.ln_cos_eta
-                + dl.z * q.z * pr.ln_sin_eta;
-            j[10] = dl.x * q.x * pr.ln_cos_omega + dl.y * q.y * pr.ln_sin_omega;
-            f(e, &j);
         }
     }
 
@@ -568,15 +652,16 @@ impl Problem<'_> {
         out.r.clear();
         out.j.clear();
         out.abs.clear();
-        let mut c = 0.0;
+        let mut cost = CostSum::new(self.opts.robust.loss, k);
         let mut j = Vec11::zeros();
         for p in self.points {
             let r = ev.residual(p, Some(&mut j));
             out.r.push(r);
             out.j.push(j);
             out.abs.push(r.abs());
-            c += loss(self.opts.robust.loss, r, k).0;
+            cost.add(r);
         }
+        let c = cost.value();
         // the terms besides the points: table contact, hidden extent, silhouette
         let mut extra = 0.0;
         if let Some(pl) = &self.opts.table {
@@ -612,13 +697,13 @@ impl Problem<'_> {
             let k = self.opts.robust.k * sigma;
             let mut h = Mat11::zeros();
             let mut g = Vec11::zeros();
-            let mut c0 = 0.0;
+            let mut cost = CostSum::new(self.opts.robust.loss, k);
             for (r, j) in cur.r.iter().zip(&cur.j) {
-                let (rho, w) = loss(self.opts.robust.loss, *r, k);
-                c0 += rho;
+                let w = cost.add(*r);
                 h.syger(w, j, j, 1.0);
                 g.axpy(w * r, j, 1.0);
             }
+            let mut c0 = cost.value();
             if let Some(pl) = &self.opts.table {
                 let wt = self.table_weight();
                 let (r0, jt) = table_gap_grad(&s, pl);
@@ -695,7 +780,7 @@ impl Problem<'_> {
             // the silhouette energy per point, as the data term counts it
             let mut e = 0.0;
             self.silhouette(s, |r, _| e += r * r);
-            c += self.opts.silhouette_weight * e / SILHOUETTE_PROBES.len() as f64;
+            c += self.opts.silhouette_weight * e / PROBES as f64;
         }
         c
     }
@@ -1298,6 +1383,44 @@ mod tests {
             "{:?}",
             f.superquadric
         );
+    }
+
+    #[test]
+    fn log_sums_match_the_sum_of_logarithms() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        // factors from 1 to 1e300: a plain product would overflow after two
+        let xs: Vec<f64> = (0..2000)
+            .map(|_| 10f64.powf(rng.random_range(0.0..300.0)))
+            .collect();
+        let mut s = LnSum::new();
+        for x in &xs {
+            s.add(*x);
+        }
+        let direct: f64 = xs.iter().map(|x| x.ln()).sum();
+        assert!(
+            (s.value() - direct).abs() <= 1e-12 * direct,
+            "{} vs {direct}",
+            s.value()
+        );
+        let mut one = LnSum::new();
+        one.add(1.0);
+        assert_eq!(one.value(), 0.0);
+        for bad in [f64::INFINITY, f64::NAN] {
+            let mut b = LnSum::new();
+            b.add(2.0);
+            b.add(bad);
+            b.add(3.0);
+            assert!(!b.value().is_finite());
+        }
+        // the Cauchy cost summed through it is the textbook one
+        let (k, rs) = (0.003, [0.0, 1e-4, -0.002, 0.05, 3.0]);
+        let mut c = CostSum::new(Loss::Cauchy, k);
+        let ws: Vec<f64> = rs.iter().map(|r| c.add(*r)).collect();
+        let direct: f64 = rs.iter().map(|r| loss(Loss::Cauchy, *r, k).0).sum();
+        assert!((c.value() - direct).abs() <= 1e-12 * direct);
+        for (w, r) in ws.iter().zip(rs) {
+            assert_eq!(*w, loss(Loss::Cauchy, r, k).1);
+        }
     }
 
     #[test]

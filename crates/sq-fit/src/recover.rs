@@ -8,7 +8,7 @@ use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
 use crate::fit::{fit, fit_in_view, principal_axes, view_rank, Fit, FitOptions};
 use crate::plane::Plane;
-use crate::symmetry::{complete, SymmetryOptions, ViewCheck};
+use crate::symmetry::{complete_in_view, SymmetryOptions, ViewCheck};
 
 /// Options of [`recover`].
 #[derive(Debug, Clone, PartialEq)]
@@ -135,9 +135,13 @@ pub fn recover(
             return Err(e);
         }
     }
-    let (fitted, sym_plane, sym_score) = match (&table, opts.mirror) {
-        (Some(tb), true) => {
-            let c = complete(&object, tb, camera, &opts.symmetry);
+    let mirror = table.filter(|_| opts.mirror);
+    // one range image of the object serves the symmetry search and the fit's ranking
+    let view = (opts.visibility_ranking || mirror.is_some())
+        .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
+    let (fitted, sym_plane, sym_score) = match (&mirror, &view) {
+        (Some(tb), Some(v)) => {
+            let c = complete_in_view(&object, tb, v, &opts.symmetry);
             (c.points, c.plane, Some(c.score))
         }
         _ => (object.clone(), None, None),
@@ -151,9 +155,7 @@ pub fn recover(
     if table.is_none() && !opts.silhouette_without_table {
         fopts.silhouette_weight = 0.0;
     }
-    let view = opts
-        .visibility_ranking
-        .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
+    let view = view.filter(|_| opts.visibility_ranking);
     let run = |pts: &[Point3<f64>]| match &view {
         Some(v) => fit_in_view(pts, &fopts, v),
         None => fit(pts, &fopts),

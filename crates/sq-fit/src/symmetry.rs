@@ -11,7 +11,7 @@
 
 use nalgebra::{Point3, Unit, Vector3};
 
-use crate::cloud::centroid;
+use crate::cloud::{centroid, floor_i64};
 use crate::knn::PointIndex;
 use crate::plane::Plane;
 
@@ -172,8 +172,8 @@ impl RangeImage {
             let v = p - cam;
             let vz = v.dot(&z);
             (
-                ((v.dot(&x) / vz) * inv_pix).floor() as i64,
-                ((v.dot(&y) / vz) * inv_pix).floor() as i64,
+                floor_i64((v.dot(&x) / vz) * inv_pix),
+                floor_i64((v.dot(&y) / vz) * inv_pix),
                 v.norm(),
             )
         };
@@ -271,8 +271,8 @@ impl RangeImage {
         let (cu, cv) = (fu.clamp(0.0, wm), fv.clamp(0.0, hm));
         // beyond the grid: the distance to its border plus the border's own
         let (eu, ev) = (fu - cu, fv - cv);
-        let i0 = (cu.floor() as i64).min(self.w - 2).max(0);
-        let j0 = (cv.floor() as i64).min(self.h - 2).max(0);
+        let i0 = floor_i64(cu).min(self.w - 2).max(0);
+        let j0 = floor_i64(cv).min(self.h - 2).max(0);
         let (tu, tv) = (cu - i0 as f64, cv - j0 as f64);
         let at =
             |i: i64, j: i64| self.dt[(j.min(self.h - 1) * self.w + i.min(self.w - 1)) as usize];
@@ -316,8 +316,8 @@ impl RangeImage {
         if vz <= 0.0 {
             return true;
         }
-        let u = ((v.dot(&self.x) / vz) * self.inv_pix).floor() as i64 - self.u0;
-        let w = ((v.dot(&self.y) / vz) * self.inv_pix).floor() as i64 - self.v0;
+        let u = floor_i64((v.dot(&self.x) / vz) * self.inv_pix) - self.u0;
+        let w = floor_i64((v.dot(&self.y) / vz) * self.inv_pix) - self.v0;
         if u < 0 || w < 0 || u >= self.w || w >= self.h {
             return true; // seen past the object
         }
@@ -335,6 +335,19 @@ pub fn complete(
     camera: Point3<f64>,
     opts: &SymmetryOptions,
 ) -> Completion {
+    complete_in_view(points, table, &ViewCheck::new(points, camera, opts), opts)
+}
+
+/// [`complete`] judged against `view`, the [`ViewCheck`] of `points` from the
+/// camera built with the same `opts`: a caller that also ranks fits by the view
+/// (as [`crate::recover`] does) builds its range image once.
+pub fn complete_in_view(
+    points: &[Point3<f64>],
+    table: &Plane,
+    view: &ViewCheck,
+    opts: &SymmetryOptions,
+) -> Completion {
+    let camera = view.camera;
     let none = |score: f64, candidates: usize| Completion {
         points: points.to_vec(),
         plane: None,
@@ -344,7 +357,7 @@ pub fn complete(
     if points.len() < 8 {
         return none(1.0, 0);
     }
-    let Some(img) = RangeImage::new(points, camera, opts) else {
+    let Some(img) = &view.img else {
         return none(1.0, 0);
     };
     let up = table.normal.into_inner();
@@ -356,7 +369,7 @@ pub fn complete(
     let e1 = up.cross(&helper).normalize();
     let e2 = up.cross(&e1);
     let c0 = table.project(&centroid(points));
-    let view = table.project(&c0) - table.project(&camera);
+    let dir = table.project(&c0) - table.project(&camera);
     // horizontal extent
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for p in points {
@@ -372,17 +385,26 @@ pub fn complete(
     let probe: Vec<Point3<f64>> = points.iter().step_by(step).copied().collect();
     let tol = opts.depth_tolerance;
     let mut candidates = 0usize;
-    let mut score = |phi: f64, s: f64| -> (f64, Plane) {
+    // Violations of the best plane so far: a candidate is only counted until it
+    // has more, since only planes at least as good as the best change the outcome
+    // (most candidates are far worse, so this skips most of the probes).
+    let mut limit = usize::MAX;
+    let mut score = |phi: f64, s: f64, limit: usize| -> (f64, Plane) {
         let mut m = e1 * phi.cos() + e2 * phi.sin();
-        if m.dot(&view) < 0.0 {
+        if m.dot(&dir) < 0.0 {
             m = -m;
         }
         let n = Unit::new_unchecked(m);
         let pl = Plane::from_point_normal(&(c0 + m * (s * extent)), n);
-        let bad = probe
-            .iter()
-            .filter(|p| img.violates(&pl.reflect(p), tol))
-            .count();
+        let mut bad = 0usize;
+        for p in &probe {
+            if img.violates(&pl.reflect(p), tol) {
+                bad += 1;
+                if bad > limit {
+                    break;
+                }
+            }
+        }
         candidates += 1;
         (bad as f64 / probe.len() as f64, pl)
     };
@@ -396,9 +418,10 @@ pub fn complete(
         let phi = i as f64 * da;
         for j in 0..no {
             let s = s_lo + j as f64 * ds;
-            let (sc, pl) = score(phi, s);
+            let (sc, pl) = score(phi, s, limit);
             if sc < best.0 {
                 best = (sc, phi, s, Some(pl));
+                limit = (sc * probe.len() as f64).round() as usize;
             }
         }
     }
@@ -411,9 +434,10 @@ pub fn complete(
         for i in -2i32..=2 {
             for j in -2i32..=2 {
                 let (phi, s) = (phi0 + i as f64 * da, s0 + j as f64 * ds);
-                let (sc, pl) = score(phi, s);
+                let (sc, pl) = score(phi, s, limit);
                 if sc < best.0 - 1e-12 {
                     best = (sc, phi, s, Some(pl));
+                    limit = (sc * probe.len() as f64).round() as usize;
                     tied.clear();
                 }
                 if (sc - best.0).abs() <= 1e-12 && (phi - best.1).abs() < 1e-12 {

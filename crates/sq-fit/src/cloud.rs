@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 
 use crate::error::{invalid, Error, Result};
-use crate::knn::PointIndex;
+use crate::knn::mean_knn_distances;
 pub use crate::plane::Plane;
 
 /// Options of [`segment`]. Lengths in metres.
@@ -220,15 +220,7 @@ pub fn remove_statistical_outliers(
     if k == 0 || points.len() <= k + 1 {
         return points.to_vec();
     }
-    let idx = PointIndex::new(points);
-    let mut buf = Vec::with_capacity(k + 1);
-    let md: Vec<f64> = points
-        .iter()
-        .map(|p| {
-            idx.nearest_n_dist2(p, k + 1, &mut buf);
-            buf.iter().skip(1).map(|d| d.sqrt()).sum::<f64>() / k as f64
-        })
-        .collect();
+    let md = mean_knn_distances(points, k);
     let n = md.len() as f64;
     let mean = md.iter().sum::<f64>() / n;
     let std = (md.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n).sqrt();

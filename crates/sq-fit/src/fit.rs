@@ -97,9 +97,9 @@ impl Default for Starts {
         Self {
             axis_orders: true,
             epsilon: vec![[1.0, 1.0], [0.3, 0.3]],
-            screen_points: 150,
+            screen_points: 100,
             screen_iters: 25,
-            refine: 3,
+            refine: 2,
         }
     }
 }
@@ -167,7 +167,7 @@ impl Default for FitOptions {
             hidden_weight: HIDDEN_WEIGHT,
             silhouette_weight: 1.0,
             silhouette_band: 0.012,
-            max_points: 500,
+            max_points: 350,
             inlier_distance: 0.004,
             min_size: 0.002,
             tolerance: 1e-4,
@@ -437,39 +437,58 @@ fn loss(l: Loss, r: f64, k: f64) -> (f64, f64) {
     }
 }
 
-/// Rows (η) and columns (ω) of the silhouette probes' grid.
-const PROBE_ROWS: usize = 8;
-const PROBE_COLS: usize = 2 * PROBE_ROWS;
-/// Number of silhouette probes.
-const PROBES: usize = PROBE_ROWS * PROBE_COLS;
-
-/// The silhouette term's fixed surface points: an 8 × 16 grid in the
-/// spherical-product angles `(η, ω)`, off the axes (where a logarithm would be
-/// −∞), as the logarithms of their |cos| and |sin| and their signs. On thin
-/// exponents the points gather at edges and corners, which is where a shape
-/// leaves its silhouette first. A grid, because the product's powers factor
-/// over it: `|cos η|^ε1·|cos ω|^ε2` takes one exponential per row and one per
-/// column instead of three per probe.
+/// The silhouette term's fixed surface points: a grid in the spherical-product
+/// angles `(η, ω)`, off the axes (where a logarithm would be −∞), as the
+/// logarithms of their |cos| and |sin| and their signs. On thin exponents the
+/// points gather at edges and corners, which is where a shape leaves its
+/// silhouette first. A grid, because the product's powers factor over it:
+/// `|cos η|^ε1·|cos ω|^ε2` takes one exponential per row and one per column
+/// instead of three per probe.
 struct ProbeGrid {
     /// Per row: `ln|cos η|`, `ln|sin η|`, sign of `sin η` (`cos η > 0`).
-    rows: [[f64; 3]; PROBE_ROWS],
+    rows: Vec<[f64; 3]>,
     /// Per column: `ln|cos ω|`, `ln|sin ω|`, signs of `cos ω` and `sin ω`.
-    cols: [[f64; 4]; PROBE_COLS],
+    cols: Vec<[f64; 4]>,
 }
 
-static SILHOUETTE_PROBES: std::sync::LazyLock<ProbeGrid> = std::sync::LazyLock::new(|| {
-    use std::f64::consts::{FRAC_PI_2, PI};
-    let rows = std::array::from_fn(|i| {
-        let eta = -FRAC_PI_2 + PI * (i as f64 + 0.5) / PROBE_ROWS as f64;
-        [eta.cos().ln(), eta.sin().abs().ln(), eta.sin().signum()]
-    });
-    let cols = std::array::from_fn(|k| {
-        let omega = -PI + PI * (k as f64 + 0.5) / PROBE_ROWS as f64;
-        let (co, so) = (omega.cos(), omega.sin());
-        [co.abs().ln(), so.abs().ln(), co.signum(), so.signum()]
-    });
-    ProbeGrid { rows, cols }
-});
+/// Most columns of a [`ProbeGrid`].
+const MAX_PROBE_COLS: usize = 16;
+
+impl ProbeGrid {
+    /// `rows` latitudes × `2·rows` longitudes.
+    fn new(rows: usize) -> Self {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let m = rows as f64;
+        Self {
+            rows: (0..rows)
+                .map(|i| {
+                    let eta = -FRAC_PI_2 + PI * (i as f64 + 0.5) / m;
+                    [eta.cos().ln(), eta.sin().abs().ln(), eta.sin().signum()]
+                })
+                .collect(),
+            cols: (0..2 * rows)
+                .map(|k| {
+                    let omega = -PI + PI * (k as f64 + 0.5) / m;
+                    let (co, so) = (omega.cos(), omega.sin());
+                    [co.abs().ln(), so.abs().ln(), co.signum(), so.signum()]
+                })
+                .collect(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.rows.len() * self.cols.len()
+    }
+}
+
+/// The probes of refinement and ranking: 8 × 16.
+static SILHOUETTE_PROBES: std::sync::LazyLock<ProbeGrid> =
+    std::sync::LazyLock::new(|| ProbeGrid::new(MAX_PROBE_COLS / 2));
+
+/// The probes of screening, 4 × 8: a screened start only has to rank, and on the
+/// 100-point screening subsample 128 probes would cost more than the points.
+static SCREEN_PROBES: std::sync::LazyLock<ProbeGrid> =
+    std::sync::LazyLock::new(|| ProbeGrid::new(4));
 
 /// Default [`FitOptions::hidden_weight`]: 2 cm of unsupported extent cost as much as
 /// every point lying 0.3 mm off the surface. Weak on purpose: on the synthetic study
@@ -534,6 +553,7 @@ fn table_gap_grad(s: &State, plane: &Plane) -> (f64, Vec11) {
 
 struct Problem<'a> {
     points: &'a [Point3<f64>],
+    probes: &'a ProbeGrid,
     opts: &'a FitOptions,
     view: Option<&'a ViewCheck>,
     ln_min: f64,
@@ -590,7 +610,7 @@ impl Problem<'_> {
     fn silhouette_weight(&self) -> f64 {
         match self.view {
             Some(_) if self.opts.silhouette_weight > 0.0 => {
-                self.opts.silhouette_weight * self.points.len() as f64 / PROBES as f64
+                self.opts.silhouette_weight * self.points.len() as f64 / self.probes.len() as f64
             }
             _ => 0.0,
         }
@@ -605,11 +625,11 @@ impl Problem<'_> {
         let scale = s.ln_s.map(f64::exp);
         let [e1, e2] = s.e;
         let mut j = Vec11::zeros();
-        let grid = &*SILHOUETTE_PROBES;
-        let col_pow: [[f64; 2]; PROBE_COLS] = std::array::from_fn(|k| {
-            let c = &grid.cols[k];
-            [c[2] * (e2 * c[0]).exp(), c[3] * (e2 * c[1]).exp()]
-        });
+        let grid = self.probes;
+        let mut col_pow = [[0.0; 2]; MAX_PROBE_COLS];
+        for (pw, c) in col_pow.iter_mut().zip(&grid.cols) {
+            *pw = [c[2] * (e2 * c[0]).exp(), c[3] * (e2 * c[1]).exp()];
+        }
         for row in &grid.rows {
             let (ln_cos_eta, ln_sin_eta) = (row[0], row[1]);
             let ce = (e1 * ln_cos_eta).exp();
@@ -780,7 +800,7 @@ impl Problem<'_> {
             // the silhouette energy per point, as the data term counts it
             let mut e = 0.0;
             self.silhouette(s, |r, _| e += r * r);
-            c += self.opts.silhouette_weight * e / PROBES as f64;
+            c += self.opts.silhouette_weight * e / self.probes.len() as f64;
         }
         c
     }
@@ -798,6 +818,7 @@ pub(crate) fn view_rank(
 ) -> f64 {
     let pr = Problem {
         points,
+        probes: &SILHOUETTE_PROBES,
         opts,
         view: Some(view),
         ln_min: f64::MIN,
@@ -1045,7 +1066,58 @@ fn fit_with(
     view: Option<&ViewCheck>,
     penalty: Option<&(dyn Fn(&Superquadric) -> f64 + Sync)>,
 ) -> Result<Fit> {
+    fit_sets(points, None, opts, view, penalty).map(|(f, _)| f)
+}
+
+/// [`fit_in_view`] of `points` and of `other` (the same object's observed points,
+/// when `points` were completed by symmetry): the starts are screened once, on
+/// `points`, and the best of them are refined on each set. A screened start has
+/// found the object's axes and its kind of shape, which the two sets share; the
+/// screening is most of a fit's cost.
+///
+/// # Errors
+/// As [`fit`], for either set.
+pub(crate) fn fit_pair_in_view(
+    points: &[Point3<f64>],
+    other: &[Point3<f64>],
+    opts: &FitOptions,
+    view: &ViewCheck,
+) -> Result<(Fit, Fit)> {
+    let (f, g) = fit_sets(points, Some(other), opts, Some(view), None)?;
+    let g = g.ok_or_else(|| Error::FitFailed("the second set was not fitted".into()))?;
+    Ok((f, g))
+}
+
+/// A point set prepared for refinement: its fitted subsample and the size bounds.
+struct Prepared {
+    used: Vec<Point3<f64>>,
+    ln_min: f64,
+    ln_max: f64,
+}
+
+fn prepare(points: &[Point3<f64>], opts: &FitOptions) -> Result<Prepared> {
     check_points(points)?;
+    let used = subsample(points, opts.max_points, opts.seed);
+    let (lo, hi) = used.iter().fold(
+        (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
+        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
+    );
+    let diameter = (hi - lo).norm().max(opts.min_size);
+    Ok(Prepared {
+        used,
+        ln_min: opts.min_size.ln(),
+        ln_max: (2.0 * diameter).ln(),
+    })
+}
+
+/// Screens the starts of `points`, refines the best on `points` (and on `other`).
+fn fit_sets(
+    points: &[Point3<f64>],
+    other: Option<&[Point3<f64>]>,
+    opts: &FitOptions,
+    view: Option<&ViewCheck>,
+    penalty: Option<&(dyn Fn(&Superquadric) -> f64 + Sync)>,
+) -> Result<(Fit, Option<Fit>)> {
     if !(opts.min_size > 0.0 && opts.min_size.is_finite()) {
         return Err(crate::error::invalid("min_size", "must be finite and > 0"));
     }
@@ -1055,84 +1127,113 @@ fn fit_with(
             "needs at least one start",
         ));
     }
-    let used = subsample(points, opts.max_points, opts.seed);
-    let frames = initial_frames(&used, opts)?;
-    let (lo, hi) = used.iter().fold(
-        (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
-        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
-    );
-    let diameter = (hi - lo).norm().max(opts.min_size);
-    let ln_min = opts.min_size.ln();
-    let ln_max = (2.0 * diameter).ln();
-
-    let screen_pts = subsample(&used, opts.starts.screen_points, opts.seed ^ 0x5eed);
+    let main = prepare(points, opts)?;
+    let second = other.map(|o| prepare(o, opts)).transpose()?;
+    let frames = initial_frames(&main.used, opts)?;
+    let screen_pts = subsample(&main.used, opts.starts.screen_points, opts.seed ^ 0x5eed);
     let screen = Problem {
         points: &screen_pts,
+        probes: &SCREEN_PROBES,
         opts,
         view,
-        ln_min,
-        ln_max,
-    };
-    let full = Problem {
-        points: &used,
-        opts,
-        view,
-        ln_min,
-        ln_max,
+        ln_min: main.ln_min,
+        ln_max: main.ln_max,
     };
     let mut starts = Vec::new();
     for f in &frames {
         for &e in &opts.starts.epsilon {
-            starts.push(initial_state(&used, f, e, opts));
+            starts.push(initial_state(&main.used, f, e, opts));
         }
     }
     let n_starts = starts.len();
     let tau2 = opts.inlier_distance.powi(2).max(1e-300);
-    let rank = |pr: &Problem, st: &State| {
-        let pen = match (penalty, view) {
-            (Some(f), _) => f(&st.sq()),
-            (None, Some(v)) => v.violation(&st.sq()),
-            (None, None) => 0.0,
-        };
-        pr.score(st) / tau2 + pen
+    let pen = |st: &State| match (penalty, view) {
+        (Some(f), _) => f(&st.sq()),
+        (None, Some(v)) => v.violation(&st.sq()),
+        (None, None) => 0.0,
     };
+    // the view's violation is a share, never negative: ranks can be pruned on the
+    // score alone (a caller's penalty may be anything)
+    let prune = penalty.is_none();
     let run_screen = |s: &State| {
         let n = screen.points.len();
         let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
         let out = screen.lm(*s, opts.starts.screen_iters, &mut bufs);
-        (rank(&screen, &out.state), out)
+        (screen.score(&out.state) / tau2, out)
     };
-    let mut screened: Vec<(f64, LmOut)> = if opts.parallel {
+    let screened: Vec<(f64, LmOut)> = if opts.parallel {
         starts.par_iter().map(run_screen).collect()
     } else {
         starts.iter().map(run_screen).collect()
     };
-    screened.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut iterations: usize = screened.iter().map(|s| s.1.iters).sum();
+    let screen_iters: usize = screened.iter().map(|s| s.1.iters).sum();
     let n_ref = opts.starts.refine.clamp(1, screened.len());
-    let run_full = |s: &(f64, LmOut)| {
-        let n = full.points.len();
-        let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
-        let out = full.lm(s.1.state, opts.max_iters, &mut bufs);
-        (rank(&full, &out.state), out)
+    let screened = lowest_ranks(screened, n_ref, prune, |o| pen(&o.state));
+    let refine = |set: &Prepared, iterations: usize| -> Result<Fit> {
+        let full = Problem {
+            points: &set.used,
+            probes: &SILHOUETTE_PROBES,
+            opts,
+            view,
+            ln_min: set.ln_min,
+            ln_max: set.ln_max,
+        };
+        let run_full = |s: &(f64, LmOut)| {
+            let n = full.points.len();
+            let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
+            let out = full.lm(s.1.state, opts.max_iters, &mut bufs);
+            (full.score(&out.state) / tau2, out)
+        };
+        let refined: Vec<(f64, LmOut)> = if opts.parallel {
+            screened.par_iter().map(run_full).collect()
+        } else {
+            screened.iter().map(run_full).collect()
+        };
+        let iterations = iterations + refined.iter().map(|s| s.1.iters).sum::<usize>();
+        let finite: Vec<(f64, LmOut)> = refined.into_iter().filter(|s| s.0.is_finite()).collect();
+        let best = lowest_ranks(finite, 1, prune, |o| pen(&o.state))
+            .into_iter()
+            .find(|s| s.0.is_finite())
+            .ok_or_else(|| Error::FitFailed("no start converged to a finite solution".into()))?;
+        let sq = best.1.state.sq();
+        let stats = stats_of(&sq, &set.used, opts, iterations, n_starts);
+        Ok(Fit {
+            superquadric: sq,
+            stats,
+        })
     };
-    let refined: Vec<(f64, LmOut)> = if opts.parallel {
-        screened[..n_ref].par_iter().map(run_full).collect()
-    } else {
-        screened[..n_ref].iter().map(run_full).collect()
-    };
-    iterations += refined.iter().map(|s| s.1.iters).sum::<usize>();
-    let best = refined
-        .into_iter()
-        .filter(|s| s.0.is_finite())
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .ok_or_else(|| Error::FitFailed("no start converged to a finite solution".into()))?;
-    let sq = best.1.state.sq();
-    let stats = stats_of(&sq, &used, opts, iterations, n_starts);
-    Ok(Fit {
-        superquadric: sq,
-        stats,
-    })
+    let first = refine(&main, screen_iters)?;
+    let second = second.map(|set| refine(&set, 0)).transpose()?;
+    Ok((first, second))
+}
+
+/// The `n` items of lowest rank, `score + penalty(item)`, ascending, each with its
+/// rank. With `prune` (penalties known to be ≥ 0) the penalty, which costs more
+/// than the score, is only evaluated while an item's score alone could still beat
+/// the `n`-th best rank so far: the result is the same.
+fn lowest_ranks<T>(
+    mut items: Vec<(f64, T)>,
+    n: usize,
+    prune: bool,
+    penalty: impl Fn(&T) -> f64,
+) -> Vec<(f64, T)> {
+    if prune {
+        items.sort_by(|a, b| a.0.total_cmp(&b.0));
+    }
+    let mut ranked: Vec<(f64, T)> = Vec::with_capacity(items.len());
+    for (score, item) in items {
+        if prune && ranked.len() >= n {
+            // ranked is sorted: its n-th rank is the bar
+            if score > ranked[n - 1].0 {
+                break;
+            }
+        }
+        let r = score + penalty(&item);
+        let at = ranked.partition_point(|x| x.0.total_cmp(&r).is_le());
+        ranked.insert(at, (r, item));
+    }
+    ranked.truncate(n);
+    ranked
 }
 
 fn stats_of(
@@ -1238,6 +1339,7 @@ mod tests {
         let opts = FitOptions::default();
         let pr = Problem {
             points: &pts,
+            probes: &SILHOUETTE_PROBES,
             opts: &opts,
             view: Some(&view),
             ln_min: f64::MIN,
@@ -1331,6 +1433,46 @@ mod tests {
             assert!(cd < 0.001, "{eps:?}: chamfer {cd} fit {:?}", est);
             assert!(f.stats.residual < 5e-4, "{eps:?} {:?}", f.stats);
             assert!(f.stats.inlier_share > 0.99);
+        }
+    }
+
+    #[test]
+    fn a_pair_is_fitted_from_one_screening() {
+        // as recover uses it: a whole object, and the part of it one camera sees;
+        // the starts screened on the first serve the second
+        for eps in [[0.3, 0.3], [0.8, 1.0]] {
+            let t = truth(eps);
+            let camera = t.pose * Point3::new(0.3, -0.4, 0.25);
+            let all = t.sample(0.003);
+            let whole: Vec<Point3<f64>> = all.iter().map(|s| s.point).collect();
+            let seen: Vec<Point3<f64>> = all
+                .iter()
+                .filter(|s| s.normal.dot(&(camera - s.point)) > 0.0)
+                .map(|s| s.point)
+                .collect();
+            let view = ViewCheck::new(&seen, camera, &crate::symmetry::SymmetryOptions::default());
+            let opts = FitOptions::default();
+            let (fw, fs) = fit_pair_in_view(&whole, &seen, &opts, &view).unwrap();
+            let truth_pts: Vec<Point3<f64>> = t.sample(0.002).iter().map(|s| s.point).collect();
+            let cd = |f: &Fit| {
+                let p: Vec<Point3<f64>> = f
+                    .superquadric
+                    .sample(0.002)
+                    .iter()
+                    .map(|s| s.point)
+                    .collect();
+                crate::chamfer_distance(&p, &truth_pts)
+            };
+            assert!(cd(&fw) < 0.001, "{eps:?}: {:?}", fw.superquadric);
+            assert!(fs.stats.residual < 5e-4, "{eps:?}: {:?}", fs.stats);
+            assert_eq!(fs.stats.points_used, opts.max_points.min(seen.len()));
+            let alone = fit_in_view(&seen, &opts, &view).unwrap();
+            assert!(
+                fs.stats.residual <= 2.0 * alone.stats.residual + 2e-4,
+                "{eps:?}: {:?} vs {:?}",
+                fs.stats,
+                alone.stats
+            );
         }
     }
 

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit, fit_in_view, principal_axes, view_rank, Fit, FitOptions};
+use crate::fit::{fit, fit_in_view, fit_pair_in_view, principal_axes, view_rank, Fit, FitOptions};
 use crate::plane::Plane;
 use crate::symmetry::{complete_in_view, SymmetryOptions, ViewCheck};
 
@@ -160,16 +160,14 @@ pub fn recover(
         Some(v) => fit_in_view(pts, &fopts, v),
         None => fit(pts, &fopts),
     };
-    let both = sym_plane.is_some() && view.is_some();
     // the completion is a guess: with a view check, the fit of the observed points
-    // alone competes with it (on two threads when the fit may use the pool)
-    let (f, plain) = match (both, fopts.parallel) {
-        (true, true) => {
-            let (a, b) = rayon::join(|| run(&fitted), || run(&object));
-            (a?, Some(b?))
+    // alone competes with it (from the same screened starts)
+    let (f, plain) = match (&view, sym_plane.is_some()) {
+        (Some(v), true) => {
+            let (a, b) = fit_pair_in_view(&fitted, &object, &fopts, v)?;
+            (a, Some(b))
         }
-        (true, false) => (run(&fitted)?, Some(run(&object)?)),
-        (false, _) => (run(&fitted)?, None),
+        _ => (run(&fitted)?, None),
     };
     let mut f = f;
     let mut fitted = fitted;

@@ -87,7 +87,15 @@ impl LnF {
         let ax = (q.x.abs() * inv_s.x).max(tiny);
         let ay = (q.y.abs() * inv_s.y).max(tiny);
         let az = (q.z.abs() * inv_s.z).max(tiny);
-        let (lx, ly, lz) = (ax.ln(), ay.ln(), az.ln());
+        Self::from_logs([ax, ay, az], [ax.ln(), ay.ln(), az.ln()], e1, e2)
+    }
+
+    /// [`LnF::new`] from `|x/a|, |y/b|, |z/c|` (floored) and their logarithms, for
+    /// fixed directions whose logarithms are computed once.
+    #[inline(always)]
+    pub(crate) fn from_logs(a: [f64; 3], l: [f64; 3], e1: f64, e2: f64) -> Self {
+        let [ax, ay, az] = a;
+        let [lx, ly, lz] = l;
         let k2 = 2.0 / e2;
         let (ls, su, sv) = lse2(k2 * lx, k2 * ly);
         let lg = e2 / e1 * ls;
@@ -185,21 +193,34 @@ impl Superquadric {
         )
     }
 
-    /// Where the ray from the centre through the object-frame point `d` meets the
-    /// surface, and the outward normal direction there (unnormalised).
+    /// Where the ray from the centre through the object-frame point `u ⊙ scale`
+    /// meets the surface, and the outward normal direction there (unnormalised),
+    /// given `ln max(|uᵢ|, 1e-12)`: the direction's part of `ln F` does not depend
+    /// on the shape, so a fixed set of directions takes its logarithms once.
     ///
     /// One log-space evaluation serves both: `F(λx) = λ^(2/ε1)·F(x)`, so the
     /// surface point is `d·F(d)^(−ε1/2)` and `∇ln F` along the ray only shrinks.
-    pub(crate) fn ray_point_and_normal(&self, d: &Vector3<f64>) -> (Point3<f64>, Vector3<f64>) {
+    #[inline]
+    pub(crate) fn unit_ray_point_and_normal(
+        &self,
+        u: &Vector3<f64>,
+        ln_u: &[f64; 3],
+    ) -> (Point3<f64>, Vector3<f64>) {
         let [e1, e2] = self.epsilon;
-        let l = LnF::new(d, &self.scale.map(|v| 1.0 / v), e1, e2, 1e-12);
+        let a = [
+            u.x.abs().max(1e-12),
+            u.y.abs().max(1e-12),
+            u.z.abs().max(1e-12),
+        ];
+        let l = LnF::from_logs(a, *ln_u, e1, e2);
         let k1 = 2.0 / e1;
         let sg = |v: f64| if v < 0.0 { -1.0 } else { 1.0 };
         let n = Vector3::new(
-            l.wg * l.su * k1 / (l.ax * self.scale.x) * sg(d.x),
-            l.wg * l.sv * k1 / (l.ay * self.scale.y) * sg(d.y),
-            l.ww * k1 / (l.az * self.scale.z) * sg(d.z),
+            l.wg * l.su * k1 / (l.ax * self.scale.x) * sg(u.x),
+            l.wg * l.sv * k1 / (l.ay * self.scale.y) * sg(u.y),
+            l.ww * k1 / (l.az * self.scale.z) * sg(u.z),
         );
+        let d = u.component_mul(&self.scale);
         (Point3::from(d * (-0.5 * e1 * l.lf).exp()), n)
     }
 

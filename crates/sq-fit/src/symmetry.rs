@@ -475,8 +475,9 @@ pub struct ViewCheck {
     img: Option<RangeImage>,
     tol: f64,
     camera: Point3<f64>,
-    /// Unit directions of the surface probes of [`ViewCheck::violation`].
-    dirs: Vec<Vector3<f64>>,
+    /// Unit directions of the surface probes of [`ViewCheck::violation`], with
+    /// the logarithms of their |components|.
+    dirs: Vec<(Vector3<f64>, [f64; 3])>,
 }
 
 /// A UV-sphere grid of directions, projected radially onto each shape (cheap; the
@@ -505,7 +506,10 @@ impl ViewCheck {
             img: RangeImage::new(observed, camera, opts),
             tol: opts.depth_tolerance,
             camera,
-            dirs: probe_directions(),
+            dirs: probe_directions()
+                .into_iter()
+                .map(|u| (u, u.map(|v| v.abs().max(1e-12).ln()).into()))
+                .collect(),
         }
     }
 
@@ -534,8 +538,8 @@ impl ViewCheck {
         let mut seen = 0usize;
         let mut bad = 0usize;
         let cam_local = sq.to_local(&self.camera);
-        for u in &self.dirs {
-            let (q, n) = sq.ray_point_and_normal(&u.component_mul(&sq.scale));
+        for (u, ln_u) in &self.dirs {
+            let (q, n) = sq.unit_ray_point_and_normal(u, ln_u);
             if n.dot(&(cam_local - q)) <= 0.0 {
                 continue;
             }

@@ -59,7 +59,8 @@ impl Default for RecoverOptions {
 pub struct Timings {
     /// Non-finite removal, voxel grid, outliers, table, clusters.
     pub preprocess: Duration,
-    /// Symmetry completion.
+    /// The view's range image (for the symmetry search and the fit's ranking) and
+    /// symmetry completion.
     pub symmetry: Duration,
     /// Superquadric fit.
     pub fit: Duration,

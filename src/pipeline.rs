@@ -60,23 +60,31 @@ pub struct ArmOutcome {
     pub failures: Vec<String>,
 }
 
-/// The result of [`Pipeline::plan`].
+/// The recovered object: what the fit found in the cloud, where it is to go, and
+/// what stands around it. [`Plan`] and [`Grasps`] both carry it.
 #[derive(Clone, Debug)]
-pub struct Plan {
+pub struct FittedObject {
     /// The fitted superquadric in the world frame.
     pub superquadric: Superquadric,
     /// Fit statistics.
     pub fit: FitStats,
-    /// The object's frame at the start (= the superquadric's pose) and at the goal.
-    pub object_start: Isometry3<f64>,
+    /// The object's frame at the start (= the superquadric's pose).
+    pub start: Isometry3<f64>,
     /// The object's frame at the goal.
-    pub object_goal: Isometry3<f64>,
+    pub goal: Isometry3<f64>,
     /// The object's collision geometry (its superquadric's hull) in the object frame.
-    pub object_geometry: Geometry,
+    pub geometry: Geometry,
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
     /// Clutter obstacles found on the table (convex hull points).
     pub clutter: Vec<Vec<Point3<f64>>>,
+}
+
+/// The result of [`Pipeline::plan`].
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The recovered object.
+    pub object: FittedObject,
     /// Every arm's outcome.
     pub arms: Vec<ArmOutcome>,
     /// Index into `arms` of the arm whose plan is kept.
@@ -106,20 +114,8 @@ impl Plan {
 /// The result of [`Pipeline::grasps_with`]: everything before motion planning.
 #[derive(Clone, Debug)]
 pub struct Grasps {
-    /// The fitted superquadric in the world frame.
-    pub superquadric: Superquadric,
-    /// Fit statistics.
-    pub fit: FitStats,
-    /// The object's frame at the start (= the superquadric's pose).
-    pub object_start: Isometry3<f64>,
-    /// The object's frame at the goal.
-    pub object_goal: Isometry3<f64>,
-    /// The object's collision geometry (its superquadric's hull) in the object frame.
-    pub object_geometry: Geometry,
-    /// The cloud in the world frame (finite points).
-    pub cloud: Vec<Point3<f64>>,
-    /// Clutter obstacles found on the table (convex hull points).
-    pub clutter: Vec<Vec<Point3<f64>>>,
+    /// The recovered object.
+    pub object: FittedObject,
     /// Every arm's name and ranked grasps.
     pub arms: Vec<(String, GraspSet)>,
     /// The arms' collision worlds with the clutter, as the grasps were checked in.
@@ -190,7 +186,7 @@ impl Pipeline {
     /// The world of arm `k` with the plan's clutter added, as the planner saw it.
     pub fn world_with_clutter(&self, k: usize, plan: &Plan) -> Option<CollisionWorld> {
         let mut w = self.worlds.get(k)?.clone();
-        for (i, c) in plan.clutter.iter().enumerate() {
+        for (i, c) in plan.object.clutter.iter().enumerate() {
             w.add_obstacle(Obstacle {
                 name: format!("clutter{i}"),
                 pose: Isometry3::identity(),
@@ -320,16 +316,18 @@ impl Pipeline {
             .collect::<Result<_, _>>()?;
         let grasp_time = t1.elapsed();
         Ok(Grasps {
-            superquadric: sq,
-            fit: rec.fit.stats,
-            object_start,
-            object_goal,
-            object_geometry: geometry,
-            cloud: world_points
-                .into_iter()
-                .filter(|p| p.coords.iter().all(|c| c.is_finite()))
-                .collect(),
-            clutter,
+            object: FittedObject {
+                superquadric: sq,
+                fit: rec.fit.stats,
+                start: object_start,
+                goal: object_goal,
+                geometry,
+                cloud: world_points
+                    .into_iter()
+                    .filter(|p| p.coords.iter().all(|c| c.is_finite()))
+                    .collect(),
+                clutter,
+            },
             arms: self
                 .scene
                 .arms
@@ -353,18 +351,14 @@ impl Pipeline {
         let spec = &self.scene.spec;
         let g = self.grasps_with(cloud, po)?;
         let Grasps {
-            superquadric: sq,
-            fit,
-            object_start,
-            object_goal,
-            object_geometry: geometry,
-            cloud: world_points,
-            clutter,
+            object,
             arms: sets,
             worlds,
             fit_time,
             grasp_time,
         } = g;
+        let (sq, geometry) = (&object.superquadric, &object.geometry);
+        let (object_start, object_goal) = (object.start, object.goal);
         let t2 = Instant::now();
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
@@ -393,7 +387,7 @@ impl Pipeline {
                     let object_to_tool = object_start.inverse() * g.tool_start;
                     match plan_pick_place(
                         &worlds[k],
-                        &geometry,
+                        geometry,
                         &object_start,
                         &object_goal,
                         &object_to_tool,
@@ -451,13 +445,7 @@ impl Pipeline {
             )));
         };
         Ok(Plan {
-            superquadric: sq,
-            fit,
-            object_start,
-            object_goal,
-            object_geometry: geometry,
-            cloud: world_points,
-            clutter,
+            object,
             arms,
             chosen,
             timings: Timings {

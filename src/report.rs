@@ -34,15 +34,15 @@ fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>>
 /// [`Error::Output`] if the file cannot be written.
 pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Error> {
     let mut rec = SceneRecorder::create(path).map_err(out_err)?;
-    rec.point_cloud("/cloud", 0, "world", &plan.cloud)
+    rec.point_cloud("/cloud", 0, "world", &plan.object.cloud)
         .map_err(out_err)?;
     let arm = &pipeline.scene().arms[plan.chosen];
-    let mesh = plan.superquadric.mesh(24);
+    let mesh = plan.object.superquadric.mesh(24);
     let local = |pose: &Isometry3<f64>| Superquadric {
         pose: *pose,
-        ..plan.superquadric
+        ..plan.object.superquadric
     };
-    let goal_mesh = local(&plan.object_goal).mesh(24);
+    let goal_mesh = local(&plan.object.goal).mesh(24);
     let mut prims = vec![
         Primitive::Mesh {
             pose: Isometry3::identity(),
@@ -75,7 +75,7 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), E
     let n = grasps.len().clamp(1, 10);
     for (rank, g) in grasps.iter().take(10).enumerate() {
         let t = rank as f64 / n as f64;
-        let pose = plan.object_start * g.object_to_tcp;
+        let pose = plan.object.start * g.object_to_tcp;
         // approach (z) arrow: arrows run along x, so turn x onto z
         let turn = UnitQuaternion::from_euler_angles(0.0, -std::f64::consts::FRAC_PI_2, 0.0);
         prims.push(Primitive::Arrow {
@@ -149,10 +149,10 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Er
             )
         })
         .unwrap_or_default();
-    let sq_start = plan.superquadric.mesh(16).vertices;
+    let sq_start = plan.object.superquadric.mesh(16).vertices;
     let sq_goal = Superquadric {
-        pose: plan.object_goal,
-        ..plan.superquadric
+        pose: plan.object.goal,
+        ..plan.object.superquadric
     }
     .mesh(16)
     .vertices;
@@ -163,7 +163,7 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Er
         .iter()
         .take(10)
         .map(|g| {
-            let p = plan.object_start * g.object_to_tcp;
+            let p = plan.object.start * g.object_to_tcp;
             let tip = Point3::from(p.translation.vector);
             (tip, tip - p.rotation * Vector3::z() * 0.06)
         })
@@ -175,7 +175,7 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Er
         .chain(&tool)
         .copied()
         .collect();
-    pts.push(Point3::from(plan.object_start.translation.vector));
+    pts.push(Point3::from(plan.object.start.translation.vector));
     let lo = pts
         .iter()
         .fold(Vector3::repeat(f64::INFINITY), |a, p| a.inf(&p.coords))
@@ -203,7 +203,8 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Er
         let grey = RGBColor(150, 150, 150);
         chart
             .draw_series(
-                plan.cloud
+                plan.object
+                    .cloud
                     .iter()
                     .filter(|p| inside(p))
                     .step_by(3)

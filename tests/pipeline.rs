@@ -48,17 +48,17 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     // reach: the arm alone never touches table, obstacles or clutter
     check_path(&space, &world, &paths.reach, fine).unwrap();
     // transport: the object rides in the hand; it may touch the table only at the ends
-    let tool_to_object = (plan.object_start.inverse() * g.tool_start).inverse();
+    let tool_to_object = (plan.object.start.inverse() * g.tool_start).inverse();
     let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
     let mut carry = world.clone();
     carry
-        .attach("object", &plan.object_geometry, &tool_to_object, &touch)
+        .attach("object", &plan.object.geometry, &tool_to_object, &touch)
         .unwrap();
     carry.allow("object", "table");
     check_path(&space, &carry, &paths.transport, fine).unwrap();
     let mut strict = world.clone();
     strict
-        .attach("object", &plan.object_geometry, &tool_to_object, &touch)
+        .attach("object", &plan.object.geometry, &tool_to_object, &touch)
         .unwrap();
     let inner = &paths.transport[2..paths.transport.len() - 2];
     check_path(&space, &strict, inner, fine).unwrap();
@@ -68,7 +68,7 @@ fn recheck(p: &Pipeline, plan: &Plan) {
         .fk(&mut d, paths.transport.last().unwrap())
         .unwrap();
     let object_end = end * tool_to_object;
-    assert!((object_end.translation.vector - plan.object_goal.translation.vector).norm() < 1e-4);
+    assert!((object_end.translation.vector - plan.object.goal.translation.vector).norm() < 1e-4);
 }
 
 #[test]
@@ -78,17 +78,17 @@ fn demo_plans_and_paths_recheck_collision_free() {
     // the fit matches what the recording was made from (a 6 x 9 x 16 cm box)
     let truth = p.scene().spec.object.start.clone().unwrap().isometry();
     assert!(
-        (plan.object_start.translation.vector - truth.translation.vector).norm() < 0.015,
+        (plan.object.start.translation.vector - truth.translation.vector).norm() < 0.015,
         "{:?}",
-        plan.object_start.translation
+        plan.object.start.translation
     );
-    let mut s: Vec<f64> = plan.superquadric.scale.iter().copied().collect();
+    let mut s: Vec<f64> = plan.object.superquadric.scale.iter().copied().collect();
     s.sort_by(f64::total_cmp);
     for (got, want) in s.iter().zip([0.03, 0.045, 0.08]) {
         assert!((got - want).abs() < 0.012, "scale {s:?}");
     }
     assert!(
-        !plan.clutter.is_empty(),
+        !plan.object.clutter.is_empty(),
         "the can beside the box is clutter"
     );
     let (_, g) = plan.grasp().unwrap();
@@ -145,7 +145,7 @@ fn ycb_cracker_box_rendered_by_the_virtual_camera_plans() {
     let inv = cam_pose.inverse();
     let cloud: Vec<Point3<f64>> = cam.render(&view, 3).iter().map(|q| inv * q).collect();
     let plan = p.plan(&cloud).expect("the cracker box plans");
-    let mut s: Vec<f64> = plan.superquadric.scale.iter().copied().collect();
+    let mut s: Vec<f64> = plan.object.superquadric.scale.iter().copied().collect();
     s.sort_by(f64::total_cmp);
     // YCB cracker box: about 6 x 16 x 21 cm
     assert!(
@@ -444,7 +444,7 @@ fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
     assert_eq!(cloud.points.len(), 13_704);
     let p = Pipeline::new(scene).unwrap();
     let plan = p.plan(&cloud.points).expect("the milk carton plans");
-    let sq = plan.superquadric;
+    let sq = plan.object.superquadric;
     // a box, standing: its longest axis is vertical, its bottom on the table
     assert!(sq.epsilon[0] < 0.5 && sq.epsilon[1] < 0.5, "{sq:?}");
     let long = sq.scale.imax();

@@ -185,26 +185,26 @@ impl Plan {
     #[getter]
     fn superquadric(&self) -> Superquadric {
         Superquadric {
-            inner: self.inner.superquadric,
+            inner: self.inner.object.superquadric,
         }
     }
 
     /// RMS radial distance (m) of the fit.
     #[getter]
     fn residual(&self) -> f64 {
-        self.inner.fit.residual
+        self.inner.object.fit.residual
     }
 
     /// The object's frame at the start (the superquadric's pose), 4x4.
     #[getter]
     fn object_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        guard(|| arrays::pose_array(py, &self.inner.object_start))
+        guard(|| arrays::pose_array(py, &self.inner.object.start))
     }
 
     /// The object's frame at the goal, 4x4.
     #[getter]
     fn object_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        guard(|| arrays::pose_array(py, &self.inner.object_goal))
+        guard(|| arrays::pose_array(py, &self.inner.object.goal))
     }
 
     /// The arm that executes the plan.
@@ -320,7 +320,7 @@ impl Plan {
     /// The cloud's finite points in the world frame, (N, 3).
     #[getter]
     fn cloud<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        guard(|| arrays::points_array(py, &self.inner.cloud))
+        guard(|| arrays::points_array(py, &self.inner.object.cloud))
     }
 
     /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None), ``failures``.

@@ -49,7 +49,7 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
         return Ok(());
     }
     let (rank, g) = plan.grasp().context("plan without grasp")?;
-    let sq = &plan.superquadric;
+    let sq = &plan.object.superquadric;
     println!(
         "goalgrasp demo: bundled bimanual robot, demo scene, bundled recording ({} points, {})",
         cloud.len(),
@@ -62,7 +62,7 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
         sq.scale.z,
         sq.epsilon[0],
         sq.epsilon[1],
-        plan.fit.residual * 1e3
+        plan.object.fit.residual * 1e3
     );
     for arm in &plan.arms {
         println!("arm `{}`: {}", arm.arm, arm.grasps.summary());

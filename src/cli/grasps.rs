@@ -61,10 +61,10 @@ fn summary(g: &Grasps, top: usize) -> Value {
         })
         .collect();
     json!({
-        "superquadric": superquadric_json(&g.superquadric, &g.fit, g.fit_time),
-        "object_goal": rows(&g.object_goal),
+        "superquadric": superquadric_json(&g.object.superquadric, &g.object.fit, g.fit_time),
+        "object_goal": rows(&g.object.goal),
         "candidates": g.arms.first().map_or(0, |(_, s)| s.candidates),
-        "clutter": g.clutter.len(),
+        "clutter": g.object.clutter.len(),
         "arms": arms,
         "timings_ms": {
             "fit": ms(g.fit_time),
@@ -81,10 +81,10 @@ pub fn grasps(a: &GraspsArgs) -> Result<()> {
         println!("{}", summary(&g, a.top));
         return Ok(());
     }
-    let sq = &g.superquadric;
+    let sq = &g.object.superquadric;
     println!(
         "superquadric: scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}] ({} points); {} clutter obstacle(s)",
-        sq.scale.x, sq.scale.y, sq.scale.z, sq.epsilon[0], sq.epsilon[1], g.fit.points_used, g.clutter.len()
+        sq.scale.x, sq.scale.y, sq.scale.z, sq.epsilon[0], sq.epsilon[1], g.object.fit.points_used, g.object.clutter.len()
     );
     for (name, set) in &g.arms {
         println!("arm `{name}`: {}", set.summary());

@@ -108,7 +108,7 @@ pub fn rejected_json(r: &goalgrasp::grasp_gen::Rejections) -> Value {
 
 /// The JSON summary of a plan (the kept-stable form of `plan --json`).
 pub fn summary(plan: &Plan) -> Value {
-    let sq = &plan.superquadric;
+    let sq = &plan.object.superquadric;
     let o = plan.outcome();
     let grasp = plan.grasp().map(|(rank, g)| {
         json!({ "rank": rank, "pose": rows(&g.object_to_tcp), "mg_goal": g.m_g_goal, "mg_start": g.m_g_start,
@@ -118,8 +118,8 @@ pub fn summary(plan: &Plan) -> Value {
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
     let rejected = rejected_json(&o.grasps.rejected);
     json!({
-        "superquadric": superquadric_json(sq, &plan.fit, plan.timings.fit),
-        "object_goal": rows(&plan.object_goal),
+        "superquadric": superquadric_json(sq, &plan.object.fit, plan.timings.fit),
+        "object_goal": rows(&plan.object.goal),
         "candidates": o.grasps.candidates,
         "kept": o.grasps.len(),
         "rejected": rejected,
@@ -134,7 +134,7 @@ pub fn summary(plan: &Plan) -> Value {
         "reach": paths.map(|p| p.reach.clone()),
         "transport": paths.map(|p| p.transport.clone()),
         "path_steps": paths.map(|p| p.steps),
-        "clutter": plan.clutter.len(),
+        "clutter": plan.object.clutter.len(),
         "timings_ms": {
             "fit": ms(plan.timings.fit),
             "grasps": ms(plan.timings.grasps),
@@ -169,7 +169,7 @@ pub fn run(
         let p = plan.paths().expect("a returned plan has paths");
         println!(
             "superquadric: scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}] ({} points, residual {:.1} mm)",
-            plan.superquadric.scale.x, plan.superquadric.scale.y, plan.superquadric.scale.z, plan.superquadric.epsilon[0], plan.superquadric.epsilon[1], plan.fit.points_used, plan.fit.residual * 1e3
+            plan.object.superquadric.scale.x, plan.object.superquadric.scale.y, plan.object.superquadric.scale.z, plan.object.superquadric.epsilon[0], plan.object.superquadric.epsilon[1], plan.object.fit.points_used, plan.object.fit.residual * 1e3
         );
         for a in &plan.arms {
             println!("arm `{}`: {}", a.arm, a.grasps.summary());

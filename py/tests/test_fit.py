@@ -75,8 +75,9 @@ def test_real_kinect_milk_carton() -> None:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="sq-fit: on milk_color the box is shifted ~3 cm along its long axis; "
-    "5% of the view (one end) lies 1-2 cm outside it",
+    reason="sq-fit: milk_color's gable top (the last ~3.5 cm of the carton) is no box: "
+    "every fit leaves it outside (6-7% of the view, up to 2.4 cm) and lets the box run "
+    "~3 cm past the other end of the observed points instead",
 )
 def test_real_kinect_milk_carton_holds_the_whole_view() -> None:
     _, fit = _milk()

@@ -186,9 +186,11 @@ pub struct FitStats {
     pub mean_abs_distance: f64,
     /// Share of used points within [`FitOptions::inlier_distance`].
     pub inlier_share: f64,
-    /// LM iterations summed over all starts.
+    /// LM iterations summed over all starts, screening and refinement. The fit of
+    /// the observed points that [`crate::recover`] runs beside a symmetry
+    /// completion shares the completion's screening, and counts it.
     pub iterations: usize,
-    /// Starts tried.
+    /// Starts screened.
     pub starts: usize,
     /// Points used by the fit.
     pub points_used: usize,
@@ -1203,7 +1205,7 @@ fn fit_sets(
         })
     };
     let first = refine(&main, screen_iters)?;
-    let second = second.map(|set| refine(&set, 0)).transpose()?;
+    let second = second.map(|set| refine(&set, screen_iters)).transpose()?;
     Ok((first, second))
 }
 

@@ -104,6 +104,15 @@ pub(crate) fn mean_knn_distances(points: &[Point3<f64>], k: usize) -> Vec<f64> {
             }
         }
         let reach: usize = ranges.iter().map(|r| r.1 - r.0).sum();
+        if reach > 1024 + 64 * m {
+            // far more points than a neighbourhood holds: coordinates beyond the
+            // cells' integer range share the edge cells; the kd-tree keeps it n log n
+            for slot in grid.range(c).0..grid.range(c).1 {
+                let i = grid.original[slot] as usize;
+                out[i] = exact(&points[i]);
+            }
+            continue;
+        }
         near.resize(reach + 1, 0.0);
         for slot in grid.range(c).0..grid.range(c).1 {
             let p = grid.sorted[slot];
@@ -293,6 +302,14 @@ mod tests {
                     );
                 }
             }
+        }
+        // coordinates beyond the cells' integer range (they share the edge cells)
+        let mut far = surface.clone();
+        far.extend((0..3000).map(|i| Point3::new(1e300 * (1.0 + i as f64 * 1e-3), 1e300, 0.0)));
+        let got = mean_knn_distances(&far, 8);
+        let want = by_kd_tree(&far, 8);
+        for (g, w) in got.iter().zip(&want) {
+            assert!(g == w || (g - w).abs() <= 1e-12 * w.abs(), "{g} vs {w}");
         }
         // fewer points than neighbours asked for: the kd-tree answers (all there are)
         let few = &uniform[..5];

@@ -178,8 +178,10 @@ pub fn voxel_downsample_where(
         return (out, dropped);
     }
     let inv = 1.0 / size;
-    let mut cells: FxMap<[i64; 3], (Vector3<f64>, u32, u32)> = FxMap::default();
-    let mut order = 0u32;
+    // cell → its slot in `sums`, which keeps the cells in first-seen order (the
+    // output order, deterministic) without sorting them afterwards
+    let mut slot: FxMap<[i64; 3], u32> = FxMap::default();
+    let mut sums: Vec<(Vector3<f64>, u32)> = Vec::new();
     for p in points {
         if !finite(p) {
             dropped += 1;
@@ -193,18 +195,16 @@ pub fn voxel_downsample_where(
             floor_i64(p.y * inv),
             floor_i64(p.z * inv),
         ];
-        let e = cells.entry(k).or_insert_with(|| {
-            order += 1;
-            (Vector3::zeros(), 0, order)
-        });
-        e.0 += p.coords;
-        e.1 += 1;
+        let i = *slot.entry(k).or_insert_with(|| {
+            sums.push((Vector3::zeros(), 0));
+            (sums.len() - 1) as u32
+        }) as usize;
+        sums[i].0 += p.coords;
+        sums[i].1 += 1;
     }
-    let mut v: Vec<_> = cells.into_values().collect();
-    v.sort_unstable_by_key(|c| c.2); // first-seen order: deterministic
     (
-        v.into_iter()
-            .map(|(s, n, _)| Point3::from(s / n as f64))
+        sums.into_iter()
+            .map(|(s, n)| Point3::from(s / n as f64))
             .collect(),
         dropped,
     )

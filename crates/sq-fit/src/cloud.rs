@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 
 use crate::error::{invalid, Error, Result};
-use crate::knn::mean_knn_distances;
+use crate::knn::{mean_knn_distances, Grid};
 pub use crate::plane::Plane;
 
 /// Options of [`segment`]. Lengths in metres.
@@ -344,39 +344,8 @@ pub fn euclidean_clusters(
     if points.is_empty() || !(tolerance.is_finite() && tolerance > 0.0) {
         return Vec::new();
     }
-    let h = tolerance / 3f64.sqrt();
-    let key = |p: &Point3<f64>| {
-        // saturating casts keep far-off (finite) points in the edge cells
-        (floor_i64(p.x / h), floor_i64(p.y / h), floor_i64(p.z / h))
-    };
-    // cell of every point, and the points of every cell (contiguous in `order`)
-    let mut cell_of: FxMap<(i64, i64, i64), u32> = FxMap::default();
-    let mut keys = Vec::new();
-    let pc: Vec<u32> = points
-        .iter()
-        .map(|p| {
-            let k = key(p);
-            *cell_of.entry(k).or_insert_with(|| {
-                keys.push(k);
-                (keys.len() - 1) as u32
-            })
-        })
-        .collect();
-    let nc = keys.len();
-    let mut start = vec![0u32; nc + 1];
-    for &c in &pc {
-        start[c as usize + 1] += 1;
-    }
-    for i in 0..nc {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut order = vec![0u32; points.len()];
-    for (i, &c) in pc.iter().enumerate() {
-        order[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
-    let members = |c: usize| &order[start[c] as usize..start[c + 1] as usize];
+    let grid = Grid::new(points, tolerance / 3f64.sqrt());
+    let nc = grid.cells();
     let mut parent: Vec<u32> = (0..nc as u32).collect();
     fn find(parent: &mut [u32], mut i: u32) -> u32 {
         while parent[i as usize] != i {
@@ -388,7 +357,6 @@ pub fn euclidean_clusters(
     }
     let tol2 = tolerance * tolerance;
     for c in 0..nc {
-        let (x, y, z) = keys[c];
         // half of the 5×5×5 neighbourhood: each pair of cells is visited once
         for dx in -2i64..=2 {
             for dy in -2i64..=2 {
@@ -396,20 +364,16 @@ pub fn euclidean_clusters(
                     if (dx, dy, dz) <= (0, 0, 0) {
                         continue;
                     }
-                    let Some(&n) = cell_of.get(&(
-                        x.saturating_add(dx),
-                        y.saturating_add(dy),
-                        z.saturating_add(dz),
-                    )) else {
+                    let Some(n) = grid.neighbour(c, &[dx, dy, dz]) else {
                         continue;
                     };
-                    let (rc, rn) = (find(&mut parent, c as u32), find(&mut parent, n));
+                    let (rc, rn) = (find(&mut parent, c as u32), find(&mut parent, n as u32));
                     if rc == rn {
                         continue;
                     }
-                    let near = members(c).iter().any(|&i| {
+                    let near = grid.members(c).iter().any(|&i| {
                         let p = &points[i as usize];
-                        members(n as usize)
+                        grid.members(n)
                             .iter()
                             .any(|&j| (points[j as usize] - p).norm_squared() <= tol2)
                     });
@@ -425,7 +389,7 @@ pub fn euclidean_clusters(
     // components in the order of their first point, members in input order
     let mut comp_of_root: FxMap<u32, usize> = FxMap::default();
     let mut comps: Vec<Vec<Point3<f64>>> = Vec::new();
-    for (i, &c) in pc.iter().enumerate() {
+    for (i, &c) in grid.point_cell.iter().enumerate() {
         let r = find(&mut parent, c);
         let k = *comp_of_root.entry(r).or_insert_with(|| {
             comps.push(Vec::new());

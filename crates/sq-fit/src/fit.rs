@@ -1276,6 +1276,15 @@ fn stats_of(
 mod tests {
     use super::*;
 
+    /// The surface samples of `sq` that face `camera`.
+    fn seen_from(sq: &Superquadric, camera: Point3<f64>, spacing: f64) -> Vec<Point3<f64>> {
+        sq.sample(spacing)
+            .iter()
+            .filter(|x| x.normal.dot(&(camera - x.point)) > 0.0)
+            .map(|x| x.point)
+            .collect()
+    }
+
     fn truth(eps: [f64; 2]) -> Superquadric {
         Superquadric::new(
             Isometry3::from_parts(
@@ -1331,12 +1340,7 @@ mod tests {
         )
         .unwrap();
         let camera = Point3::new(0.0, -0.6, 1.3);
-        let pts: Vec<Point3<f64>> = seen
-            .sample(0.003)
-            .iter()
-            .filter(|x| x.normal.dot(&(camera - x.point)) > 0.0)
-            .map(|x| x.point)
-            .collect();
+        let pts = seen_from(&seen, camera, 0.003);
         let view = ViewCheck::new(&pts, camera, &crate::symmetry::SymmetryOptions::default());
         let opts = FitOptions::default();
         let pr = Problem {
@@ -1445,13 +1449,8 @@ mod tests {
         for eps in [[0.3, 0.3], [0.8, 1.0]] {
             let t = truth(eps);
             let camera = t.pose * Point3::new(0.3, -0.4, 0.25);
-            let all = t.sample(0.003);
-            let whole: Vec<Point3<f64>> = all.iter().map(|s| s.point).collect();
-            let seen: Vec<Point3<f64>> = all
-                .iter()
-                .filter(|s| s.normal.dot(&(camera - s.point)) > 0.0)
-                .map(|s| s.point)
-                .collect();
+            let whole: Vec<Point3<f64>> = t.sample(0.003).iter().map(|s| s.point).collect();
+            let seen = seen_from(&t, camera, 0.003);
             let view = ViewCheck::new(&seen, camera, &crate::symmetry::SymmetryOptions::default());
             let opts = FitOptions::default();
             let (fw, fs) = fit_pair_in_view(&whole, &seen, &opts, &view).unwrap();

@@ -163,8 +163,10 @@ const BLOCK: [[i64; 3]; 27] = {
     out
 };
 
-/// Points sorted into cubic cells.
-struct Grid {
+/// Points sorted into cubic cells, numbered in the order their first point comes;
+/// the points of a cell keep their input order. The k-NN search here and
+/// [`crate::cloud::euclidean_clusters`] share it.
+pub(crate) struct Grid {
     /// occupied cell → its index
     index: rustc_hash::FxHashMap<[i64; 3], u32>,
     /// per cell, its first slot in `sorted` (and one past the end)
@@ -173,21 +175,23 @@ struct Grid {
     sorted: Vec<Point3<f64>>,
     /// the input index of each slot
     original: Vec<u32>,
+    /// the cell of each input point
+    pub(crate) point_cell: Vec<u32>,
 }
 
 impl Grid {
-    fn new(points: &[Point3<f64>], size: f64) -> Self {
-        let inv = 1.0 / size;
+    pub(crate) fn new(points: &[Point3<f64>], size: f64) -> Self {
         let mut index = rustc_hash::FxHashMap::default();
         let mut keys = Vec::new();
         let mut count: Vec<u32> = Vec::new();
         let cell: Vec<u32> = points
             .iter()
             .map(|p| {
+                // saturating casts keep far-off (finite) points in the edge cells
                 let k = [
-                    floor_i64(p.x * inv),
-                    floor_i64(p.y * inv),
-                    floor_i64(p.z * inv),
+                    floor_i64(p.x / size),
+                    floor_i64(p.y / size),
+                    floor_i64(p.z / size),
                 ];
                 let c = *index.entry(k).or_insert_with(|| {
                     keys.push(k);
@@ -218,10 +222,11 @@ impl Grid {
             keys,
             sorted,
             original,
+            point_cell: cell,
         }
     }
 
-    fn cells(&self) -> usize {
+    pub(crate) fn cells(&self) -> usize {
         self.keys.len()
     }
 
@@ -229,8 +234,15 @@ impl Grid {
         (self.start[c] as usize, self.start[c + 1] as usize)
     }
 
+    /// The input indices of cell `c`'s points, ascending.
+    pub(crate) fn members(&self, c: usize) -> &[u32] {
+        let (a, b) = self.range(c);
+        &self.original[a..b]
+    }
+
+    /// The cell `d` cells away from cell `c`, if occupied.
     #[inline]
-    fn neighbour(&self, c: usize, d: &[i64; 3]) -> Option<usize> {
+    pub(crate) fn neighbour(&self, c: usize, d: &[i64; 3]) -> Option<usize> {
         let k = self.keys[c];
         self.index
             .get(&[

@@ -23,7 +23,7 @@ fi
 # cluster gives the same rows as one process. Uses the test-profile CLI built above.
 echo "== ray study example"
 TARGET_DIR=$(cargo metadata --format-version 1 --no-deps | python3 -c 'import json,sys; print(json.load(sys.stdin)["target_directory"])')
-[ -x "$TARGET_DIR/debug/goalgrasp" ] || cargo build --profile test -p goalgrasp --bin goalgrasp
+[ -x "$TARGET_DIR/debug/goalgrasp" ] || cargo build --profile test -p goalgrasp-app --bin goalgrasp
 RAY_VENV="$TARGET_DIR/ray-venv"
 [ -x "$RAY_VENV/bin/python" ] || python3 -m venv "$RAY_VENV"
 "$RAY_VENV/bin/python" -m pip install --quiet --upgrade pip

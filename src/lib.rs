@@ -5,23 +5,34 @@
 //! ranks them by situated grasp manipulability at the goal ([`kinematics`]) and plans
 //! reach and transport with an IK-BiRRT ([`birrt`]).
 //!
-//! Entry points of this root package:
-//! - [`io`]: point-cloud readers (PLY, PCD, NPY, MCAP) and writers.
-//! - [`assets`]: the embedded default robots.
+//! This root library holds the method's orchestration; `docs/architecture.md`
+//! maps the crates and the data flow. Its modules, lower layers first:
+//! - [`strategy`]: the ranking strategies as users name them.
+//! - [`scene`]: scene files, typed and checked, and each arm's collision world.
+//! - `stages`: the one conversion from scene options to each stage's options.
+//! - [`motion`]: one grasp's pick-and-place ([`motion::plan_pick_place`]) and
+//!   the rank-order loop ([`motion::try_in_rank_order`]).
+//! - [`pipeline`]: cloud → fit → grasps → ranked → plan, for every arm.
+//! - [`study`]: the paper's simulation study on the same stages and loop.
+//! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
+//! - [`assets`]: the embedded default robots, hands and demo scene.
 
 pub use birrt;
+pub use goalgrasp_io as io;
 pub use grasp_gen;
 pub use kinematics;
 pub use sq_fit;
 
 pub mod assets;
 mod error;
-pub mod experiment;
-pub mod scene;
-pub use error::Error;
-pub use scene::Scene;
-pub mod io;
 pub mod motion;
 pub mod pipeline;
-pub mod report;
-pub use pipeline::{Pipeline, Plan};
+pub mod scene;
+mod stages;
+pub mod strategy;
+pub mod study;
+
+pub use error::{ArmFailure, Error, GoalBlocker, PlanningError, SceneError, StudySetupError};
+pub use pipeline::{Pipeline, Plan, PlanOptions};
+pub use scene::{CloudFrame, Scene};
+pub use strategy::Strategy;

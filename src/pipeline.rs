@@ -6,33 +6,14 @@ use std::time::{Duration, Instant};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use rayon::prelude::*;
 
-use crate::grasp_gen::{
-    self, Context, EvalOptions, GenerateOptions, GraspSet, Hand, RankedGrasp, Rejections, Strategy,
-};
-use crate::kinematics::{CollisionOptions, CollisionWorld, Geometry, Obstacle};
-use crate::motion::{plan_pick_place, MotionOptions, PickPlace};
-use crate::scene::Scene;
-use crate::sq_fit::{self, cloud::Selector, fit::FitStats, RecoverOptions, Superquadric};
+use crate::error::{ArmFailure, PlanningError};
+use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
+use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
+use crate::motion::{plan_pick_place, try_in_rank_order, Failure, PickPlace, PickPlaceProblem};
+use crate::scene::{CloudFrame, Scene};
+use crate::sq_fit::{self, cloud::Selector, fit::FitStats, Superquadric};
+use crate::strategy::Strategy;
 use crate::Error;
-
-/// Parses a strategy name: `mg-goal`, `mg-start`, `mg-mean`, `random`, `generated`.
-///
-/// # Errors
-/// [`Error::Scene`] for any other name.
-pub fn parse_strategy(name: &str, seed: u64) -> Result<Strategy, Error> {
-    Ok(match name {
-        "mg-goal" => Strategy::MgGoal,
-        "mg-start" => Strategy::MgStart,
-        "mg-mean" => Strategy::MgMean,
-        "random" => Strategy::Random(seed),
-        "generated" => Strategy::Generated,
-        other => {
-            return Err(Error::Scene(format!(
-                "unknown strategy `{other}` (mg-goal, mg-start, mg-mean, random, generated)"
-            )))
-        }
-    })
-}
 
 /// Wall-clock time of each stage.
 #[derive(Clone, Copy, Debug, Default)]
@@ -57,7 +38,7 @@ pub struct ArmOutcome {
     /// The grasp that planned: its rank (0 = first) and the paths.
     pub success: Option<(usize, PickPlace)>,
     /// Why each grasp tried before the success (or all, if none) failed.
-    pub failures: Vec<String>,
+    pub failures: Vec<Failure>,
 }
 
 /// The recovered object: what the fit found in the cloud, where it is to go, and
@@ -127,19 +108,18 @@ pub struct Grasps {
 }
 
 /// Options the caller may override per call.
-#[derive(Clone, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PlanOptions {
-    /// Ranking strategy.
+    /// Ranking strategy (the random one is seeded by `seed`).
     pub strategy: Strategy,
-    /// Seed of the sampler and planner.
+    /// Seed of the sampler, the planner and the random ranking.
     pub seed: u64,
 }
 
-/// A scene made ready to plan in: hand, worlds per arm.
+/// A scene made ready to plan in: its collision world per arm.
 #[derive(Clone, Debug)]
 pub struct Pipeline {
     scene: Scene,
-    hand: Hand,
     worlds: Vec<CollisionWorld>,
 }
 
@@ -147,35 +127,10 @@ impl Pipeline {
     /// Prepares the collision worlds of every arm.
     ///
     /// # Errors
-    /// [`Error::Grasp`] for an invalid hand, [`Error::Kinematics`] for robot geometry.
+    /// As [`Scene::arm_worlds`].
     pub fn new(scene: Scene) -> Result<Self, Error> {
-        let hand = Hand::from_toml_str(&scene.hand_toml)?;
-        let mut worlds = Vec::new();
-        for arm in &scene.arms {
-            hand.tcp_in_tool(&arm.model)?;
-            let opts = CollisionOptions {
-                margin: scene.spec.options.margin,
-                srdf: scene.srdf.clone(),
-                ..CollisionOptions::default()
-            };
-            let mut w = CollisionWorld::new(arm.model.clone(), &opts)?;
-            for o in scene.obstacles() {
-                w.add_obstacle(o)?;
-            }
-            let mut d = w.data();
-            if let Some(c) = w.check(&mut d, &arm.home) {
-                return Err(Error::Scene(format!(
-                    "arm `{}` home configuration is in collision: {c}",
-                    arm.name
-                )));
-            }
-            worlds.push(w);
-        }
-        Ok(Self {
-            scene,
-            hand,
-            worlds,
-        })
+        let worlds = scene.arm_worlds()?;
+        Ok(Self { scene, worlds })
     }
 
     /// The collision world of arm `k` (robot, table, obstacles; no clutter, no object).
@@ -203,12 +158,12 @@ impl Pipeline {
     }
 
     /// The scene's default per-call options.
-    pub fn default_options(&self) -> Result<PlanOptions, Error> {
+    pub fn default_options(&self) -> PlanOptions {
         let o = &self.scene.spec.options;
-        Ok(PlanOptions {
-            strategy: parse_strategy(&o.strategy, o.seed)?,
+        PlanOptions {
+            strategy: o.strategy,
             seed: o.seed,
-        })
+        }
     }
 
     /// Plans with the scene's options.
@@ -216,7 +171,7 @@ impl Pipeline {
     /// # Errors
     /// As [`Pipeline::plan_with`].
     pub fn plan(&self, cloud: &[Point3<f64>]) -> Result<Plan, Error> {
-        self.plan_with(cloud, &self.default_options()?)
+        self.plan_with(cloud, &self.default_options())
     }
 
     /// The method up to the ranked grasps, without motion planning: the fit, the
@@ -231,19 +186,14 @@ impl Pipeline {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let cam = self.scene.camera_pose();
-        let world_points: Vec<Point3<f64>> = if spec.camera.cloud_frame == "camera" {
-            cloud.iter().map(|p| cam * p).collect()
-        } else {
-            cloud.to_vec()
+        let world_points: Vec<Point3<f64>> = match spec.camera.cloud_frame {
+            CloudFrame::Camera => cloud.iter().map(|p| cam * p).collect(),
+            CloudFrame::World => cloud.to_vec(),
         };
         let select = spec.object.near.map_or(Selector::Largest, |p| {
             Selector::NearestTo(Point3::new(p[0], p[1], p[2]))
         });
-        let ropts = RecoverOptions {
-            mirror: spec.options.mirror,
-            select,
-            ..RecoverOptions::default()
-        };
+        let ropts = spec.options.recover_options(select);
         let rec = sq_fit::recover(&world_points, Point3::from(cam.translation.vector), &ropts)?;
         let fit_time = t0.elapsed();
         let sq = rec.fit.superquadric;
@@ -263,8 +213,13 @@ impl Pipeline {
         };
         // The object must fit at its goal: say so before any grasp is generated.
         if let Some(w) = self.worlds.first() {
-            if let Some(why) = self.scene.goal_collision(w, &geometry, &object_goal)? {
-                return Err(Error::Planning(why));
+            if let Some(blocker) = self.scene.goal_collision(w, &geometry, &object_goal)? {
+                let t = object_goal.translation.vector;
+                return Err(PlanningError::GoalBlocked {
+                    goal: [t.x, t.y, t.z],
+                    blocker,
+                }
+                .into());
             }
         }
         // Clutter: other clusters on the table, as convex hulls.
@@ -285,24 +240,17 @@ impl Pipeline {
             }
         }
         let t1 = Instant::now();
-        let gopts = GenerateOptions {
-            spacing: spec.options.grasp_spacing,
-            tilt: spec.options.tilt_deg.to_radians(),
-            ..GenerateOptions::default()
-        };
-        let candidates = grasp_gen::generate(&self.hand, &local, &gopts)?;
-        let mut eopts = EvalOptions {
-            strategy: po.strategy,
-            seed: po.seed,
-            ..EvalOptions::default()
-        };
-        eopts.sampler.solutions = spec.options.ik_solutions.max(1);
+        let hand = &self.scene.hand;
+        let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())?;
+        let eopts = spec
+            .options
+            .eval_options(po.strategy.ranking(po.seed), po.seed);
         let sets: Vec<GraspSet> = worlds
             .iter()
             .map(|w| {
                 grasp_gen::evaluate(
                     &candidates,
-                    &self.hand,
+                    hand,
                     &local,
                     &Context {
                         start: w,
@@ -358,56 +306,34 @@ impl Pipeline {
             grasp_time,
         } = g;
         let (sq, geometry) = (&object.superquadric, &object.geometry);
-        let (object_start, object_goal) = (object.start, object.goal);
         let t2 = Instant::now();
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
             .enumerate()
             .map(|(k, (_, set))| {
                 let arm = &self.scene.arms[k];
-                let mopts = MotionOptions {
-                    planner: birrt::PlannerOptions {
-                        seed: po.seed,
-                        max_iterations: spec.options.planner_iterations,
-                        ..MotionOptions::default().planner
-                    },
-                    pregrasp: spec.options.pregrasp,
-                    lift: spec.options.lift,
-                    touch_links: arm.touch_links.clone(),
-                    table: spec.table.as_ref().map(|t| t.name.clone()),
-                };
-                let mut failures = Vec::new();
-                let mut success = None;
-                for (rank, g) in set
-                    .grasps
-                    .iter()
-                    .enumerate()
-                    .take(spec.options.max_grasps_tried)
-                {
-                    let object_to_tool = object_start.inverse() * g.tool_start;
-                    match plan_pick_place(
-                        &worlds[k],
-                        geometry,
-                        &object_start,
-                        &object_goal,
-                        &object_to_tool,
-                        &g.ik_start.solutions,
-                        &g.ik_goal.solutions,
-                        &arm.home,
-                        &mopts,
-                    ) {
-                        Ok(p) => {
-                            success = Some((rank, p));
-                            break;
-                        }
-                        Err(e) => failures.push(format!("grasp {rank}: {e}")),
-                    }
-                }
+                let mopts =
+                    self.scene
+                        .motion_options(arm, po.seed, spec.options.planner_iterations);
+                let attempt =
+                    try_in_rank_order(&set.grasps, spec.options.max_grasps_tried, |_, g| {
+                        plan_pick_place(
+                            &PickPlaceProblem::for_grasp(
+                                &worlds[k],
+                                geometry,
+                                object.start,
+                                object.goal,
+                                g,
+                                &arm.home,
+                            ),
+                            &mopts,
+                        )
+                    });
                 ArmOutcome {
                     arm: arm.name.clone(),
                     grasps: set,
-                    success,
-                    failures,
+                    success: attempt.success,
+                    failures: attempt.failures,
                 }
             })
             .collect();
@@ -424,25 +350,15 @@ impl Pipeline {
             .max_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(i, _)| i);
         let Some(chosen) = chosen else {
-            let why: Vec<String> = arms
-                .iter()
-                .map(|a| {
-                    let tried = a
-                        .failures
-                        .first()
-                        .map_or(String::new(), |f| format!("; first failure: {f}"));
-                    format!("arm `{}`: {}{tried}", a.arm, a.grasps.summary())
-                })
-                .collect();
-            return Err(Error::Planning(format!(
-                "no grasp could be planned for the fitted superquadric (scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}]): {}",
-                sq.scale.x,
-                sq.scale.y,
-                sq.scale.z,
-                sq.epsilon[0],
-                sq.epsilon[1],
-                why.join("; ")
-            )));
+            return Err(PlanningError::NoGrasp {
+                scale: sq.scale.into(),
+                epsilon: sq.epsilon,
+                arms: arms
+                    .iter()
+                    .map(|a| ArmFailure::new(&a.arm, &a.grasps, &a.failures))
+                    .collect(),
+            }
+            .into());
         };
         Ok(Plan {
             object,
@@ -458,17 +374,38 @@ impl Pipeline {
     }
 }
 
-/// Rejection counts by reason, as the CLI and the JSON summary print them.
+/// Rejection counts by reason, as the CLI, the JSON summary and Python print
+/// them: `aperture` (the hand's closing, all its reasons), then every
+/// [`Reason`] by its key.
 pub fn rejection_counts(r: &Rejections) -> Vec<(&'static str, usize)> {
-    vec![
-        ("aperture", r.aperture()),
-        ("too_wide", r.too_wide),
-        ("too_narrow", r.too_narrow),
-        ("no_contact", r.no_contact),
-        ("palm", r.palm),
-        ("hand_collision_goal", r.hand_collision_goal),
-        ("hand_collision_start", r.hand_collision_start),
-        ("no_ik_goal", r.no_ik_goal),
-        ("no_ik_start", r.no_ik_start),
-    ]
+    std::iter::once(("aperture", r.aperture()))
+        .chain(r.counts().into_iter().map(|(k, n)| (k.key(), n)))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grasp_gen::Reason;
+
+    #[test]
+    fn rejection_counts_name_every_reason_once_and_add_up() {
+        let r = Rejections {
+            too_wide: 1,
+            too_narrow: 2,
+            no_contact: 3,
+            slip: 4,
+            palm: 5,
+            hand_collision_goal: 6,
+            hand_collision_start: 7,
+            no_ik_goal: 8,
+            no_ik_start: 9,
+            ..Rejections::default()
+        };
+        let c = rejection_counts(&r);
+        assert_eq!(c.len(), 1 + Reason::ALL.len());
+        assert_eq!(c[0], ("aperture", 15));
+        assert!(c.contains(&("slip", 4)));
+        assert_eq!(c[1..].iter().map(|(_, n)| n).sum::<usize>(), r.total());
+    }
 }

@@ -8,11 +8,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
+use crate::error::{GoalBlocker, SceneError};
+use crate::grasp_gen::Hand;
 use crate::kinematics::{
-    CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
+    CollisionOptions, CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
 };
+use crate::strategy::Strategy;
 use crate::Error;
 
 /// How far the object at its goal may sink into the table (m) before
@@ -123,12 +126,41 @@ pub struct CameraSpec {
     /// Camera optical frame (z forward, x right, y down) in the world frame.
     pub pose: PoseSpec,
     /// Frame the cloud's points are in: `camera` (default) or `world`.
-    #[serde(default = "camera_frame")]
-    pub cloud_frame: String,
+    #[serde(default)]
+    pub cloud_frame: CloudFrame,
 }
 
-fn camera_frame() -> String {
-    "camera".into()
+/// The frame a scene's cloud is recorded in.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CloudFrame {
+    /// The camera's optical frame: the scene's camera pose takes it to the world.
+    #[default]
+    Camera,
+    /// The world (robot base) frame already.
+    World,
+}
+
+impl CloudFrame {
+    /// The name scene files use (`camera`, `world`).
+    pub fn name(self) -> &'static str {
+        match self {
+            CloudFrame::Camera => "camera",
+            CloudFrame::World => "world",
+        }
+    }
+}
+
+impl std::str::FromStr for CloudFrame {
+    type Err = String;
+
+    /// `camera` or `world`; anything else is an error naming both.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [CloudFrame::Camera, CloudFrame::World]
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| format!("unknown cloud frame `{s}` (camera, world)"))
+    }
 }
 
 /// Where the object must go.
@@ -168,7 +200,7 @@ pub struct OptionsSpec {
     /// Mirror the view about a symmetry plane before fitting.
     pub mirror: bool,
     /// Ranking strategy: mg-goal, mg-start, mg-mean, random, generated.
-    pub strategy: String,
+    pub strategy: Strategy,
     /// Spacing of the grasp samples on the superquadric (m).
     pub grasp_spacing: f64,
     /// Tilted grasps at ±this angle about the closing axis (deg); 0 = none.
@@ -192,7 +224,7 @@ impl Default for OptionsSpec {
         Self {
             seed: 0,
             mirror: true,
-            strategy: "mg-goal".into(),
+            strategy: Strategy::MgGoal,
             grasp_spacing: 0.02,
             tilt_deg: 30.0,
             ik_solutions: 24,
@@ -256,8 +288,8 @@ pub struct Scene {
     pub srdf: Option<String>,
     /// The arms.
     pub arms: Vec<Arm>,
-    /// Hand description text (TOML).
-    pub hand_toml: String,
+    /// The hand, parsed once from its file.
+    pub hand: Hand,
     /// Folder relative paths resolve against.
     pub base_dir: PathBuf,
 }
@@ -269,19 +301,28 @@ fn read_text(base: &Path, spec: &str, embedded: &[(&str, &str)]) -> Result<Strin
             .find(|(n, _)| *n == name)
             .map(|(_, t)| (*t).to_string())
             .ok_or_else(|| {
-                Error::Scene(format!(
-                    "no embedded file `{name}` (have: {})",
-                    embedded
+                SceneError::NoEmbedded {
+                    name: name.to_string(),
+                    have: embedded
                         .iter()
                         .map(|(n, _)| *n)
                         .collect::<Vec<_>>()
-                        .join(", ")
-                ))
+                        .join(", "),
+                }
+                .into()
             });
     }
-    let p = base.join(spec);
-    crate::io::read_regular_text(&p, crate::io::MAX_TEXT_FILE_BYTES)
-        .map_err(|e| Error::Scene(format!("cannot read {}: {e}", p.display())))
+    read_file(&base.join(spec))
+}
+
+fn read_file(path: &Path) -> Result<String, Error> {
+    crate::io::read_regular_text(path, crate::io::MAX_TEXT_FILE_BYTES).map_err(|source| {
+        SceneError::Read {
+            path: path.to_path_buf(),
+            source,
+        }
+        .into()
+    })
 }
 
 impl Scene {
@@ -292,8 +333,7 @@ impl Scene {
     /// robot/arm that does not load.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self, Error> {
         let path = path.as_ref();
-        let text = crate::io::read_regular_text(path, crate::io::MAX_TEXT_FILE_BYTES)
-            .map_err(|e| Error::Scene(format!("cannot read {}: {e}", path.display())))?;
+        let text = read_file(path)?;
         let base = path
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
@@ -305,8 +345,7 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_file`].
     pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self, Error> {
-        let spec: SceneSpec = toml::from_str(text)
-            .map_err(|e| Error::Scene(e.to_string().trim().replace('\n', " ")))?;
+        let spec: SceneSpec = toml::from_str(text).map_err(SceneError::Toml)?;
         let urdfs = [
             ("panda_arm", crate::assets::PANDA_ARM_URDF),
             ("bimanual", crate::assets::BIMANUAL_URDF),
@@ -333,22 +372,23 @@ impl Scene {
             let dir = base_dir.join(dir).display().to_string();
             roots.push_arg(&name.map_or(dir.clone(), |n| format!("{n}={dir}")));
         }
-        let robot = RobotDescription::from_urdf_str(&urdf, &roots)
-            .map_err(|e| Error::Scene(format!("robot: {e}")))?;
+        let robot = RobotDescription::from_urdf_str(&urdf, &roots).map_err(SceneError::Robot)?;
         if spec.robot.arms.is_empty() {
-            return Err(Error::Scene(
-                "robot.arms is empty: name at least one arm".into(),
-            ));
+            return Err(SceneError::NoArms.into());
         }
+        let arm_err = |a: &ArmSpec| {
+            let arm = a.name.clone();
+            move |source| SceneError::Arm { arm, source }
+        };
+        let home_err = |a: &ArmSpec| {
+            let arm = a.name.clone();
+            move |source| SceneError::Home { arm, source }
+        };
         // Each arm's chain holds the other arms at their home configurations.
         let mut homes: Vec<(String, f64)> = Vec::new();
         for a in &spec.robot.arms {
-            let chain = robot
-                .chain(&a.base, &a.tip)
-                .map_err(|e| Error::Scene(format!("arm `{}`: {e}", a.name)))?;
-            chain
-                .check_q(&a.home)
-                .map_err(|e| Error::Scene(format!("arm `{}` home: {e}", a.name)))?;
+            let chain = robot.chain(&a.base, &a.tip).map_err(arm_err(a))?;
+            chain.check_q(&a.home).map_err(home_err(a))?;
             homes.extend(
                 chain
                     .joint_names()
@@ -361,15 +401,10 @@ impl Scene {
         for a in &spec.robot.arms {
             let model = robot
                 .chain_with_positions(&a.base, &a.tip, &homes)
-                .map_err(|e| Error::Scene(format!("arm `{}`: {e}", a.name)))?;
-            model
-                .check_q(&a.home)
-                .map_err(|e| Error::Scene(format!("arm `{}` home: {e}", a.name)))?;
+                .map_err(arm_err(a))?;
+            model.check_q(&a.home).map_err(home_err(a))?;
             if !model.within_limits(&a.home, 1e-9) {
-                return Err(Error::Scene(format!(
-                    "arm `{}` home is outside the joint limits",
-                    a.name
-                )));
+                return Err(SceneError::HomeOutsideLimits(a.name.clone()).into());
             }
             let touch_links = a.touch_links.clone().unwrap_or_else(|| {
                 let last = model.dof();
@@ -393,29 +428,19 @@ impl Scene {
             ("franka_hand", crate::assets::FRANKA_HAND_TOML),
             ("schunk_sdh", crate::assets::SCHUNK_SDH_TOML),
         ];
-        let hand_toml = read_text(base_dir, &spec.hand, &hands)?;
-        if !matches!(spec.camera.cloud_frame.as_str(), "camera" | "world") {
-            return Err(Error::Scene(format!(
-                "camera.cloud_frame must be `camera` or `world`, not `{}`",
-                spec.camera.cloud_frame
-            )));
-        }
+        let hand = Hand::from_toml_str(&read_text(base_dir, &spec.hand, &hands)?)
+            .map_err(SceneError::Hand)?;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !finite(&spec.camera.pose.xyz)
             || !finite(&spec.camera.pose.rpy)
             || !finite(&spec.object.goal.xy)
             || !spec.object.goal.yaw.is_finite()
         {
-            return Err(Error::Scene(
-                "camera pose and object goal must be finite".into(),
-            ));
+            return Err(SceneError::NonFinite.into());
         }
         for b in spec.table.iter().chain(&spec.obstacles) {
             if !finite(&b.center) || !b.size.iter().all(|s| s.is_finite() && *s > 0.0) {
-                return Err(Error::Scene(format!(
-                    "box `{}` needs a finite centre and positive sizes",
-                    b.name
-                )));
+                return Err(SceneError::BadBox(b.name.clone()).into());
             }
         }
         Ok(Self {
@@ -423,7 +448,7 @@ impl Scene {
             robot,
             srdf,
             arms,
-            hand_toml,
+            hand,
             base_dir: base_dir.to_path_buf(),
         })
     }
@@ -438,9 +463,44 @@ impl Scene {
             .collect()
     }
 
-    /// Why the object cannot be at its goal: the obstacle (or the table) that a
-    /// body of `geometry` (the object, in its own frame) at `goal` (world frame)
-    /// would be inside of, as a message; `None` if the goal is free. `world`
+    /// The collision world of every arm, in [`Scene::arms`] order: the robot
+    /// (with the scene's SRDF and margin), the table and the obstacles; each arm's
+    /// home must be free in it and the hand must fit the arm's flange.
+    ///
+    /// # Errors
+    /// [`Error::Grasp`] for a hand whose tool frame the arm lacks,
+    /// [`Error::Kinematics`] for robot geometry, [`SceneError::HomeInCollision`].
+    pub fn arm_worlds(&self) -> Result<Vec<CollisionWorld>, Error> {
+        let opts = CollisionOptions {
+            margin: self.spec.options.margin,
+            srdf: self.srdf.clone(),
+            ..CollisionOptions::default()
+        };
+        let obstacles = self.obstacles();
+        self.arms
+            .iter()
+            .map(|arm| {
+                self.hand.tcp_in_tool(&arm.model)?;
+                let mut w = CollisionWorld::new(arm.model.clone(), &opts)?;
+                for o in &obstacles {
+                    w.add_obstacle(o.clone())?;
+                }
+                let mut d = w.data();
+                if let Some(contact) = w.check(&mut d, &arm.home) {
+                    return Err(SceneError::HomeInCollision {
+                        arm: arm.name.clone(),
+                        contact,
+                    }
+                    .into());
+                }
+                Ok(w)
+            })
+            .collect()
+    }
+
+    /// What the object would be inside of at its goal: the obstacle (or the
+    /// table) that a body of `geometry` (the object, in its own frame) at `goal`
+    /// (world frame) would be inside of; `None` if the goal is free. `world`
     /// holds the scene's obstacles (any arm's collision world). The object rests
     /// on the table, so the table is checked with the object raised by
     /// [`GOAL_TABLE_SLACK`] (fit noise may sink it that far).
@@ -452,18 +512,11 @@ impl Scene {
         world: &CollisionWorld,
         geometry: &Geometry,
         goal: &Isometry3<f64>,
-    ) -> Result<Option<String>, Error> {
+    ) -> Result<Option<GoalBlocker>, Error> {
         let table = self.spec.table.as_ref().map(|t| t.name.as_str());
-        let where_ = |what: &str| {
-            let t = goal.translation.vector;
-            format!(
-                "the object at its goal ({:.3}, {:.3}, {:.3}) would be inside {what}: move the goal or the obstacle",
-                t.x, t.y, t.z
-            )
-        };
         let ignore: Vec<&str> = table.into_iter().collect();
         if let Some(hit) = world.shape_hits_obstacle(geometry, goal, &ignore)? {
-            return Ok(Some(where_(&format!("obstacle `{hit}`"))));
+            return Ok(Some(GoalBlocker::Obstacle(hit.to_string())));
         }
         if let Some(t) = table {
             let others: Vec<&str> = world
@@ -476,7 +529,7 @@ impl Scene {
                 .shape_hits_obstacle(geometry, &raised, &others)?
                 .is_some()
             {
-                return Ok(Some(where_(&format!("the table `{t}`"))));
+                return Ok(Some(GoalBlocker::Table(t.to_string())));
             }
         }
         Ok(None)
@@ -485,5 +538,61 @@ impl Scene {
     /// The camera's optical frame in the world.
     pub fn camera_pose(&self) -> Isometry3<f64> {
         self.spec.camera.pose.isometry()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn demo_with(from: &str, to: &str) -> Result<Scene, Error> {
+        let text = crate::assets::DEMO_SCENE_TOML;
+        assert!(text.contains(from), "{from}");
+        Scene::from_toml_str(&text.replace(from, to), Path::new("."))
+    }
+
+    #[test]
+    fn spelled_options_are_typed_on_load_and_bad_ones_fail_there() {
+        let s = demo_with("strategy = \"mg-goal\"", "strategy = \"mg-start\"").unwrap();
+        assert_eq!(s.spec.options.strategy, Strategy::MgStart);
+        assert_eq!(s.spec.camera.cloud_frame, CloudFrame::Camera);
+        let e = demo_with("strategy = \"mg-goal\"", "strategy = \"best\"").unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, Error::Scene(SceneError::Toml(_))), "{msg}");
+        assert!(
+            msg.contains("unknown strategy `best` (mg-goal, mg-start, mg-mean, random, generated)"),
+            "{msg}"
+        );
+        assert!(!msg.contains('\n'), "{msg}");
+        let e = demo_with("cloud_frame = \"camera\"", "cloud_frame = \"sensor\"")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`sensor`") && e.contains("camera") && e.contains("world"),
+            "{e}"
+        );
+        let w = demo_with("cloud_frame = \"camera\"", "cloud_frame = \"world\"").unwrap();
+        assert_eq!(w.spec.camera.cloud_frame, CloudFrame::World);
+        assert_eq!("world".parse::<CloudFrame>(), Ok(CloudFrame::World));
+        assert_eq!(
+            "optical".parse::<CloudFrame>().unwrap_err(),
+            "unknown cloud frame `optical` (camera, world)"
+        );
+    }
+
+    #[test]
+    fn the_hand_is_parsed_once_on_load_and_a_bad_one_is_a_scene_error() {
+        let s = Scene::from_toml_str(crate::assets::DEMO_SCENE_TOML, Path::new(".")).unwrap();
+        assert_eq!(s.hand.fingers, 2);
+        let e = demo_with(
+            "hand = \"embedded:franka_hand\"",
+            "hand = \"embedded:gripper\"",
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, Error::Scene(SceneError::NoEmbedded { .. })),
+            "{e}"
+        );
+        assert!(e.to_string().contains("franka_hand, schunk_sdh"), "{e}");
     }
 }

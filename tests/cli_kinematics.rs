@@ -23,13 +23,14 @@ fn run(args: &[&str], stdin: &str) -> (i32, String, String) {
     )
 }
 
+// These tests belong to goalgrasp-app (crates/app): the repository is two levels up.
 const PANDA: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/robots/example-robot-data/robots/panda_description/urdf/panda.urdf"
+    "/../../../shared/data/robots/example-robot-data/robots/panda_description/urdf/panda.urdf"
 );
 const ERD: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../shared/data/robots/example-robot-data"
+    "/../../../shared/data/robots/example-robot-data"
 );
 
 #[test]

@@ -1,11 +1,13 @@
-//! The paper's simulation study (`goalgrasp::experiment`) on a handful of
+//! The paper's simulation study (`goalgrasp::study`, its CSV and the
+//! `goalgrasp experiment paper` command) on a handful of
 //! scenarios, and the paper's constrained goals (open box, far raised platform).
 use std::process::Command;
 
-use goalgrasp::experiment::{
-    household_objects, summarize, trial_row, Study, StudyOptions, CSV_HEADER, STRATEGIES,
-};
 use goalgrasp::grasp_gen::Strategy;
+use goalgrasp::study::{household_objects, summarize, Study, StudyOptions};
+use goalgrasp_app::experiment::{trial_row, CSV_HEADER};
+
+const STRATEGIES: [goalgrasp::Strategy; 5] = goalgrasp::Strategy::ALL;
 use goalgrasp::kinematics::{Geometry, Obstacle};
 use nalgebra::{Isometry3, Translation3, Vector3};
 
@@ -89,7 +91,7 @@ fn strategies_order_the_union_of_both_arms_by_their_own_score() {
         .evaluate(sc.object, &sc.object_start, &sc.object_goal)
         .unwrap();
     assert!(grasps.iter().any(|g| g.arm == 0) && grasps.iter().any(|g| g.arm == 1));
-    let key = |st: Strategy, g: &goalgrasp::experiment::ArmGrasp| match st {
+    let key = |st: Strategy, g: &goalgrasp::study::ArmGrasp| match st {
         Strategy::MgGoal => g.grasp.m_g_goal,
         Strategy::MgStart => g.grasp.m_g_start,
         _ => 0.5 * (g.grasp.m_g_goal + g.grasp.m_g_start),
@@ -162,14 +164,14 @@ fn a_scenario_is_deterministic_and_its_trials_consistent() {
         for t in x
             .trials
             .iter()
-            .filter(|t| t.strategy == "mg-goal" && t.first_success)
+            .filter(|t| t.strategy == goalgrasp::Strategy::MgGoal && t.first_success)
         {
             assert_eq!(t.grasp, Some(best.grasp.index));
         }
     }
     let sum = summarize(&a);
     for name in STRATEGIES {
-        let m = &sum[name];
+        let m = &sum[&name];
         assert_eq!(m.scenarios, 3);
         assert!(m.first_success <= m.any_success && m.any_success <= m.feasible as f64);
     }
@@ -347,7 +349,7 @@ fn cli_paper_json_and_files() {
     let obj = v.as_object().unwrap();
     assert_eq!(obj.len(), 5);
     for name in STRATEGIES {
-        let m = &v[name];
+        let m = &v[name.name()];
         assert_eq!(m["scenarios"], 2);
         for k in ["feasible", "first_success", "plan_time_ms", "path_steps"] {
             assert!(m.get(k).is_some(), "{name}.{k}");

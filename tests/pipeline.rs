@@ -10,8 +10,12 @@ use goalgrasp::sq_fit::{Plane, TriMesh};
 use goalgrasp::{Pipeline, Plan, Scene};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
+/// A path in the repository. These tests belong to goalgrasp-app (crates/app),
+/// whose manifest is two levels below the repository's root.
 fn repo(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 fn demo() -> (Pipeline, Vec<Point3<f64>>) {

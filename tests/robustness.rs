@@ -23,8 +23,12 @@ use proptest::test_runner::RngSeed;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
+/// A path in the repository. These tests belong to goalgrasp-app (crates/app),
+/// whose manifest is two levels below the repository's root.
 fn repo(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 fn shared(rel: &str) -> PathBuf {
@@ -307,7 +311,7 @@ fn fit_cli_rejects_truncated_and_corrupt_files_of_each_format() {
 /// an attachment record shorter than its header plus CRC. mcap 0.26's
 /// `parse_record` slices `body[header_len..body.len() - 4]` unchecked
 /// (`read.rs:176`) and panicked in every build profile. Fixed in
-/// src/io/mcap_in.rs by parsing only the records the reader uses (schema,
+/// crates/io/src/mcap_in.rs by parsing only the records the reader uses (schema,
 /// channel, message).
 #[test]
 fn mcap_short_attachment_record_is_skipped_not_a_panic() {
@@ -328,7 +332,7 @@ fn mcap_short_attachment_record_is_skipped_not_a_panic() {
 /// mcap 0.26's `LinearReader` subtracts the record's length from the chunk's
 /// remaining bytes unchecked (`sans_io/linear_reader.rs:745`): with overflow
 /// checks (debug and test builds, the fuzz build) it panicked, release builds
-/// wrapped and then reported a bogus record length. Fixed in src/io/mcap_in.rs
+/// wrapped and then reported a bogus record length. Fixed in crates/io/src/mcap_in.rs
 /// (`check_uncompressed_chunks`): the records of every uncompressed chunk are
 /// walked before the data reaches mcap. This test runs with overflow checks
 /// (the test profile).

@@ -2,7 +2,7 @@
 //! an abort, a hang or an allocation beyond what `max_points` allows.
 #![no_main]
 
-use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions};
+use goalgrasp_io::{read_cloud_bytes, CloudFormat, ReadOptions};
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {

@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use goalgrasp::assets;
-use goalgrasp::pipeline::{parse_strategy, rejection_counts, PlanOptions};
+use goalgrasp::pipeline::{rejection_counts, PlanOptions};
+use goalgrasp::Strategy;
 
 use crate::arrays::{self, NonFinite};
 use crate::errors::{guard, or_raise_pipeline, Kind};
@@ -64,8 +65,8 @@ impl Scene {
 
     /// Frame of the clouds given to :meth:`Pipeline.plan`: ``"camera"`` or ``"world"``.
     #[getter]
-    fn cloud_frame(&self) -> &str {
-        &self.inner.spec.camera.cloud_frame
+    fn cloud_frame(&self) -> &'static str {
+        self.inner.spec.camera.cloud_frame.name()
     }
 
     /// The camera's optical frame in the world frame, 4x4.
@@ -142,11 +143,11 @@ impl Pipeline {
             let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
             let defaults = &self.inner.scene().spec.options;
             let seed = seed.unwrap_or(defaults.seed);
-            let name = strategy.unwrap_or_else(|| defaults.strategy.clone());
-            let po = PlanOptions {
-                strategy: or_raise_pipeline(parse_strategy(&name, seed))?,
-                seed,
+            let strategy = match strategy {
+                Some(name) => or_raise_pipeline(name.parse::<Strategy>().map_err(Into::into))?,
+                None => defaults.strategy,
             };
+            let po = PlanOptions { strategy, seed };
             let inner = or_raise_pipeline(py.detach(|| self.inner.plan_with(&pts, &po)))?;
             Ok(Plan { inner })
         })
@@ -335,7 +336,9 @@ impl Plan {
                     d.set_item("arm", &a.arm)?;
                     d.set_item("kept", a.grasps.len())?;
                     d.set_item("success_rank", a.success.as_ref().map(|(r, _)| *r))?;
-                    d.set_item("failures", &a.failures)?;
+                    let failures: Vec<String> =
+                        a.failures.iter().map(ToString::to_string).collect();
+                    d.set_item("failures", failures)?;
                     Ok(d)
                 })
                 .collect()

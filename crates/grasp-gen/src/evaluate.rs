@@ -156,20 +156,102 @@ pub struct Rejections {
     pub obstacles_hit: BTreeMap<String, usize>,
 }
 
+/// Why a candidate was rejected: one variant per counter of [`Rejections`], so a
+/// report that walks [`Reason::ALL`] cannot leave one out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Reason {
+    /// The object is wider than the largest opening.
+    TooWide,
+    /// The object is thinner than the smallest opening.
+    TooNarrow,
+    /// A finger does not touch the object within its pad.
+    NoContact,
+    /// A contact normal lies outside the friction cone.
+    Slip,
+    /// The palm cannot be kept off the object.
+    Palm,
+    /// The closed hand hits an obstacle at the goal.
+    HandCollisionGoal,
+    /// The closed hand hits an obstacle at the start.
+    HandCollisionStart,
+    /// No collision-free IK solution at the goal.
+    NoIkGoal,
+    /// No collision-free IK solution at the start.
+    NoIkStart,
+}
+
+impl Reason {
+    /// Every reason, in the order the checks run (the hand's closing first).
+    pub const ALL: [Reason; 9] = [
+        Reason::TooWide,
+        Reason::TooNarrow,
+        Reason::NoContact,
+        Reason::Slip,
+        Reason::Palm,
+        Reason::HandCollisionGoal,
+        Reason::HandCollisionStart,
+        Reason::NoIkGoal,
+        Reason::NoIkStart,
+    ];
+
+    /// The key reports use (`too_wide`, `hand_collision_goal`, …).
+    pub fn key(self) -> &'static str {
+        match self {
+            Reason::TooWide => "too_wide",
+            Reason::TooNarrow => "too_narrow",
+            Reason::NoContact => "no_contact",
+            Reason::Slip => "slip",
+            Reason::Palm => "palm",
+            Reason::HandCollisionGoal => "hand_collision_goal",
+            Reason::HandCollisionStart => "hand_collision_start",
+            Reason::NoIkGoal => "no_ik_goal",
+            Reason::NoIkStart => "no_ik_start",
+        }
+    }
+
+    /// Whether the hand itself does not close on the object (no arm involved).
+    pub fn is_aperture(self) -> bool {
+        matches!(
+            self,
+            Reason::TooWide | Reason::TooNarrow | Reason::NoContact | Reason::Slip | Reason::Palm
+        )
+    }
+}
+
 impl Rejections {
+    /// The count of one reason.
+    pub fn count(&self, reason: Reason) -> usize {
+        match reason {
+            Reason::TooWide => self.too_wide,
+            Reason::TooNarrow => self.too_narrow,
+            Reason::NoContact => self.no_contact,
+            Reason::Slip => self.slip,
+            Reason::Palm => self.palm,
+            Reason::HandCollisionGoal => self.hand_collision_goal,
+            Reason::HandCollisionStart => self.hand_collision_start,
+            Reason::NoIkGoal => self.no_ik_goal,
+            Reason::NoIkStart => self.no_ik_start,
+        }
+    }
+
+    /// Every reason with its count, in [`Reason::ALL`] order.
+    pub fn counts(&self) -> [(Reason, usize); 9] {
+        Reason::ALL.map(|r| (r, self.count(r)))
+    }
+
     /// Rejections for the hand not closing on the object (too wide, too narrow,
     /// no contact, slip, palm).
     pub fn aperture(&self) -> usize {
-        self.too_wide + self.too_narrow + self.no_contact + self.slip + self.palm
+        self.counts()
+            .iter()
+            .filter(|(r, _)| r.is_aperture())
+            .map(|(_, n)| n)
+            .sum()
     }
 
     /// All rejections.
     pub fn total(&self) -> usize {
-        self.aperture()
-            + self.hand_collision_goal
-            + self.hand_collision_start
-            + self.no_ik_goal
-            + self.no_ik_start
+        self.counts().iter().map(|(_, n)| n).sum()
     }
 }
 

@@ -42,7 +42,7 @@ mod hand;
 pub use closing::{CloseFailure, Closure, CONTACT_TOLERANCE, FRICTION_ANGLE};
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, rank, Context, EvalOptions, GraspSet, RankedGrasp, Rejections, Strategy,
+    evaluate, rank, Context, EvalOptions, GraspSet, RankedGrasp, Reason, Rejections, Strategy,
 };
 pub use generate::{approach_rotation, generate, Candidate, GenerateOptions, PARALLEL_COS};
 pub use hand::{Finger, FingerPlace, Hand, Palm};

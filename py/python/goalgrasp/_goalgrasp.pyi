@@ -2,11 +2,17 @@
 
 import os
 from collections.abc import Sequence
-from typing import TypedDict, final, type_check_only
+from typing import Literal, TypedDict, final, type_check_only
 
 import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self
+
+_Strategy = Literal["mg-goal", "mg-start", "mg-mean", "random", "generated"]
+"""A ranking of the kept grasps, as scene files, the CLI and Python spell it."""
+
+_CloudFrame = Literal["camera", "world"]
+"""The frame a scene's cloud is recorded in."""
 
 __all__ = [
     "CloudError",
@@ -350,8 +356,9 @@ class Scene:
         """Loads a scene file; relative paths in it resolve against its folder.
 
         Raises:
-            SceneError: unreadable file, TOML syntax, unknown keys, bad values,
-                a robot or arm that does not load.
+            SceneError: unreadable file, TOML syntax, unknown keys, bad values
+                (an unknown strategy or cloud frame among them), a robot, arm
+                or hand that does not load.
         """
     @staticmethod
     def from_toml_string(text: str, base_dir: _Path | None = None) -> Scene:
@@ -368,7 +375,7 @@ class Scene:
     def arms(self) -> list[str]:
         """Names of the arms."""
     @property
-    def cloud_frame(self) -> str:
+    def cloud_frame(self) -> _CloudFrame:
         """Frame of the clouds given to :meth:`Pipeline.plan`: ``"camera"`` or ``"world"``."""
     @property
     def camera_pose(self) -> _F64:
@@ -393,13 +400,13 @@ class Pipeline:
 
     Raises:
         SceneError: an arm's home configuration is in collision.
-        PlanningError: an invalid hand.
+        PlanningError: a hand whose tool frame an arm lacks.
         KinematicsError: robot collision geometry that does not load.
     """
 
     def __new__(cls, scene: Scene) -> Self: ...
     def plan(
-        self, points: npt.ArrayLike, *, strategy: str | None = None, seed: int | None = None
+        self, points: npt.ArrayLike, *, strategy: _Strategy | None = None, seed: int | None = None
     ) -> Plan:
         """Runs the whole method on a cloud (N, 3) in the scene's cloud frame:
         fit the object's superquadric, generate grasps, keep those executable at

@@ -39,8 +39,8 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
         let tmp = a.out.join(format!(".tmp-{name}"));
         match kind {
             0 => std::fs::write(&tmp, serde_json::to_string_pretty(&summary)?)?,
-            1 => crate::cli::output::write_mcap(&tmp, &pipeline, &plan)?,
-            _ => crate::cli::output::write_png(&tmp, &pipeline, &plan)?,
+            1 => crate::report::write_mcap(&tmp, &pipeline, &plan)?,
+            _ => crate::report::write_png(&tmp, &pipeline, &plan)?,
         }
         std::fs::rename(&tmp, a.out.join(name))?;
     }

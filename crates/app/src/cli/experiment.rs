@@ -8,10 +8,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 
-use goalgrasp::experiment::{
-    household_objects, load_average, report_markdown, summarize, utc_now, write_csv, write_plots,
-    RunInfo, StrategySummary, Study, StudyOptions, STRATEGIES,
-};
+use goalgrasp::study::{household_objects, summarize, StrategySummary, Study, StudyOptions};
+use goalgrasp::Strategy;
+
+use crate::experiment::{load_average, report_markdown, utc_now, write_csv, write_plots, RunInfo};
 
 #[derive(Args, Debug)]
 pub struct ExperimentArgs {
@@ -191,14 +191,14 @@ fn paper(a: &PaperArgs) -> Result<()> {
         .map(|o| (o.name.clone(), by_object(&o.name)))
         .collect();
     let mut top = Map::new();
-    for &name in &STRATEGIES {
-        let mut v = strategy_json(&total[name]);
+    for st in Strategy::ALL {
+        let mut v = strategy_json(&total[&st]);
         let mut bo = Map::new();
         for (on, s) in &per_object {
-            bo.insert(on.clone(), strategy_json(&s[name]));
+            bo.insert(on.clone(), strategy_json(&s[&st]));
         }
         v["by_object"] = Value::Object(bo);
-        top.insert(name.to_string(), v);
+        top.insert(st.name().to_string(), v);
     }
     let summary = Value::Object(top);
 
@@ -243,11 +243,16 @@ fn paper(a: &PaperArgs) -> Result<()> {
             "{:<10} {:>9} {:>9} {:>14} {:>12} {:>11}",
             "strategy", "feasible", "first", "any", "plan ms", "path steps"
         );
-        for &name in &STRATEGIES {
-            let s = &total[name];
+        for st in Strategy::ALL {
+            let s = &total[&st];
             println!(
                 "{:<10} {:>9} {:>9.1} {:>14.1} {:>12.2} {:>11.1}",
-                name, s.feasible, s.first_success, s.any_success, s.plan_time_ms, s.path_steps
+                st.name(),
+                s.feasible,
+                s.first_success,
+                s.any_success,
+                s.plan_time_ms,
+                s.path_steps
             );
         }
         if !a.no_files {

@@ -10,7 +10,6 @@ mod experiment;
 mod fit;
 mod grasps;
 mod kin;
-pub(crate) mod output;
 pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -55,6 +54,8 @@ fn wants_json(cmd: &Command) -> bool {
     }
 }
 
+/// Runs the command line: parses the arguments, runs the command, and reports
+/// an error as one `error:` line (and `{"error": ...}` with `--json`).
 pub fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,

@@ -26,7 +26,7 @@
 //!
 //! # Example
 //! ```
-//! use goalgrasp::io::{read_cloud_bytes, write_npy_to_bytes, CloudFormat, ReadOptions};
+//! use goalgrasp_io::{read_cloud_bytes, write_npy_to_bytes, CloudFormat, ReadOptions};
 //! use nalgebra::Point3;
 //!
 //! let pts = vec![Point3::new(0.1, 0.2, 0.3), Point3::new(1.0, f64::NAN, 2.0)];
@@ -35,7 +35,7 @@
 //! assert_eq!(cloud.points.len(), 2);
 //! assert_eq!(cloud.points[0], pts[0]);
 //! assert!(cloud.points[1].y.is_nan());
-//! # Ok::<(), goalgrasp::io::IoError>(())
+//! # Ok::<(), goalgrasp_io::IoError>(())
 //! ```
 
 use std::fmt;

@@ -6,14 +6,16 @@ use std::path::Path;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use plotters::prelude::*;
 
-use crate::io::{Primitive, SceneEntity, SceneRecorder};
-use crate::kinematics::{Data, Model};
-use crate::pipeline::{Pipeline, Plan};
-use crate::sq_fit::Superquadric;
-use crate::Error;
+use anyhow::Result;
 
-fn out_err(e: impl std::fmt::Display) -> Error {
-    Error::Output(e.to_string())
+use goalgrasp::io::{Primitive, SceneEntity, SceneRecorder};
+use goalgrasp::kinematics::{Data, Model};
+use goalgrasp::sq_fit::Superquadric;
+use goalgrasp::{Pipeline, Plan};
+
+/// An output file that cannot be drawn or written, named as the CLI reports it.
+fn out_err(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("output: {e}")
 }
 
 /// Tool-frame positions along a joint path.
@@ -31,8 +33,8 @@ fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>>
 /// the motion, 20 configurations per second.
 ///
 /// # Errors
-/// [`Error::Output`] if the file cannot be written.
-pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Error> {
+/// If the file cannot be written.
+pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     let mut rec = SceneRecorder::create(path).map_err(out_err)?;
     rec.point_cloud("/cloud", 0, "world", &plan.object.cloud)
         .map_err(out_err)?;
@@ -131,8 +133,8 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), E
 /// directions (red to yellow by rank), the tool path (red).
 ///
 /// # Errors
-/// [`Error::Output`] if drawing or writing fails.
-pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<(), Error> {
+/// If drawing or writing fails.
+pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     let arm = &pipeline.scene().arms[plan.chosen];
     let mut d = arm.model.data();
     let tool: Vec<Point3<f64>> = plan

@@ -97,7 +97,7 @@ pub struct SceneEntity {
 ///
 /// # Example
 /// ```
-/// use goalgrasp::io::{Primitive, SceneEntity, SceneRecorder};
+/// use goalgrasp_io::{Primitive, SceneEntity, SceneRecorder};
 /// use nalgebra::{Isometry3, Point3};
 ///
 /// let mut rec = SceneRecorder::new(std::io::Cursor::new(Vec::new()))?;
@@ -110,7 +110,7 @@ pub struct SceneEntity {
 /// }])?;
 /// let bytes = rec.finish()?.into_inner();
 /// assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
-/// # Ok::<(), goalgrasp::io::IoError>(())
+/// # Ok::<(), goalgrasp_io::IoError>(())
 /// ```
 pub struct SceneRecorder<W: Write + Seek> {
     writer: mcap::Writer<W>,

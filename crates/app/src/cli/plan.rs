@@ -8,8 +8,8 @@ use serde_json::{json, Value};
 
 use goalgrasp::io::{read_cloud, PointCloud, ReadOptions};
 use goalgrasp::kinematics::Frame;
-use goalgrasp::pipeline::{parse_strategy, rejection_counts, PlanOptions};
-use goalgrasp::{Pipeline, Plan, Scene};
+use goalgrasp::pipeline::{rejection_counts, PlanOptions};
+use goalgrasp::{Pipeline, Plan, Scene, Strategy};
 
 /// The scene, the cloud and the per-call options that `plan` and `grasps` share.
 #[derive(Args, Debug)]
@@ -24,8 +24,8 @@ pub struct Input {
     #[arg(long)]
     pub topic: Option<String>,
     /// Ranking strategy (default: the scene's, mg-goal).
-    #[arg(long, value_parser = ["mg-goal", "mg-start", "mg-mean", "random", "generated"])]
-    pub strategy: Option<String>,
+    #[arg(long, value_parser = strategy_parser())]
+    pub strategy: Option<Strategy>,
     /// Seed of every random choice (default: the scene's).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -37,15 +37,22 @@ impl Input {
         let scene = Scene::from_file(&self.scene)?;
         let cloud = read_input_cloud(&self.cloud, self.topic.clone())?;
         let pipeline = Pipeline::new(scene)?;
-        let mut po: PlanOptions = pipeline.default_options()?;
+        let mut po: PlanOptions = pipeline.default_options();
         if let Some(s) = self.seed {
             po.seed = s;
         }
-        if let Some(s) = &self.strategy {
-            po.strategy = parse_strategy(s, po.seed)?;
+        if let Some(s) = self.strategy {
+            po.strategy = s;
         }
         Ok((pipeline, cloud, po))
     }
+}
+
+/// `--strategy`: the names [`Strategy`] accepts, listed in `--help`.
+pub fn strategy_parser() -> impl clap::builder::TypedValueParser<Value = Strategy> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Strategy::ALL.map(Strategy::name))
+        .try_map(|s| s.parse::<Strategy>())
 }
 
 /// Reads a cloud file (any supported format), naming the file in the error.
@@ -129,7 +136,7 @@ pub fn summary(plan: &Plan) -> Value {
             "arm": a.arm, "kept": a.grasps.len(),
             "success_rank": a.success.as_ref().map(|(r, _)| *r),
             "mg_goal": a.success.as_ref().map(|(r, _)| a.grasps.grasps[*r].m_g_goal),
-            "failures": a.failures,
+            "failures": a.failures.iter().map(ToString::to_string).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "reach": paths.map(|p| p.reach.clone()),
         "transport": paths.map(|p| p.transport.clone()),
@@ -155,11 +162,11 @@ pub fn run(
     let plan = pipeline.plan_with(&cloud.points, &po)?;
     let out = summary(&plan);
     if let Some(path) = mcap {
-        crate::cli::output::write_mcap(path, &pipeline, &plan)
+        crate::report::write_mcap(path, &pipeline, &plan)
             .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = png {
-        crate::cli::output::write_png(path, &pipeline, &plan)
+        crate::report::write_png(path, &pipeline, &plan)
             .with_context(|| format!("writing {}", path.display()))?;
     }
     if json_out {

@@ -693,7 +693,7 @@ fn foxglove_cloud(m: Foxglove, opts: &ReadOptions) -> Result<PointCloud, IoError
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::cdr::{encode_pointcloud2, PointCloud2, PointField};
+    use crate::cdr::{encode_pointcloud2, PointCloud2, PointField};
 
     fn field(name: &str, offset: u32, datatype: u8) -> PointField {
         PointField {

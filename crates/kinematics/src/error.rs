@@ -7,6 +7,10 @@ pub enum Error {
     /// The URDF text could not be parsed.
     #[error("malformed URDF: {0}")]
     MalformedUrdf(String),
+    /// The SRDF text is not well-formed XML, not a `<robot>`, or has a
+    /// `disable_collisions` entry without both links.
+    #[error("malformed SRDF: {0}")]
+    MalformedSrdf(String),
     /// A file could not be read.
     #[error("cannot read {path}")]
     Io {

@@ -6,6 +6,8 @@
 
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+use crate::error::{Error, Result};
+
 /// Rigid transform `x ↦ r·x + p`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Frame {
@@ -122,10 +124,10 @@ pub fn log_so3(r: &Matrix3<f64>) -> Vector3<f64> {
 /// with determinant +1 (tolerance `1e-6`).
 ///
 /// # Errors
-/// [`crate::Error::InvalidPose`] saying which check failed.
-pub fn isometry_from_rows(m: &[[f64; 4]; 4]) -> crate::Result<Isometry3<f64>> {
+/// [`Error::InvalidPose`] saying which check failed.
+pub fn isometry_from_rows(m: &[[f64; 4]; 4]) -> Result<Isometry3<f64>> {
     if m.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(crate::Error::InvalidPose("non-finite entry".into()));
+        return Err(Error::InvalidPose("non-finite entry".into()));
     }
     let last = m[3];
     if last[0].abs() > 1e-9
@@ -133,21 +135,19 @@ pub fn isometry_from_rows(m: &[[f64; 4]; 4]) -> crate::Result<Isometry3<f64>> {
         || last[2].abs() > 1e-9
         || (last[3] - 1.0).abs() > 1e-9
     {
-        return Err(crate::Error::InvalidPose(
-            "last row is not [0, 0, 0, 1]".into(),
-        ));
+        return Err(Error::InvalidPose("last row is not [0, 0, 0, 1]".into()));
     }
     let r = Matrix3::new(
         m[0][0], m[0][1], m[0][2], m[1][0], m[1][1], m[1][2], m[2][0], m[2][1], m[2][2],
     );
     let err = (r.transpose() * r - Matrix3::identity()).abs().max();
     if err > 1e-6 {
-        return Err(crate::Error::InvalidPose(format!(
+        return Err(Error::InvalidPose(format!(
             "rotation is not orthonormal (|RᵀR − I| = {err:.2e})"
         )));
     }
     if r.determinant() < 0.0 {
-        return Err(crate::Error::InvalidPose(
+        return Err(Error::InvalidPose(
             "rotation has determinant −1 (a reflection)".into(),
         ));
     }
@@ -161,16 +161,16 @@ pub fn isometry_from_rows(m: &[[f64; 4]; 4]) -> crate::Result<Isometry3<f64>> {
 /// Checks an isometry for finiteness and a unit quaternion.
 ///
 /// # Errors
-/// [`crate::Error::InvalidPose`].
-pub fn check_isometry(iso: &Isometry3<f64>) -> crate::Result<()> {
+/// [`Error::InvalidPose`].
+pub fn check_isometry(iso: &Isometry3<f64>) -> Result<()> {
     let q = iso.rotation.quaternion();
     if !(iso.translation.vector.iter().all(|v| v.is_finite())
         && q.coords.iter().all(|v| v.is_finite()))
     {
-        return Err(crate::Error::InvalidPose("non-finite pose".into()));
+        return Err(Error::InvalidPose("non-finite pose".into()));
     }
     if (q.norm() - 1.0).abs() > 1e-6 {
-        return Err(crate::Error::InvalidPose(
+        return Err(Error::InvalidPose(
             "rotation is not a unit quaternion".into(),
         ));
     }

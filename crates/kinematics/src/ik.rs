@@ -8,9 +8,10 @@ use nalgebra::{Isometry3, Matrix6, Vector6};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::data::{Data, IkScratch};
+use crate::error::{Error, Result};
 use crate::frame::{check_isometry, log_so3, Frame};
-use crate::model::{Data, Model};
-use crate::{Error, Result};
+use crate::model::Model;
 
 /// Options of [`Model::ik`].
 #[derive(Clone, Debug)]
@@ -87,23 +88,6 @@ pub struct IkStats {
     pub position_error: f64,
     /// Best orientation error, radians.
     pub rotation_error: f64,
-}
-
-#[derive(Clone, Debug)]
-pub(crate) struct IkScratch {
-    pub(crate) q: Vec<f64>,
-    cand: Vec<f64>,
-    best: Vec<f64>,
-}
-
-impl IkScratch {
-    pub(crate) fn new(n: usize) -> Self {
-        Self {
-            q: vec![0.0; n],
-            cand: vec![0.0; n],
-            best: vec![0.0; n],
-        }
-    }
 }
 
 #[inline]

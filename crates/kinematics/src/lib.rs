@@ -21,22 +21,38 @@
 //! let pose = model.fk(&mut data, &[std::f64::consts::FRAC_PI_2]).unwrap();
 //! assert!((pose.translation.y - 0.5).abs() < 1e-12);
 //! ```
+//!
+//! Modules, lower layers first; each uses only modules listed above it, so
+//! the graph is a DAG:
+//! - `error`: [`Error`], [`Result`].
+//! - [`frame`]: [`Frame`], the rotation-matrix transform of the hot loops.
+//! - `urdf`: [`RobotDescription`], the checked link/joint tree, and mesh loading.
+//! - `srdf`: the SRDF's disabled collision pairs ([`parse_disabled_collisions`]).
+//! - `data`: [`Data`], the per-thread scratch of a model (IK's buffers included).
+//! - `model`: [`Model`], cut from a description; FK, Jacobian, manipulability into a [`Data`].
+//! - `ik`: [`Model::ik`], damped least squares with restarts, on a [`Data`].
+//! - [`collision`]: [`CollisionWorld`] (uses model, data, urdf shapes, srdf).
+//! - `sampler`: [`CollisionWorld::ik_solutions`], the parallel IK sampler (uses collision, ik).
 #![warn(missing_docs)]
 
 pub mod collision;
+mod data;
 mod error;
 pub mod frame;
 mod ik;
 mod model;
 mod sampler;
+mod srdf;
 mod urdf;
 
 pub use collision::{CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle};
+pub use data::Data;
 pub use error::{Error, Result};
 pub use frame::Frame;
 pub use ik::{IkOptions, IkSolution, IkStats};
-pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Data, Model};
+pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Model};
 pub use sampler::{pose_seed, IkSet, SamplerOptions, Situated};
+pub use srdf::{parse_disabled_collisions, srdf_disabled_pairs, DisabledCollision};
 pub use urdf::{
     read_stl_vertices, CollisionGeometry, JointInfo, JointKind, LinkInfo, PackageRoots,
     RobotDescription, Shape,

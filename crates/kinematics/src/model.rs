@@ -1,12 +1,14 @@
-//! The immutable chain [`Model`] and its per-thread scratch [`Data`]: forward
-//! kinematics, the geometric Jacobian and Yoshikawa manipulability.
+//! The immutable chain [`Model`], cut from a [`RobotDescription`]: forward
+//! kinematics, the geometric Jacobian and Yoshikawa manipulability, computed
+//! into a per-thread [`Data`].
 
 use nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector3};
 use rand::Rng;
 
+use crate::data::Data;
+use crate::error::{Error, Result};
 use crate::frame::Frame;
-use crate::urdf::{CollisionGeometry, JointKind, RobotDescription};
-use crate::{Error, Result};
+use crate::urdf::{CollisionGeometry, JointKind, PackageRoots, RobotDescription};
 
 /// A movable joint of a chain.
 #[derive(Clone, Debug)]
@@ -81,25 +83,6 @@ pub struct Model {
     pub links: Vec<ChainLink>,
     tool: Frame,
     reach: f64,
-}
-
-/// Per-thread scratch for a [`Model`]: nothing in it is shared, nothing is
-/// allocated after creation.
-#[derive(Clone, Debug)]
-pub struct Data {
-    /// Chain frames: `frames[0]` is the base, `frames[k]` follows movable joint `k − 1`.
-    pub frames: Vec<Frame>,
-    /// World (base) axis of each movable joint.
-    pub axes: Vec<Vector3<f64>>,
-    /// World (base) origin of each movable joint.
-    pub origins: Vec<Vector3<f64>>,
-    /// Tool frame from the last FK.
-    pub tool: Frame,
-    /// Geometric Jacobian of the tool origin, linear rows first.
-    pub jacobian: Matrix6xX<f64>,
-    /// Link frames from the last [`Model::link_frames_from_fk`].
-    pub link_frames: Vec<Frame>,
-    pub(crate) ik: crate::ik::IkScratch,
 }
 
 /// Neutral value of a joint held still: 0 clamped into its limits.
@@ -251,7 +234,7 @@ impl Model {
         path: impl AsRef<std::path::Path>,
         base: &str,
         tip: &str,
-        roots: &crate::PackageRoots,
+        roots: &PackageRoots,
     ) -> Result<Self> {
         RobotDescription::from_urdf_file(path, roots)?.chain(base, tip)
     }
@@ -261,7 +244,7 @@ impl Model {
     /// # Errors
     /// As [`RobotDescription::from_urdf_str`] and [`RobotDescription::chain`].
     pub fn from_urdf_str(text: &str, base: &str, tip: &str) -> Result<Self> {
-        RobotDescription::from_urdf_str(text, &crate::PackageRoots::default())?.chain(base, tip)
+        RobotDescription::from_urdf_str(text, &PackageRoots::default())?.chain(base, tip)
     }
 
     /// The same chain with a tool frame (TCP) `tcp` given in the tip link frame.
@@ -306,16 +289,7 @@ impl Model {
 
     /// Fresh scratch for this model.
     pub fn data(&self) -> Data {
-        let n = self.dof();
-        Data {
-            frames: vec![Frame::identity(); n + 1],
-            axes: vec![Vector3::zeros(); n],
-            origins: vec![Vector3::zeros(); n],
-            tool: Frame::identity(),
-            jacobian: Matrix6xX::zeros(n),
-            link_frames: vec![Frame::identity(); self.links.len()],
-            ik: crate::ik::IkScratch::new(n),
-        }
+        Data::new(self.dof(), self.links.len())
     }
 
     /// Checks a joint vector's length and finiteness.

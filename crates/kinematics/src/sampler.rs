@@ -22,10 +22,10 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::collision::{CollisionData, CollisionWorld};
+use crate::error::{Error, Result};
 use crate::frame::{check_isometry, Frame};
 use crate::ik::IkOptions;
 use crate::model::manipulability_of;
-use crate::{Error, Result};
 
 /// Options of the IK sampler.
 #[derive(Clone, Debug)]

@@ -7,8 +7,8 @@ use std::sync::Arc;
 
 use nalgebra::{Point3, Unit, Vector3};
 
+use crate::error::{Error, Result};
 use crate::frame::{rpy_matrix, Frame};
-use crate::{Error, Result};
 
 /// A joint's type, as far as this crate models it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

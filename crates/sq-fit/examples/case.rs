@@ -51,10 +51,10 @@ fn main() {
             );
             println!("timings {:?}", r.timings);
             println!("err {:.4}", surface_error(&s, &c.truth, 0.0125));
-            let vc = sq_fit::symmetry::ViewCheck::new(
+            let vc = sq_fit::view::ViewCheck::new(
                 &r.object_points,
                 c.camera.position(),
-                &opts.symmetry,
+                &opts.symmetry.view(),
             );
             println!(
                 "visibility violation fit {:.4} truth {:.4}",

@@ -35,14 +35,14 @@ fn main() {
         let t_fit = best(5, || {
             fit::fit(&pts, &fo).unwrap();
         });
-        let vc = sq_fit::symmetry::ViewCheck::new(&pts, c.camera.position(), &opts.symmetry);
+        let vc = sq_fit::view::ViewCheck::new(&pts, c.camera.position(), &opts.symmetry.view());
         let t_vis = best(5, || {
             std::hint::black_box(vc.violation(&r.fit.superquadric));
         });
         let t_rec = best(5, || {
             recover(&c.points, c.camera.position(), &opts).unwrap();
         });
-        let stats = fit::fit(&pts, &fo).unwrap().stats;
+        let stats = fit::fit(&pts, &fo).unwrap().fit.stats;
         let tm = r.timings;
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         println!(

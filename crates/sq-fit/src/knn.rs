@@ -1,11 +1,13 @@
-//! A thin kd-tree (kiddo) wrapper over nalgebra points.
+//! Nearest neighbours: a thin kd-tree (kiddo) wrapper over nalgebra points, a
+//! grid for the k-NN distances of dense clouds, and the Chamfer distance.
 
 use std::num::NonZeroUsize;
 
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 use nalgebra::Point3;
+use rayon::prelude::*;
 
-use crate::cloud::floor_i64;
+use crate::points::floor_i64;
 
 /// Nearest-neighbour index over a fixed point set.
 pub(crate) struct PointIndex {
@@ -98,8 +100,11 @@ pub(crate) fn mean_knn_distances(points: &[Point3<f64>], k: usize) -> Vec<f64> {
     let mut near: Vec<f64> = Vec::new();
     for c in 0..grid.cells() {
         ranges.clear();
+        // the cell's key, loaded (and bounds-checked) once for its 27 neighbours:
+        // LLVM's hoisting of it out of the loop comes and goes with the code layout
+        let key = grid.keys[c];
         for d in &BLOCK {
-            if let Some(n) = grid.neighbour(c, d) {
+            if let Some(n) = grid.at_offset(&key, d) {
                 ranges.push(grid.range(n));
             }
         }
@@ -243,7 +248,12 @@ impl Grid {
     /// The cell `d` cells away from cell `c`, if occupied.
     #[inline]
     pub(crate) fn neighbour(&self, c: usize, d: &[i64; 3]) -> Option<usize> {
-        let k = self.keys[c];
+        self.at_offset(&self.keys[c], d)
+    }
+
+    /// The cell `d` cells away from the cell keyed `k`, if occupied.
+    #[inline]
+    fn at_offset(&self, k: &[i64; 3], d: &[i64; 3]) -> Option<usize> {
         self.index
             .get(&[
                 k[0].saturating_add(d[0]),
@@ -252,6 +262,42 @@ impl Grid {
             ])
             .map(|&n| n as usize)
     }
+}
+
+/// Symmetric Chamfer distance: the mean of (mean distance from each point of `a` to
+/// its nearest point in `b`) and (the same from `b` to `a`), in the points' unit.
+///
+/// Returns 0 if both are empty and `f64::INFINITY` if exactly one is.
+///
+/// # Example
+/// ```
+/// use nalgebra::Point3;
+/// let a = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0)];
+/// let b = [Point3::new(0.0, 0.1, 0.0)];
+/// // a→b: (0.1 + √1.01)/2, b→a: 0.1
+/// let d = sq_fit::chamfer_distance(&a, &b);
+/// assert!((d - ((0.1 + 1.01f64.sqrt()) / 2.0 + 0.1) / 2.0).abs() < 1e-12);
+/// ```
+pub fn chamfer_distance(a: &[Point3<f64>], b: &[Point3<f64>]) -> f64 {
+    match (a.is_empty(), b.is_empty()) {
+        (true, true) => return 0.0,
+        (true, false) | (false, true) => return f64::INFINITY,
+        _ => {}
+    }
+    let one_way = |from: &[Point3<f64>], to: &[Point3<f64>]| -> f64 {
+        let idx = PointIndex::new(to);
+        let sum: f64 = if from.len() > 4096 {
+            from.par_iter()
+                .map(|p| idx.nearest(p).map_or(0.0, |(_, d)| d))
+                .sum()
+        } else {
+            from.iter()
+                .map(|p| idx.nearest(p).map_or(0.0, |(_, d)| d))
+                .sum()
+        };
+        sum / from.len() as f64
+    };
+    0.5 * (one_way(a, b) + one_way(b, a))
 }
 
 #[cfg(test)]

@@ -6,9 +6,12 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit, fit_in_view, fit_pair_in_view, principal_axes, view_rank, Fit, FitOptions};
+use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
 use crate::plane::Plane;
-use crate::symmetry::{complete_in_view, SymmetryOptions, ViewCheck};
+use crate::points::principal_axes;
+use crate::superquadric::Superquadric;
+use crate::symmetry::{complete_in_view, SymmetryOptions};
+use crate::view::ViewCheck;
 
 /// Options of [`recover`].
 #[derive(Debug, Clone, PartialEq)]
@@ -139,7 +142,7 @@ pub fn recover(
     let mirror = table.filter(|_| opts.mirror);
     // one range image of the object serves the symmetry search and the fit's ranking
     let view = (opts.visibility_ranking || mirror.is_some())
-        .then(|| ViewCheck::new(&object, camera, &opts.symmetry));
+        .then(|| ViewCheck::new(&object, camera, &opts.symmetry.view()));
     let (fitted, sym_plane, sym_score) = match (&mirror, &view) {
         (Some(tb), Some(v)) => {
             let c = complete_in_view(&object, tb, v, &opts.symmetry);
@@ -157,25 +160,22 @@ pub fn recover(
         fopts.silhouette_weight = 0.0;
     }
     let view = view.filter(|_| opts.visibility_ranking);
-    let run = |pts: &[Point3<f64>]| match &view {
-        Some(v) => fit_in_view(pts, &fopts, v),
-        None => fit(pts, &fopts),
-    };
-    // the completion is a guess: with a view check, the fit of the observed points
-    // alone competes with it (from the same screened starts)
-    let (f, plain) = match (&view, sym_plane.is_some()) {
-        (Some(v), true) => {
-            let (a, b) = fit_pair_in_view(&fitted, &object, &fopts, v)?;
-            (a, Some(b))
+    let mut request = FitRequest::new(&fopts);
+    if let Some(v) = &view {
+        request = request.in_view(v);
+        // the completion is a guess: with a view check, the fit of the observed
+        // points alone competes with it (from the same screened starts)
+        if sym_plane.is_some() {
+            request = request.with_second(&object);
         }
-        _ => (run(&fitted)?, None),
-    };
-    let mut f = f;
+    }
+    let fits = fit(&fitted, request)?;
+    let mut f = fits.fit;
     let mut fitted = fitted;
     let mut sym_plane = sym_plane;
-    if let (Some(plain), Some(v)) = (plain, &view) {
+    if let (Some(plain), Some(v)) = (fits.second, &view) {
         // keep the completion only if it explains the view (the observed points) better
-        let rank = |sq: &crate::Superquadric| view_rank(sq, &object, &fopts, v);
+        let rank = |sq: &Superquadric| view_rank(sq, &object, &fopts, v);
         if rank(&plain.superquadric) < rank(&f.superquadric) {
             f = plain;
             fitted = object.clone();

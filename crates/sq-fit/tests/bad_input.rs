@@ -26,7 +26,7 @@ fn too_few_points_and_no_cluster() {
         .map(|i| Point3::new(0.01 * i as f64, 0.0, 0.02 * (i % 2) as f64))
         .collect();
     assert_eq!(recover(&few, cam(), &o).unwrap_err(), Error::NoCluster);
-    let fit = sq_fit::fit::fit(&few, &Default::default()).unwrap_err();
+    let fit = sq_fit::fit::fit(&few, &sq_fit::fit::FitOptions::default()).unwrap_err();
     assert_eq!(fit, Error::TooFewPoints { got: 5, needed: 11 });
     let sparse: Vec<_> = (0..200)
         .map(|i| Point3::new(0.1 * i as f64, 0.0, 0.0))

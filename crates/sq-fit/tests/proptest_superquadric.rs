@@ -68,7 +68,8 @@ proptest! {
         let longest = sq.scale.max();
         let input = points(&sq, longest / 15.0);
         let f = fit(&input, &FitOptions::default())
-            .map_err(|e| TestCaseError::fail(format!("fit failed on {sq:?}: {e}")))?;
+            .map_err(|e| TestCaseError::fail(format!("fit failed on {sq:?}: {e}")))?
+            .fit;
         // Dense samples of both surfaces: their own sampling gap adds ~0.3 % of the
         // longest semi-axis to the Chamfer distance of identical shapes.
         let dense = longest / 80.0;
@@ -94,7 +95,9 @@ fn fit_accuracy_study() {
     for _ in 0..200 {
         let sq = shape().new_tree(&mut runner).unwrap().current();
         let longest = sq.scale.max();
-        let f = fit(&points(&sq, longest / 15.0), &FitOptions::default()).unwrap();
+        let f = fit(&points(&sq, longest / 15.0), &FitOptions::default())
+            .unwrap()
+            .fit;
         let dense = longest / 80.0;
         let ch = chamfer_distance(&points(&f.superquadric, dense), &points(&sq, dense));
         if ch > 0.01 * longest {
@@ -163,7 +166,9 @@ fn axis_aligned_misfits_are_fitted_within_one_percent() {
             );
             let sq = Superquadric::new(pose, Vector3::from(s), e).unwrap();
             let longest = sq.scale.max();
-            let f = fit(&points(&sq, longest / 15.0), &FitOptions::default()).unwrap();
+            let f = fit(&points(&sq, longest / 15.0), &FitOptions::default())
+                .unwrap()
+                .fit;
             let dense = longest / 80.0;
             let ch = chamfer_distance(&points(&f.superquadric, dense), &points(&sq, dense));
             eprintln!("{s:?} {e:?} rot {rot:?}: {:.3} %", 100.0 * ch / longest);

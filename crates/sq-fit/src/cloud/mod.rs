@@ -6,12 +6,22 @@
 //! included) and unorganized ones alike, in any frame, given the camera position
 //! in that frame.
 
+mod clusters;
+mod filter;
+
 use nalgebra::{Matrix3, Point3, SymmetricEigen, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 
 use crate::error::{invalid, Error, Result};
-use crate::knn::{mean_knn_distances, Grid};
 pub use crate::plane::Plane;
+pub use crate::points::centroid;
+use crate::points::principal_axes;
+pub use clusters::euclidean_clusters;
+use filter::finite;
+pub use filter::{remove_statistical_outliers, voxel_downsample, voxel_downsample_where};
+
+// FxHash (rustc's hasher): fast, and deterministic (no random state).
+type FxMap<K, V> = rustc_hash::FxHashMap<K, V>;
 
 /// Options of [`segment`]. Lengths in metres.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,113 +136,6 @@ impl Segmentation {
         }
     }
 }
-
-/// Mean of the points (origin for none).
-pub fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
-    if points.is_empty() {
-        return Point3::origin();
-    }
-    Point3::from(points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / points.len() as f64)
-}
-
-// FxHash (rustc's hasher): fast, and deterministic (no random state).
-type FxMap<K, V> = rustc_hash::FxHashMap<K, V>;
-
-/// `⌊v⌋ as i64`: `f64::floor` is a libm call on baseline x86-64 (no SSE4.1), and
-/// the grids and range images call it for every point. Saturates, and maps NaN to
-/// 0, as the cast does.
-#[inline]
-pub(crate) fn floor_i64(v: f64) -> i64 {
-    let t = v as i64;
-    t.saturating_sub(i64::from((t as f64) > v))
-}
-
-#[inline]
-fn finite(p: &Point3<f64>) -> bool {
-    p.x.is_finite() && p.y.is_finite() && p.z.is_finite()
-}
-
-/// Voxel-grid downsampling (centroid per occupied cell), dropping non-finite points.
-/// Returns the points and the number of non-finite points dropped. Memory is
-/// proportional to the occupied cells, not to the input. `size <= 0` keeps every
-/// finite point.
-pub fn voxel_downsample(points: &[Point3<f64>], size: f64) -> (Vec<Point3<f64>>, usize) {
-    voxel_downsample_where(points, size, |_| true)
-}
-
-/// [`voxel_downsample`] of the finite points that satisfy `keep`; the count returned
-/// is that of the non-finite points only.
-pub fn voxel_downsample_where(
-    points: &[Point3<f64>],
-    size: f64,
-    keep: impl Fn(&Point3<f64>) -> bool,
-) -> (Vec<Point3<f64>>, usize) {
-    let mut dropped = 0;
-    if size.is_nan() || size <= 0.0 {
-        let dropped = points.iter().filter(|p| !finite(p)).count();
-        let out: Vec<_> = points
-            .iter()
-            .filter(|p| finite(p) && keep(p))
-            .copied()
-            .collect();
-        return (out, dropped);
-    }
-    let inv = 1.0 / size;
-    // cell → its slot in `sums`, which keeps the cells in first-seen order (the
-    // output order, deterministic) without sorting them afterwards
-    let mut slot: FxMap<[i64; 3], u32> = FxMap::default();
-    let mut sums: Vec<(Vector3<f64>, u32)> = Vec::new();
-    for p in points {
-        if !finite(p) {
-            dropped += 1;
-            continue;
-        }
-        if !keep(p) {
-            continue;
-        }
-        let k = [
-            floor_i64(p.x * inv),
-            floor_i64(p.y * inv),
-            floor_i64(p.z * inv),
-        ];
-        let i = *slot.entry(k).or_insert_with(|| {
-            sums.push((Vector3::zeros(), 0));
-            (sums.len() - 1) as u32
-        }) as usize;
-        sums[i].0 += p.coords;
-        sums[i].1 += 1;
-    }
-    (
-        sums.into_iter()
-            .map(|(s, n)| Point3::from(s / n as f64))
-            .collect(),
-        dropped,
-    )
-}
-
-/// Statistical outlier removal: drops points whose mean distance to their `k`
-/// nearest neighbours exceeds the cloud mean by `std_ratio` standard deviations.
-pub fn remove_statistical_outliers(
-    points: &[Point3<f64>],
-    k: usize,
-    std_ratio: f64,
-) -> Vec<Point3<f64>> {
-    if k == 0 || points.len() <= k + 1 {
-        return points.to_vec();
-    }
-    let md = mean_knn_distances(points, k);
-    let n = md.len() as f64;
-    let mean = md.iter().sum::<f64>() / n;
-    let std = (md.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / n).sqrt();
-    let thr = mean + std_ratio * std;
-    points
-        .iter()
-        .zip(&md)
-        .filter(|(_, d)| **d <= thr)
-        .map(|(p, _)| *p)
-        .collect()
-}
-
 /// Least-squares plane through points (normal = smallest principal axis).
 fn plane_lsq(points: &[Point3<f64>]) -> Option<Plane> {
     let c = centroid(points);
@@ -325,83 +228,6 @@ pub fn ransac_plane(
     }
     (count >= min_inliers.max(3)).then_some((pl, count))
 }
-
-/// Euclidean clusters (the connected components of "closer than `tolerance`"),
-/// largest first, keeping sizes in `[min_size, max_size]`; each cluster's points are
-/// in input order, and clusters of equal size in the order of their first point.
-///
-/// A grid of cells `tolerance/√3` wide holds the points: all points of one cell are
-/// within `tolerance` of each other, so the components are found between cells,
-/// and a pair of neighbouring cells is compared point by point only while the two
-/// are not yet joined. On a voxel-filtered cloud this takes a fraction of the
-/// per-point radius queries of the textbook flood fill.
-pub fn euclidean_clusters(
-    points: &[Point3<f64>],
-    tolerance: f64,
-    min_size: usize,
-    max_size: usize,
-) -> Vec<Vec<Point3<f64>>> {
-    if points.is_empty() || !(tolerance.is_finite() && tolerance > 0.0) {
-        return Vec::new();
-    }
-    let grid = Grid::new(points, tolerance / 3f64.sqrt());
-    let nc = grid.cells();
-    let mut parent: Vec<u32> = (0..nc as u32).collect();
-    fn find(parent: &mut [u32], mut i: u32) -> u32 {
-        while parent[i as usize] != i {
-            let g = parent[parent[i as usize] as usize];
-            parent[i as usize] = g;
-            i = g;
-        }
-        i
-    }
-    let tol2 = tolerance * tolerance;
-    for c in 0..nc {
-        // half of the 5×5×5 neighbourhood: each pair of cells is visited once
-        for dx in -2i64..=2 {
-            for dy in -2i64..=2 {
-                for dz in -2i64..=2 {
-                    if (dx, dy, dz) <= (0, 0, 0) {
-                        continue;
-                    }
-                    let Some(n) = grid.neighbour(c, &[dx, dy, dz]) else {
-                        continue;
-                    };
-                    let (rc, rn) = (find(&mut parent, c as u32), find(&mut parent, n as u32));
-                    if rc == rn {
-                        continue;
-                    }
-                    let near = grid.members(c).iter().any(|&i| {
-                        let p = &points[i as usize];
-                        grid.members(n)
-                            .iter()
-                            .any(|&j| (points[j as usize] - p).norm_squared() <= tol2)
-                    });
-                    if near {
-                        // the smaller root wins: the result does not depend on visit order
-                        let (lo, hi) = (rc.min(rn), rc.max(rn));
-                        parent[hi as usize] = lo;
-                    }
-                }
-            }
-        }
-    }
-    // components in the order of their first point, members in input order
-    let mut comp_of_root: FxMap<u32, usize> = FxMap::default();
-    let mut comps: Vec<Vec<Point3<f64>>> = Vec::new();
-    for (i, &c) in grid.point_cell.iter().enumerate() {
-        let r = find(&mut parent, c);
-        let k = *comp_of_root.entry(r).or_insert_with(|| {
-            comps.push(Vec::new());
-            comps.len() - 1
-        });
-        comps[k].push(points[i]);
-    }
-    comps.retain(|c| c.len() >= min_size && c.len() <= max_size);
-    comps.sort_by_key(|c| std::cmp::Reverse(c.len()));
-    comps
-}
-
 fn check(opts: &CloudOptions) -> Result<()> {
     let pos = |v: f64| v.is_finite() && v > 0.0;
     if !(opts.voxel_size.is_finite() && opts.voxel_size >= 0.0) {
@@ -534,7 +360,7 @@ pub fn segment(
                 let behind_n: usize = cluster(&behind).0.iter().map(Vec::len).sum();
                 if behind_n * 20 < on.len() && !cluster(&on).0.is_empty() {
                     // exactly coplanar (or collinear) points keep their own error
-                    crate::fit::principal_axes(&down)?;
+                    principal_axes(&down)?;
                     return Err(Error::OnlyPlane {
                         on_plane: cnt,
                         points: down.len(),
@@ -568,34 +394,6 @@ pub fn segment(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn floor_i64_is_the_floor_cast() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let mut vals = vec![
-            0.0,
-            -0.0,
-            0.5,
-            -0.5,
-            -1.0,
-            1.0,
-            -1e-300,
-            2.5e18,
-            -2.5e18,
-            1e30,
-            -1e30,
-            f64::MAX,
-            f64::MIN,
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        ];
-        vals.extend((0..10_000).map(|_| rng.random_range(-1e4..1e4)));
-        vals.extend((-40..40).map(|i| i as f64 * 0.25));
-        for v in vals {
-            assert_eq!(floor_i64(v), v.floor() as i64, "{v}");
-        }
-    }
     use rand::Rng;
 
     fn scene(seed: u64) -> (Vec<Point3<f64>>, Point3<f64>) {
@@ -633,66 +431,6 @@ mod tests {
         let cam = rot * Point3::new(0.6, -0.6, 0.7);
         (pts.iter().map(|p| rot * p).collect(), cam)
     }
-
-    #[test]
-    fn grid_clusters_are_the_connected_components() {
-        // blobs, chains and strays at random; the components by brute force
-        for seed in 0..20u64 {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-            let tol = 0.01;
-            let mut pts = Vec::new();
-            for _ in 0..rng.random_range(1..6) {
-                let c = Vector3::new(
-                    rng.random_range(-0.3..0.3),
-                    rng.random_range(-0.3..0.3),
-                    rng.random_range(-0.3..0.3),
-                );
-                for _ in 0..rng.random_range(1..80) {
-                    let d = Vector3::new(
-                        rng.random_range(-0.03..0.03),
-                        rng.random_range(-0.03..0.03),
-                        rng.random_range(-0.03..0.03),
-                    );
-                    pts.push(Point3::from(c + d));
-                }
-            }
-            let n = pts.len();
-            let mut comp = vec![usize::MAX; n];
-            let mut sizes = Vec::new();
-            for s in 0..n {
-                if comp[s] != usize::MAX {
-                    continue;
-                }
-                let id = sizes.len();
-                comp[s] = id;
-                let mut stack = vec![s];
-                let mut size = 0;
-                while let Some(i) = stack.pop() {
-                    size += 1;
-                    for j in 0..n {
-                        if comp[j] == usize::MAX && (pts[j] - pts[i]).norm() <= tol {
-                            comp[j] = id;
-                            stack.push(j);
-                        }
-                    }
-                }
-                sizes.push(size);
-            }
-            let got = euclidean_clusters(&pts, tol, 1, usize::MAX);
-            assert_eq!(got.len(), sizes.len(), "seed {seed}");
-            assert_eq!(got.iter().map(Vec::len).sum::<usize>(), n);
-            for c in &got {
-                // every cluster is exactly one brute-force component
-                let id = comp[pts.iter().position(|p| p == &c[0]).unwrap()];
-                assert_eq!(c.len(), sizes[id], "seed {seed}");
-                for p in c {
-                    assert_eq!(comp[pts.iter().position(|q| q == p).unwrap()], id);
-                }
-            }
-            assert!(got.windows(2).all(|w| w[0].len() >= w[1].len()));
-        }
-    }
-
     #[test]
     fn finds_table_and_clusters_in_any_frame() {
         let (mut pts, cam) = scene(1);
@@ -767,21 +505,5 @@ mod tests {
             segment(&sparse, Point3::origin(), &o).unwrap_err(),
             Error::NoCluster
         );
-    }
-
-    #[test]
-    fn million_points_are_downsampled() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let pts: Vec<_> = (0..1_000_000)
-            .map(|_| {
-                Point3::new(
-                    rng.random_range(-0.5..0.5),
-                    rng.random_range(-0.5..0.5),
-                    rng.random_range(0.0..0.002),
-                )
-            })
-            .collect();
-        let (d, _) = voxel_downsample(&pts, 0.01);
-        assert!(d.len() <= 100 * 100 + 200 && d.len() > 9000, "{}", d.len());
     }
 }

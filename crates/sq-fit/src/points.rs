@@ -1,0 +1,96 @@
+//! Point-set helpers the other modules share: centroid, principal axes, and a
+//! fast floor for the cell indices of grids and range images.
+
+use nalgebra::{Matrix3, Point3, SymmetricEigen, Vector3};
+
+use crate::error::{Error, Result};
+
+/// Mean of the points (origin for none).
+pub fn centroid(points: &[Point3<f64>]) -> Point3<f64> {
+    if points.is_empty() {
+        return Point3::origin();
+    }
+    Point3::from(points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / points.len() as f64)
+}
+
+/// `⌊v⌋ as i64`: `f64::floor` is a libm call on baseline x86-64 (no SSE4.1), and
+/// the grids and range images call it for every point. Saturates, and maps NaN to
+/// 0, as the cast does.
+#[inline]
+pub(crate) fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    t.saturating_sub(i64::from((t as f64) > v))
+}
+
+/// Centroid, and principal axes as columns sorted by descending spread; errors on
+/// rank < 3.
+pub(crate) fn principal_axes(
+    points: &[Point3<f64>],
+) -> Result<(Point3<f64>, Matrix3<f64>, Vector3<f64>)> {
+    let n = points.len() as f64;
+    let mean = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    let mut cov = Matrix3::zeros();
+    for p in points {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    cov /= n;
+    let eig = SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let vals = Vector3::new(
+        eig.eigenvalues[idx[0]],
+        eig.eigenvalues[idx[1]],
+        eig.eigenvalues[idx[2]],
+    );
+    let scale = vals[0].max(0.0);
+    let tol = scale * 1e-9 + 1e-24;
+    let rank = vals.iter().filter(|v| **v > tol).count();
+    if rank < 3 {
+        return Err(Error::DegenerateCloud { rank });
+    }
+    let mut axes = Matrix3::from_columns(&[
+        eig.eigenvectors.column(idx[0]).into_owned(),
+        eig.eigenvectors.column(idx[1]).into_owned(),
+        eig.eigenvectors.column(idx[2]).into_owned(),
+    ]);
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    Ok((Point3::from(mean), axes, vals))
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+
+    use super::*;
+
+    #[test]
+    fn floor_i64_is_the_floor_cast() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            1.0,
+            -1e-300,
+            2.5e18,
+            -2.5e18,
+            1e30,
+            -1e30,
+            f64::MAX,
+            f64::MIN,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        vals.extend((0..10_000).map(|_| rng.random_range(-1e4..1e4)));
+        vals.extend((-40..40).map(|i| i as f64 * 0.25));
+        for v in vals {
+            assert_eq!(floor_i64(v), v.floor() as i64, "{v}");
+        }
+    }
+}

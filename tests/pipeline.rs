@@ -214,6 +214,11 @@ fn cli_plan_json_has_the_kept_stable_fields_and_writes_mcap_and_png() {
     assert!(v["candidates"].as_u64().unwrap() >= 300);
     for key in [
         "aperture",
+        "too_wide",
+        "too_narrow",
+        "no_contact",
+        "slip",
+        "palm",
         "hand_collision_goal",
         "hand_collision_start",
         "no_ik_goal",

@@ -292,7 +292,9 @@ impl Plan {
         guard(|| Ok(self.inner.outcome().grasps.len()))
     }
 
-    /// Candidates rejected, by the first check they failed.
+    /// Candidates rejected, by the first check they failed: ``aperture`` (the
+    /// sum of the hand's closing reasons ``too_wide``, ``too_narrow``,
+    /// ``no_contact``, ``slip``, ``palm``, which follow), then the arm's.
     #[getter]
     fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {

@@ -54,7 +54,12 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     assert 0 < plan.width < 0.08
     assert plan.steps > 0 and plan.length > 0
     assert plan.kept <= plan.candidates and plan.candidates > 0
-    assert sum(plan.rejected.values()) >= 0
+    # every reason is reported (slip once went missing), the hand's closing summed in aperture
+    closing = ["too_wide", "too_narrow", "no_contact", "slip", "palm"]
+    arm = ["hand_collision_goal", "hand_collision_start", "no_ik_goal", "no_ik_start"]
+    assert list(plan.rejected) == ["aperture", *closing, *arm]
+    assert plan.rejected["aperture"] == sum(plan.rejected[k] for k in closing)
+    assert plan.kept + plan.rejected["aperture"] + sum(plan.rejected[k] for k in arm) == plan.candidates
     assert set(plan.timings) == {"fit", "grasps", "planning", "total"}
     assert plan.timings["total"] >= plan.timings["fit"]
     outcomes = {a["arm"]: a for a in plan.arms}
@@ -135,7 +140,8 @@ def test_bad_plan_input() -> None:
     with pytest.raises(goalgrasp.FitError):
         pipe.plan(np.full((100, 3), np.nan))
     with pytest.raises(goalgrasp.SceneError, match="unknown strategy"):
-        pipe.plan(goalgrasp.demo_cloud(), strategy="best")
+        # the stubs type `strategy` as the accepted names, so mypy flags this on purpose
+        pipe.plan(goalgrasp.demo_cloud(), strategy="best")  # type: ignore[arg-type]
 
 
 def test_table_only_cloud_raises_fit_error() -> None:

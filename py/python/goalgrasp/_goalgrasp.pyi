@@ -486,8 +486,11 @@ class Plan:
         """Grasps kept (executable at the start and the goal) for the arm."""
     @property
     def rejected(self) -> dict[str, int]:
-        """Candidates rejected, by the first check they failed (``aperture``,
-        ``hand_collision_goal``, ``no_ik_start``, ...)."""
+        """Candidates rejected, by the first check they failed: ``aperture``
+        (the hand does not close on the object: the sum of ``too_wide``,
+        ``too_narrow``, ``no_contact``, ``slip`` and ``palm``, which follow), then
+        ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
+        ``no_ik_start``."""
     @property
     def timings(self) -> dict[str, float]:
         """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""

@@ -120,32 +120,22 @@ pub enum MotionError {
         approach_contact: Option<String>,
     },
     /// No grasp configuration with a free straight lift of the object.
-    #[error("cannot lift the object from its start ({roots} grasp configurations: {no_ik} without a lift IK, {blocked} lifted poses in collision{}, {path_blocked} lifts blocked on the way)", first(.contact))]
+    #[error("cannot lift the object from its start ({roots} grasp configurations: {} without a lift IK, {} lifted poses in collision{}, {} lifts blocked on the way)", .misses.no_ik, .misses.blocked, first(&.misses.contact), .misses.path_blocked)]
     NoLift {
         /// Grasp configurations (approach roots) tried.
         roots: usize,
-        /// Without an IK solution of the lifted pose near them.
-        no_ik: usize,
-        /// Whose lifted configuration is in collision.
-        blocked: usize,
-        /// The first contact of a lifted configuration.
-        contact: Option<String>,
-        /// Whose straight lift is blocked between the ends.
-        path_blocked: usize,
+        /// Why each missed: no IK of the lifted pose near it, the lifted
+        /// configuration in collision, the straight lift blocked on the way.
+        misses: Misses,
     },
     /// No collision-free configuration above the goal with a free lowering.
-    #[error("no collision-free lowering onto the goal ({solutions} goal IK solutions: {no_ik} without an IK above the goal, {blocked} above the goal in collision{}, {path_blocked} lowerings blocked)", first(.contact))]
+    #[error("no collision-free lowering onto the goal ({solutions} goal IK solutions: {} without an IK above the goal, {} above the goal in collision{}, {} lowerings blocked)", .misses.no_ik, .misses.blocked, first(&.misses.contact), .misses.path_blocked)]
     NoLowering {
         /// Goal IK solutions tried.
         solutions: usize,
-        /// Without an IK solution above the goal near them.
-        no_ik: usize,
-        /// Whose configuration above the goal is in collision.
-        blocked: usize,
-        /// The first contact above the goal.
-        contact: Option<String>,
-        /// Whose straight lowering is blocked.
-        path_blocked: usize,
+        /// Why each missed: no IK above the goal near it, the configuration
+        /// above the goal in collision, the straight lowering blocked.
+        misses: Misses,
     },
     /// The reach search failed.
     #[error("reach: {0}")]
@@ -162,6 +152,19 @@ impl From<kinematics::Error> for MotionError {
     fn from(e: kinematics::Error) -> Self {
         MotionError::World(Arc::new(e))
     }
+}
+
+/// Why the candidates of a vertical move (lift or lowering) were dropped.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Misses {
+    /// Without a warm IK solution of the moved pose near them.
+    pub no_ik: usize,
+    /// Whose moved configuration is in collision.
+    pub blocked: usize,
+    /// The first contact of a moved configuration.
+    pub contact: Option<String>,
+    /// Whose straight move is blocked between the ends.
+    pub path_blocked: usize,
 }
 
 fn first(c: &Option<String>) -> String {

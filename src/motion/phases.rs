@@ -5,7 +5,7 @@
 
 use nalgebra::{Isometry3, Translation3};
 
-use super::{MotionError, MotionOptions};
+use super::{Misses, MotionError, MotionOptions};
 use crate::birrt::{self, Space};
 use crate::kinematics::{CollisionData, CollisionWorld, Data, Model};
 
@@ -164,15 +164,6 @@ pub fn approach_roots(
     Ok(found)
 }
 
-/// Misses of the lift or lowering checks, by reason, for [`MotionError`].
-#[derive(Default)]
-struct Tally {
-    no_ik: usize,
-    blocked: usize,
-    contact: Option<String>,
-    path_blocked: usize,
-}
-
 /// The straight vertical moves with the object in the hand: the lift from a
 /// grasp configuration and the lowering onto a goal configuration.
 pub struct Vertical<'w> {
@@ -226,7 +217,7 @@ impl<'w> Vertical<'w> {
         q: &[f64],
         pose: &Isometry3<f64>,
         lifting: bool,
-        t: &mut Tally,
+        t: &mut Misses,
     ) -> Option<Move> {
         let model = self.carry.model().as_ref();
         let Some(v) = ik_near(model, &mut self.kd, pose, q, self.opts) else {
@@ -266,7 +257,7 @@ impl<'w> Vertical<'w> {
     ) -> Result<Vec<Move>, MotionError> {
         let n = approaches.roots.len();
         let mut lifts = Vec::with_capacity(n);
-        let mut tally = Tally::default();
+        let mut tally = Misses::default();
         let mut kept = 0;
         for i in 0..n {
             let grasp_q = approaches.grasp_q(i).to_vec();
@@ -277,18 +268,9 @@ impl<'w> Vertical<'w> {
             }
         }
         if kept == 0 {
-            let Tally {
-                no_ik,
-                blocked,
-                contact,
-                path_blocked,
-            } = tally;
             return Err(MotionError::NoLift {
                 roots: n,
-                no_ik,
-                blocked,
-                contact,
-                path_blocked,
+                misses: tally,
             });
         }
         approaches.truncate(kept);
@@ -307,7 +289,7 @@ impl<'w> Vertical<'w> {
         above_goal: &Isometry3<f64>,
     ) -> Result<Lowerings, MotionError> {
         let mut found = Lowerings::default();
-        let mut tally = Tally::default();
+        let mut tally = Misses::default();
         for q in goal_solutions {
             if let Some((a, seg)) = self.vertical(q, above_goal, false, &mut tally) {
                 found.above.push(a);
@@ -318,18 +300,9 @@ impl<'w> Vertical<'w> {
             }
         }
         if found.above.is_empty() {
-            let Tally {
-                no_ik,
-                blocked,
-                contact,
-                path_blocked,
-            } = tally;
             return Err(MotionError::NoLowering {
                 solutions: goal_solutions.len(),
-                no_ik,
-                blocked,
-                contact,
-                path_blocked,
+                misses: tally,
             });
         }
         Ok(found)

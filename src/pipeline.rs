@@ -376,7 +376,7 @@ impl Pipeline {
 
 /// Rejection counts by reason, as the CLI, the JSON summary and Python print
 /// them: `aperture` (the hand's closing, all its reasons), then every
-/// [`Reason`] by its key.
+/// [`Reason`](grasp_gen::Reason) by its key.
 pub fn rejection_counts(r: &Rejections) -> Vec<(&'static str, usize)> {
     std::iter::once(("aperture", r.aperture()))
         .chain(r.counts().into_iter().map(|(k, n)| (k.key(), n)))

@@ -100,11 +100,12 @@ pub(super) fn finite_pos(v: f64) -> bool {
     v.is_finite() && v >= 0.0
 }
 
+/// What [`build`] makes of a geometry: the offset correction, the primitive,
+/// its parry shape and its bounding radius.
+pub(super) type Built = (Frame, Prim, Arc<dyn ParryShape>, f64);
+
 /// Builds (offset correction, prim, parry shape, bounding radius) for a geometry.
-pub(super) fn build(
-    geometry: &Geometry,
-    what: &str,
-) -> Result<(Frame, Prim, Arc<dyn ParryShape>, f64)> {
+pub(super) fn build(geometry: &Geometry, what: &str) -> Result<Built> {
     let bad = |m: &str| Error::InvalidArgument(format!("{what}: {m}"));
     Ok(match geometry {
         Geometry::Sphere { radius } => {

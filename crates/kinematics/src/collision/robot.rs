@@ -1,10 +1,26 @@
 //! The robot's bodies: each chain link's URDF collision shapes, placed on the
 //! chain frame that carries the link.
 
-use super::geometry::{build, Body, Geometry};
+use super::geometry::{build, Body, Built, Geometry};
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::frame::Frame;
+use crate::model::{ChainLink, Model};
 use crate::urdf::Shape;
+
+/// The body of link `li` for a shape at `origin` in the link's frame, as
+/// [`build`] made it.
+fn link_body(link: &ChainLink, li: usize, origin: &Frame, built: Built) -> Body {
+    let (corr, prim, parry, radius) = built;
+    Body {
+        name: link.name.clone(),
+        frame: link.frame,
+        offset: link.offset.mul(origin).mul(&corr),
+        prim,
+        parry,
+        radius,
+        link: li,
+    }
+}
 
 pub(super) fn robot_bodies(model: &Model) -> Result<Vec<Body>> {
     let mut out = Vec::new();
@@ -34,16 +50,7 @@ pub(super) fn robot_bodies(model: &Model) -> Result<Vec<Body>> {
                             radius,
                             half_length: length * 0.5,
                         };
-                        let (corr, prim, parry, radius) = build(&g, &link.name)?;
-                        out.push(Body {
-                            name: link.name.clone(),
-                            frame: link.frame,
-                            offset: link.offset.mul(&c.origin).mul(&corr),
-                            prim,
-                            parry,
-                            radius,
-                            link: li,
-                        });
+                        out.push(link_body(link, li, &c.origin, build(&g, &link.name)?));
                     }
                 }
             }
@@ -86,7 +93,7 @@ pub(super) fn robot_bodies(model: &Model) -> Result<Vec<Body>> {
                     }
                 },
             };
-            let (corr, prim, parry, radius) = build(&g, &link.name).map_err(|e| match e {
+            let built = build(&g, &link.name).map_err(|e| match e {
                 Error::InvalidArgument(m) => Error::Mesh {
                     link: link.name.clone(),
                     path: String::new(),
@@ -94,15 +101,7 @@ pub(super) fn robot_bodies(model: &Model) -> Result<Vec<Body>> {
                 },
                 e => e,
             })?;
-            out.push(Body {
-                name: link.name.clone(),
-                frame: link.frame,
-                offset: link.offset.mul(&c.origin).mul(&corr),
-                prim,
-                parry,
-                radius,
-                link: li,
-            });
+            out.push(link_body(link, li, &c.origin, built));
         }
     }
     Ok(out)

@@ -9,9 +9,10 @@
 //! evaluated once (per arm), then every [`Strategy::ALL`] entry ranks the same
 //! grasps ([`grasp_gen::rank`]) and, for each of [`StudyOptions::runs`] planner
 //! seeds, grasps are tried in rank order with the IK-BiRRT
-//! ([`crate::motion::try_in_rank_order`], the pipeline's own loop) until one plans. A trial records whether
-//! the top-ranked grasp planned (the paper's *first success*), the rank of the
-//! first grasp that did, its planning time and path steps.
+//! ([`crate::motion::try_in_rank_order`], the pipeline's own loop) until one
+//! plans. A trial records whether the top-ranked grasp planned (the paper's
+//! *first success*), the rank of the first grasp that did, its planning time and
+//! path steps.
 //!
 //! Arms: [`StudyOptions::arms`] names the arms used. With one arm (the default,
 //! `right`, as the paper's unimanual evaluation) its grasps are ranked. With
@@ -316,9 +317,8 @@ impl Study {
         if arms.is_empty() {
             return Err(StudySetupError::NoArms.into());
         }
-        let mut all = scene.arm_worlds()?;
+        let all = scene.arm_worlds()?;
         let worlds = arms.iter().map(|&k| all[k].clone()).collect();
-        all.clear();
         Ok(Self {
             scene,
             arms,

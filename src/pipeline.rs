@@ -9,7 +9,9 @@ use rayon::prelude::*;
 use crate::error::{ArmFailure, PlanningError};
 use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
 use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
-use crate::motion::{plan_pick_place, try_in_rank_order, Failure, PickPlace, PickPlaceProblem};
+use crate::motion::{
+    object_geometry, plan_pick_place, try_in_rank_order, Failure, PickPlace, PickPlaceProblem,
+};
 use crate::scene::{CloudFrame, Scene};
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, Superquadric};
 use crate::strategy::Strategy;
@@ -208,9 +210,7 @@ impl Pipeline {
             UnitQuaternion::from_euler_angles(0.0, 0.0, goal.yaw) * object_start.rotation,
         );
         let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)?;
-        let geometry = Geometry::Convex {
-            points: local.hull_points(12),
-        };
+        let geometry = object_geometry(&local);
         // The object must fit at its goal: say so before any grasp is generated.
         if let Some(w) = self.worlds.first() {
             if let Some(blocker) = self.scene.goal_collision(w, &geometry, &object_goal)? {

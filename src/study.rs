@@ -39,7 +39,9 @@ use rayon::prelude::*;
 use crate::error::StudySetupError;
 use crate::grasp_gen::{self, Context, Hand, RankedGrasp};
 use crate::kinematics::{pose_seed, CollisionWorld, Geometry, Obstacle};
-use crate::motion::{plan_pick_place, try_in_rank_order, MotionError, PickPlace, PickPlaceProblem};
+use crate::motion::{
+    object_geometry, plan_pick_place, try_in_rank_order, MotionError, PickPlace, PickPlaceProblem,
+};
 use crate::scene::Scene;
 use crate::sq_fit::Superquadric;
 use crate::strategy::Strategy;
@@ -278,6 +280,9 @@ pub struct Study {
     scene: Scene,
     arms: Vec<usize>,
     worlds: Vec<CollisionWorld>,
+    /// Each object's collision geometry, built once: every plan of every
+    /// scenario checks the same hull.
+    geometries: Vec<Geometry>,
     options: StudyOptions,
 }
 
@@ -286,7 +291,8 @@ impl Study {
     ///
     /// # Errors
     /// A [`StudySetupError`] for an unknown arm name, no table, no objects or zero
-    /// runs; the errors of [`Scene::arm_worlds`].
+    /// runs; [`Error::Fit`] for an object that is no valid superquadric; the
+    /// errors of [`Scene::arm_worlds`].
     pub fn new(scene: Scene, options: StudyOptions) -> Result<Self, Error> {
         if options.runs == 0 {
             return Err(StudySetupError::NoRuns.into());
@@ -319,10 +325,16 @@ impl Study {
         }
         let all = scene.arm_worlds()?;
         let worlds = arms.iter().map(|&k| all[k].clone()).collect();
+        let geometries = options
+            .objects
+            .iter()
+            .map(|o| Ok(object_geometry(&o.superquadric()?)))
+            .collect::<Result<_, Error>>()?;
         Ok(Self {
             scene,
             arms,
             worlds,
+            geometries,
             options,
         })
     }
@@ -491,17 +503,6 @@ impl Study {
         g: &ArmGrasp,
         seed: u64,
     ) -> Result<PickPlace, MotionError> {
-        // A study object is a valid superquadric by construction (checked when its
-        // grasps were generated), so its hull needs no second check here.
-        let o = &self.options.objects[object];
-        let geometry = Geometry::Convex {
-            points: Superquadric {
-                pose: Isometry3::identity(),
-                scale: o.scale,
-                epsilon: o.epsilon,
-            }
-            .hull_points(12),
-        };
         let arm = &self.scene.arms[self.arms[g.arm]];
         let mopts = self
             .scene
@@ -509,7 +510,7 @@ impl Study {
         plan_pick_place(
             &PickPlaceProblem::for_grasp(
                 &self.worlds[g.arm],
-                &geometry,
+                &self.geometries[object],
                 *object_start,
                 *object_goal,
                 &g.grasp,

@@ -16,6 +16,7 @@ use nalgebra::{Isometry3, Translation3, Vector3};
 use crate::birrt::{self, Goal, PlannerOptions, Space};
 use crate::grasp_gen::RankedGrasp;
 use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Obstacle, SamplerOptions};
+use crate::sq_fit::Superquadric;
 
 mod order;
 pub mod phases;
@@ -170,6 +171,19 @@ pub struct Misses {
 fn first(c: &Option<String>) -> String {
     c.as_ref()
         .map_or(String::new(), |c| format!(" (first: {c})"))
+}
+
+/// The collision geometry of a superquadric object in its own frame: the convex
+/// hull of its surface sampled on a 12 × 12 (η, ω) grid. The pipeline (for the
+/// fitted object) and the study (for its known objects) both check with it.
+pub fn object_geometry(sq: &Superquadric) -> Geometry {
+    let local = Superquadric {
+        pose: Isometry3::identity(),
+        ..*sq
+    };
+    Geometry::Convex {
+        points: local.hull_points(12),
+    }
 }
 
 /// One grasp's pick-and-place task.

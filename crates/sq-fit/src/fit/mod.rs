@@ -12,8 +12,8 @@
 //! re-weights the points. Several starts (principal-axis orders × exponent starts)
 //! are screened on a subsample, and the best are refined on all points used.
 //!
-//! One entry point, [`fit`], takes a [`FitRequest`]: the options, what ranks the
-//! starts ([`Ranking`]: the score alone, the view, or a caller's penalty) and,
+//! One entry point, [`fit`], takes a [`FitRequest`]: the options, the view the
+//! fit answers to (if any: it ranks the starts and bounds the silhouette) and,
 //! optionally, a second point set refined from the same screened starts.
 //!
 //! This file holds the entry point and its public types (options, request,
@@ -143,7 +143,7 @@ pub struct FitOptions {
     /// Used only without `table` (see the fit of a segmented cloud); 0 turns it off.
     pub hidden_weight: f64,
     /// Weight of the silhouette term, relative to the whole data term (used when the
-    /// fit is given a view, see [`Ranking::View`]): probes spread over the surface,
+    /// fit is given a view, see [`FitRequest::view`]): probes spread over the surface,
     /// hidden side included, are pulled back inside the observed silhouette, in
     /// metres at their depth. A convex object projects inside its own silhouette,
     /// so what pokes out grew into space the camera saw past: the hidden depth of
@@ -228,28 +228,16 @@ pub struct Fit {
     pub stats: FitStats,
 }
 
-/// What ranks the starts of a fit besides their truncated residual score (in units
-/// of `inlier_distance²`), and which view, if any, the fit answers to.
-#[derive(Clone, Copy, Default)]
-pub enum Ranking<'a> {
-    /// The score alone.
-    #[default]
-    Score,
-    /// The score plus [`ViewCheck::violation`]; with
-    /// [`FitOptions::silhouette_weight`], the fit also keeps the shape inside the
-    /// view's silhouette.
-    View(&'a ViewCheck),
-    /// The score plus `penalty(sq)`. Called once per start ranked, never per point.
-    Penalty(&'a (dyn Fn(&Superquadric) -> f64 + Sync)),
-}
-
 /// A fit request: see [`fit`].
 #[derive(Clone, Copy)]
 pub struct FitRequest<'a> {
     /// Options.
     pub options: &'a FitOptions,
-    /// What ranks the starts (and the view the fit answers to).
-    pub ranking: Ranking<'a>,
+    /// The view the fit answers to: its starts are ranked by the truncated
+    /// residual score (in units of `inlier_distance²`) plus
+    /// [`ViewCheck::violation`], and with [`FitOptions::silhouette_weight`] the
+    /// shape is kept inside the view's silhouette. `None`: the score alone.
+    pub view: Option<&'a ViewCheck>,
     /// A second point set refined from the starts screened on the first: the
     /// object's observed points, when the first set was completed by symmetry. A
     /// screened start has found the object's axes and its kind of shape, which
@@ -262,15 +250,16 @@ impl<'a> FitRequest<'a> {
     pub fn new(options: &'a FitOptions) -> Self {
         Self {
             options,
-            ranking: Ranking::Score,
+            view: None,
             second: None,
         }
     }
 
-    /// Ranked against, and kept inside the silhouette of, `view` ([`Ranking::View`]).
+    /// Ranked against, and kept inside the silhouette of, `view`
+    /// ([`FitRequest::view`]).
     pub fn in_view(self, view: &'a ViewCheck) -> Self {
         Self {
-            ranking: Ranking::View(view),
+            view: Some(view),
             ..self
         }
     }
@@ -328,7 +317,7 @@ pub fn fit<'a>(points: &[Point3<f64>], request: impl Into<FitRequest<'a>>) -> Re
     starts::fit_sets(points, &request.into())
 }
 
-/// How [`Ranking::View`] ranks `sq` as a fit of `points`: the truncated residual
+/// How a fit in a view ([`FitRequest::view`]) ranks `sq` as a fit of `points`: the truncated residual
 /// score with the table, hidden-extent and silhouette terms, in units of
 /// `inlier_distance²`, plus [`ViewCheck::violation`]. [`crate::recover`] ranks the
 /// fit of the completed view against that of the observed points with it.

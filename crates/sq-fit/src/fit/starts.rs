@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::lm::{Lin, LmOut, Problem};
 use super::model::State;
 use super::terms::{SCREEN_PROBES, SILHOUETTE_PROBES};
-use super::{Fit, FitOptions, FitRequest, FitStats, Fits, Ranking};
+use super::{Fit, FitOptions, FitRequest, FitStats, Fits};
 use crate::error::{invalid, Error, Result};
 use crate::points::principal_axes;
 use crate::superquadric::Superquadric;
@@ -186,11 +186,7 @@ fn prepare(points: &[Point3<f64>], opts: &FitOptions) -> Result<Prepared> {
 /// request's second set).
 pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Result<Fits> {
     let opts = request.options;
-    let ranking = request.ranking;
-    let view = match ranking {
-        Ranking::View(v) => Some(v),
-        Ranking::Score | Ranking::Penalty(_) => None,
-    };
+    let view = request.view;
     if !(opts.min_size > 0.0 && opts.min_size.is_finite()) {
         return Err(invalid("min_size", "must be finite and > 0"));
     }
@@ -217,14 +213,7 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
     }
     let n_starts = starts.len();
     let tau2 = opts.inlier_distance.powi(2).max(1e-300);
-    let pen = |st: &State| match ranking {
-        Ranking::Score => 0.0,
-        Ranking::View(v) => v.violation(&st.sq()),
-        Ranking::Penalty(f) => f(&st.sq()),
-    };
-    // the view's violation is a share, never negative: ranks can be pruned on the
-    // score alone (a caller's penalty may be anything)
-    let prune = !matches!(ranking, Ranking::Penalty(_));
+    let pen = |st: &State| view.map_or(0.0, |v| v.violation(&st.sq()));
     let run_screen = |s: &State| {
         let n = screen.points.len();
         let mut bufs = [Lin::with_capacity(n), Lin::with_capacity(n)];
@@ -238,7 +227,7 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
     };
     let screen_iters: usize = screened.iter().map(|s| s.1.iters).sum();
     let n_ref = opts.starts.refine.clamp(1, screened.len());
-    let screened = lowest_ranks(screened, n_ref, prune, |o| pen(&o.state));
+    let screened = lowest_ranks(screened, n_ref, |o| pen(&o.state));
     let refine = |set: &Prepared, iterations: usize| -> Result<Fit> {
         let full = Problem {
             points: &set.used,
@@ -261,7 +250,7 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
         };
         let iterations = iterations + refined.iter().map(|s| s.1.iters).sum::<usize>();
         let finite: Vec<(f64, LmOut)> = refined.into_iter().filter(|s| s.0.is_finite()).collect();
-        let best = lowest_ranks(finite, 1, prune, |o| pen(&o.state))
+        let best = lowest_ranks(finite, 1, |o| pen(&o.state))
             .into_iter()
             .find(|s| s.0.is_finite())
             .ok_or_else(|| Error::FitFailed("no start converged to a finite solution".into()))?;
@@ -278,21 +267,18 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
 }
 
 /// The `n` items of lowest rank, `score + penalty(item)`, ascending, each with its
-/// rank. With `prune` (penalties known to be ≥ 0) the penalty, which costs more
-/// than the score, is only evaluated while an item's score alone could still beat
-/// the `n`-th best rank so far: the result is the same.
+/// rank. The penalty (the view's violation, a share: never negative) costs more
+/// than the score, so it is only evaluated while an item's score alone could
+/// still beat the `n`-th best rank so far: the result is the same.
 fn lowest_ranks<T>(
     mut items: Vec<(f64, T)>,
     n: usize,
-    prune: bool,
     penalty: impl Fn(&T) -> f64,
 ) -> Vec<(f64, T)> {
-    if prune {
-        items.sort_by(|a, b| a.0.total_cmp(&b.0));
-    }
+    items.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut ranked: Vec<(f64, T)> = Vec::with_capacity(items.len());
     for (score, item) in items {
-        if prune && ranked.len() >= n {
+        if ranked.len() >= n {
             // ranked is sorted: its n-th rank is the bar
             if score > ranked[n - 1].0 {
                 break;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use crate::grasp_gen::GraspSet;
 use crate::kinematics::Contact;
 use crate::motion::Failure;
-use crate::strategy::UnknownStrategy;
+use crate::strategy::{UnknownStrategy, UnknownValidation};
 
 /// Errors of the pipeline, scene files and readers.
 #[derive(Debug, thiserror::Error)]
@@ -36,6 +36,12 @@ pub enum Error {
 impl From<UnknownStrategy> for Error {
     fn from(e: UnknownStrategy) -> Self {
         Error::Scene(SceneError::Strategy(e))
+    }
+}
+
+impl From<UnknownValidation> for Error {
+    fn from(e: UnknownValidation) -> Self {
+        Error::Scene(SceneError::Validation(e))
     }
 }
 
@@ -107,6 +113,9 @@ pub enum SceneError {
     /// An unknown strategy name.
     #[error("{0}")]
     Strategy(#[from] UnknownStrategy),
+    /// An unknown validation name.
+    #[error("{0}")]
+    Validation(#[from] UnknownValidation),
     /// The study cannot run on this set-up.
     #[error("{0}")]
     Study(StudySetupError),

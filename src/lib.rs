@@ -35,4 +35,4 @@ pub mod study;
 pub use error::{ArmFailure, Error, GoalBlocker, PlanningError, SceneError, StudySetupError};
 pub use pipeline::{Pipeline, Plan, PlanOptions};
 pub use scene::{CloudFrame, Scene};
-pub use strategy::Strategy;
+pub use strategy::{Strategy, Validation};

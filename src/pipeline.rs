@@ -7,14 +7,16 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use rayon::prelude::*;
 
 use crate::error::{ArmFailure, PlanningError};
+use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
 use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
 use crate::motion::{
-    object_geometry, plan_pick_place, try_in_rank_order, Failure, PickPlace, PickPlaceProblem,
+    clearance_of_fit, object_geometry, object_shapes, plan_pick_place, try_in_rank_order, Failure,
+    PickPlace, PickPlaceProblem,
 };
 use crate::scene::{CloudFrame, Scene};
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, Superquadric};
-use crate::strategy::Strategy;
+use crate::strategy::{Strategy, Validation};
 use crate::Error;
 
 /// Wall-clock time of each stage.
@@ -41,6 +43,39 @@ pub struct ArmOutcome {
     pub success: Option<(usize, PickPlace)>,
     /// Why each grasp tried before the success (or all, if none) failed.
     pub failures: Vec<Failure>,
+    /// Horizontal distance from the arm's shoulder (its first joint) to the
+    /// object's start plus that to its goal (m): how far the arm has to go.
+    pub shoulder_distance: f64,
+}
+
+impl ArmOutcome {
+    /// The grasp that planned.
+    pub fn grasp(&self) -> Option<&RankedGrasp> {
+        self.success.as_ref().map(|(r, _)| &self.grasps.grasps[*r])
+    }
+}
+
+/// How much lower the m_g at the goal of the nearer arm's plan may be than the
+/// best arm's, as a fraction of the best, for the nearer arm to be kept.
+pub const ARM_MG_MARGIN: f64 = 0.3;
+
+/// The arm a careful operator would pick among those that planned: of the arms
+/// whose grasp's m_g at the goal is within [`ARM_MG_MARGIN`] of the best one's,
+/// the one whose shoulder is nearest the object's start and goal
+/// ([`ArmOutcome::shoulder_distance`]: the shorter, same-side motion), ties to
+/// the higher m_g. Comfort at the goal stays the criterion; it only gives way
+/// to an arm that need not reach across the body when the two are close.
+pub fn choose_arm(arms: &[ArmOutcome]) -> Option<usize> {
+    let best = arms
+        .iter()
+        .filter_map(|a| a.grasp().map(|g| g.m_g_goal))
+        .fold(f64::NEG_INFINITY, f64::max);
+    arms.iter()
+        .enumerate()
+        .filter_map(|(i, a)| a.grasp().map(|g| (i, g.m_g_goal, a.shoulder_distance)))
+        .filter(|(_, m, _)| *m >= (1.0 - ARM_MG_MARGIN) * best)
+        .min_by(|a, b| a.2.total_cmp(&b.2).then(b.1.total_cmp(&a.1)))
+        .map(|(i, _, _)| i)
 }
 
 /// The recovered object: what the fit found in the cloud, where it is to go, and
@@ -57,6 +92,8 @@ pub struct FittedObject {
     pub goal: Isometry3<f64>,
     /// The object's collision geometry (its superquadric's hull) in the object frame.
     pub geometry: Geometry,
+    /// The clearance the planner keeps to it (m, [`clearance_of_fit`]).
+    pub clearance: f64,
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
     /// Clutter obstacles found on the table (convex hull points).
@@ -70,8 +107,10 @@ pub struct Plan {
     pub object: FittedObject,
     /// Every arm's outcome.
     pub arms: Vec<ArmOutcome>,
-    /// Index into `arms` of the arm whose plan is kept.
+    /// Index into `arms` of the arm whose plan is kept ([`choose_arm`]).
     pub chosen: usize,
+    /// The checks the grasps passed.
+    pub validation: Validation,
     /// Timings.
     pub timings: Timings,
 }
@@ -103,6 +142,8 @@ pub struct Grasps {
     pub arms: Vec<(String, GraspSet)>,
     /// The arms' collision worlds with the clutter, as the grasps were checked in.
     worlds: Vec<CollisionWorld>,
+    /// The arms' tasks (hand, clearance geometry, links, moves' options).
+    tasks: Vec<Task>,
     /// Time of the fit (preprocessing, completion, fit).
     pub fit_time: Duration,
     /// Time of grasp generation, validation and ranking (all arms).
@@ -116,6 +157,8 @@ pub struct PlanOptions {
     pub strategy: Strategy,
     /// Seed of the sampler, the planner and the random ranking.
     pub seed: u64,
+    /// The checks a grasp passes before ranking.
+    pub validation: Validation,
 }
 
 /// A scene made ready to plan in: its collision world per arm.
@@ -165,6 +208,7 @@ impl Pipeline {
         PlanOptions {
             strategy: o.strategy,
             seed: o.seed,
+            validation: o.validation,
         }
     }
 
@@ -242,12 +286,24 @@ impl Pipeline {
         let t1 = Instant::now();
         let hand = &self.scene.hand;
         let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())?;
-        let eopts = spec
-            .options
-            .eval_options(po.strategy.ranking(po.seed), po.seed);
+        let clearance = clearance_of_fit(rec.fit.stats.residual);
+        let shapes = object_shapes(&local, clearance)?;
+        let tasks: Vec<Task> = self
+            .scene
+            .arms
+            .iter()
+            .map(|a| self.scene.task(a, shapes.clone(), po.seed))
+            .collect();
         let sets: Vec<GraspSet> = worlds
             .iter()
-            .map(|w| {
+            .zip(&tasks)
+            .map(|(w, task)| {
+                let eopts = spec.options.eval_options(
+                    po.strategy.ranking(po.seed),
+                    po.seed,
+                    po.validation,
+                    task,
+                );
                 grasp_gen::evaluate(
                     &candidates,
                     hand,
@@ -270,6 +326,7 @@ impl Pipeline {
                 start: object_start,
                 goal: object_goal,
                 geometry,
+                clearance,
                 cloud: world_points
                     .into_iter()
                     .filter(|p| p.coords.iter().all(|c| c.is_finite()))
@@ -284,6 +341,7 @@ impl Pipeline {
                 .zip(sets)
                 .collect(),
             worlds,
+            tasks,
             fit_time,
             grasp_time,
         })
@@ -302,25 +360,26 @@ impl Pipeline {
             object,
             arms: sets,
             worlds,
+            tasks,
             fit_time,
             grasp_time,
         } = g;
-        let (sq, geometry) = (&object.superquadric, &object.geometry);
+        let sq = &object.superquadric;
         let t2 = Instant::now();
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
             .enumerate()
             .map(|(k, (_, set))| {
                 let arm = &self.scene.arms[k];
-                let mopts =
-                    self.scene
-                        .motion_options(arm, po.seed, spec.options.planner_iterations);
+                let mopts = self
+                    .scene
+                    .motion_options(po.seed, spec.options.planner_iterations);
                 let attempt =
                     try_in_rank_order(&set.grasps, spec.options.max_grasps_tried, |_, g| {
                         plan_pick_place(
                             &PickPlaceProblem::for_grasp(
                                 &worlds[k],
-                                geometry,
+                                &tasks[k],
                                 object.start,
                                 object.goal,
                                 g,
@@ -329,27 +388,24 @@ impl Pipeline {
                             &mopts,
                         )
                     });
+                let shoulder = arm
+                    .model
+                    .joints
+                    .first()
+                    .map_or(nalgebra::Vector3::zeros(), |j| j.origin.p);
+                let flat = |t: &nalgebra::Translation3<f64>| (t.vector - shoulder).xy().norm();
                 ArmOutcome {
                     arm: arm.name.clone(),
                     grasps: set,
                     success: attempt.success,
                     failures: attempt.failures,
+                    shoulder_distance: flat(&object.start.translation)
+                        + flat(&object.goal.translation),
                 }
             })
             .collect();
         let plan_time = t2.elapsed();
-        // Keep the arm whose successful grasp has the higher m_g at the goal.
-        let chosen = arms
-            .iter()
-            .enumerate()
-            .filter_map(|(i, a)| {
-                a.success
-                    .as_ref()
-                    .map(|(r, _)| (i, a.grasps.grasps[*r].m_g_goal))
-            })
-            .max_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(i, _)| i);
-        let Some(chosen) = chosen else {
+        let Some(chosen) = choose_arm(&arms) else {
             return Err(PlanningError::NoGrasp {
                 scale: sq.scale.into(),
                 epsilon: sq.epsilon,
@@ -364,6 +420,7 @@ impl Pipeline {
             object,
             arms,
             chosen,
+            validation: po.validation,
             timings: Timings {
                 fit: fit_time,
                 grasps: grasp_time,

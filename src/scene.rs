@@ -15,7 +15,7 @@ use crate::grasp_gen::Hand;
 use crate::kinematics::{
     CollisionOptions, CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
 };
-use crate::strategy::Strategy;
+use crate::strategy::{Strategy, Validation};
 use crate::Error;
 
 /// How far the object at its goal may sink into the table (m) before
@@ -60,6 +60,11 @@ pub struct ArmSpec {
     /// Links the object may touch; default: links named `*hand*` or `*finger*` carried by the last joint.
     #[serde(default)]
     pub touch_links: Option<Vec<String>>,
+    /// The robot's finger links, which the planner replaces by the hand's finger
+    /// boxes at the opening of each move; default: links named `*finger*`
+    /// carried by the last joint.
+    #[serde(default)]
+    pub finger_links: Option<Vec<String>>,
 }
 
 /// The robot.
@@ -201,6 +206,9 @@ pub struct OptionsSpec {
     pub mirror: bool,
     /// Ranking strategy: mg-goal, mg-start, mg-mean, random, generated.
     pub strategy: Strategy,
+    /// Checks before ranking: `full` (the default: the paper's and the task's
+    /// straight moves at both ends) or `paper` (Algorithms 1 and 2 only).
+    pub validation: Validation,
     /// Spacing of the grasp samples on the superquadric (m).
     pub grasp_spacing: f64,
     /// Tilted grasps at ±this angle about the closing axis (deg); 0 = none.
@@ -225,6 +233,7 @@ impl Default for OptionsSpec {
             seed: 0,
             mirror: true,
             strategy: Strategy::MgGoal,
+            validation: Validation::Full,
             grasp_spacing: 0.02,
             tilt_deg: 30.0,
             ik_solutions: 24,
@@ -275,6 +284,8 @@ pub struct Arm {
     pub home: Vec<f64>,
     /// Links the object may touch.
     pub touch_links: Vec<String>,
+    /// The robot's finger links (replaced by the hand's finger boxes in the moves).
+    pub finger_links: Vec<String>,
 }
 
 /// A loaded, checked scene.
@@ -406,22 +417,29 @@ impl Scene {
             if !model.within_limits(&a.home, 1e-9) {
                 return Err(SceneError::HomeOutsideLimits(a.name.clone()).into());
             }
-            let touch_links = a.touch_links.clone().unwrap_or_else(|| {
-                let last = model.dof();
+            let last = model.dof();
+            let carried = |keep: &dyn Fn(&str) -> bool| -> Vec<String> {
                 model
                     .links
                     .iter()
-                    .filter(|l| {
-                        l.frame == last && (l.name.contains("hand") || l.name.contains("finger"))
-                    })
+                    .filter(|l| l.frame == last && keep(&l.name))
                     .map(|l| l.name.clone())
                     .collect()
-            });
+            };
+            let touch_links = a
+                .touch_links
+                .clone()
+                .unwrap_or_else(|| carried(&|n: &str| n.contains("hand") || n.contains("finger")));
+            let finger_links = a
+                .finger_links
+                .clone()
+                .unwrap_or_else(|| carried(&|n: &str| n.contains("finger")));
             arms.push(Arm {
                 name: a.name.clone(),
                 model: Arc::new(model),
                 home: a.home.clone(),
                 touch_links,
+                finger_links,
             });
         }
         let hands = [

@@ -1,10 +1,13 @@
 //! The one conversion from a scene's options to each stage's own options, so
 //! the pipeline and the study configure the stages the same way.
 
-use crate::grasp_gen::{self, EvalOptions, GenerateOptions};
+use crate::grasp_gen::moves::{MoveOptions, Task};
+use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions};
+use crate::kinematics::Geometry;
 use crate::motion::MotionOptions;
 use crate::scene::{Arm, OptionsSpec, Scene};
 use crate::sq_fit::{cloud::Selector, RecoverOptions};
+use crate::strategy::Validation;
 
 impl OptionsSpec {
     /// Superquadric recovery, picking the cluster `select` says.
@@ -25,23 +28,43 @@ impl OptionsSpec {
         }
     }
 
-    /// Grasp validation and ranking by `ranking`, the IK sampler seeded by `seed`.
-    pub fn eval_options(&self, ranking: grasp_gen::Strategy, seed: u64) -> EvalOptions {
+    /// Grasp validation by `validation` (the straight moves of `task` for
+    /// [`Validation::Full`]) and ranking by `ranking`, the IK sampler seeded by `seed`.
+    pub fn eval_options(
+        &self,
+        ranking: grasp_gen::Strategy,
+        seed: u64,
+        validation: Validation,
+        task: &Task,
+    ) -> EvalOptions {
         let mut eopts = EvalOptions {
             strategy: ranking,
             seed,
+            checks: match validation {
+                Validation::Paper => Checks::Paper,
+                Validation::Full => Checks::Full(Box::new(task.clone())),
+            },
             ..EvalOptions::default()
         };
         eopts.sampler.solutions = self.ik_solutions.max(1);
         eopts
     }
+
+    /// The straight moves' options, the fresh pre-grasp samples seeded by `seed`.
+    pub fn move_options(&self, seed: u64) -> MoveOptions {
+        MoveOptions {
+            pregrasp: self.pregrasp,
+            lift: self.lift,
+            seed,
+            ..MoveOptions::default()
+        }
+    }
 }
 
 impl Scene {
-    /// Reach and transport of `arm`, its searches seeded by `seed` and given
+    /// The searches of a pick-and-place, seeded by `seed` and given
     /// `max_iterations` each.
-    pub fn motion_options(&self, arm: &Arm, seed: u64, max_iterations: usize) -> MotionOptions {
-        let o = &self.spec.options;
+    pub fn motion_options(&self, seed: u64, max_iterations: usize) -> MotionOptions {
         let defaults = MotionOptions::default();
         MotionOptions {
             planner: birrt::PlannerOptions {
@@ -49,11 +72,21 @@ impl Scene {
                 max_iterations,
                 ..defaults.planner
             },
-            pregrasp: o.pregrasp,
-            lift: o.lift,
+        }
+    }
+
+    /// What `arm`'s validation and planner know of the task: the hand, the
+    /// object's shapes `(surface, keep_off)` ([`crate::motion::object_shapes`]),
+    /// the links that may touch it, the straight moves' options
+    /// (their samples seeded by `seed`).
+    pub fn task(&self, arm: &Arm, (surface, object): (Geometry, Geometry), seed: u64) -> Task {
+        Task {
+            hand: self.hand.clone(),
+            object,
+            surface,
             touch_links: arm.touch_links.clone(),
-            table: self.spec.table.as_ref().map(|t| t.name.clone()),
-            ..defaults
+            finger_links: arm.finger_links.clone(),
+            moves: self.spec.options.move_options(seed),
         }
     }
 }

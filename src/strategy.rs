@@ -1,5 +1,6 @@
-//! The ranking strategies as users name them: one enum that the scene file, the
-//! CLI, Python and the study all read and print, so the names live in one place.
+//! The ranking strategies and the validations as users name them: one enum
+//! each that the scene file, the CLI, Python and the study all read and print,
+//! so the names live in one place.
 
 use std::fmt;
 use std::str::FromStr;
@@ -116,6 +117,66 @@ impl FromStr for Strategy {
     }
 }
 
+/// Which checks a grasp passes before it is ranked. Spelled `full` and `paper`.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
+#[serde(rename_all = "kebab-case", try_from = "String")]
+pub enum Validation {
+    /// The paper's Algorithms 1 and 2 and the task's straight moves at both
+    /// ends (pre-grasp, approach and lift at the start; lowering, release and
+    /// retreat at the goal), with the hand open or closed as it moves: a kept
+    /// grasp is one whose only open question is the reach and transport search.
+    #[default]
+    Full,
+    /// The paper's Algorithms 1 and 2 only: a collision-free IK solution of the
+    /// grasp at the goal and at the start.
+    Paper,
+}
+
+impl Validation {
+    /// Both, the default first.
+    pub const ALL: [Validation; 2] = [Validation::Full, Validation::Paper];
+
+    /// The name users write.
+    pub fn name(self) -> &'static str {
+        match self {
+            Validation::Full => "full",
+            Validation::Paper => "paper",
+        }
+    }
+}
+
+impl fmt::Display for Validation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown validation name.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown validation `{0}` (full, paper)")]
+pub struct UnknownValidation(pub String);
+
+impl TryFrom<String> for Validation {
+    type Error = UnknownValidation;
+
+    fn try_from(s: String) -> Result<Self, Self::Error> {
+        s.parse()
+    }
+}
+
+impl FromStr for Validation {
+    type Err = UnknownValidation;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| UnknownValidation(s.to_string()))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -134,5 +195,13 @@ mod tests {
             e.to_string(),
             "unknown strategy `mg_goal` (mg-goal, mg-start, mg-mean, random, generated)"
         );
+        for v in Validation::ALL {
+            assert_eq!(v.name().parse::<Validation>(), Ok(v));
+            let json = serde_json::to_string(&v).unwrap();
+            assert_eq!(serde_json::from_str::<Validation>(&json).unwrap(), v);
+        }
+        assert_eq!(Validation::default(), Validation::Full);
+        let e = "strict".parse::<Validation>().unwrap_err();
+        assert_eq!(e.to_string(), "unknown validation `strict` (full, paper)");
     }
 }

@@ -37,14 +37,16 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
 use crate::error::StudySetupError;
+use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, Hand, RankedGrasp};
-use crate::kinematics::{pose_seed, CollisionWorld, Geometry, Obstacle};
+use crate::kinematics::{pose_seed, CollisionWorld, Obstacle};
 use crate::motion::{
-    object_geometry, plan_pick_place, try_in_rank_order, MotionError, PickPlace, PickPlaceProblem,
+    object_shapes, plan_pick_place, try_in_rank_order, MotionError, PickPlace, PickPlaceProblem,
+    MIN_CLEARANCE,
 };
 use crate::scene::Scene;
 use crate::sq_fit::Superquadric;
-use crate::strategy::Strategy;
+use crate::strategy::{Strategy, Validation};
 use crate::Error;
 
 /// A household object as a superquadric standing upright on the table.
@@ -158,6 +160,12 @@ pub struct StudyOptions {
     pub feasibility_grasps: usize,
     /// IK-BiRRT iterations per phase.
     pub planner_iterations: usize,
+    /// The checks a grasp passes before it is ranked.
+    pub validation: Validation,
+    /// With [`Validation::Full`]: also evaluate with [`Validation::Paper`] and plan,
+    /// with the first run's seed, every grasp either keeps, to count how well
+    /// the full validation predicts the planner ([`Audit`]).
+    pub audit: bool,
 }
 
 impl Default for StudyOptions {
@@ -173,6 +181,8 @@ impl Default for StudyOptions {
             max_grasps_tried: 20,
             feasibility_grasps: 60,
             planner_iterations: 3000,
+            validation: Validation::Full,
+            audit: false,
         }
     }
 }
@@ -272,6 +282,31 @@ pub struct ScenarioOutcome {
     pub trials: Vec<Trial>,
     /// Generation + evaluation time (ms).
     pub eval_ms: f64,
+    /// How the full validation's verdicts compare with the planner's ([`StudyOptions::audit`]).
+    pub audit: Option<Audit>,
+}
+
+/// The full validation against the planner on one scenario: every grasp the
+/// paper's validation keeps is planned with the first run's seed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Audit {
+    /// Grasps the paper's validation keeps.
+    pub paper_kept: usize,
+    /// Of those, kept by the full validation too.
+    pub full_kept: usize,
+    /// Kept by the full validation, but the planner failed (false positives).
+    pub kept_failed: usize,
+    /// Rejected by the full validation, but the planner planned (false negatives).
+    pub rejected_planned: usize,
+}
+
+impl std::ops::AddAssign for Audit {
+    fn add_assign(&mut self, o: Self) {
+        self.paper_kept += o.paper_kept;
+        self.full_kept += o.full_kept;
+        self.kept_failed += o.kept_failed;
+        self.rejected_planned += o.rejected_planned;
+    }
 }
 
 /// The study: the scene's robot and table, the hand, one collision world per arm.
@@ -280,9 +315,9 @@ pub struct Study {
     scene: Scene,
     arms: Vec<usize>,
     worlds: Vec<CollisionWorld>,
-    /// Each object's collision geometry, built once: every plan of every
-    /// scenario checks the same hull.
-    geometries: Vec<Geometry>,
+    /// Each object's task per arm (`tasks[object][arm]`), built once: every
+    /// plan of every scenario checks the same hull.
+    tasks: Vec<Vec<Task>>,
     options: StudyOptions,
 }
 
@@ -325,16 +360,23 @@ impl Study {
         }
         let all = scene.arm_worlds()?;
         let worlds = arms.iter().map(|&k| all[k].clone()).collect();
-        let geometries = options
+        // Known objects: no fit error, the smallest clearance.
+        let tasks = options
             .objects
             .iter()
-            .map(|o| Ok(object_geometry(&o.superquadric()?)))
+            .map(|o| {
+                let shapes = object_shapes(&o.superquadric()?, MIN_CLEARANCE)?;
+                Ok(arms
+                    .iter()
+                    .map(|&k| scene.task(&scene.arms[k], shapes.clone(), options.seed))
+                    .collect())
+            })
             .collect::<Result<_, Error>>()?;
         Ok(Self {
             scene,
             arms,
             worlds,
-            geometries,
+            tasks,
             options,
         })
     }
@@ -439,13 +481,32 @@ impl Study {
         object_start: &Isometry3<f64>,
         object_goal: &Isometry3<f64>,
     ) -> Result<Vec<ArmGrasp>, Error> {
+        self.evaluate_with(object, object_start, object_goal, self.options.validation)
+    }
+
+    /// As [`Study::evaluate`], with the given validation.
+    ///
+    /// # Errors
+    /// As [`Study::evaluate`].
+    pub fn evaluate_with(
+        &self,
+        object: usize,
+        object_start: &Isometry3<f64>,
+        object_goal: &Isometry3<f64>,
+        validation: Validation,
+    ) -> Result<Vec<ArmGrasp>, Error> {
         let sq = self.options.objects[object].superquadric()?;
         let so = &self.scene.spec.options;
         let hand = &self.scene.hand;
         let candidates = grasp_gen::generate(hand, &sq, &so.generate_options())?;
-        let eopts = so.eval_options(grasp_gen::Strategy::Generated, self.options.seed);
         let mut out = Vec::new();
         for (a, w) in self.worlds.iter().enumerate() {
+            let eopts = so.eval_options(
+                grasp_gen::Strategy::Generated,
+                self.options.seed,
+                validation,
+                &self.tasks[object][a],
+            );
             let set = grasp_gen::evaluate(
                 &candidates,
                 hand,
@@ -506,11 +567,11 @@ impl Study {
         let arm = &self.scene.arms[self.arms[g.arm]];
         let mopts = self
             .scene
-            .motion_options(arm, seed, self.options.planner_iterations);
+            .motion_options(seed, self.options.planner_iterations);
         plan_pick_place(
             &PickPlaceProblem::for_grasp(
                 &self.worlds[g.arm],
-                &self.geometries[object],
+                &self.tasks[object][g.arm],
                 *object_start,
                 *object_goal,
                 &g.grasp,
@@ -623,6 +684,42 @@ impl Study {
             feasibility_tried = search.tried();
             feasible = search.success.is_some();
         }
+        let audit = if o.audit && o.validation == Validation::Full {
+            let paper = self.evaluate_with(
+                sc.object,
+                &sc.object_start,
+                &sc.object_goal,
+                Validation::Paper,
+            )?;
+            let kept: std::collections::BTreeSet<(usize, usize)> =
+                grasps.iter().map(|g| (g.arm, g.grasp.index)).collect();
+            let mut a = Audit {
+                paper_kept: paper.len(),
+                ..Audit::default()
+            };
+            a.full_kept = grasps.len();
+            for p in 0..grasps.len() {
+                a.kept_failed += usize::from(plan_memo(p, 0).is_err());
+            }
+            for g in paper
+                .iter()
+                .filter(|g| !kept.contains(&(g.arm, g.grasp.index)))
+            {
+                let planned = self
+                    .plan(
+                        sc.object,
+                        &sc.object_start,
+                        &sc.object_goal,
+                        g,
+                        self.planner_seed(sc.index, 0),
+                    )
+                    .is_ok();
+                a.rejected_planned += usize::from(planned);
+            }
+            Some(a)
+        } else {
+            None
+        };
         Ok(ScenarioOutcome {
             scenario: sc.clone(),
             kept,
@@ -630,6 +727,7 @@ impl Study {
             feasibility_tried,
             trials,
             eval_ms,
+            audit,
         })
     }
 

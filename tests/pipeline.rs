@@ -405,16 +405,14 @@ fn cli_grasps_lists_each_arms_ranked_grasps_consistently_with_plan() {
             assert!(m.windows(2).all(|w| w[0] >= w[1]), "{strategy}: {m:?}");
             // every candidate is kept or rejected for exactly one reason
             let r = &a["rejected"];
-            let rejected: u64 = [
-                "aperture",
-                "hand_collision_goal",
-                "hand_collision_start",
-                "no_ik_goal",
-                "no_ik_start",
-            ]
-            .iter()
-            .map(|k| r[*k].as_u64().unwrap())
-            .sum();
+            let arm_reasons = goalgrasp::grasp_gen::Reason::ALL
+                .into_iter()
+                .filter(|k| !k.is_aperture())
+                .map(|k| k.key());
+            let rejected: u64 = std::iter::once("aperture")
+                .chain(arm_reasons)
+                .map(|k| r[k].as_u64().unwrap())
+                .sum();
             assert_eq!(rejected + g.len() as u64, a["candidates"].as_u64().unwrap());
         }
     }

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 
 use goalgrasp::assets;
 use goalgrasp::pipeline::{rejection_counts, PlanOptions};
-use goalgrasp::Strategy;
+use goalgrasp::{Strategy, Validation};
 
 use crate::arrays::{self, NonFinite};
 use crate::errors::{guard, or_raise_pipeline, Kind};
@@ -131,13 +131,15 @@ impl Pipeline {
     }
 
     /// Runs the whole method on a cloud (N, 3) in the scene's cloud frame.
-    #[pyo3(signature = (points, *, strategy=None, seed=None))]
+    /// ``validation`` is ``"full"`` (the scene's default) or ``"paper"``.
+    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None))]
     fn plan(
         &self,
         py: Python<'_>,
         points: &Bound<'_, PyAny>,
         strategy: Option<String>,
         seed: Option<u64>,
+        validation: Option<String>,
     ) -> PyResult<Plan> {
         guard(|| {
             let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
@@ -147,7 +149,15 @@ impl Pipeline {
                 Some(name) => or_raise_pipeline(name.parse::<Strategy>().map_err(Into::into))?,
                 None => defaults.strategy,
             };
-            let po = PlanOptions { strategy, seed };
+            let validation = match validation {
+                Some(name) => or_raise_pipeline(name.parse::<Validation>().map_err(Into::into))?,
+                None => defaults.validation,
+            };
+            let po = PlanOptions {
+                strategy,
+                seed,
+                validation,
+            };
             let inner = or_raise_pipeline(py.detach(|| self.inner.plan_with(&pts, &po)))?;
             Ok(Plan { inner })
         })
@@ -268,6 +278,25 @@ impl Plan {
         guard(|| path_array(py, &self.paths()?.transport))
     }
 
+    /// Goal → back along the tool's −z with the hand open, (R, dof).
+    #[getter]
+    fn retreat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| path_array(py, &self.paths()?.retreat))
+    }
+
+    /// The fingers' opening on the reach and the retreat (m); they close to
+    /// :attr:`width` on the object for the transport.
+    #[getter]
+    fn opening(&self) -> PyResult<f64> {
+        guard(|| Ok(self.paths()?.opening))
+    }
+
+    /// The checks the grasps passed: ``"full"`` or ``"paper"``.
+    #[getter]
+    fn validation(&self) -> &'static str {
+        self.inner.validation.name()
+    }
+
     /// Path steps of both phases (the paper's measure).
     #[getter]
     fn steps(&self) -> PyResult<usize> {
@@ -294,7 +323,8 @@ impl Plan {
 
     /// Candidates rejected, by the first check they failed: ``aperture`` (the
     /// sum of the hand's closing reasons ``too_wide``, ``too_narrow``,
-    /// ``no_contact``, ``slip``, ``palm``, which follow), then the arm's.
+    /// ``no_contact``, ``slip``, ``palm``, which follow), then the arm's, then
+    /// the straight moves' of the full validation.
     #[getter]
     fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
@@ -338,6 +368,9 @@ impl Plan {
                     d.set_item("arm", &a.arm)?;
                     d.set_item("kept", a.grasps.len())?;
                     d.set_item("success_rank", a.success.as_ref().map(|(r, _)| *r))?;
+                    d.set_item("m_g_goal", a.grasp().map(|g| g.m_g_goal))?;
+                    d.set_item("m_g_start", a.grasp().map(|g| g.m_g_start))?;
+                    d.set_item("shoulder_distance", a.shoulder_distance)?;
                     let failures: Vec<String> =
                         a.failures.iter().map(ToString::to_string).collect();
                     d.set_item("failures", failures)?;

@@ -56,7 +56,16 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     assert plan.kept <= plan.candidates and plan.candidates > 0
     # every reason is reported (slip once went missing), the hand's closing summed in aperture
     closing = ["too_wide", "too_narrow", "no_contact", "slip", "palm"]
-    arm = ["hand_collision_goal", "hand_collision_start", "no_ik_goal", "no_ik_start"]
+    arm = [
+        "hand_collision_goal",
+        "hand_collision_start",
+        "no_ik_goal",
+        "no_ik_start",
+        "no_approach_start",
+        "no_lift_start",
+        "no_lowering_goal",
+        "no_retreat_goal",
+    ]
     assert list(plan.rejected) == ["aperture", *closing, *arm]
     assert plan.rejected["aperture"] == sum(plan.rejected[k] for k in closing)
     assert plan.kept + plan.rejected["aperture"] + sum(plan.rejected[k] for k in arm) == plan.candidates
@@ -64,6 +73,15 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     assert plan.timings["total"] >= plan.timings["fit"]
     outcomes = {a["arm"]: a for a in plan.arms}
     assert outcomes[plan.arm]["success_rank"] == plan.grasp_rank
+    # the object is on the right of the table: the right arm, nearer, takes it
+    assert plan.arm == "right"
+    assert outcomes["right"]["shoulder_distance"] < outcomes["left"]["shoulder_distance"]
+    assert plan.validation == "full"
+    # the hand opens beyond the grasp's width, leaves the object at the goal and backs off
+    assert plan.width < plan.opening <= 0.08
+    np.testing.assert_allclose(plan.retreat[0], transport[-1], atol=1e-12)
+    back = np.linalg.inv(robot.fk(plan.retreat[0])) @ robot.fk(plan.retreat[-1])
+    np.testing.assert_allclose(back[:3, 3], [0, 0, -0.06], atol=1e-3)
     assert "Plan(arm=" in repr(plan)
 
 
@@ -142,6 +160,18 @@ def test_bad_plan_input() -> None:
     with pytest.raises(goalgrasp.SceneError, match="unknown strategy"):
         # the stubs type `strategy` as the accepted names, so mypy flags this on purpose
         pipe.plan(goalgrasp.demo_cloud(), strategy="best")  # type: ignore[arg-type]
+    with pytest.raises(goalgrasp.SceneError, match=r"unknown validation `strict` \(full, paper\)"):
+        pipe.plan(goalgrasp.demo_cloud(), validation="strict")  # type: ignore[arg-type]
+
+
+def test_paper_validation_keeps_at_least_what_full_keeps() -> None:
+    pipe = goalgrasp.Pipeline(goalgrasp.Scene.demo())
+    cloud = goalgrasp.demo_cloud()
+    full, paper = pipe.plan(cloud), pipe.plan(cloud, validation="paper")
+    assert (full.validation, paper.validation) == ("full", "paper")
+    moves = ["no_approach_start", "no_lift_start", "no_lowering_goal", "no_retreat_goal"]
+    assert all(paper.rejected[k] == 0 for k in moves)
+    assert paper.kept == full.kept + sum(full.rejected[k] for k in moves)
 
 
 def test_table_only_cloud_raises_fit_error() -> None:

@@ -1,59 +1,36 @@
 //! Reach and transport for one grasp: the IK-BiRRT of [`birrt`] on the collision
-//! world of [`kinematics`], with a pre-grasp approach, a lift and a lowering.
+//! world of [`kinematics`], with a straight approach, lift, lowering and
+//! retreat ([`grasp_gen::moves`]).
 //!
 //! [`plan_pick_place`] runs the phases in the order that fails cheapest first:
-//! the approach roots ([`phases::approach_roots`]), the lift from each root and
-//! the lowering at the goal ([`phases::Vertical`]) are straight moves checked
-//! before any search; only then do the reach and the transport searches run.
+//! the straight moves at the start ([`moves::pick`]: pre-grasp, approach, lift)
+//! and at the goal ([`moves::place`]: lowering, release, retreat) before any
+//! search; only then do the reach and the transport searches run. They are the
+//! moves [`grasp_gen::Checks::Full`] checks on every candidate before ranking,
+//! so a grasp kept by it fails here only in a search.
 //! [`try_in_rank_order`] tries grasps until one plans; the pipeline and the
 //! study both call it.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use nalgebra::{Isometry3, Translation3, Vector3};
+use nalgebra::Isometry3;
 
 use crate::birrt::{self, Goal, PlannerOptions, Space};
+use crate::grasp_gen::moves::{self, MoveError, MoveScratch, Task, TaskWorlds};
 use crate::grasp_gen::RankedGrasp;
-use crate::kinematics::{self, CollisionWorld, Geometry, IkOptions, Obstacle, SamplerOptions};
+use crate::kinematics::{hull_deficit, CollisionWorld, Geometry};
 use crate::sq_fit::Superquadric;
 
 mod order;
-pub mod phases;
 
 pub use order::{try_in_rank_order, Attempt, Failure};
 
-/// Options of [`plan_pick_place`]: the task's lengths, the search, and the
-/// budgets of the straight-move checks.
+/// Options of [`plan_pick_place`]: the searches (the straight moves' options are
+/// the task's, [`Task::moves`], shared with the validation).
 #[derive(Clone, Debug)]
 pub struct MotionOptions {
     /// The IK-BiRRT's options (seed, budget, step, resolution).
     pub planner: PlannerOptions,
-    /// Pre-grasp retreat along the tool's −z from the grasp (m); 0 plans straight to the grasp.
-    pub pregrasp: f64,
-    /// Lift of the object above its start, and above its goal before lowering (m).
-    pub lift: f64,
-    /// Links of the arm the object may touch (the hand and fingers).
-    pub touch_links: Vec<String>,
-    /// Name of the table obstacle the object may touch at the ends of the transport.
-    pub table: Option<String>,
-    /// Most roots each search end gets (approach roots, configurations above
-    /// the goal): enough branches of the self-motion for the search to choose
-    /// from, few enough that the checks stay cheap.
-    pub max_roots: usize,
-    /// The fresh IK sample of the pre-grasp pose, drawn only when no grasp IK
-    /// solution leads to a free pre-grasp.
-    pub pregrasp_sampler: SamplerOptions,
-    /// The warm-started IK that follows a straight move from a known
-    /// configuration (pre-grasp, lift, above the goal). Its first start is the
-    /// nearby configuration, so the stall cut is off.
-    pub warm_ik: IkOptions,
-    /// Largest change of any joint a warm IK may make (rad): a larger one is a
-    /// jump to another branch, which the straight move would not follow.
-    pub warm_ik_window: f64,
-    /// The shorter retreat tried when no root is found at [`Self::pregrasp`],
-    /// as a fraction of it.
-    pub pregrasp_fallback: f64,
 }
 
 impl Default for MotionOptions {
@@ -63,24 +40,6 @@ impl Default for MotionOptions {
                 max_iterations: 3000,
                 ..PlannerOptions::default()
             },
-            pregrasp: 0.06,
-            lift: 0.05,
-            touch_links: Vec::new(),
-            table: Some("table".into()),
-            max_roots: 16,
-            pregrasp_sampler: SamplerOptions {
-                solutions: 24,
-                branch_seeds: 3,
-                ..SamplerOptions::default()
-            },
-            warm_ik: IkOptions {
-                max_iterations: 200,
-                iterations_per_start: 100,
-                stall_window: 0,
-                ..IkOptions::default()
-            },
-            warm_ik_window: 1.0,
-            pregrasp_fallback: 0.5,
         }
     }
 }
@@ -88,13 +47,20 @@ impl Default for MotionOptions {
 /// A planned pick-and-place for one grasp.
 #[derive(Clone, Debug)]
 pub struct PickPlace {
-    /// Home → pre-grasp (planned) → grasp (straight approach).
+    /// Home → pre-grasp (planned) → grasp (straight approach), the fingers open.
     pub reach: Vec<Vec<f64>>,
-    /// Grasp → lift (straight) → above the goal (planned) → goal (straight lowering).
+    /// Grasp → lift (straight) → above the goal (planned) → goal (straight
+    /// lowering), the fingers closed on the object.
     pub transport: Vec<Vec<f64>>,
-    /// Path steps of both phases (the paper's measure).
+    /// Goal → back along the tool's −z (straight), the fingers open, the object left.
+    pub retreat: Vec<Vec<f64>>,
+    /// Opening of the fingers on the reach and the retreat (m).
+    pub opening: f64,
+    /// Their opening while carrying: the grasp's width (m).
+    pub width: f64,
+    /// Path steps of reach and transport (the paper's measure).
     pub steps: usize,
-    /// Joint-space length of both phases (rad).
+    /// Joint-space length of reach and transport (rad).
     pub length: f64,
     /// Planning time.
     pub time: Duration,
@@ -104,86 +70,123 @@ pub struct PickPlace {
 #[derive(Clone, Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum MotionError {
-    /// No collision-free pre-grasp / grasp configuration with a free approach.
-    #[error("no collision-free approach to the grasp at the start ({solutions} IK solutions: {no_ik} without a pre-grasp IK, {pre_blocked} pre-grasps in collision{}, {approach_blocked} approaches blocked{})", first(.pre_contact), first(.approach_contact))]
-    NoApproach {
-        /// Grasp IK solutions tried.
-        solutions: usize,
-        /// Without an IK solution of the pre-grasp near them.
-        no_ik: usize,
-        /// Whose pre-grasp configuration is in collision.
-        pre_blocked: usize,
-        /// The first contact at a pre-grasp.
-        pre_contact: Option<String>,
-        /// Whose straight approach is blocked.
-        approach_blocked: usize,
-        /// The first blocked approach's reason.
-        approach_contact: Option<String>,
-    },
-    /// No grasp configuration with a free straight lift of the object.
-    #[error("cannot lift the object from its start ({roots} grasp configurations: {} without a lift IK, {} lifted poses in collision{}, {} lifts blocked on the way)", .misses.no_ik, .misses.blocked, first(&.misses.contact), .misses.path_blocked)]
-    NoLift {
-        /// Grasp configurations (approach roots) tried.
-        roots: usize,
-        /// Why each missed: no IK of the lifted pose near it, the lifted
-        /// configuration in collision, the straight lift blocked on the way.
-        misses: Misses,
-    },
-    /// No collision-free configuration above the goal with a free lowering.
-    #[error("no collision-free lowering onto the goal ({solutions} goal IK solutions: {} without an IK above the goal, {} above the goal in collision{}, {} lowerings blocked)", .misses.no_ik, .misses.blocked, first(&.misses.contact), .misses.path_blocked)]
-    NoLowering {
-        /// Goal IK solutions tried.
-        solutions: usize,
-        /// Why each missed: no IK above the goal near it, the configuration
-        /// above the goal in collision, the straight lowering blocked.
-        misses: Misses,
-    },
+    /// A straight move does not exist (approach, lift, lowering, retreat).
+    #[error("{0}")]
+    Moves(#[from] MoveError),
     /// The reach search failed.
     #[error("reach: {0}")]
     Reach(birrt::Error),
     /// The transport search failed.
     #[error("transport: {0}")]
     Transport(birrt::Error),
-    /// The world could not be built (bad geometry).
-    #[error("{0}")]
-    World(#[source] Arc<kinematics::Error>),
 }
 
-impl From<kinematics::Error> for MotionError {
-    fn from(e: kinematics::Error) -> Self {
-        MotionError::World(Arc::new(e))
+/// The smallest clearance kept to an object (m), whatever its fit: a grazing
+/// contact moves a light object.
+pub const MIN_CLEARANCE: f64 = 0.002;
+
+/// The largest clearance (m): beyond it a poor fit would block every approach
+/// rather than protect one.
+pub const MAX_CLEARANCE: f64 = 0.01;
+
+/// The clearance kept to a fitted object: three times the fit's RMS radial
+/// residual, within [`MIN_CLEARANCE`], [`MAX_CLEARANCE`]. The residual
+/// measures how far the seen surface lies from the fitted one; a fit's error on
+/// the unseen side is of the same order, so three of it covers most of the
+/// real surface.
+pub fn clearance_of_fit(residual: f64) -> f64 {
+    if residual.is_finite() {
+        (3.0 * residual).clamp(MIN_CLEARANCE, MAX_CLEARANCE)
+    } else {
+        MAX_CLEARANCE
     }
 }
 
-/// Why the candidates of a vertical move (lift or lowering) were dropped.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Misses {
-    /// Without a warm IK solution of the moved pose near them.
-    pub no_ik: usize,
-    /// Whose moved configuration is in collision.
-    pub blocked: usize,
-    /// The first contact of a moved configuration.
-    pub contact: Option<String>,
-    /// Whose straight move is blocked between the ends.
-    pub path_blocked: usize,
-}
-
-fn first(c: &Option<String>) -> String {
-    c.as_ref()
-        .map_or(String::new(), |c| format!(" (first: {c})"))
-}
+/// Grid of the collision hull: 12 × 12 (η, ω) samples of the surface.
+const HULL_RESOLUTION: usize = 12;
+/// Finer grids tried when the hull's deficit exceeds [`HULL_TOLERANCE`].
+const HULL_REFINED: [usize; 2] = [16, 24];
+/// Grid the hull's deficit is measured on.
+const HULL_CHECK_RESOLUTION: usize = 96;
+/// How far the real surface may reach outside the sampled hull before it is
+/// sampled finer (m).
+const HULL_TOLERANCE: f64 = 0.002;
+/// Largest shape exponent for which the object is kept off as its bounding
+/// box: the surface lies in the box and touches it on its faces (where the
+/// fingers close); only at the corners does the box reach further out (at most
+/// 15 % of the half diagonal).
+const BOX_EPSILON: f64 = 0.3;
 
 /// The collision geometry of a superquadric object in its own frame: the convex
-/// hull of its surface sampled on a 12 × 12 (η, ω) grid. The pipeline (for the
-/// fitted object) and the study (for its known objects) both check with it.
+/// hull of its surface sampled on a 12 × 12 (η, ω) grid (inside the surface).
+/// The goal check and the reports use it.
 pub fn object_geometry(sq: &Superquadric) -> Geometry {
-    let local = Superquadric {
+    Geometry::Convex {
+        points: local(sq).hull_points(HULL_RESOLUTION),
+    }
+}
+
+fn local(sq: &Superquadric) -> Superquadric {
+    Superquadric {
         pose: Isometry3::identity(),
         ..*sq
-    };
-    Geometry::Convex {
-        points: local.hull_points(12),
     }
+}
+
+/// A collision geometry that contains the superquadric `sq` (in its own frame)
+/// and reaches at most about 2 mm beyond it on its faces, grown by `clearance`:
+/// for a box-like shape (both exponents ≤ 0.3) its bounding box grown by
+/// `clearance`; otherwise the convex hull of its surface sampled on the
+/// coarsest grid (12, 16, 24) whose hull a 96 × 96 sampling leaves by at most
+/// 2 mm, grown by that deficit plus `clearance`. A finer hull therefore finds
+/// no contact this one misses ([`kinematics::hull_deficit`](crate::kinematics::hull_deficit)).
+///
+/// # Errors
+/// A degenerate superquadric (no hull).
+pub fn clearance_geometry(
+    sq: &Superquadric,
+    clearance: f64,
+) -> Result<Geometry, crate::kinematics::Error> {
+    let sq = local(sq);
+    let c = clearance.max(0.0);
+    if sq.epsilon.iter().all(|e| *e <= BOX_EPSILON) {
+        return Ok(Geometry::Box {
+            half_extents: sq.scale.add_scalar(c),
+        });
+    }
+    let fine = sq.hull_points(HULL_CHECK_RESOLUTION);
+    let mut best = None;
+    for n in std::iter::once(HULL_RESOLUTION).chain(HULL_REFINED) {
+        let points = sq.hull_points(n);
+        let deficit = hull_deficit(&points, &fine)?;
+        let done = deficit <= HULL_TOLERANCE;
+        best = Some((points, deficit));
+        if done {
+            break;
+        }
+    }
+    let (points, deficit) = best.expect("one grid is tried");
+    Ok(Geometry::RoundConvex {
+        points,
+        radius: deficit + c,
+    })
+}
+
+/// What the planner keeps the robot off: the object's surface (a geometry
+/// containing it, [`clearance_geometry`] with no clearance), which the open
+/// fingers must not touch, and the same grown by the clearance, which the rest
+/// of the arm must not touch.
+///
+/// # Errors
+/// A degenerate superquadric.
+pub fn object_shapes(
+    sq: &Superquadric,
+    clearance: f64,
+) -> Result<(Geometry, Geometry), crate::kinematics::Error> {
+    Ok((
+        clearance_geometry(sq, 0.0)?,
+        clearance_geometry(sq, clearance)?,
+    ))
 }
 
 /// One grasp's pick-and-place task.
@@ -191,27 +194,24 @@ pub fn object_geometry(sq: &Superquadric) -> Geometry {
 pub struct PickPlaceProblem<'a> {
     /// The robot, table and obstacles (not the object).
     pub world: &'a CollisionWorld,
-    /// The object's collision geometry in its own frame.
-    pub geometry: &'a Geometry,
+    /// The hand, the object's clearance geometry, the links that may touch it,
+    /// the straight moves' options.
+    pub task: &'a Task,
     /// The object's frame at the start (world frame).
     pub object_start: Isometry3<f64>,
     /// The object's frame at the goal (world frame).
     pub object_goal: Isometry3<f64>,
-    /// The grasp: the arm's tool frame in the object frame (what IK solves for).
-    pub object_to_tool: Isometry3<f64>,
-    /// IK solutions of the grasp at the start (the approach's roots come from them).
-    pub start_solutions: &'a [Vec<f64>],
-    /// IK solutions of the grasp at the goal (the lowering's roots).
-    pub goal_solutions: &'a [Vec<f64>],
+    /// The grasp (its tool poses, width, IK sets at both ends).
+    pub grasp: &'a RankedGrasp,
     /// The arm's configuration before the reach.
     pub home: &'a [f64],
 }
 
 impl<'a> PickPlaceProblem<'a> {
-    /// The task of a ranked grasp (its tool pose and IK sets at both ends).
+    /// The task of a ranked grasp.
     pub fn for_grasp(
         world: &'a CollisionWorld,
-        geometry: &'a Geometry,
+        task: &'a Task,
         object_start: Isometry3<f64>,
         object_goal: Isometry3<f64>,
         grasp: &'a RankedGrasp,
@@ -219,18 +219,16 @@ impl<'a> PickPlaceProblem<'a> {
     ) -> Self {
         Self {
             world,
-            geometry,
+            task,
             object_start,
             object_goal,
-            object_to_tool: object_start.inverse() * grasp.tool_start,
-            start_solutions: &grasp.ik_start.solutions,
-            goal_solutions: &grasp.ik_goal.solutions,
+            grasp,
             home,
         }
     }
 }
 
-/// Plans reach and transport for one grasp.
+/// Plans reach, transport and retreat for one grasp.
 ///
 /// # Errors
 /// A [`MotionError`] saying which phase failed and why.
@@ -239,88 +237,72 @@ pub fn plan_pick_place(
     opts: &MotionOptions,
 ) -> Result<PickPlace, MotionError> {
     let t0 = Instant::now();
+    let g = p.grasp;
     let model = p.world.model().as_ref();
     let space = Space::from_model(model).map_err(MotionError::Reach)?;
-    let touch: Vec<&str> = opts.touch_links.iter().map(String::as_str).collect();
-
-    // Reach world: the object is an obstacle the hand may touch only on the final approach.
-    let mut reach_world = p.world.clone();
-    reach_world.add_obstacle(Obstacle {
-        name: "object".into(),
-        pose: p.object_start,
-        geometry: p.geometry.clone(),
-    })?;
-    let mut approach_world = reach_world.clone();
-    for l in &touch {
-        approach_world.allow("object", l);
-    }
-    let grasp_start = p.object_start * p.object_to_tool;
-    let mut kd = model.data();
-    let mut approaches = phases::approach_roots(
-        &space,
-        &reach_world,
-        &approach_world,
-        &grasp_start,
-        p.start_solutions,
-        opts,
-        &mut kd,
+    let mut tw = TaskWorlds::new(p.world, p.world, p.task, &p.object_start, &p.object_goal)
+        .map_err(MoveError::from)?;
+    tw.set_grasp(&(g.tool_start.inverse() * p.object_start), g.width)
+        .map_err(MoveError::from)?;
+    let o = &p.task.moves;
+    let mut scratch = MoveScratch::new(model)?;
+    let seed = moves::pregrasp_seed(o.seed, g.index);
+    let pick = moves::pick(
+        &tw,
+        &g.tool_start,
+        &g.ik_start.solutions,
+        o,
+        o.max_roots,
+        seed,
+        &mut scratch,
     )?;
-
-    // Transport world: the object rides in the hand.
-    let mut carry = p.world.clone();
-    carry.attach("object", p.geometry, &p.object_to_tool.inverse(), &touch)?;
-    let mut carry_ends = carry.clone();
-    if let Some(t) = &opts.table {
-        carry_ends.allow("object", t);
-    }
-    let up = Isometry3::from_parts(
-        Translation3::from(Vector3::new(0.0, 0.0, opts.lift)),
-        Default::default(),
-    );
-    let mut vertical = phases::Vertical::new(&space, &carry, &carry_ends, opts, kd);
-    // A grasp configuration that cannot lift the object is no goal for the reach:
-    // check each root's lift before searching, so the reach ends where the
-    // transport can begin (and a grasp whose every root fails costs no search).
-    let mut lifts = vertical.lifts(&mut approaches, &(up * grasp_start))?;
-    let lowerings =
-        vertical.lowerings(p.goal_solutions, &(up * (p.object_goal * p.object_to_tool)))?;
-
+    let place = moves::place(
+        &tw,
+        &g.tool_goal,
+        &g.ik_goal.solutions,
+        o,
+        o.max_roots,
+        &mut scratch,
+    )?;
     let reach = birrt::plan(
         &space,
-        &reach_world,
+        tw.reach(),
         p.home,
         Goal::Set {
-            initial: approaches.roots,
+            initial: pick.roots.clone(),
             sampler: None,
         },
         &opts.planner,
     )
     .map_err(MotionError::Reach)?;
-    let k = reach.goal_index.min(approaches.segments.len() - 1);
+    let k = reach.goal_index.min(pick.roots.len() - 1);
     let mut reach_path = reach.path;
-    reach_path.extend(approaches.segments[k].iter().skip(1).cloned());
-    let (lift_q, lift_seg) = lifts.swap_remove(k);
+    reach_path.extend(pick.approaches[k].iter().skip(1).cloned());
+    let lift = &pick.lifts[k];
     let transport = birrt::plan(
         &space,
-        &carry,
-        &lift_q,
+        tw.carry(),
+        lift.last().expect("a lift has its ends"),
         Goal::Set {
-            initial: lowerings.above,
+            initial: place.above.clone(),
             sampler: None,
         },
         &opts.planner,
     )
     .map_err(MotionError::Transport)?;
-    let g = transport.goal_index.min(lowerings.segments.len() - 1);
-    let mut transport_path = lift_seg;
+    let j = transport.goal_index.min(place.above.len() - 1);
+    let mut transport_path = lift.clone();
     transport_path.extend(transport.path.iter().skip(1).cloned());
-    transport_path.extend(lowerings.segments[g].iter().skip(1).cloned());
+    transport_path.extend(place.lowerings[j].iter().skip(1).cloned());
     let length =
         birrt::path_length(&space, &reach_path) + birrt::path_length(&space, &transport_path);
     Ok(PickPlace {
         steps: reach_path.len().saturating_sub(1) + transport_path.len().saturating_sub(1),
         reach: reach_path,
         transport: transport_path,
+        retreat: place.retreats[j].clone(),
+        opening: tw.opening(),
+        width: tw.width(),
         length,
         time: t0.elapsed(),
     })
@@ -360,7 +342,8 @@ pub fn plan_to_pose(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kinematics::{CollisionOptions, RobotDescription};
+    use crate::kinematics::{CollisionOptions, Obstacle, RobotDescription};
+    use nalgebra::Vector3;
 
     /// The embedded Panda and, if `block` is given, a 12 cm cube where the tool
     /// is at that configuration.

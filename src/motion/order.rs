@@ -67,6 +67,9 @@ mod tests {
         PickPlace {
             reach: Vec::new(),
             transport: Vec::new(),
+            retreat: Vec::new(),
+            opening: 0.0,
+            width: 0.0,
             steps,
             length: 0.0,
             time: Duration::ZERO,

@@ -87,6 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             sampler: SamplerOptions::default(),
             strategy: Strategy::MgGoal,
             seed: 0,
+            ..EvalOptions::default()
         },
     )?;
     println!(

@@ -16,6 +16,7 @@ use crate::closing::CloseFailure;
 use crate::error::{check_pose, check_shape, invalid_arg, Result};
 use crate::generate::Candidate;
 use crate::hand::Hand;
+use crate::moves::{self, MoveError, MoveScratch, Task, TaskWorlds};
 
 /// The two situations a grasp must work in. The worlds hold the robot, the
 /// table and the obstacles (each as it is around the start / goal pose); the
@@ -48,6 +49,20 @@ pub enum Strategy {
     Generated,
 }
 
+/// Which checks a candidate must pass to be kept.
+#[derive(Clone, Debug, Default)]
+pub enum Checks {
+    /// The paper's Algorithms 1 and 2: the hand closes on the object, the closed
+    /// hand is free, and a collision-free IK solution exists at the goal and at
+    /// the start.
+    #[default]
+    Paper,
+    /// Those, and the task's straight moves ([`crate::moves`]): a pre-grasp with a
+    /// free approach and a free lift at the start, a free lowering, release and
+    /// retreat at the goal, with the hand as it is during each.
+    Full(Box<Task>),
+}
+
 /// Options of [`evaluate`].
 #[derive(Clone, Debug)]
 pub struct EvalOptions {
@@ -60,6 +75,8 @@ pub struct EvalOptions {
     /// Seed of the IK sampler (candidate `i` at the goal uses
     /// `pose_seed(seed, 2i)`, at the start `pose_seed(seed, 2i + 1)`).
     pub seed: u64,
+    /// The checks a kept grasp passes.
+    pub checks: Checks,
 }
 
 impl EvalOptions {
@@ -91,6 +108,7 @@ impl Default for EvalOptions {
             sampler: Self::ranking_sampler(),
             strategy: Strategy::MgGoal,
             seed: 0,
+            checks: Checks::Paper,
         }
     }
 }
@@ -150,6 +168,14 @@ pub struct Rejections {
     pub no_ik_goal: usize,
     /// No collision-free IK solution at the start.
     pub no_ik_start: usize,
+    /// No pre-grasp with a free straight approach at the start ([`Checks::Full`]).
+    pub no_approach_start: usize,
+    /// No approached grasp configuration with a free lift ([`Checks::Full`]).
+    pub no_lift_start: usize,
+    /// No free straight lowering onto the goal ([`Checks::Full`]).
+    pub no_lowering_goal: usize,
+    /// No free release and retreat of the open hand at the goal ([`Checks::Full`]).
+    pub no_retreat_goal: usize,
     /// The narrowest width among the too-wide candidates, metres.
     pub narrowest_too_wide: Option<f64>,
     /// Hand-collision rejections by the obstacle hit (goal and start together).
@@ -178,11 +204,19 @@ pub enum Reason {
     NoIkGoal,
     /// No collision-free IK solution at the start.
     NoIkStart,
+    /// No pre-grasp with a free straight approach at the start.
+    NoApproachStart,
+    /// No approached grasp configuration with a free lift.
+    NoLiftStart,
+    /// No free straight lowering onto the goal.
+    NoLoweringGoal,
+    /// No free release and retreat at the goal.
+    NoRetreatGoal,
 }
 
 impl Reason {
     /// Every reason, in the order the checks run (the hand's closing first).
-    pub const ALL: [Reason; 9] = [
+    pub const ALL: [Reason; 13] = [
         Reason::TooWide,
         Reason::TooNarrow,
         Reason::NoContact,
@@ -192,6 +226,10 @@ impl Reason {
         Reason::HandCollisionStart,
         Reason::NoIkGoal,
         Reason::NoIkStart,
+        Reason::NoApproachStart,
+        Reason::NoLiftStart,
+        Reason::NoLoweringGoal,
+        Reason::NoRetreatGoal,
     ];
 
     /// The key reports use (`too_wide`, `hand_collision_goal`, …).
@@ -206,6 +244,10 @@ impl Reason {
             Reason::HandCollisionStart => "hand_collision_start",
             Reason::NoIkGoal => "no_ik_goal",
             Reason::NoIkStart => "no_ik_start",
+            Reason::NoApproachStart => "no_approach_start",
+            Reason::NoLiftStart => "no_lift_start",
+            Reason::NoLoweringGoal => "no_lowering_goal",
+            Reason::NoRetreatGoal => "no_retreat_goal",
         }
     }
 
@@ -231,11 +273,15 @@ impl Rejections {
             Reason::HandCollisionStart => self.hand_collision_start,
             Reason::NoIkGoal => self.no_ik_goal,
             Reason::NoIkStart => self.no_ik_start,
+            Reason::NoApproachStart => self.no_approach_start,
+            Reason::NoLiftStart => self.no_lift_start,
+            Reason::NoLoweringGoal => self.no_lowering_goal,
+            Reason::NoRetreatGoal => self.no_retreat_goal,
         }
     }
 
     /// Every reason with its count, in [`Reason::ALL`] order.
-    pub fn counts(&self) -> [(Reason, usize); 9] {
+    pub fn counts(&self) -> [(Reason, usize); 13] {
         Reason::ALL.map(|r| (r, self.count(r)))
     }
 
@@ -260,7 +306,8 @@ impl fmt::Display for Rejections {
         write!(
             f,
             "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
-             hand collision at goal {}, at start {}, no IK at goal {}, at start {}",
+             hand collision at goal {}, at start {}, no IK at goal {}, at start {}, \
+             no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}",
             self.aperture(),
             self.too_wide,
             self.too_narrow,
@@ -270,7 +317,11 @@ impl fmt::Display for Rejections {
             self.hand_collision_goal,
             self.hand_collision_start,
             self.no_ik_goal,
-            self.no_ik_start
+            self.no_ik_start,
+            self.no_approach_start,
+            self.no_lift_start,
+            self.no_lowering_goal,
+            self.no_retreat_goal
         )?;
         if let Some(w) = self.narrowest_too_wide {
             write!(f, "; narrowest too-wide closing {w:.4} m")?;
@@ -328,6 +379,7 @@ enum Verdict {
     HandStart(String),
     NoIkGoal,
     NoIkStart,
+    Move(Reason),
 }
 
 /// First obstacle the closed hand at `tcp_in_base` touches.
@@ -420,12 +472,35 @@ pub fn evaluate(
         let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
         Ok(v.pop().unwrap_or_default())
     };
-    // IK at the goal, then at the start for those that reach the goal
+    // The task's worlds, built once: each thread clones them and moves the
+    // object and the fingers per candidate.
+    let task_worlds = match &opts.checks {
+        Checks::Paper => None,
+        Checks::Full(task) => Some((
+            task.as_ref(),
+            TaskWorlds::new(
+                ctx.start,
+                ctx.goal,
+                task,
+                &ctx.object_start,
+                &ctx.object_goal,
+            )?,
+        )),
+    };
+    // IK at the goal, then at the start for those that reach the goal, then the moves
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
         .par_iter()
         .zip(cheap.into_par_iter())
-        .map(
-            |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
+        .map_init(
+            || {
+                task_worlds.as_ref().map(|(_, tw)| {
+                    (
+                        tw.clone(),
+                        MoveScratch::new(ctx.start.model()).map_err(|e| e.to_string()),
+                    )
+                })
+            },
+            |scratch, (c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
                 let width = match pre {
                     Ok(w) => w,
                     Err(v) => return Ok(Err(v)),
@@ -443,6 +518,31 @@ pub fn evaluate(
                 )?;
                 if ik_start.is_empty() {
                     return Ok(Err(Verdict::NoIkStart));
+                }
+                if let (Some((task, _)), Some((tw, ms))) = (&task_worlds, scratch.as_mut()) {
+                    let ms = ms.as_mut().map_err(|e| invalid_arg("model", e.clone()))?;
+                    let tool_to_object = tool_start.inverse() * ctx.object_start;
+                    tw.set_grasp(&tool_to_object, width)?;
+                    let o = &task.moves;
+                    let seed = moves::pregrasp_seed(o.seed, c.index);
+                    let verdict = moves::pick(tw, &tool_start, &ik_start.solutions, o, 1, seed, ms)
+                        .and_then(|_| moves::place(tw, &tool_goal, &ik_goal.solutions, o, 1, ms));
+                    match verdict {
+                        Ok(_) => {}
+                        Err(MoveError::NoApproach { .. }) => {
+                            return Ok(Err(Verdict::Move(Reason::NoApproachStart)))
+                        }
+                        Err(MoveError::NoLift { .. }) => {
+                            return Ok(Err(Verdict::Move(Reason::NoLiftStart)))
+                        }
+                        Err(MoveError::NoLowering { .. }) => {
+                            return Ok(Err(Verdict::Move(Reason::NoLoweringGoal)))
+                        }
+                        Err(MoveError::NoRetreat { .. }) => {
+                            return Ok(Err(Verdict::Move(Reason::NoRetreatGoal)))
+                        }
+                        Err(e) => return Err(invalid_arg("task", e.to_string())),
+                    }
                 }
                 Ok(Ok(RankedGrasp {
                     index: c.index,
@@ -489,6 +589,12 @@ pub fn evaluate(
             }
             Err(Verdict::NoIkGoal) => rejected.no_ik_goal += 1,
             Err(Verdict::NoIkStart) => rejected.no_ik_start += 1,
+            Err(Verdict::Move(r)) => match r {
+                Reason::NoApproachStart => rejected.no_approach_start += 1,
+                Reason::NoLiftStart => rejected.no_lift_start += 1,
+                Reason::NoLoweringGoal => rejected.no_lowering_goal += 1,
+                _ => rejected.no_retreat_goal += 1,
+            },
         }
     }
     rank(&mut grasps, opts.strategy);

@@ -38,11 +38,13 @@ mod error;
 mod evaluate;
 mod generate;
 mod hand;
+pub mod moves;
 
 pub use closing::{CloseFailure, Closure, CONTACT_TOLERANCE, FRICTION_ANGLE};
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, rank, Context, EvalOptions, GraspSet, RankedGrasp, Reason, Rejections, Strategy,
+    evaluate, rank, Checks, Context, EvalOptions, GraspSet, RankedGrasp, Reason, Rejections,
+    Strategy,
 };
 pub use generate::{approach_rotation, generate, Candidate, GenerateOptions, PARALLEL_COS};
 pub use hand::{Finger, FingerPlace, Hand, Palm};

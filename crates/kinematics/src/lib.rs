@@ -45,7 +45,9 @@ mod sampler;
 mod srdf;
 mod urdf;
 
-pub use collision::{CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle};
+pub use collision::{
+    hull_deficit, CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle,
+};
 pub use data::Data;
 pub use error::{Error, Result};
 pub use frame::Frame;

@@ -12,6 +12,7 @@ _Strategy = Literal["mg-goal", "mg-start", "mg-mean", "random", "generated"]
 """A ranking of the kept grasps, as scene files, the CLI and Python spell it."""
 
 _CloudFrame = Literal["camera", "world"]
+_Validation = Literal["full", "paper"]
 """The frame a scene's cloud is recorded in."""
 
 __all__ = [
@@ -406,24 +407,33 @@ class Pipeline:
 
     def __new__(cls, scene: Scene) -> Self: ...
     def plan(
-        self, points: npt.ArrayLike, *, strategy: _Strategy | None = None, seed: int | None = None
+        self,
+        points: npt.ArrayLike,
+        *,
+        strategy: _Strategy | None = None,
+        seed: int | None = None,
+        validation: _Validation | None = None,
     ) -> Plan:
         """Runs the whole method on a cloud (N, 3) in the scene's cloud frame:
         fit the object's superquadric, generate grasps, keep those executable at
-        the start and at the goal, rank them, plan reach and transport trying
-        grasps in rank order; of the arms that succeed, the one whose grasp has
-        the higher m_g at the goal is kept.
+        the start and at the goal, rank them, plan reach, transport and retreat
+        trying grasps in rank order. Of the arms that succeed, those whose grasp's
+        m_g at the goal is within 30 % of the best are kept in the running and the
+        one whose shoulder is nearest the start and the goal executes.
 
         Args:
             points: the cloud; NaN points are dropped.
             strategy: ``"mg-goal"``, ``"mg-start"``, ``"mg-mean"``, ``"random"``
                 or ``"generated"``; the scene's (default mg-goal) if None.
             seed: seed of every random choice; the scene's if None.
+            validation: ``"full"`` (the scene's default: the straight approach,
+                lift, lowering and retreat are checked before ranking) or
+                ``"paper"`` (the paper's Algorithms 1 and 2 only).
 
         Raises:
             FitError: no object could be recovered (or points not (N, 3)).
             PlanningError: no grasp of any arm could be planned.
-            SceneError: an unknown strategy.
+            SceneError: an unknown strategy or validation.
         """
 
 @final
@@ -473,6 +483,16 @@ class Plan:
     def transport(self) -> _F64:
         """Grasp → lift → above the goal → goal, (L, dof)."""
     @property
+    def retreat(self) -> _F64:
+        """Goal → back along the tool's −z with the hand open, (R, dof)."""
+    @property
+    def opening(self) -> float:
+        """The fingers' opening on the reach and the retreat (m); they close
+        to :attr:`width` on the object for the transport."""
+    @property
+    def validation(self) -> _Validation:
+        """The checks the grasps passed."""
+    @property
     def steps(self) -> int:
         """Path steps of both phases (the paper's measure)."""
     @property
@@ -490,7 +510,9 @@ class Plan:
         (the hand does not close on the object: the sum of ``too_wide``,
         ``too_narrow``, ``no_contact``, ``slip`` and ``palm``, which follow), then
         ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
-        ``no_ik_start``."""
+        ``no_ik_start``, and the straight moves of the full validation:
+        ``no_approach_start``, ``no_lift_start``, ``no_lowering_goal``,
+        ``no_retreat_goal``."""
     @property
     def timings(self) -> dict[str, float]:
         """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""
@@ -506,6 +528,9 @@ class ArmOutcome(TypedDict):
     arm: str
     kept: int
     success_rank: int | None
+    m_g_goal: float | None
+    m_g_start: float | None
+    shoulder_distance: float
     failures: list[str]
 
 @type_check_only

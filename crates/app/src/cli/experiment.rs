@@ -8,8 +8,10 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 
-use goalgrasp::study::{household_objects, summarize, StrategySummary, Study, StudyOptions};
-use goalgrasp::Strategy;
+use goalgrasp::study::{household_objects, summarize, Audit, StrategySummary, Study, StudyOptions};
+use goalgrasp::{Strategy, Validation};
+
+use crate::cli::plan::validation_parser;
 
 use crate::experiment::{load_average, report_markdown, utc_now, write_csv, write_plots, RunInfo};
 
@@ -59,6 +61,13 @@ pub struct PaperArgs {
     /// Grasps tried per trial before it counts as failed.
     #[arg(long, default_value_t = 20)]
     pub max_grasps: usize,
+    /// Checks before ranking: full (the default) or paper (Algorithms 1 and 2 only).
+    #[arg(long, value_parser = validation_parser(), default_value = "full")]
+    pub validation: Validation,
+    /// With full validation: plan every grasp the paper's validation keeps (first
+    /// run's seed) and count the full validation's false positives and negatives.
+    #[arg(long)]
+    pub audit: bool,
     /// Write report.md, trials.csv, summary.json and the PNG plots here.
     #[arg(long, default_value = "out/experiment")]
     pub out: PathBuf,
@@ -118,6 +127,8 @@ fn paper(a: &PaperArgs) -> Result<()> {
         objects,
         arms,
         max_grasps_tried: a.max_grasps.max(1),
+        validation: a.validation,
+        audit: a.audit,
         ..StudyOptions::default()
     };
     let study = Study::demo(opts)?;
@@ -200,6 +211,17 @@ fn paper(a: &PaperArgs) -> Result<()> {
         v["by_object"] = Value::Object(bo);
         top.insert(st.name().to_string(), v);
     }
+    let audit = outcomes
+        .iter()
+        .filter_map(|o| o.audit)
+        .fold(None, |acc: Option<Audit>, a| {
+            let mut t = acc.unwrap_or_default();
+            t += a;
+            Some(t)
+        });
+    if let Some(au) = audit {
+        top.insert("audit".to_string(), json!(au));
+    }
     let summary = Value::Object(top);
 
     if !a.no_files {
@@ -253,6 +275,12 @@ fn paper(a: &PaperArgs) -> Result<()> {
                 s.any_success,
                 s.plan_time_ms,
                 s.path_steps
+            );
+        }
+        if let Some(au) = audit {
+            println!(
+                "audit: paper keeps {} grasps, full {}; kept by full but not planned {}, rejected by full but planned {}",
+                au.paper_kept, au.full_kept, au.kept_failed, au.rejected_planned
             );
         }
         if !a.no_files {

@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 use goalgrasp::io::{read_cloud, PointCloud, ReadOptions};
 use goalgrasp::kinematics::Frame;
 use goalgrasp::pipeline::{rejection_counts, PlanOptions};
-use goalgrasp::{Pipeline, Plan, Scene, Strategy};
+use goalgrasp::{Pipeline, Plan, Scene, Strategy, Validation};
 
 /// The scene, the cloud and the per-call options that `plan` and `grasps` share.
 #[derive(Args, Debug)]
@@ -29,6 +29,10 @@ pub struct Input {
     /// Seed of every random choice (default: the scene's).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Checks before ranking (default: the scene's, full): `full` adds the
+    /// straight moves at both ends to the paper's Algorithms 1 and 2.
+    #[arg(long, value_parser = validation_parser())]
+    pub validation: Option<Validation>,
 }
 
 impl Input {
@@ -44,8 +48,18 @@ impl Input {
         if let Some(s) = self.strategy {
             po.strategy = s;
         }
+        if let Some(v) = self.validation {
+            po.validation = v;
+        }
         Ok((pipeline, cloud, po))
     }
+}
+
+/// `--validation`: the names [`Validation`] accepts, listed in `--help`.
+pub fn validation_parser() -> impl clap::builder::TypedValueParser<Value = Validation> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Validation::ALL.map(Validation::name))
+        .try_map(|s| s.parse::<Validation>())
 }
 
 /// `--strategy`: the names [`Strategy`] accepts, listed in `--help`.
@@ -132,14 +146,30 @@ pub fn summary(plan: &Plan) -> Value {
         "rejected": rejected,
         "grasp": grasp,
         "arm": o.arm,
-        "arms": plan.arms.iter().map(|a| json!({
+        "arm_rule": format!(
+            "of the arms that planned, those whose grasp's m_g at the goal is within {:.0} % of the best; of them the one whose shoulder is nearest the start and the goal",
+            goalgrasp::pipeline::ARM_MG_MARGIN * 100.0
+        ),
+        "arms": plan.arms.iter().enumerate().map(|(i, a)| json!({
             "arm": a.arm, "kept": a.grasps.len(),
+            "chosen": i == plan.chosen,
             "success_rank": a.success.as_ref().map(|(r, _)| *r),
-            "mg_goal": a.success.as_ref().map(|(r, _)| a.grasps.grasps[*r].m_g_goal),
+            "mg_goal": a.grasp().map(|g| g.m_g_goal),
+            "mg_start": a.grasp().map(|g| g.m_g_start),
+            "shoulder_distance_m": a.shoulder_distance,
+            "joint_path_rad": a.success.as_ref().map(|(_, p)| p.length),
+            "candidates": a.grasps.grasps.iter().take(5).enumerate().map(|(r, g)| json!({
+                "rank": r, "mg_goal": g.m_g_goal, "mg_start": g.m_g_start, "width": g.width,
+            })).collect::<Vec<_>>(),
+            "rejected": rejected_json(&a.grasps.rejected),
             "failures": a.failures.iter().map(ToString::to_string).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
+        "validation": plan.validation.name(),
+        "clearance_m": plan.object.clearance,
         "reach": paths.map(|p| p.reach.clone()),
         "transport": paths.map(|p| p.transport.clone()),
+        "retreat": paths.map(|p| p.retreat.clone()),
+        "gripper": paths.map(|p| json!({"open_m": p.opening, "closed_m": p.width})),
         "path_steps": paths.map(|p| p.steps),
         "clutter": plan.object.clutter.len(),
         "timings_ms": {

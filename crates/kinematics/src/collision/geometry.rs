@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::math::Vector;
-use parry3d_f64::shape::{Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, Shape as ParryShape};
+use parry3d_f64::shape::{
+    Ball, Capsule, ConvexPolyhedron, Cuboid, Cylinder, RoundShape, Shape as ParryShape,
+};
 
 use crate::error::{Error, Result};
 use crate::frame::{rpy_matrix, Frame};
@@ -43,6 +45,50 @@ pub enum Geometry {
         /// The points.
         points: Vec<Point3<f64>>,
     },
+    /// The convex hull of these points grown by `radius` in every direction
+    /// (its Minkowski sum with a ball): a hull with a clearance margin, or a
+    /// coarse hull grown to cover the surface it was sampled from
+    /// ([`hull_deficit`]).
+    RoundConvex {
+        /// The points.
+        points: Vec<Point3<f64>>,
+        /// How far the hull is grown (m).
+        radius: f64,
+    },
+}
+
+/// How far the surface points `fine` reach outside the convex hull of `coarse`
+/// (m; 0 if all are inside): the radius that grows a coarse hull of a convex
+/// surface ([`Geometry::RoundConvex`]) over a finer sampling of it.
+///
+/// # Errors
+/// [`Error::InvalidArgument`] for degenerate or non-finite `coarse` points.
+pub fn hull_deficit(coarse: &[Point3<f64>], fine: &[Point3<f64>]) -> Result<f64> {
+    use parry3d_f64::query::PointQuery;
+    let (corr, _, _, _) = build(
+        &Geometry::Convex {
+            points: coarse.to_vec(),
+        },
+        "hull",
+    )?;
+    let pts: Vec<Vector> = coarse
+        .iter()
+        .map(|p| Vector::new(p.x - corr.p.x, p.y - corr.p.y, p.z - corr.p.z))
+        .collect();
+    let hull = ConvexPolyhedron::from_convex_hull(&pts)
+        .ok_or_else(|| Error::InvalidArgument("hull: no convex hull".into()))?;
+    Ok(fine
+        .iter()
+        .map(|p| {
+            let local = Vector::new(p.x - corr.p.x, p.y - corr.p.y, p.z - corr.p.z);
+            let proj = hull.project_local_point(local, true);
+            if proj.is_inside {
+                0.0
+            } else {
+                (proj.point - local).length()
+            }
+        })
+        .fold(0.0, f64::max))
 }
 
 /// A named obstacle at a pose in the robot's base frame.
@@ -80,6 +126,9 @@ pub(super) struct Body {
     pub(super) radius: f64,
     /// For robot bodies: index into model.links.
     pub(super) link: usize,
+    /// The shape's own correction (its centre, its axis) that `offset` ends with,
+    /// so an attached body can be moved ([`CollisionWorld::move_attached`](super::CollisionWorld::move_attached)).
+    pub(super) corr: Frame,
 }
 
 /// [`Body::frame`] of obstacles: they ride on no frame, their offset is their pose.
@@ -157,6 +206,30 @@ pub(super) fn build(geometry: &Geometry, what: &str) -> Result<Built> {
                 Prim::Other,
                 Arc::new(Cylinder::new(*half_length, *radius)),
                 (radius * radius + half_length * half_length).sqrt(),
+            )
+        }
+        Geometry::RoundConvex { points, radius } => {
+            if !finite_pos(*radius) {
+                return Err(bad("a round convex radius must be finite and non-negative"));
+            }
+            let (corr, prim, hull, r) = build(
+                &Geometry::Convex {
+                    points: points.clone(),
+                },
+                what,
+            )?;
+            let inner = hull
+                .as_convex_polyhedron()
+                .cloned()
+                .ok_or_else(|| bad("no convex hull"))?;
+            (
+                corr,
+                prim,
+                Arc::new(RoundShape {
+                    inner_shape: inner,
+                    border_radius: *radius,
+                }),
+                r + radius,
             )
         }
         Geometry::Convex { points } => {

@@ -23,7 +23,7 @@ mod robot;
 mod setup;
 mod world;
 
-pub use geometry::{Geometry, Obstacle};
+pub use geometry::{hull_deficit, Geometry, Obstacle};
 pub use query::Contact;
 pub use world::{CollisionData, CollisionOptions, CollisionWorld};
 

@@ -171,6 +171,7 @@ impl CollisionWorld {
             parry,
             radius,
             link: usize::MAX,
+            corr,
         };
         Ok(self
             .env

@@ -19,6 +19,7 @@ fn link_body(link: &ChainLink, li: usize, origin: &Frame, built: Built) -> Body 
         parry,
         radius,
         link: li,
+        corr,
     }
 }
 

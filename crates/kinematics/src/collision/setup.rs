@@ -70,6 +70,7 @@ impl CollisionWorld {
             parry,
             radius,
             link: usize::MAX,
+            corr,
         });
         self.rebuild_pairs();
         Ok(())
@@ -105,12 +106,42 @@ impl CollisionWorld {
             parry,
             radius,
             link: usize::MAX,
+            corr,
         });
         for t in touching {
             self.allowed.insert((name.to_string(), (*t).to_string()));
         }
         self.rebuild_pairs();
         Ok(())
+    }
+
+    /// Moves the attached bodies named `name` to `tool_to_object` (what
+    /// [`CollisionWorld::attach`] took) without rebuilding the pair lists: one
+    /// world serves every grasp of an object, or every opening of the fingers.
+    /// Returns how many bodies moved.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a non-finite pose.
+    pub fn move_attached(&mut self, name: &str, tool_to_object: &Isometry3<f64>) -> Result<usize> {
+        check_isometry(tool_to_object)?;
+        let at = Frame::from_isometry(tool_to_object);
+        let mut n = 0;
+        for b in self.attached.iter_mut().filter(|b| b.name == name) {
+            b.offset = at.mul(&b.corr);
+            n += 1;
+        }
+        Ok(n)
+    }
+
+    /// Removes the robot's own bodies of the named links (e.g. the URDF's
+    /// fingers, held still at one opening, when the hand's own geometry is
+    /// attached at the opening of each move instead). Returns how many bodies
+    /// were removed; unknown names remove nothing.
+    pub fn remove_links(&mut self, names: &[&str]) -> usize {
+        let n = self.robot.len();
+        self.robot.retain(|b| !names.contains(&b.name.as_str()));
+        self.rebuild_pairs();
+        n - self.robot.len()
     }
 
     /// Allows contact between two named bodies (links, obstacles, attached objects).

@@ -382,3 +382,47 @@ fn cli_paper_json_and_files() {
     assert!(e["error"].as_str().unwrap().contains("teapot"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The full validation predicts the planner: on Table I scenarios (all three
+/// objects, rotated starts among them), every grasp it keeps plans, every grasp
+/// the paper's validation keeps but it rejects fails to plan, and m_g at the
+/// goal's top grasp plans in every run.
+#[test]
+fn full_validation_predicts_the_plan() {
+    let objects: Vec<_> = household_objects();
+    let s = Study::demo(StudyOptions {
+        rotations: true,
+        runs: 2,
+        objects,
+        audit: true,
+        ..StudyOptions::default()
+    })
+    .unwrap();
+    let all = s.scenarios();
+    // box, can, ovoid: a corner, the middle, a rotated start near the robot
+    let picks: Vec<_> = [0, 17, 38, 300, 317, 600, 633]
+        .into_iter()
+        .map(|k| all[k].clone())
+        .collect();
+    let out = s.run(&picks, &|| {}).unwrap();
+    let mut total = goalgrasp::study::Audit::default();
+    for o in &out {
+        let a = o.audit.expect("audited");
+        assert!(a.full_kept <= a.paper_kept);
+        total += a;
+        for t in o
+            .trials
+            .iter()
+            .filter(|t| t.strategy == goalgrasp::Strategy::MgGoal)
+        {
+            assert!(
+                t.first_success,
+                "scenario {}: {:?}",
+                t.scenario, t.first_failure
+            );
+        }
+    }
+    assert!(total.paper_kept > total.full_kept, "{total:?}");
+    assert_eq!(total.kept_failed, 0, "{total:?}");
+    assert_eq!(total.rejected_planned, 0, "{total:?}");
+}

@@ -4,9 +4,11 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use goalgrasp::birrt::check_path;
+use goalgrasp::grasp_gen::moves::TaskWorlds;
 use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions};
+use goalgrasp::kinematics::Geometry;
 use goalgrasp::sq_fit::camera::{Scene as View, TableTop, VirtualCamera};
-use goalgrasp::sq_fit::{Plane, TriMesh};
+use goalgrasp::sq_fit::{Plane, Superquadric, TriMesh};
 use goalgrasp::{Pipeline, Plan, Scene};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
@@ -33,7 +35,10 @@ fn demo() -> (Pipeline, Vec<Point3<f64>>) {
     (Pipeline::new(scene).unwrap(), cloud.points)
 }
 
-/// Every edge of both paths is collision-free at a 4x finer resolution than the planner's.
+/// Every edge of every phase is collision-free at a 4x finer resolution than the
+/// planner's, against the object as a 48 x 48 hull (finer than the planner's
+/// shapes, with no clearance), with the fingers open on the reach and the
+/// retreat and closed on the object while carrying it.
 fn recheck(p: &Pipeline, plan: &Plan) {
     let k = plan.chosen;
     let world = p.world_with_clutter(k, plan).unwrap();
@@ -42,37 +47,75 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let space = goalgrasp::birrt::Space::from_model(&arm.model).unwrap();
     let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
     assert_eq!(paths.reach.first().unwrap(), &arm.home);
-    // one motion: the transport starts where the reach ends, with the tool at the grasp
+    // one motion: the transport starts where the reach ends, with the tool at the
+    // grasp; the retreat starts where the transport ends
     assert_eq!(paths.reach.last(), paths.transport.first());
+    assert_eq!(paths.transport.last(), paths.retreat.first());
     let (_, g) = plan.grasp().unwrap();
     let mut d = arm.model.data();
     let at_grasp = arm.model.fk(&mut d, paths.reach.last().unwrap()).unwrap();
     assert!((at_grasp.translation.vector - g.tool_start.translation.vector).norm() < 1e-4);
     assert!(at_grasp.rotation.angle_to(&g.tool_start.rotation) < 1e-3);
-    // reach: the arm alone never touches table, obstacles or clutter
-    check_path(&space, &world, &paths.reach, fine).unwrap();
-    // transport: the object rides in the hand; it may touch the table only at the ends
-    let tool_to_object = (plan.object.start.inverse() * g.tool_start).inverse();
-    let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
-    let mut carry = world.clone();
-    carry
-        .attach("object", &plan.object.geometry, &tool_to_object, &touch)
+    let local = Superquadric {
+        pose: Isometry3::identity(),
+        ..plan.object.superquadric
+    };
+    let hull = Geometry::Convex {
+        points: local.hull_points(48),
+    };
+    let task = p.scene().task(arm, (hull.clone(), hull), 0);
+    let mut tw =
+        TaskWorlds::new(&world, &world, &task, &plan.object.start, &plan.object.goal).unwrap();
+    tw.set_grasp(&(g.tool_start.inverse() * plan.object.start), g.width)
         .unwrap();
+    assert!((tw.opening() - paths.opening).abs() < 1e-12);
+    // reach: nothing touches the table, the obstacles, the clutter or the object,
+    // but on the last of the approach, where the hand (not its fingers) may
+    let n = paths.reach.len();
+    check_path(&space, tw.reach(), &paths.reach[..n - 8], fine).unwrap();
+    check_path(&space, tw.approach(), &paths.reach, fine).unwrap();
+    // transport: the object rides in the closed hand; it may touch what it rests
+    // on only at the ends
+    let mut carry = tw.carry().clone();
     carry.allow("object", "table");
     check_path(&space, &carry, &paths.transport, fine).unwrap();
-    let mut strict = world.clone();
-    strict
-        .attach("object", &plan.object.geometry, &tool_to_object, &touch)
-        .unwrap();
-    let inner = &paths.transport[2..paths.transport.len() - 2];
-    check_path(&space, &strict, inner, fine).unwrap();
+    let m = paths.transport.len();
+    check_path(&space, tw.carry(), &paths.transport[2..m - 2], fine).unwrap();
+    // retreat: the open hand backs off the object left at the goal
+    let (release, retreat) = tw.release();
+    check_path(&space, retreat, &paths.retreat, fine).unwrap();
+    check_path(
+        &space,
+        release,
+        &paths.retreat[paths.retreat.len() - 1..],
+        fine,
+    )
+    .unwrap();
     // the transport ends with the object at its goal
+    let tool_to_object = (plan.object.start.inverse() * g.tool_start).inverse();
     let end = arm
         .model
         .fk(&mut d, paths.transport.last().unwrap())
         .unwrap();
     let object_end = end * tool_to_object;
     assert!((object_end.translation.vector - plan.object.goal.translation.vector).norm() < 1e-4);
+    // the approach, the lift, the lowering and the retreat are straight lines of the tool
+    let line = |path: &[Vec<f64>]| {
+        let mut d = arm.model.data();
+        let ps: Vec<Vector3<f64>> = path
+            .iter()
+            .map(|q| arm.model.fk(&mut d, q).unwrap().translation.vector)
+            .collect();
+        let (a, b) = (ps[0], *ps.last().unwrap());
+        let u = (b - a).normalize();
+        ps.iter()
+            .map(|p| ((p - a) - u * (p - a).dot(&u)).norm())
+            .fold(0.0, f64::max)
+    };
+    assert!(line(&paths.reach[n - 7..]) < 2e-3);
+    assert!(line(&paths.transport[..6]) < 2e-3);
+    assert!(line(&paths.transport[m - 6..]) < 2e-3);
+    assert!(line(&paths.retreat) < 2e-3);
 }
 
 #[test]
@@ -108,6 +151,13 @@ fn demo_plans_and_paths_recheck_collision_free() {
             a.failures
         );
     }
+    // the box is on the right of the table: both arms plan, their m_g at the
+    // goal are close, and the right arm, whose shoulder is nearer, is kept
+    assert_eq!(plan.outcome().arm, "right");
+    let (l, r) = (&plan.arms[0], &plan.arms[1]);
+    assert!(r.shoulder_distance < l.shoulder_distance);
+    let (ml, mr) = (l.grasp().unwrap().m_g_goal, r.grasp().unwrap().m_g_goal);
+    assert!(mr >= (1.0 - goalgrasp::pipeline::ARM_MG_MARGIN) * ml.max(mr));
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
     let gs = &plan.outcome().grasps.grasps;
     assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));
@@ -121,42 +171,51 @@ fn demo_plans_and_paths_recheck_collision_free() {
 }
 
 #[test]
-fn ycb_cracker_box_rendered_by_the_virtual_camera_plans() {
+fn ycb_cracker_box_rendered_by_the_virtual_camera_plans_with_the_nearer_arm() {
     let (p, _) = demo();
     let scene = p.scene();
     let table = scene.spec.table.clone().unwrap();
     let top = table.top();
     // the real YCB mesh (metres, z up, resting on z = 0), turned on its side is too
-    // wide for the hand; standing it is 16 x 6 cm in plan: place it standing
+    // wide for the hand; standing it is 16 x 6 cm in plan: place it standing, on
+    // the right of the table and on its left
     let mesh = TriMesh::load_stl(repo("../shared/data/meshes/ycb/003_cracker_box.stl")).unwrap();
     let (lo, hi) = mesh.bounds().unwrap();
     let centre = Vector3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, lo.z);
-    let place = Isometry3::from_parts(
-        Translation3::new(0.55, -0.3, top),
-        UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
-    ) * Translation3::from(-centre);
-    let mut view = View::new();
-    view.add_mesh(mesh.transformed(&place)).add_table(TableTop {
-        plane: Plane {
-            normal: Unit::new_normalize(Vector3::z()),
-            offset: top,
-        },
-        center: Point3::new(table.center[0], table.center[1], top),
-        half_extent: 0.4,
-    });
-    let cam_pose = scene.camera_pose();
-    let cam = VirtualCamera::kinect(cam_pose);
-    let inv = cam_pose.inverse();
-    let cloud: Vec<Point3<f64>> = cam.render(&view, 3).iter().map(|q| inv * q).collect();
-    let plan = p.plan(&cloud).expect("the cracker box plans");
-    let mut s: Vec<f64> = plan.object.superquadric.scale.iter().copied().collect();
-    s.sort_by(f64::total_cmp);
-    // YCB cracker box: about 6 x 16 x 21 cm
-    assert!(
-        (s[0] - 0.03).abs() < 0.015 && (s[2] - 0.105).abs() < 0.02,
-        "scale {s:?}"
-    );
-    recheck(&p, &plan);
+    for (y, side) in [(-0.3, "right"), (0.3, "left")] {
+        let place = Isometry3::from_parts(
+            Translation3::new(0.55, y, top),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3),
+        ) * Translation3::from(-centre);
+        let mut view = View::new();
+        view.add_mesh(mesh.transformed(&place)).add_table(TableTop {
+            plane: Plane {
+                normal: Unit::new_normalize(Vector3::z()),
+                offset: top,
+            },
+            center: Point3::new(table.center[0], table.center[1], top),
+            half_extent: 0.4,
+        });
+        let cam_pose = scene.camera_pose();
+        let cam = VirtualCamera::kinect(cam_pose);
+        let inv = cam_pose.inverse();
+        let cloud: Vec<Point3<f64>> = cam.render(&view, 3).iter().map(|q| inv * q).collect();
+        let plan = p.plan(&cloud).expect("the cracker box plans");
+        let mut s: Vec<f64> = plan.object.superquadric.scale.iter().copied().collect();
+        s.sort_by(f64::total_cmp);
+        // YCB cracker box: about 6 x 16 x 21 cm
+        assert!(
+            (s[0] - 0.03).abs() < 0.015 && (s[2] - 0.105).abs() < 0.02,
+            "scale {s:?}"
+        );
+        let arms: Vec<_> = plan
+            .arms
+            .iter()
+            .map(|a| (&a.arm, a.grasp().map(|g| g.m_g_goal), a.shoulder_distance))
+            .collect();
+        assert_eq!(plan.outcome().arm, side, "object at y = {y}: {arms:?}");
+        recheck(&p, &plan);
+    }
 }
 
 fn cli(args: &[&str]) -> (i32, String, String) {

@@ -50,6 +50,43 @@ fn bench(c: &mut Criterion) {
         });
         g.finish();
     }
+    // the full validation: the straight moves of the task at both ends (issue 16's
+    // budget: within 1.3x of the paper's validation, the group above)
+    let local = sq_fit::Superquadric {
+        pose: nalgebra::Isometry3::identity(),
+        ..sq
+    };
+    let shape = kinematics::Geometry::Box {
+        half_extents: local.scale.add_scalar(0.002),
+    };
+    let full = EvalOptions {
+        checks: grasp_gen::Checks::Full(Box::new(grasp_gen::moves::Task {
+            hand: hand.clone(),
+            object: shape.clone(),
+            surface: shape,
+            touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
+            finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
+            moves: Default::default(),
+        })),
+        ..EvalOptions::default()
+    };
+    let gopts = GenerateOptions {
+        spacing: 0.02,
+        ..Default::default()
+    };
+    let cands = generate(&hand, &sq, &gopts).unwrap();
+    let set = evaluate(&cands, &hand, &sq, &ctx, &full).unwrap();
+    eprintln!("full validation, spacing 0.02: {}", set.summary());
+    let n = cands.len();
+    let mut g = c.benchmark_group("full validation");
+    g.sample_size(10);
+    g.bench_function(format!("generate+evaluate+rank (MgGoal)/{n}"), |b| {
+        b.iter(|| {
+            let cands = generate(&hand, &sq, &gopts).unwrap();
+            evaluate(&cands, &hand, &sq, &ctx, &full).unwrap()
+        })
+    });
+    g.finish();
     // the paper's setting: the default 100-solution sampler
     let gopts = GenerateOptions {
         spacing: 0.03,

@@ -413,6 +413,12 @@ impl TaskWorlds {
         &self.reach
     }
 
+    /// The approach's world: as [`TaskWorlds::reach`], the hand's links (not its
+    /// fingers) allowed to touch the object.
+    pub fn approach(&self) -> &CollisionWorld {
+        &self.approach
+    }
+
     /// The transport's world: the object in the closed hand.
     pub fn carry(&self) -> &CollisionWorld {
         &self.carry

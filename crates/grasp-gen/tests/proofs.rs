@@ -382,3 +382,81 @@ fn the_three_finger_hand_grasps_a_wide_box() {
         assert!(w <= hand.max_aperture && w >= 0.1 - 2e-3, "{w}");
     }
 }
+
+/// The full validation keeps a subset of the paper's, and rejects a grasp for
+/// its straight moves: under a shelf 18 cm above the box, the hand fits and has
+/// IK at both ends, but a 25 cm lift is blocked; each such grasp is counted as
+/// `no_lift_start`, and the result does not depend on the thread count.
+#[test]
+fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
+    use grasp_gen::moves::{MoveOptions, Task};
+    use grasp_gen::{Checks, Reason};
+    use kinematics::{Geometry, Obstacle};
+    let hand = Hand::franka();
+    let sq = common::boxy([0.06, 0.06, 0.12]);
+    let start = common::resting(0.5, 0.2, 0.06);
+    let goal = common::resting(0.55, -0.15, 0.06);
+    let shelf = Obstacle {
+        name: "shelf".into(),
+        pose: Isometry3::translation(0.5, 0.2, 0.121 + 0.18 + 0.005),
+        geometry: Geometry::Box {
+            half_extents: Vector3::new(0.1, 0.1, 0.005),
+        },
+    };
+    let world = common::world(&[shelf]);
+    let cands = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
+    let ctx = Context {
+        start: &world,
+        goal: &world,
+        object_start: start,
+        object_goal: goal,
+    };
+    let shape = Geometry::Box {
+        half_extents: sq.scale,
+    };
+    let task = Task {
+        hand: hand.clone(),
+        object: shape.clone(),
+        surface: shape,
+        touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
+        finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
+        moves: MoveOptions {
+            lift: 0.25,
+            ..MoveOptions::default()
+        },
+    };
+    let full_opts = EvalOptions {
+        checks: Checks::Full(Box::new(task)),
+        ..EvalOptions::default()
+    };
+    let paper = evaluate(&cands, &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let full = evaluate(&cands, &hand, &sq, &ctx, &full_opts).unwrap();
+    assert!(!paper.is_empty(), "{}", paper.rejected);
+    let kept: std::collections::BTreeSet<usize> = paper.grasps.iter().map(|g| g.index).collect();
+    assert!(full.grasps.iter().all(|g| kept.contains(&g.index)));
+    let moves = [
+        Reason::NoApproachStart,
+        Reason::NoLiftStart,
+        Reason::NoLoweringGoal,
+        Reason::NoRetreatGoal,
+    ];
+    let by_moves: usize = moves.iter().map(|r| full.rejected.count(*r)).sum();
+    assert_eq!(paper.len(), full.len() + by_moves, "{}", full.rejected);
+    assert!(
+        full.rejected.no_lift_start > 0,
+        "{} kept by paper; {}",
+        paper.len(),
+        full.rejected
+    );
+    assert_eq!(full.rejected.total() + full.len(), cands.len());
+    let again = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| evaluate(&cands, &hand, &sq, &ctx, &full_opts).unwrap());
+    assert_eq!(
+        again.grasps.iter().map(|g| g.index).collect::<Vec<_>>(),
+        full.grasps.iter().map(|g| g.index).collect::<Vec<_>>()
+    );
+    assert_eq!(again.rejected, full.rejected);
+}

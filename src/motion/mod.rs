@@ -147,29 +147,7 @@ pub fn clearance_geometry(
     sq: &Superquadric,
     clearance: f64,
 ) -> Result<Geometry, crate::kinematics::Error> {
-    let sq = local(sq);
-    let c = clearance.max(0.0);
-    if sq.epsilon.iter().all(|e| *e <= BOX_EPSILON) {
-        return Ok(Geometry::Box {
-            half_extents: sq.scale.add_scalar(c),
-        });
-    }
-    let fine = sq.hull_points(HULL_CHECK_RESOLUTION);
-    let mut best = None;
-    for n in std::iter::once(HULL_RESOLUTION).chain(HULL_REFINED) {
-        let points = sq.hull_points(n);
-        let deficit = hull_deficit(&points, &fine)?;
-        let done = deficit <= HULL_TOLERANCE;
-        best = Some((points, deficit));
-        if done {
-            break;
-        }
-    }
-    let (points, deficit) = best.expect("one grid is tried");
-    Ok(Geometry::RoundConvex {
-        points,
-        radius: deficit + c,
-    })
+    Ok(object_shapes(sq, clearance)?.1)
 }
 
 /// What the planner keeps the robot off: the object's surface (a geometry
@@ -183,10 +161,31 @@ pub fn object_shapes(
     sq: &Superquadric,
     clearance: f64,
 ) -> Result<(Geometry, Geometry), crate::kinematics::Error> {
-    Ok((
-        clearance_geometry(sq, 0.0)?,
-        clearance_geometry(sq, clearance)?,
-    ))
+    let sq = local(sq);
+    let c = clearance.max(0.0);
+    if sq.epsilon.iter().all(|e| *e <= BOX_EPSILON) {
+        let box_of = |grow: f64| Geometry::Box {
+            half_extents: sq.scale.add_scalar(grow),
+        };
+        return Ok((box_of(0.0), box_of(c)));
+    }
+    let fine = sq.hull_points(HULL_CHECK_RESOLUTION);
+    let mut best = None;
+    for n in std::iter::once(HULL_RESOLUTION).chain(HULL_REFINED) {
+        let points = sq.hull_points(n);
+        let deficit = hull_deficit(&points, &fine)?;
+        let done = deficit <= HULL_TOLERANCE;
+        best = Some((points, deficit));
+        if done {
+            break;
+        }
+    }
+    let (points, deficit) = best.expect("one grid is tried");
+    let round = |grow: f64| Geometry::RoundConvex {
+        points: points.clone(),
+        radius: deficit + grow,
+    };
+    Ok((round(0.0), round(c)))
 }
 
 /// One grasp's pick-and-place task.
@@ -245,7 +244,7 @@ pub fn plan_pick_place(
     tw.set_grasp(&(g.tool_start.inverse() * p.object_start), g.width)
         .map_err(MoveError::from)?;
     let o = &p.task.moves;
-    let mut scratch = MoveScratch::new(model)?;
+    let mut scratch = MoveScratch::new(&tw)?;
     let seed = moves::pregrasp_seed(o.seed, g.index);
     let pick = moves::pick(
         &tw,

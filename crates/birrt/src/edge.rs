@@ -160,15 +160,27 @@ pub fn check_path<V: Validity + ?Sized>(
     path: &[Vec<f64>],
     resolution: f64,
 ) -> std::result::Result<(), (usize, f64)> {
+    check_path_with(space, validity, &mut validity.scratch(), path, resolution)
+}
+
+/// [`check_path`] with the caller's scratch, for callers that check many short
+/// paths (the straight moves of every grasp candidate) and should not allocate
+/// one per path.
+pub fn check_path_with<V: Validity + ?Sized>(
+    space: &Space,
+    validity: &V,
+    scratch: &mut V::Scratch,
+    path: &[Vec<f64>],
+    resolution: f64,
+) -> std::result::Result<(), (usize, f64)> {
     if space.validate().is_err() || check_resolution(resolution).is_err() {
         return Err((0, f64::NAN));
     }
-    let mut scratch = validity.scratch();
     let mut checks = 0;
     check_path_abs(
         space,
         validity,
-        &mut scratch,
+        scratch,
         path,
         resolution * space.extent(),
         &mut checks,

@@ -32,7 +32,7 @@ mod space;
 mod tree;
 mod validity;
 
-pub use edge::{check_path, edge_valid, straight_line};
+pub use edge::{check_path, check_path_with, edge_valid, straight_line};
 pub use error::{Error, Limit, Result};
 pub use options::PlannerOptions;
 pub use planner::{path_length, plan, Goal, Plan};

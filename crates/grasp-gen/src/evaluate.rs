@@ -472,20 +472,21 @@ pub fn evaluate(
         let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
         Ok(v.pop().unwrap_or_default())
     };
-    // The task's worlds, built once: each thread clones them and moves the
-    // object and the fingers per candidate.
+    // The task's worlds and the moves' scratch, built once: each thread clones
+    // them and moves the object and the fingers per candidate.
     let task_worlds = match &opts.checks {
         Checks::Paper => None,
-        Checks::Full(task) => Some((
-            task.as_ref(),
-            TaskWorlds::new(
+        Checks::Full(task) => {
+            let tw = TaskWorlds::new(
                 ctx.start,
                 ctx.goal,
                 task,
                 &ctx.object_start,
                 &ctx.object_goal,
-            )?,
-        )),
+            )?;
+            let ms = MoveScratch::new(&tw).map_err(|e| invalid_arg("task", e.to_string()))?;
+            Some((task.as_ref(), tw, ms))
+        }
     };
     // IK at the goal, then at the start for those that reach the goal, then the moves
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
@@ -493,12 +494,9 @@ pub fn evaluate(
         .zip(cheap.into_par_iter())
         .map_init(
             || {
-                task_worlds.as_ref().map(|(_, tw)| {
-                    (
-                        tw.clone(),
-                        MoveScratch::new(ctx.start.model()).map_err(|e| e.to_string()),
-                    )
-                })
+                task_worlds
+                    .as_ref()
+                    .map(|(_, tw, ms)| (tw.clone(), ms.clone()))
             },
             |scratch, (c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
                 let width = match pre {
@@ -519,8 +517,7 @@ pub fn evaluate(
                 if ik_start.is_empty() {
                     return Ok(Err(Verdict::NoIkStart));
                 }
-                if let (Some((task, _)), Some((tw, ms))) = (&task_worlds, scratch.as_mut()) {
-                    let ms = ms.as_mut().map_err(|e| invalid_arg("model", e.clone()))?;
+                if let (Some((task, _, _)), Some((tw, ms))) = (&task_worlds, scratch.as_mut()) {
                     let tool_to_object = tool_start.inverse() * ctx.object_start;
                     tw.set_grasp(&tool_to_object, width)?;
                     let o = &task.moves;

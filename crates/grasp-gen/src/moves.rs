@@ -21,7 +21,9 @@ use std::fmt;
 use std::sync::Arc;
 
 use birrt::Space;
-use kinematics::{CollisionWorld, Data, Geometry, IkOptions, Model, Obstacle, SamplerOptions};
+use kinematics::{
+    CollisionData, CollisionWorld, Data, Geometry, IkOptions, Model, Obstacle, SamplerOptions,
+};
 use nalgebra::{Isometry3, Translation3};
 
 use crate::hand::Hand;
@@ -373,26 +375,23 @@ impl TaskWorlds {
     /// [`crate::Error::Kinematics`] for a non-finite pose.
     pub fn set_grasp(&mut self, tool_to_object: &Isometry3<f64>, width: f64) -> crate::Result<()> {
         let opening = (width + 2.0 * self.finger_clearance).min(self.hand.max_aperture);
-        let open = self.hand.geometry(opening);
-        let closed = self.hand.geometry(width);
-        for (i, ((po, _), (pc, _))) in open.iter().zip(&closed).skip(1).enumerate() {
-            let name = finger_name(i);
-            let (po, pc) = (self.tcp_in_tool * po, self.tcp_in_tool * pc);
-            for w in [
-                &mut self.reach,
-                &mut self.approach,
-                &mut self.release,
-                &mut self.retreat,
-            ] {
-                w.move_attached(&name, &po)?;
-            }
-            for w in [
-                &mut self.carry,
-                &mut self.carry_ends,
-                &mut self.lower,
-                &mut self.lower_ends,
-            ] {
-                w.move_attached(&name, &pc)?;
+        let fingers = |aperture: f64| -> Vec<Isometry3<f64>> {
+            let parts = self.hand.geometry(aperture);
+            parts
+                .iter()
+                .skip(1)
+                .map(|(p, _)| self.tcp_in_tool * p)
+                .collect()
+        };
+        let (open, closed) = (fingers(opening), fingers(width));
+        for w in [
+            &mut self.reach,
+            &mut self.approach,
+            &mut self.release,
+            &mut self.retreat,
+        ] {
+            for (i, p) in open.iter().enumerate() {
+                w.move_attached(&finger_name(i), p)?;
             }
         }
         for w in [
@@ -401,6 +400,9 @@ impl TaskWorlds {
             &mut self.lower,
             &mut self.lower_ends,
         ] {
+            for (i, p) in closed.iter().enumerate() {
+                w.move_attached(&finger_name(i), p)?;
+            }
             w.move_attached("object", tool_to_object)?;
         }
         self.opening = opening;
@@ -441,27 +443,35 @@ impl TaskWorlds {
     }
 }
 
-/// Scratch of the moves: the arm's kinematics and its joint space.
+/// Scratch of the moves: the arm's kinematics, its joint space, and one
+/// collision scratch for every world of a [`TaskWorlds`]. Build it once and
+/// clone it per thread.
+#[derive(Clone, Debug)]
 pub struct MoveScratch {
     kd: Data,
     space: Space,
+    cd: CollisionData,
 }
 
 impl MoveScratch {
-    /// Scratch for the arm of `model`.
+    /// Scratch for the worlds of `tw`.
     ///
     /// # Errors
-    /// [`crate::Error::Kinematics`]-like errors of a model whose limits make no joint space.
-    pub fn new(model: &Model) -> Result<Self, MoveError> {
+    /// [`MoveError::World`] for an arm whose joint limits make no joint space.
+    pub fn new(tw: &TaskWorlds) -> Result<Self, MoveError> {
+        let model = tw.carry.model();
         let space = Space::from_model(model).map_err(|e| {
             MoveError::World(Arc::new(crate::Error::InvalidArgument {
                 name: "model",
                 reason: e.to_string(),
             }))
         })?;
+        // Every world has the same robot bodies; the carrying ones attach the
+        // most (the fingers and the object), so their scratch fits them all.
         Ok(Self {
             kd: model.data(),
             space,
+            cd: tw.carry.data(),
         })
     }
 }
@@ -508,6 +518,7 @@ fn line(
 /// ends of the move), its end strictly in `end`. Tallies a miss.
 fn check(
     space: &Space,
+    cd: &mut CollisionData,
     along: &CollisionWorld,
     end: &CollisionWorld,
     path: &[Vec<f64>],
@@ -515,21 +526,19 @@ fn check(
     t: &mut Misses,
 ) -> bool {
     let last = path.last().expect("a move has its start");
-    let mut cd = end.data();
-    if let Some(c) = end.check(&mut cd, last) {
+    if let Some(c) = end.check(cd, last) {
         t.blocked += 1;
         t.contact.get_or_insert(c.to_string());
         return false;
     }
-    if let Err((i, s)) = birrt::check_path(space, along, path, res) {
+    if let Err((i, s)) = birrt::check_path_with(space, along, cd, path, res) {
         t.path_blocked += 1;
         if t.contact.is_none() {
             let mut q = path[i].clone();
             if let Some(b) = path.get(i + 1) {
                 birrt::interpolate(&path[i], b, s.clamp(0.0, 1.0), &mut q);
             }
-            let mut cd = along.data();
-            t.contact = along.check(&mut cd, &q).map(|c| c.to_string());
+            t.contact = along.check(cd, &q).map(|c| c.to_string());
         }
         return false;
     }
@@ -609,7 +618,15 @@ pub fn pick(
                 };
                 // the pre-grasp, the path's first configuration, must be free of the object
                 p.reverse();
-                let ok = check(&s.space, &tw.approach, &tw.reach, &p, res, &mut approach);
+                let ok = check(
+                    &s.space,
+                    &mut s.cd,
+                    &tw.approach,
+                    &tw.reach,
+                    &p,
+                    res,
+                    &mut approach,
+                );
                 p.reverse();
                 if !ok {
                     continue;
@@ -620,7 +637,15 @@ pub fn pick(
                     lift.no_ik += 1;
                     continue;
                 };
-                if !check(&s.space, &tw.carry_ends, &tw.carry, &l, res, &mut lift) {
+                if !check(
+                    &s.space,
+                    &mut s.cd,
+                    &tw.carry_ends,
+                    &tw.carry,
+                    &l,
+                    res,
+                    &mut lift,
+                ) {
                     continue;
                 }
                 found.roots.push(p[0].clone());
@@ -692,7 +717,15 @@ pub fn place(
             lower.no_ik += 1;
             continue;
         };
-        if !check(&s.space, &tw.lower_ends, &tw.lower, &l, res, &mut lower) {
+        if !check(
+            &s.space,
+            &mut s.cd,
+            &tw.lower_ends,
+            &tw.lower,
+            &l,
+            res,
+            &mut lower,
+        ) {
             continue;
         }
         lowered += 1;
@@ -702,7 +735,15 @@ pub fn place(
                 retreat.no_ik += 1;
                 continue;
             };
-            if !check(&s.space, &tw.retreat, &tw.release, &r, res, &mut retreat) {
+            if !check(
+                &s.space,
+                &mut s.cd,
+                &tw.retreat,
+                &tw.release,
+                &r,
+                res,
+                &mut retreat,
+            ) {
                 continue;
             }
             r

@@ -66,6 +66,17 @@ pub struct PickPlace {
     pub time: Duration,
 }
 
+impl PickPlace {
+    /// The whole motion in order: reach, transport, retreat, each phase's first
+    /// configuration (the previous one's last) given once.
+    pub fn configurations(&self) -> impl Iterator<Item = &Vec<f64>> {
+        self.reach
+            .iter()
+            .chain(self.transport.iter().skip(1))
+            .chain(self.retreat.iter().skip(1))
+    }
+}
+
 /// Why a grasp could not be planned.
 #[derive(Clone, Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -92,7 +92,7 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     }
     let mut d = arm.model.data();
     if let Some(p) = plan.paths() {
-        let all: Vec<Vec<f64>> = p.reach.iter().chain(&p.transport).cloned().collect();
+        let all: Vec<Vec<f64>> = p.configurations().cloned().collect();
         prims.push(Primitive::LineStrip {
             pose: Isometry3::identity(),
             points: tool_path(&arm.model, &mut d, &all),
@@ -112,7 +112,7 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     .map_err(out_err)?;
     if let Some(p) = plan.paths() {
         let names = arm.model.joint_names();
-        for (i, q) in p.reach.iter().chain(&p.transport).enumerate() {
+        for (i, q) in p.configurations().enumerate() {
             let t = i as u64 * 50_000_000;
             rec.joint_state("/joint_states", t, &names, q)
                 .map_err(out_err)?;
@@ -130,7 +130,8 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
 
 /// Draws the plan from three viewpoints (top, side, front): cloud in grey, the
 /// superquadric at the start (blue) and goal (green), the top grasps' approach
-/// directions (red to yellow by rank), the tool path (red).
+/// directions (red to yellow by rank), the tool path of reach, transport and
+/// retreat (red).
 ///
 /// # Errors
 /// If drawing or writing fails.
@@ -143,11 +144,7 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             tool_path(
                 &arm.model,
                 &mut d,
-                &p.reach
-                    .iter()
-                    .chain(&p.transport)
-                    .cloned()
-                    .collect::<Vec<_>>(),
+                &p.configurations().cloned().collect::<Vec<_>>(),
             )
         })
         .unwrap_or_default();

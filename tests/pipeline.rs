@@ -72,7 +72,13 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     // reach: nothing touches the table, the obstacles, the clutter or the object,
     // but on the last of the approach, where the hand (not its fingers) may
     let n = paths.reach.len();
-    check_path(&space, tw.reach(), &paths.reach[..n - 8], fine).unwrap();
+    check_path(
+        &space,
+        tw.reach(),
+        &paths.reach[..n - paths.approach_len],
+        fine,
+    )
+    .unwrap();
     check_path(&space, tw.approach(), &paths.reach, fine).unwrap();
     // transport: the object rides in the closed hand; it may touch what it rests
     // on only at the ends
@@ -112,9 +118,9 @@ fn recheck(p: &Pipeline, plan: &Plan) {
             .map(|p| ((p - a) - u * (p - a).dot(&u)).norm())
             .fold(0.0, f64::max)
     };
-    assert!(line(&paths.reach[n - 7..]) < 2e-3);
-    assert!(line(&paths.transport[..6]) < 2e-3);
-    assert!(line(&paths.transport[m - 6..]) < 2e-3);
+    assert!(line(&paths.reach[n - paths.approach_len..]) < 2e-3);
+    assert!(line(&paths.transport[..paths.lift_len]) < 2e-3);
+    assert!(line(&paths.transport[m - paths.lowering_len..]) < 2e-3);
     assert!(line(&paths.retreat) < 2e-3);
 }
 
@@ -320,7 +326,9 @@ fn cli_plan_json_has_the_kept_stable_fields_and_writes_mcap_and_png() {
         counts[&("/scene".to_string(), "foxglove.SceneUpdate".to_string())],
         1
     );
-    let steps = v["reach"].as_array().unwrap().len() + v["transport"].as_array().unwrap().len();
+    // the whole motion, each phase's first configuration (the last one's end) once
+    let len = |k: &str| v[k].as_array().unwrap().len();
+    let steps = len("reach") + len("transport") + len("retreat") - 2;
     assert_eq!(
         counts
             .iter()

@@ -54,6 +54,12 @@ pub struct PickPlace {
     pub transport: Vec<Vec<f64>>,
     /// Goal → back along the tool's −z (straight), the fingers open, the object left.
     pub retreat: Vec<Vec<f64>>,
+    /// Configurations of the straight approach at the end of `reach`.
+    pub approach_len: usize,
+    /// Configurations of the straight lift at the start of `transport`.
+    pub lift_len: usize,
+    /// Configurations of the straight lowering at the end of `transport`.
+    pub lowering_len: usize,
     /// Opening of the fingers on the reach and the retreat (m).
     pub opening: f64,
     /// Their opening while carrying: the grasp's width (m).
@@ -311,6 +317,9 @@ pub fn plan_pick_place(
         reach: reach_path,
         transport: transport_path,
         retreat: place.retreats[j].clone(),
+        approach_len: pick.approaches[k].len(),
+        lift_len: lift.len(),
+        lowering_len: place.lowerings[j].len(),
         opening: tw.opening(),
         width: tw.width(),
         length,

@@ -5,11 +5,13 @@
 //! every candidate before ranking, so a kept grasp is one whose straight moves
 //! exist and a rejected one is one the planner would reject too.
 //!
-//! Each move is a straight line of the tool in Cartesian space, solved as IK
-//! waypoints [`MoveOptions::step`] apart, each warm-started from the one before
-//! (the first from an IK solution of the m_g sampler), so the joint path is
-//! continuous and never jumps to another branch; every waypoint and the joint
-//! segment between neighbours are collision-checked.
+//! Each move is a straight line of the tool in Cartesian space: one IK of its
+//! end warm-started from its start (an IK solution of the m_g sampler, or the
+//! move before), then the joint-space segment between them, split at an IK
+//! solution of the line's midpoint wherever the tool strays from the line by
+//! more than [`MoveOptions::straightness`] (FK at samples of each segment). The
+//! joint path is continuous and never jumps to another branch; every
+//! configuration and the segments between them are collision-checked.
 //!
 //! The hand is checked as it is during each move: the robot's own finger links
 //! (held still at one opening in the chain) are replaced by the hand's finger
@@ -48,12 +50,15 @@ pub struct MoveOptions {
     /// The warm-started IK of each waypoint (its first start is the previous
     /// waypoint's configuration, so the stall cut is off).
     pub warm_ik: IkOptions,
-    /// Distance between the IK waypoints of a straight move (m).
+    /// Tool travel per [`Self::max_joint_step`] (m).
     pub step: f64,
-    /// Largest change of any joint between neighbouring waypoints (rad): a
+    /// Largest change of any joint per [`Self::step`] of tool travel (rad): a
     /// larger one is a jump to another branch, which the straight move would
     /// not follow.
     pub max_joint_step: f64,
+    /// How far the tool may stray from a straight move's line (m); its
+    /// orientation may stray by [`STRAIGHT_ROTATION`].
+    pub straightness: f64,
     /// The shorter retreat tried when no root is found at [`Self::pregrasp`],
     /// as a fraction of it.
     pub pregrasp_fallback: f64,
@@ -84,6 +89,7 @@ impl Default for MoveOptions {
             },
             step: 0.01,
             max_joint_step: 0.25,
+            straightness: 0.001,
             pregrasp_fallback: 0.5,
             finger_clearance: 0.01,
             seed: 0,
@@ -484,9 +490,67 @@ fn between(a: &Isometry3<f64>, b: &Isometry3<f64>, t: f64) -> Isometry3<f64> {
     )
 }
 
+/// How far the tool's orientation may stray from a straight move's (rad).
+pub const STRAIGHT_ROTATION: f64 = 0.02;
+
+/// Samples per joint-space segment at which a straight move's tool is checked.
+const STRAIGHT_SAMPLES: usize = 8;
+
+/// Most splits of one straight move before it counts as not straight.
+const MAX_SPLITS: usize = 16;
+
+/// IK of `target` near `near`, kept only if no joint moved more than `window`.
+fn solve(
+    model: &Model,
+    kd: &mut Data,
+    target: &Isometry3<f64>,
+    near: &[f64],
+    window: f64,
+    o: &MoveOptions,
+) -> Option<Vec<f64>> {
+    let q = model.ik(kd, target, Some(near), &o.warm_ik).ok()?.q;
+    q.iter()
+        .zip(near)
+        .all(|(a, b)| (a - b).abs() <= window)
+        .then_some(q)
+}
+
+/// Whether the joint segment `a → b`, which moves the tool from parameter `ta`
+/// to `tb` of the line `from → to`, keeps it on the line.
+fn stays_on(
+    model: &Model,
+    kd: &mut Data,
+    a: &[f64],
+    b: &[f64],
+    (from, to): (&Isometry3<f64>, &Isometry3<f64>),
+    (ta, tb): (f64, f64),
+    o: &MoveOptions,
+    q: &mut [f64],
+) -> bool {
+    let (p0, p1) = (from.translation.vector, to.translation.vector);
+    let len2 = (p1 - p0).norm_squared();
+    (1..STRAIGHT_SAMPLES).all(|k| {
+        let s = k as f64 / STRAIGHT_SAMPLES as f64;
+        birrt::interpolate(a, b, s, q);
+        model.fk_unchecked(kd, q);
+        let at = kd.tool.to_isometry();
+        let p = at.translation.vector;
+        let u = if len2 > 0.0 {
+            ((p - p0).dot(&(p1 - p0)) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let off = (p - (p0 + (p1 - p0) * u)).norm();
+        let t = ta + (tb - ta) * s;
+        let turn = at.rotation.angle_to(&from.rotation.slerp(&to.rotation, t));
+        off <= o.straightness && turn <= STRAIGHT_ROTATION
+    })
+}
+
 /// The configurations that move the tool on the straight line `from → to`,
-/// starting at `q0` (which puts the tool at `from`): IK waypoints
-/// [`MoveOptions::step`] apart, each solved from the one before.
+/// starting at `q0` (which puts the tool at `from`): the IK of `to` near `q0`,
+/// and IK solutions of midpoints of the line wherever the joint segment
+/// between two of them leaves it (see the module doc).
 fn line(
     model: &Model,
     kd: &mut Data,
@@ -496,20 +560,43 @@ fn line(
     o: &MoveOptions,
 ) -> Option<Path> {
     let dist = (to.translation.vector - from.translation.vector).norm();
-    let n = ((dist / o.step.max(1e-4)).ceil() as usize).max(1);
-    let mut path = Vec::with_capacity(n + 1);
-    path.push(q0.to_vec());
-    for k in 1..=n {
-        let target = between(from, to, k as f64 / n as f64);
-        let prev = path.last()?;
-        let q = model.ik(kd, &target, Some(prev), &o.warm_ik).ok()?.q;
-        if q.iter()
-            .zip(prev)
-            .any(|(a, b)| (a - b).abs() > o.max_joint_step)
-        {
+    let window = |d: f64| o.max_joint_step * (d / o.step.max(1e-4)).ceil().max(1.0);
+    let end = solve(model, kd, to, q0, window(dist), o)?;
+    let mut path = vec![q0.to_vec(), end];
+    let mut ts = vec![0.0, 1.0];
+    let mut q = q0.to_vec();
+    let (mut i, mut splits) = (0, 0);
+    while i + 1 < path.len() {
+        let (ta, tb) = (ts[i], ts[i + 1]);
+        if stays_on(
+            model,
+            kd,
+            &path[i],
+            &path[i + 1],
+            (from, to),
+            (ta, tb),
+            o,
+            &mut q,
+        ) {
+            i += 1;
+            continue;
+        }
+        splits += 1;
+        if splits > MAX_SPLITS {
             return None;
         }
-        path.push(q);
+        let tm = 0.5 * (ta + tb);
+        birrt::interpolate(&path[i], &path[i + 1], 0.5, &mut q);
+        let mid = solve(
+            model,
+            kd,
+            &between(from, to, tm),
+            &q,
+            window(dist * (tb - ta)),
+            o,
+        )?;
+        path.insert(i + 1, mid);
+        ts.insert(i + 1, tm);
     }
     Some(path)
 }
@@ -590,35 +677,38 @@ pub fn pick(
     'retreats: for retreat in retreats {
         let pre_pose = grasp * Translation3::new(0.0, 0.0, -retreat);
         for stage in 0..2 {
-            let paths: Vec<Option<Path>> = if stage == 0 {
+            // Stage 0: the approach solved back from each of the grasp's own IK
+            // solutions; stage 1, only if stage 0 gave no root: from a fresh IK
+            // sample of the pre-grasp. Each line is solved only when it is tried.
+            let fresh;
+            let starts: &[Vec<f64>] = if stage == 0 {
                 solutions
-                    .iter()
-                    .map(|q| {
-                        line(&model, &mut s.kd, q, grasp, &pre_pose, o).map(|mut p| {
-                            p.reverse();
-                            p
-                        })
-                    })
-                    .collect()
             } else if found.roots.is_empty() && retreat > 0.0 {
-                tw.reach
+                fresh = tw
+                    .reach
                     .ik_solutions(&pre_pose, &o.pregrasp_sampler, seed)
                     .map(|s| s.solutions)
-                    .unwrap_or_default()
-                    .into_iter()
-                    .map(|pre| line(&model, &mut s.kd, &pre, &pre_pose, grasp, o))
-                    .collect()
+                    .unwrap_or_default();
+                &fresh
             } else {
                 break;
             };
-            for p in paths {
-                let Some(mut p) = p else {
+            for q in starts {
+                // the approach backwards, grasp → pre-grasp: its end, the
+                // pre-grasp, must be free of the object
+                let back = if stage == 0 {
+                    line(&model, &mut s.kd, q, grasp, &pre_pose, o)
+                } else {
+                    line(&model, &mut s.kd, q, &pre_pose, grasp, o).map(|mut p| {
+                        p.reverse();
+                        p
+                    })
+                };
+                let Some(mut p) = back else {
                     approach.no_ik += 1;
                     continue;
                 };
-                // the pre-grasp, the path's first configuration, must be free of the object
-                p.reverse();
-                let ok = check(
+                if !check(
                     &s.space,
                     &mut s.cd,
                     &tw.approach,
@@ -626,11 +716,10 @@ pub fn pick(
                     &p,
                     res,
                     &mut approach,
-                );
-                p.reverse();
-                if !ok {
+                ) {
                     continue;
                 }
+                p.reverse();
                 approached += 1;
                 let grasp_q = p.last().expect("a move has its ends").clone();
                 let Some(l) = line(&model, &mut s.kd, &grasp_q, grasp, &lifted, o) else {

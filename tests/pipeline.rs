@@ -105,13 +105,25 @@ fn recheck(p: &Pipeline, plan: &Plan) {
         .unwrap();
     let object_end = end * tool_to_object;
     assert!((object_end.translation.vector - plan.object.goal.translation.vector).norm() < 1e-4);
-    // the approach, the lift, the lowering and the retreat are straight lines of the tool
+    // the approach, the lift, the lowering and the retreat are straight lines of
+    // the tool as the arm moves them (joint-linear between the waypoints)
     let line = |path: &[Vec<f64>]| {
         let mut d = arm.model.data();
-        let ps: Vec<Vector3<f64>> = path
-            .iter()
-            .map(|q| arm.model.fk(&mut d, q).unwrap().translation.vector)
-            .collect();
+        let mut q = path[0].clone();
+        let mut ps: Vec<Vector3<f64>> = Vec::new();
+        for w in path.windows(2) {
+            for k in 0..10 {
+                goalgrasp::birrt::interpolate(&w[0], &w[1], k as f64 / 10.0, &mut q);
+                ps.push(arm.model.fk(&mut d, &q).unwrap().translation.vector);
+            }
+        }
+        ps.push(
+            arm.model
+                .fk(&mut d, path.last().unwrap())
+                .unwrap()
+                .translation
+                .vector,
+        );
         let (a, b) = (ps[0], *ps.last().unwrap());
         let u = (b - a).normalize();
         ps.iter()

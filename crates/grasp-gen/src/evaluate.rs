@@ -3,6 +3,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt;
+use std::sync::Mutex;
 
 use kinematics::{pose_seed, CollisionWorld, IkOptions, IkSet, SamplerOptions};
 use nalgebra::Isometry3;
@@ -472,8 +473,9 @@ pub fn evaluate(
         let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
         Ok(v.pop().unwrap_or_default())
     };
-    // The task's worlds and the moves' scratch, built once: each thread clones
-    // them and moves the object and the fingers per candidate.
+    // The task's worlds and the moves' scratch, built once; each thread keeps
+    // one copy in its slot (rayon's map_init would clone them per job, tens of
+    // times) and moves the object and the fingers in it per candidate.
     let task_worlds = match &opts.checks {
         Checks::Paper => None,
         Checks::Full(task) => {
@@ -488,17 +490,16 @@ pub fn evaluate(
             Some((task.as_ref(), tw, ms))
         }
     };
+    let slots: Vec<Mutex<Option<(TaskWorlds, MoveScratch)>>> = (0..rayon::current_num_threads()
+        .max(1))
+        .map(|_| Mutex::new(None))
+        .collect();
     // IK at the goal, then at the start for those that reach the goal, then the moves
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
         .par_iter()
         .zip(cheap.into_par_iter())
-        .map_init(
-            || {
-                task_worlds
-                    .as_ref()
-                    .map(|(_, tw, ms)| (tw.clone(), ms.clone()))
-            },
-            |scratch, (c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
+        .map(
+            |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
                 let width = match pre {
                     Ok(w) => w,
                     Err(v) => return Ok(Err(v)),
@@ -517,28 +518,38 @@ pub fn evaluate(
                 if ik_start.is_empty() {
                     return Ok(Err(Verdict::NoIkStart));
                 }
-                if let (Some((task, _, _)), Some((tw, ms))) = (&task_worlds, scratch.as_mut()) {
-                    let tool_to_object = tool_start.inverse() * ctx.object_start;
-                    tw.set_grasp(&tool_to_object, width)?;
+                if let Some((task, tw0, ms0)) = &task_worlds {
                     let o = &task.moves;
-                    let seed = moves::pregrasp_seed(o.seed, c.index);
-                    let verdict = moves::pick(tw, &tool_start, &ik_start.solutions, o, 1, seed, ms)
-                        .and_then(|_| moves::place(tw, &tool_goal, &ik_goal.solutions, o, 1, ms));
-                    match verdict {
-                        Ok(_) => {}
-                        Err(MoveError::NoApproach { .. }) => {
-                            return Ok(Err(Verdict::Move(Reason::NoApproachStart)))
+                    let run =
+                        |tw: &mut TaskWorlds, ms: &mut MoveScratch| -> Result<Option<Reason>> {
+                            tw.set_grasp(&(tool_start.inverse() * ctx.object_start), width)?;
+                            let seed = moves::pregrasp_seed(o.seed, c.index);
+                            let verdict =
+                                moves::pick(tw, &tool_start, &ik_start.solutions, o, 1, seed, ms)
+                                    .and_then(|_| {
+                                        moves::place(tw, &tool_goal, &ik_goal.solutions, o, 1, ms)
+                                    });
+                            Ok(match verdict {
+                                Ok(_) => None,
+                                Err(MoveError::NoApproach { .. }) => Some(Reason::NoApproachStart),
+                                Err(MoveError::NoLift { .. }) => Some(Reason::NoLiftStart),
+                                Err(MoveError::NoLowering { .. }) => Some(Reason::NoLoweringGoal),
+                                Err(MoveError::NoRetreat { .. }) => Some(Reason::NoRetreatGoal),
+                                Err(e) => return Err(invalid_arg("task", e.to_string())),
+                            })
+                        };
+                    let slot = &slots[rayon::current_thread_index().unwrap_or(0) % slots.len()];
+                    // A nested rayon call (the pre-grasp's fresh IK sample) may run another
+                    // candidate on this thread while the slot is held: it takes a copy.
+                    let missed = match slot.try_lock() {
+                        Ok(mut held) => {
+                            let (tw, ms) = held.get_or_insert_with(|| (tw0.clone(), ms0.clone()));
+                            run(tw, ms)?
                         }
-                        Err(MoveError::NoLift { .. }) => {
-                            return Ok(Err(Verdict::Move(Reason::NoLiftStart)))
-                        }
-                        Err(MoveError::NoLowering { .. }) => {
-                            return Ok(Err(Verdict::Move(Reason::NoLoweringGoal)))
-                        }
-                        Err(MoveError::NoRetreat { .. }) => {
-                            return Ok(Err(Verdict::Move(Reason::NoRetreatGoal)))
-                        }
-                        Err(e) => return Err(invalid_arg("task", e.to_string())),
+                        Err(_) => run(&mut tw0.clone(), &mut ms0.clone())?,
+                    };
+                    if let Some(r) = missed {
+                        return Ok(Err(Verdict::Move(r)));
                     }
                 }
                 Ok(Ok(RankedGrasp {

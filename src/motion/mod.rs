@@ -156,7 +156,7 @@ fn local(sq: &Superquadric) -> Superquadric {
 /// `clearance`; otherwise the convex hull of its surface sampled on the
 /// coarsest grid (12, 16, 24) whose hull a 96 × 96 sampling leaves by at most
 /// 2 mm, grown by that deficit plus `clearance`. A finer hull therefore finds
-/// no contact this one misses ([`kinematics::hull_deficit`](crate::kinematics::hull_deficit)).
+/// no contact this one misses ([`crate::kinematics::hull_deficit`]).
 ///
 /// # Errors
 /// A degenerate superquadric (no hull).

@@ -34,9 +34,37 @@ pub struct PlannerOptions {
     /// Seed of the planner's random numbers (ChaCha8): the same seed, inputs and deterministic
     /// validity give the same plan, bit for bit.
     pub seed: u64,
-    /// Number of random shortcut attempts (each between two random points of the path).
-    /// A deterministic pass (each vertex to the farthest later vertex it sees) follows.
+    /// Number of random shortcut attempts per pass (each between two random points of the
+    /// path, full or [partial](Self::partial_shortcuts)). A deterministic pass (each vertex
+    /// to the farthest later vertex it sees) runs before the first pass and after each.
     pub shortcut_iterations: usize,
+    /// Most passes of [`shortcut_iterations`](Self::shortcut_iterations) random shortcuts;
+    /// the passes stop earlier once one shortens the path by no more than
+    /// [`shortcut_tolerance`](Self::shortcut_tolerance) of its length (then the length has
+    /// converged: a fixed number of attempts either stops short of it or wastes checks).
+    pub shortcut_passes: usize,
+    /// Relative gain below which the shortcut passes, and the tightening sweeps, stop
+    /// (0.01: one percent of the length).
+    pub shortcut_tolerance: f64,
+    /// Probability that a random shortcut is partial: it straightens only a random subset
+    /// of the joints between its two points and the others follow the path (Geraerts &
+    /// Overmars' partial shortcuts; OMPL shortcuts one subspace of a compound space in the
+    /// same way). A full shortcut fails whenever a single joint must keep its detour.
+    pub partial_shortcuts: f64,
+    /// Clearance kept by every edge the smoothing adds (shortcuts, the deterministic pass,
+    /// the tightening band), in the validity's distance unit (metres for the collision
+    /// world; see [`Validity::is_valid_with_clearance`](crate::Validity::is_valid_with_clearance)):
+    /// each checked state of a new edge must be valid with this much to spare (on an edge
+    /// from the path's start or goal, only as much as that end has). A path that grazes the
+    /// obstacles between the checked states fails the finer verification, and re-smoothing
+    /// it at both resolutions costs several times the first smoothing; 1 cm makes that rare
+    /// on the Panda problems. 0, or a validity without a clearance measure, for plain
+    /// validity.
+    pub clearance: f64,
+    /// Most sweeps of the tightening pass (an elastic band that only shortens: interior
+    /// nodes move towards their neighbours' midpoint while the edges stay valid and the
+    /// clearance is kept); 0 disables it.
+    pub tighten_sweeps: usize,
     /// Verify the output path at `resolution / verify_subdivision` (see
     /// [`Plan::path`](crate::Plan::path)); if it fails, the raw path is verified too, and a raw
     /// edge that fails is cut out of its tree and the search goes on. Default 4, so that
@@ -59,7 +87,12 @@ impl Default for PlannerOptions {
             goal_sample_probability: 0.1,
             max_goal_draws: 100,
             seed: 0,
-            shortcut_iterations: 20,
+            shortcut_iterations: 10,
+            shortcut_passes: 10,
+            shortcut_tolerance: 0.01,
+            partial_shortcuts: 0.5,
+            clearance: 0.01,
+            tighten_sweeps: 4,
             verify_subdivision: 4,
             try_direct: true,
         }
@@ -86,6 +119,22 @@ impl PlannerOptions {
         positive("resolution", self.resolution)?;
         if let Some(r) = self.resample_step {
             positive("resample_step", r)?;
+        }
+        for (name, v) in [
+            ("shortcut_tolerance", self.shortcut_tolerance),
+            ("clearance", self.clearance),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::InvalidOptions(format!(
+                    "{name} = {v} must be finite and non-negative"
+                )));
+            }
+        }
+        if !(0.0..=1.0).contains(&self.partial_shortcuts) {
+            return Err(Error::InvalidOptions(format!(
+                "partial_shortcuts = {} must be in [0, 1]",
+                self.partial_shortcuts
+            )));
         }
         if !(0.0..=1.0).contains(&self.goal_sample_probability) {
             return Err(Error::InvalidOptions(format!(

@@ -2,7 +2,9 @@
 //! (IK-BiRRT), followed by shortcutting, verification and resampling.
 
 use crate::edge::segments;
-use crate::smooth::{resample, shortcut_deterministic, shortcut_random, Checker};
+use crate::smooth::{
+    resample, shortcut_converging, shortcut_deterministic, tighten, Checker, Shortcuts, Tighten,
+};
 use crate::space::interpolate;
 use crate::tree::{Tree, NONE};
 use crate::{Error, GoalSampler, Limit, PlannerOptions, Result, Space, Validity};
@@ -72,9 +74,16 @@ pub struct Plan {
     pub search_checks: usize,
     /// Time of the search alone (comparable with OMPL's `getLastPlanComputationTime`).
     pub search_time: Duration,
+    /// Time of the post-processing alone: shortcutting, tightening, verification and
+    /// resampling (comparable with OMPL's `simplifySolution`), over every found path.
+    pub smooth_time: Duration,
     /// Total time including validation, smoothing and resampling.
     pub time: Duration,
 }
+
+/// Edges of the tightening band: enough nodes to round a corner, few enough that a sweep
+/// costs a few dozen edge checks.
+const TIGHTEN_NODES: usize = 12;
 
 const START: usize = 0;
 const GOAL: usize = 1;
@@ -298,6 +307,30 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         }
     }
 
+    /// The smoothing of a flat path, every check at each resolution of `res`: the
+    /// deterministic pass (most of a tree path's vertices go at once), random full and
+    /// partial shortcuts until the length converges, then the tightening band.
+    fn smooth(&mut self, flat: &mut Vec<f64>, res: &[f64]) {
+        let o = self.opts;
+        let dim = self.space.dim();
+        self.ck
+            .keep_clearance(o.clearance, &flat[..dim], &flat[flat.len() - dim..]);
+        shortcut_deterministic(&mut self.ck, flat, res);
+        let sc = Shortcuts {
+            attempts: o.shortcut_iterations,
+            passes: o.shortcut_passes,
+            tolerance: o.shortcut_tolerance,
+            partial: o.partial_shortcuts,
+        };
+        shortcut_converging(&mut self.ck, flat, &mut self.rng, &sc, res);
+        let tg = Tighten {
+            sweeps: o.tighten_sweeps,
+            tolerance: o.shortcut_tolerance,
+            nodes: TIGHTEN_NODES,
+        };
+        tighten(&mut self.ck, flat, &tg, res);
+    }
+
     /// Shortcuts, verifies and resamples a found chain. `None` if the raw path failed the
     /// verification (the failing tree edge has been cut, the search must go on).
     fn post_process(&mut self, chain: &[(usize, usize)]) -> Option<Processed> {
@@ -321,14 +354,7 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         let raw_flat: Vec<f64> = raw_path.iter().flatten().copied().collect();
         let mut flat = raw_flat.clone();
         let coarse = self.res_abs;
-        shortcut_random(
-            &mut self.ck,
-            &mut flat,
-            &mut self.rng,
-            opts.shortcut_iterations,
-            &[coarse],
-        );
-        shortcut_deterministic(&mut self.ck, &mut flat, &[coarse]);
+        self.smooth(&mut flat, &[coarse]);
         let rstep = opts.resample_step.unwrap_or(opts.step) * self.space.extent();
         let to_vecs = |flat: &[f64]| -> Vec<Vec<f64>> {
             flat.chunks_exact(dim).map(<[f64]>::to_vec).collect()
@@ -351,15 +377,7 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
                 return None;
             }
             flat.clone_from(&raw_flat);
-            let both = [coarse, fine];
-            shortcut_random(
-                &mut self.ck,
-                &mut flat,
-                &mut self.rng,
-                opts.shortcut_iterations,
-                &both,
-            );
-            shortcut_deterministic(&mut self.ck, &mut flat, &both);
+            self.smooth(&mut flat, &[coarse, fine]);
             waypoints = to_vecs(&flat);
             path = resample(&mut self.ck, &waypoints, rstep, Some(fine));
         }
@@ -390,8 +408,10 @@ impl std::fmt::Debug for Goal<'_> {
 /// with a [`GoalSampler`], an iteration draws a new goal root with probability
 /// [`PlannerOptions::goal_sample_probability`] and tries to connect the start tree to it.
 /// Trees extend by `step · extent`; every edge is checked at `resolution · extent` in
-/// bisection order ([`edge_valid`](crate::edge_valid)). A found path is shortcut (random, then
-/// deterministic passes), verified at `resolution / verify_subdivision` (a raw path that fails
+/// bisection order ([`edge_valid`](crate::edge_valid)). A found path is shortcut (a
+/// deterministic pass, then passes of random full and partial shortcuts until the length
+/// converges), tightened against the [clearance](Validity::clearance) if the validity has one,
+/// verified at `resolution / verify_subdivision` (a raw path that fails
 /// is cut out of its tree and the search goes on) and resampled.
 ///
 /// # Errors
@@ -517,11 +537,15 @@ pub fn plan<V: Validity + ?Sized>(
     // setup), and every resumption of the search after a failed verification.
     let (mut search_time, mut search_checks) = (Duration::ZERO, 0);
     let (mut since, mut checks_since) = (t0, 0);
+    let mut smooth_time = Duration::ZERO;
     let (chain, out) = loop {
         let chain = s.search()?;
         search_time += since.elapsed();
         search_checks += s.ck.checks - checks_since;
-        if let Some(out) = s.post_process(&chain) {
+        let t = Instant::now();
+        let out = s.post_process(&chain);
+        smooth_time += t.elapsed();
+        if let Some(out) = out {
             break (chain, out);
         }
         (since, checks_since) = (Instant::now(), s.ck.checks);
@@ -562,6 +586,7 @@ pub fn plan<V: Validity + ?Sized>(
         validity_checks: s.ck.checks,
         search_checks,
         search_time,
+        smooth_time,
         time: t0.elapsed(),
     })
 }

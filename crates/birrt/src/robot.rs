@@ -32,6 +32,23 @@ impl Validity for CollisionWorld {
         }
         self.check(d, q).map(|c| c.to_string())
     }
+
+    /// [`CollisionWorld::clearance`] less the world's margin: metres to the nearest
+    /// obstacle or attached-object contact (self-collisions are left to the validity check).
+    #[inline]
+    fn clearance(&self, d: &mut CollisionData, q: &[f64], up_to: f64) -> Option<f64> {
+        if q.len() != self.model().dof() {
+            return None;
+        }
+        let m = self.margin();
+        Some(CollisionWorld::clearance(self, d, q, up_to + m) - m)
+    }
+
+    /// [`CollisionWorld::is_free_with_clearance`]: one FK, one pass over the pairs.
+    #[inline]
+    fn is_valid_with_clearance(&self, d: &mut CollisionData, q: &[f64], clearance: f64) -> bool {
+        q.len() == self.model().dof() && self.is_free_with_clearance(d, q, clearance)
+    }
 }
 
 impl Space {

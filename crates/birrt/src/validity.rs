@@ -21,6 +21,35 @@ pub trait Validity: Sync {
         let _ = (scratch, q);
         None
     }
+    /// How far `q` is from being invalid, in the checker's own distance unit (metres for the
+    /// collision world: the smallest distance between the robot, its attached objects and
+    /// the obstacles, less the safety margin); negative (a penetration depth) or zero when
+    /// invalid, and any value of at least `up_to` may be reported as `up_to` (so that an
+    /// implementation can skip pairs that are farther). `None` (the default) if the checker
+    /// has no such measure: the planner then smooths without it, by validity alone.
+    ///
+    /// Used by the planner's tightening pass
+    /// ([`PlannerOptions::clearance`](crate::PlannerOptions::clearance)) to keep the shortened
+    /// path off the obstacles. `q` is within the joint limits and has the right length.
+    fn clearance(&self, scratch: &mut Self::Scratch, q: &[f64], up_to: f64) -> Option<f64> {
+        let _ = (scratch, q, up_to);
+        None
+    }
+    /// Whether `q` is valid with at least `clearance` to spare (see
+    /// [`clearance`](Self::clearance)); just valid for a checker without a clearance measure.
+    /// The planner's smoother puts the states of every new edge to this test. The default
+    /// calls both methods; an implementation that can do it in one pass should.
+    fn is_valid_with_clearance(
+        &self,
+        scratch: &mut Self::Scratch,
+        q: &[f64],
+        clearance: f64,
+    ) -> bool {
+        self.is_valid(scratch, q)
+            && self
+                .clearance(scratch, q, clearance)
+                .is_none_or(|c| c >= clearance)
+    }
 }
 
 /// A source of goal configurations, e.g. IK solutions of a goal pose from random seeds.
@@ -47,6 +76,19 @@ impl<T: Validity + ?Sized> Validity for &T {
     }
     fn explain(&self, scratch: &mut Self::Scratch, q: &[f64]) -> Option<String> {
         (**self).explain(scratch, q)
+    }
+    #[inline]
+    fn clearance(&self, scratch: &mut Self::Scratch, q: &[f64], up_to: f64) -> Option<f64> {
+        (**self).clearance(scratch, q, up_to)
+    }
+    #[inline]
+    fn is_valid_with_clearance(
+        &self,
+        scratch: &mut Self::Scratch,
+        q: &[f64],
+        clearance: f64,
+    ) -> bool {
+        (**self).is_valid_with_clearance(scratch, q, clearance)
     }
 }
 

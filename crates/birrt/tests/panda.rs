@@ -128,3 +128,64 @@ fn panda_reaches_an_ik_goal_pose_and_names_contacts() {
         "{e:?}"
     );
 }
+
+/// The smoothing before issue 17: one pass of 20 full random shortcuts and the deterministic
+/// pass, no clearance, no tightening.
+fn old_smoothing() -> PlannerOptions {
+    PlannerOptions {
+        shortcut_iterations: 20,
+        shortcut_passes: 1,
+        partial_shortcuts: 0.0,
+        clearance: 0.0,
+        tighten_sweeps: 0,
+        ..Default::default()
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+#[test]
+fn panda_paths_are_short_valid_and_reproducible() {
+    let m = panda::model();
+    let w = panda::world(m.clone());
+    let space = Space::from_model(&m).unwrap();
+    let (mut new, mut old) = (vec![], vec![]);
+    for (k, (s, g)) in panda::problems(&m, &w, 16, 1).into_iter().enumerate() {
+        let o = PlannerOptions {
+            seed: k as u64,
+            ..Default::default()
+        };
+        let p = plan(&space, &w, &s, Goal::Configuration(g.clone()), &o).unwrap();
+        check_path(&space, &w, &p.path, o.resolution / 4.0)
+            .unwrap_or_else(|e| panic!("problem {k}: {e:?}"));
+        check_path(&space, &w, &p.waypoints, o.resolution).unwrap();
+        assert!(p.length <= p.raw_length * (1.0 + 1e-12), "problem {k}");
+        assert!(birrt::path_length(&space, &p.waypoints) <= p.raw_length * (1.0 + 1e-12));
+        if k < 4 {
+            let q = plan(&space, &w, &s, Goal::Configuration(g.clone()), &o).unwrap();
+            assert_eq!(p.path, q.path, "problem {k}: not reproducible");
+        }
+        new.push(p.length);
+        let o = PlannerOptions {
+            seed: k as u64,
+            ..old_smoothing()
+        };
+        old.push(
+            plan(&space, &w, &s, Goal::Configuration(g), &o)
+                .unwrap()
+                .length,
+        );
+    }
+    let (new, old) = (median(new), median(old));
+    eprintln!("median joint path length: {new:.3} rad (old smoothing {old:.3})");
+    // The bound sits between the two medians on these 16 problems (the peer's OMPL
+    // RRTConnect + simplifySolution gives a median of 6.5 rad on the bench's 50).
+    assert!(old > BOUND, "the old smoothing now meets the bound: {old}");
+    assert!(new < BOUND, "median length {new} rad, bound {BOUND}");
+}
+
+/// Between the medians of the new (5.84 rad) and the old (6.35 rad) smoothing on these problems.
+const BOUND: f64 = 6.1;

@@ -260,7 +260,10 @@ fn shortcutting_never_lengthens() {
                 p.raw_length
             );
             assert!(p.length <= p.raw_length * (1.0 + 1e-12));
-            assert!(p.waypoints.len() <= p.raw_path.len() + shortcut_iterations);
+            // A full shortcut adds at most one vertex net, a partial one two; the tightening
+            // band has at most about 12 edges more than the path it starts from.
+            let most = p.raw_path.len() + 2 * shortcut_iterations * o.shortcut_passes + 16;
+            assert!(p.waypoints.len() <= most, "{} > {most}", p.waypoints.len());
             if wl < 0.95 * p.raw_length {
                 shortened += 1;
             }

@@ -425,3 +425,79 @@ fn other_arm_is_held_at_given_positions() {
         )
         .is_err());
 }
+
+#[test]
+fn clearance_is_the_signed_distance_to_the_obstacles() {
+    let (m, srdf) = embedded();
+    let mut w = CollisionWorld::new(
+        m.clone(),
+        &CollisionOptions {
+            srdf: Some(srdf),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut dk = m.data();
+    let tcp = m.fk(&mut dk, &READY).unwrap().translation.vector;
+    // A ball of radius 2 cm held at the TCP (reaching below the fingertips; it may touch the
+    // hand) and a 20 cm box whose top is 10 cm below the ball, right under it: nothing else is
+    // as close.
+    w.attach(
+        "ball",
+        &Geometry::Sphere { radius: 0.02 },
+        &Isometry3::identity(),
+        &[
+            "panda_hand",
+            "panda_leftfinger",
+            "panda_rightfinger",
+            "panda_link7",
+            "panda_link6",
+        ],
+    )
+    .unwrap();
+    let top = tcp.z - 0.02 - 0.1;
+    let boxed = |name: &str, top: f64| Obstacle {
+        name: name.into(),
+        pose: Isometry3::translation(tcp.x, tcp.y, top - 0.1),
+        geometry: Geometry::Box {
+            half_extents: Vector3::new(0.1, 0.1, 0.1),
+        },
+    };
+    w.add_obstacle(boxed("block", top)).unwrap();
+    let mut d = w.data();
+    let c = w.clearance(&mut d, &READY, f64::INFINITY);
+    assert!((c - 0.1).abs() < 1e-9, "clearance {c}");
+    // With a smaller `up_to` the pairs farther than it need not be measured exactly.
+    assert!(w.clearance(&mut d, &READY, 0.05) >= 0.05);
+    // Raised into the ball by 1 cm: minus the depth (or deeper, if a fingertip reaches in
+    // too), and a contact.
+    let mut deep = w.clone();
+    deep.remove_obstacle("block");
+    deep.add_obstacle(boxed("block", tcp.z - 0.01)).unwrap();
+    let c = deep.clearance(&mut d, &READY, f64::INFINITY);
+    assert!(c <= -0.01 + 1e-9 && c > -0.05, "clearance {c}");
+    assert!(deep.check(&mut d, &READY).is_some());
+    // On random configurations, a free one has a non-negative clearance and a negative
+    // clearance is a contact (with the table, which the arm often reaches into).
+    let mut w = w;
+    w.add_obstacle(table()).unwrap();
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(3);
+    let mut q = vec![0.0; 7];
+    let (mut free, mut negative) = (0, 0);
+    for _ in 0..300 {
+        m.random_configuration(&mut rng, &mut q);
+        let c = w.clearance(&mut d, &q, f64::INFINITY);
+        if w.is_free(&mut d, &q) {
+            free += 1;
+            assert!(c >= 0.0, "{q:?}: free with clearance {c}");
+        }
+        if c < 0.0 {
+            negative += 1;
+            assert!(!w.is_free(&mut d, &q), "{q:?}: clearance {c}");
+        }
+    }
+    assert!(
+        free > 10 && negative > 10,
+        "free {free}, negative {negative}"
+    );
+}

@@ -1,5 +1,6 @@
 //! The collision world: the robot's link geometry, environment obstacles and
-//! objects attached to the hand, with configuration and segment queries.
+//! objects attached to the hand, with configuration and segment queries and a
+//! clearance (signed distance) query.
 //!
 //! parry appears only in this module. Robot spheres and capsules (the URDF
 //! "cylinder + two end spheres" idiom is fused into one capsule) are tested with
@@ -14,7 +15,9 @@
 //! - `pairs`: which body pairs are tested (disabled link pairs, allowed contacts).
 //! - `setup`: [`CollisionWorld::new`], obstacles, attachments, allowed contacts.
 //! - `query`: [`Contact`], [`CollisionWorld::check`] and the other queries.
+//! - `distance`: [`CollisionWorld::clearance`], the signed distance to the obstacles.
 
+mod distance;
 mod geometry;
 mod narrow;
 mod pairs;

@@ -21,7 +21,8 @@ rm -rf "$VENV"
 "$PYTHON" -m venv "$VENV"
 VPY="$VENV/bin/python"
 "$VPY" -m pip install --quiet --upgrade pip
-"$VPY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy
+# mcap + mcap-ros2-support: the ROS 2 reader the MCAP test reads our file back with.
+"$VPY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy "mcap==1.6.0" "mcap-ros2-support==0.6.0"
 
 echo "== maturin build ($PROFILE)"
 rm -f "$WHEELS"/goalgrasp-*.whl
@@ -50,6 +51,10 @@ p = pathlib.Path(goalgrasp.__file__).resolve()
 assert "site-packages" in p.parts, f"goalgrasp imported from {p}, not from the installed wheel"
 print(f"goalgrasp {goalgrasp.__version__} from {p.parent}")
 PY
+
+# The MCAP test runs the CLI (the test-profile binary `cargo test` builds).
+export GOALGRASP_BIN="${GOALGRASP_BIN:-$TARGET_DIR/debug/goalgrasp}"
+[ -x "$GOALGRASP_BIN" ] || (cd "$ROOT" && cargo build --profile test -p goalgrasp-app --bin goalgrasp)
 
 echo "== pytest"
 status=0

@@ -119,6 +119,18 @@ pub enum SceneError {
     /// The study cannot run on this set-up.
     #[error("{0}")]
     Study(StudySetupError),
+    /// A timing option is out of range.
+    #[error("options: {0}")]
+    Timing(crate::motion::TimingError),
+    /// The timing options do not fit an arm (a list of another length, a joint
+    /// without a velocity limit).
+    #[error("options for arm `{arm}`: {source}")]
+    ArmTiming {
+        /// The arm.
+        arm: String,
+        /// Why.
+        source: crate::motion::TimingError,
+    },
 }
 
 /// Why the paper's study cannot run on a scene.

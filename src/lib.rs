@@ -11,7 +11,8 @@
 //! - [`scene`]: scene files, typed and checked, and each arm's collision world.
 //! - `stages`: the one conversion from scene options to each stage's options.
 //! - [`motion`]: one grasp's pick-and-place ([`motion::plan_pick_place`]) and
-//!   the rank-order loop ([`motion::try_in_rank_order`]).
+//!   the rank-order loop ([`motion::try_in_rank_order`]), timed phase by phase
+//!   ([`motion::timing`], the [`trajectory`] crate).
 //! - [`pipeline`]: cloud → fit → grasps → ranked → plan, for every arm.
 //! - [`study`]: the paper's simulation study on the same stages and loop.
 //! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
@@ -22,6 +23,7 @@ pub use goalgrasp_io as io;
 pub use grasp_gen;
 pub use kinematics;
 pub use sq_fit;
+pub use trajectory;
 
 pub mod assets;
 mod error;

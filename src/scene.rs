@@ -15,6 +15,8 @@ use crate::grasp_gen::Hand;
 use crate::kinematics::{
     CollisionOptions, CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
 };
+use crate::motion::timing::{JointValues, DEFAULT_GRIPPER_SPEED, DEFAULT_MAX_ACCELERATION};
+use crate::motion::DEFAULT_CARRY_CLEARANCE;
 use crate::strategy::{Strategy, Validation};
 use crate::Error;
 
@@ -225,6 +227,20 @@ pub struct OptionsSpec {
     pub lift: f64,
     /// Collision margin (m).
     pub margin: f64,
+    /// Joint acceleration limits (rad/s²): one value or one per joint of every
+    /// arm (URDF carries none).
+    pub max_acceleration: JointValues,
+    /// Joint velocity limits (rad/s), one value or one per joint: they cap the
+    /// URDF's and stand in for missing ones. Default: the URDF's.
+    pub max_velocity: Option<JointValues>,
+    /// Factor in (0, 1] on every velocity limit (MoveIt's `velocity_scaling_factor`).
+    pub velocity_scale: f64,
+    /// Factor in (0, 1] on every acceleration limit (MoveIt's `acceleration_scaling_factor`).
+    pub acceleration_scale: f64,
+    /// The gripper's opening speed (m/s).
+    pub gripper_speed: f64,
+    /// The clearance the carried object keeps to everything on the transport (m).
+    pub carry_clearance: f64,
 }
 
 impl Default for OptionsSpec {
@@ -242,6 +258,12 @@ impl Default for OptionsSpec {
             pregrasp: 0.06,
             lift: 0.05,
             margin: 0.0,
+            max_acceleration: JointValues::All(DEFAULT_MAX_ACCELERATION),
+            max_velocity: None,
+            velocity_scale: 1.0,
+            acceleration_scale: 1.0,
+            gripper_speed: DEFAULT_GRIPPER_SPEED,
+            carry_clearance: DEFAULT_CARRY_CLEARANCE,
         }
     }
 }
@@ -460,6 +482,24 @@ impl Scene {
             if !finite(&b.center) || !b.size.iter().all(|s| s.is_finite() && *s > 0.0) {
                 return Err(SceneError::BadBox(b.name.clone()).into());
             }
+        }
+        let o = &spec.options;
+        if !(o.carry_clearance.is_finite() && o.carry_clearance >= 0.0) {
+            return Err(SceneError::Timing(crate::motion::TimingError::Option {
+                name: "carry_clearance",
+                value: o.carry_clearance,
+                expected: "finite and >= 0 m",
+            })
+            .into());
+        }
+        let timing = o.timing_spec();
+        for a in &arms {
+            timing
+                .limits(&a.model)
+                .map_err(|source| SceneError::ArmTiming {
+                    arm: a.name.clone(),
+                    source,
+                })?;
         }
         Ok(Self {
             spec,

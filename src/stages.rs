@@ -4,10 +4,11 @@
 use crate::grasp_gen::moves::{MoveOptions, Task};
 use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions};
 use crate::kinematics::Geometry;
-use crate::motion::MotionOptions;
+use crate::motion::{MotionOptions, TimingSpec};
 use crate::scene::{Arm, OptionsSpec, Scene};
 use crate::sq_fit::{cloud::Selector, RecoverOptions};
 use crate::strategy::Validation;
+use crate::trajectory::TimingOptions;
 
 impl OptionsSpec {
     /// Superquadric recovery, picking the cluster `select` says.
@@ -50,6 +51,21 @@ impl OptionsSpec {
         eopts
     }
 
+    /// How motions are timed: the limits, their scales, the gripper.
+    pub fn timing_spec(&self) -> TimingSpec {
+        TimingSpec {
+            max_acceleration: self.max_acceleration.clone(),
+            max_velocity: self.max_velocity.clone(),
+            options: TimingOptions {
+                velocity_scale: self.velocity_scale,
+                acceleration_scale: self.acceleration_scale,
+                ..TimingOptions::default()
+            },
+            gripper_speed: self.gripper_speed,
+            ..TimingSpec::default()
+        }
+    }
+
     /// The straight moves' options, the fresh pre-grasp samples seeded by `seed`.
     pub fn move_options(&self, seed: u64) -> MoveOptions {
         MoveOptions {
@@ -72,6 +88,8 @@ impl Scene {
                 max_iterations,
                 ..defaults.planner
             },
+            timing: self.spec.options.timing_spec(),
+            carry_clearance: self.spec.options.carry_clearance,
         }
     }
 

@@ -189,3 +189,115 @@ fn bad_input_gives_one_line_json_error() {
         "{out}"
     );
 }
+
+/// `goalgrasp motion`: on the real example-robot-data Panda (hand links in the
+/// chain's collision model) among a wall, paths round it and their timing;
+/// a request whose goal is inside the wall is an error naming it.
+#[test]
+fn motion_json_plans_and_times_round_a_wall_and_names_a_blocked_goal() {
+    let start = [-0.9, 0.3, 0.0, -1.8, 0.0, 2.1, 0.785];
+    let mut goal = start;
+    goal[0] = 0.9;
+    let stdin = format!(
+        "{{\"start\": {start:?}, \"goal\": {goal:?}}}\n{{\"start\": {start:?}, \"goal\": {:?}}}\n",
+        [0.0, 0.3, 0.0, -1.8, 0.0, 2.1, 0.785]
+    );
+    let args = [
+        "motion",
+        "--urdf",
+        PANDA,
+        "--package-root",
+        ERD,
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_hand_tcp",
+        "--box",
+        "wall,0.45,0,0.5,0.05,0.05,0.3",
+        "--seed",
+        "2",
+        "--json",
+    ];
+    let (code, out, err) = run(&args, &stdin);
+    assert_eq!(code, 1, "one request fails: {}", &err[..err.len().min(500)]);
+    assert!(err.contains("1 of 2 requests failed"), "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let items = v.as_array().unwrap();
+    assert_eq!(items.len(), 2);
+    let ok = &items[0];
+    let path: Vec<Vec<f64>> = serde_json::from_value(ok["path"].clone()).unwrap();
+    assert_eq!(path[0], start.to_vec());
+    assert_eq!(path.last().unwrap(), &goal.to_vec());
+    assert!(path.len() > 2, "round the wall, not straight through it");
+    let tr = &ok["trajectory"];
+    let t: Vec<f64> = serde_json::from_value(tr["t"].clone()).unwrap();
+    assert!(t
+        .windows(2)
+        .all(|w| w[1] > w[0] && w[1] - w[0] <= 0.01 + 1e-9));
+    assert!((t.last().unwrap() - ok["duration_s"].as_f64().unwrap()).abs() < 1e-12);
+    let qd: Vec<Vec<f64>> = serde_json::from_value(tr["qd"].clone()).unwrap();
+    assert_eq!(qd.len(), t.len());
+    assert!(qd.iter().flatten().all(|v| v.abs() <= 2.61 * 1.01));
+    assert!(items[1]["path"].is_null());
+    let e = items[1]["error"].as_str().unwrap();
+    assert!(
+        e.contains("goal configuration") && e.contains("wall"),
+        "{e}"
+    );
+    // the same seed, the same path
+    let (_, again, _) = run(&args, &stdin);
+    let again: serde_json::Value = serde_json::from_str(&again).unwrap();
+    assert_eq!(again[0]["path"], ok["path"]);
+    assert_eq!(again[0]["trajectory"], ok["trajectory"]);
+}
+
+#[test]
+fn motion_refuses_bad_boxes_and_limits() {
+    let base = [
+        "motion",
+        "--urdf",
+        PANDA,
+        "--package-root",
+        ERD,
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_hand_tcp",
+        "--json",
+    ];
+    let req = "{\"start\": [0,0,0,-1.5,0,1.5,0], \"goal\": [0.1,0,0,-1.5,0,1.5,0]}";
+    for (extra, says) in [
+        (
+            vec!["--box", "b,0.5,0,0.5,-0.1,0.1,0.1"],
+            "half sizes must be > 0",
+        ),
+        (vec!["--box", "b,0.5,0,0.5"], "7 comma-separated fields"),
+        (vec!["--velocity-scale", "0"], "velocity_scale"),
+        (vec!["--acceleration-scale", "2"], "acceleration_scale"),
+        (vec!["--max-acceleration", "-1"], "max_acceleration"),
+        (
+            vec!["--max-acceleration", "1,2"],
+            "max_acceleration has 2 values",
+        ),
+    ] {
+        let args: Vec<&str> = base.iter().copied().chain(extra.iter().copied()).collect();
+        let (code, out, err) = run(&args, req);
+        assert_ne!(code, 0, "{extra:?}");
+        assert!(
+            err.contains(says) || out.contains(says),
+            "{extra:?}: {}",
+            &err[..err.len().min(300)]
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let (code, _, err) = run(&base, "not json");
+    assert_eq!(code, 1);
+    assert!(err.contains("stdin is not JSON"), "{err}");
+    // a goal through a joint limit
+    let (code, out, _) = run(
+        &base,
+        "{\"start\": [0,0,0,-1.5,0,1.5,0], \"goal\": [0,0,0,0.5,0,1.5,0]}",
+    );
+    assert_eq!(code, 1);
+    assert!(out.contains("outside the joint limits"), "{out}");
+}

@@ -39,7 +39,7 @@ fn demo() -> (Pipeline, Vec<Point3<f64>>) {
 /// planner's, against the object as a 48 x 48 hull (finer than the planner's
 /// shapes, with no clearance), with the fingers open on the reach and the
 /// retreat and closed on the object while carrying it.
-fn recheck(p: &Pipeline, plan: &Plan) {
+fn recheck(p: &Pipeline, plan: &Plan, bound_tool_path: bool) {
     let k = plan.chosen;
     let world = p.world_with_clutter(k, plan).unwrap();
     let arm = &p.scene().arms[k];
@@ -63,7 +63,7 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     let hull = Geometry::Convex {
         points: local.hull_points(48),
     };
-    let task = p.scene().task(arm, (hull.clone(), hull), 0);
+    let task = p.scene().task(arm, (hull.clone(), hull.clone()), 0);
     let mut tw =
         TaskWorlds::new(&world, &world, &task, &plan.object.start, &plan.object.goal).unwrap();
     tw.set_grasp(&(g.tool_start.inverse() * plan.object.start), g.width)
@@ -134,6 +134,155 @@ fn recheck(p: &Pipeline, plan: &Plan) {
     assert!(line(&paths.transport[..paths.lift_len]) < 2e-3);
     assert!(line(&paths.transport[m - paths.lowering_len..]) < 2e-3);
     assert!(line(&paths.retreat) < 2e-3);
+    recheck_timed(p, plan, &tw, &hull, bound_tool_path);
+}
+
+/// The timed motion, as a controller would drive it: one trajectory through the
+/// phases in order, continuous, at rest between them, samples at most 10 ms
+/// apart within the limits; every sample collision-free in its phase's world
+/// (the carried object kept 1 cm off everything on the transport), the straight
+/// moves within 2 mm of their lines and never past their ends; and, with
+/// `bound_tool_path`, tool paths no longer than twice the straight distance plus
+/// the straight moves (met on the demo; not yet from the left arm's tucked home
+/// on the YCB box and the Kinect scan, see docs/benchmarks.md).
+fn recheck_timed(
+    p: &Pipeline,
+    plan: &Plan,
+    tw: &TaskWorlds,
+    hull: &Geometry,
+    bound_tool_path: bool,
+) {
+    use goalgrasp::motion::Phase;
+    let arm = &p.scene().arms[plan.chosen];
+    let model = &arm.model;
+    let paths = plan.paths().unwrap();
+    let m = &paths.trajectory;
+    let kinds: Vec<Phase> = m.phases.iter().map(|ph| ph.phase).collect();
+    assert_eq!(kinds, Phase::ALL);
+    let acc = goalgrasp::motion::timing::DEFAULT_MAX_ACCELERATION;
+    let mut d = model.data();
+    let mut carry = tw.carry().clone();
+    carry.allow("object", "table");
+    let mut clear = tw.carry().clone();
+    let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
+    let grasp = plan.grasp().unwrap().1;
+    // the planner's shape contains the surface; 9.5 mm around a finer hull of it
+    clear
+        .attach(
+            "clearance",
+            &match hull {
+                Geometry::Convex { points } => Geometry::RoundConvex {
+                    points: points.clone(),
+                    radius: 0.0095,
+                },
+                _ => unreachable!(),
+            },
+            &(grasp.tool_start.inverse() * plan.object.start),
+            &touch,
+        )
+        .unwrap();
+    assert!(
+        (paths.carry_clearance - 0.01).abs() < 1e-12,
+        "the 1 cm clearance was kept"
+    );
+    let mut prev: Option<(f64, Vec<f64>)> = None;
+    for ph in &m.phases {
+        let tr = &ph.trajectory;
+        let n = tr.len();
+        if let Some((t, q)) = &prev {
+            assert!((ph.start - t).abs() < 1e-12, "{}", ph.phase);
+            assert_eq!(
+                tr.q_row(0),
+                q.as_slice(),
+                "{} starts where the last ended",
+                ph.phase
+            );
+        }
+        assert!(tr
+            .qd_row(0)
+            .iter()
+            .chain(tr.qd_row(n - 1))
+            .all(|v| *v == 0.0));
+        for k in 0..n {
+            if k > 0 {
+                assert!(tr.t[k] - tr.t[k - 1] <= 0.01 + 1e-12);
+            }
+            for (j, joint) in model.joints.iter().enumerate() {
+                assert!(
+                    tr.qd_row(k)[j].abs() <= joint.velocity * 1.01,
+                    "{} velocity",
+                    ph.phase
+                );
+                assert!(
+                    tr.qdd_row(k)[j].abs() <= acc * 1.01,
+                    "{} acceleration",
+                    ph.phase
+                );
+            }
+            let q = tr.q_row(k);
+            assert!(model.within_limits(q, 1e-9));
+            let world = match ph.phase {
+                Phase::Reach => tw.reach(),
+                Phase::Approach | Phase::Close => tw.approach(),
+                Phase::Lift | Phase::Lower => &carry,
+                Phase::Transport => &clear,
+                Phase::Open | Phase::Retreat => tw.release().1,
+            };
+            if let Some(c) = world.check(&mut world.data(), q) {
+                panic!("{} sample {k} of {n}: {c}", ph.phase);
+            }
+        }
+        if ph.phase.is_straight() {
+            let e = ph.stats.line_error.unwrap();
+            assert!(e <= 2e-3, "{}: {e} m off the line", ph.phase);
+            // never past the end: the lowering stops at the goal's height
+            let end = model
+                .fk(&mut d, tr.q_row(n - 1))
+                .unwrap()
+                .translation
+                .vector;
+            let start = model.fk(&mut d, tr.q_row(0)).unwrap().translation.vector;
+            let u = (end - start).normalize();
+            for k in 0..n {
+                let x = model.fk(&mut d, tr.q_row(k)).unwrap().translation.vector;
+                assert!(
+                    (x - end).dot(&u) <= 5e-4 + 1e-9,
+                    "{} passes its end",
+                    ph.phase
+                );
+            }
+        }
+        prev = Some((ph.end(), tr.q_row(n - 1).to_vec()));
+    }
+    if !bound_tool_path {
+        return;
+    }
+    let tool =
+        |q: &[f64], d: &mut goalgrasp::kinematics::Data| model.fk(d, q).unwrap().translation.vector;
+    let stat = |k: Phase| m.phase(k).unwrap().stats;
+    let (home, at_grasp, at_goal) = (
+        tool(&arm.home, &mut d),
+        tool(paths.reach.last().unwrap(), &mut d),
+        tool(paths.transport.last().unwrap(), &mut d),
+    );
+    let o = &p.scene().spec.options;
+    let reach = stat(Phase::Reach).tcp_path + stat(Phase::Approach).tcp_path;
+    assert!(
+        reach <= 2.0 * (at_grasp - home).norm() + o.pregrasp + 1e-3,
+        "reach tool path {reach} m for {} m; joint path {} rad, straight {} rad",
+        (at_grasp - home).norm(),
+        stat(Phase::Reach).joint_path,
+        stat(Phase::Reach).joint_straight
+    );
+    let carry_len =
+        stat(Phase::Lift).tcp_path + stat(Phase::Transport).tcp_path + stat(Phase::Lower).tcp_path;
+    assert!(
+        carry_len <= 2.0 * (at_goal - at_grasp).norm() + 2.0 * o.lift + 1e-3,
+        "transport tool path {carry_len} m for {} m; joint path {} rad, straight {} rad",
+        (at_goal - at_grasp).norm(),
+        stat(Phase::Transport).joint_path,
+        stat(Phase::Transport).joint_straight
+    );
 }
 
 #[test]
@@ -179,7 +328,7 @@ fn demo_plans_and_paths_recheck_collision_free() {
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
     let gs = &plan.outcome().grasps.grasps;
     assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));
-    recheck(&p, &plan);
+    recheck(&p, &plan, true);
     // same seed, same plan
     let again = p.plan(&cloud).unwrap();
     assert_eq!(
@@ -232,7 +381,7 @@ fn ycb_cracker_box_rendered_by_the_virtual_camera_plans_with_the_nearer_arm() {
             .map(|a| (&a.arm, a.grasp().map(|g| g.m_g_goal), a.shoulder_distance))
             .collect();
         assert_eq!(plan.outcome().arm, side, "object at y = {y}: {arms:?}");
-        recheck(&p, &plan);
+        recheck(&p, &plan, false);
     }
 }
 
@@ -338,16 +487,92 @@ fn cli_plan_json_has_the_kept_stable_fields_and_writes_mcap_and_png() {
         counts[&("/scene".to_string(), "foxglove.SceneUpdate".to_string())],
         1
     );
-    // the whole motion, each phase's first configuration (the last one's end) once
-    let len = |k: &str| v[k].as_array().unwrap().len();
-    let steps = len("reach") + len("transport") + len("retreat") - 2;
+    // the timed motion: per phase `t`, `q`, `qd`, `qdd` rows, in order, at most
+    // 10 ms apart, each phase starting where the last ended
+    let tj = &v["trajectory"];
+    let names = tj["joint_names"].as_array().unwrap().len();
+    assert_eq!(names, 7);
+    let phases = tj["phases"].as_array().unwrap();
+    let order: Vec<&str> = phases
+        .iter()
+        .map(|p| p["phase"].as_str().unwrap())
+        .collect();
     assert_eq!(
-        counts
-            .iter()
-            .find(|((t, _), _)| t == "/joint_states")
-            .map(|(_, n)| *n),
-        Some(steps)
+        order,
+        [
+            "reach",
+            "approach",
+            "close",
+            "lift",
+            "transport",
+            "lower",
+            "open",
+            "retreat"
+        ]
     );
+    let mut samples = 0;
+    let mut last_t = 0.0;
+    for p in phases {
+        let t: Vec<f64> = p["t"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!((t[0] - last_t).abs() < 1e-9);
+        assert!(t
+            .windows(2)
+            .all(|w| w[1] > w[0] - 1e-12 && w[1] - w[0] <= 0.01 + 1e-9));
+        for key in ["q", "qd", "qdd"] {
+            let rows = p[key].as_array().unwrap();
+            assert_eq!(rows.len(), t.len());
+            assert!(rows.iter().all(|r| r.as_array().unwrap().len() == names));
+        }
+        assert_eq!(p["gripper_m"].as_array().unwrap().len(), t.len());
+        samples += t.len();
+        last_t = *t.last().unwrap();
+    }
+    assert!((last_t - v["duration_s"].as_f64().unwrap()).abs() < 1e-9);
+    let stats = v["phases"].as_array().unwrap();
+    assert_eq!(stats.len(), 8);
+    for s in stats {
+        for key in [
+            "joint_path_rad",
+            "joint_straight_rad",
+            "tcp_path_m",
+            "tcp_straight_m",
+        ] {
+            assert!(s[key].as_f64().unwrap() >= 0.0, "{key}");
+        }
+    }
+    // 100 Hz joint states: every sample once (a phase's first is the last one's end)
+    let topic =
+        |name: &str, schema: &str| counts.get(&(name.to_string(), schema.to_string())).copied();
+    let states = samples - (phases.len() - 1);
+    assert_eq!(
+        topic("/joint_states", "sensor_msgs/msg/JointState"),
+        Some(states)
+    );
+    assert_eq!(
+        topic("/gripper", "sensor_msgs/msg/JointState"),
+        Some(states)
+    );
+    assert_eq!(
+        topic("/joint_trajectory", "trajectory_msgs/msg/JointTrajectory"),
+        Some(1)
+    );
+    // ROS 2 messages: CDR with their ros2msg definitions
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    for c in summary.channels.values() {
+        if c.topic == "/joint_trajectory" || c.topic == "/joint_states" {
+            assert_eq!(c.message_encoding, "cdr");
+            let s = c.schema.as_ref().unwrap();
+            assert_eq!(s.encoding, "ros2msg");
+            assert!(std::str::from_utf8(&s.data)
+                .unwrap()
+                .contains("std_msgs/Header header"));
+        }
+    }
     assert!(counts
         .keys()
         .any(|(t, s)| t == "/tf" && s == "foxglove.FrameTransform"));
@@ -542,5 +767,5 @@ fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
         (bottom - top).abs() < 0.02,
         "bottom {bottom} vs table {top}"
     );
-    recheck(&p, &plan);
+    recheck(&p, &plan, false);
 }

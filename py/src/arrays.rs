@@ -130,6 +130,61 @@ pub(crate) fn points(
     Ok(out)
 }
 
+/// A timed trajectory as Python receives it: `(t, q, qd, qdd)`.
+pub(crate) type Timed<'py> = (
+    Bound<'py, numpy::PyArray1<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+    Bound<'py, numpy::PyArray2<f64>>,
+);
+
+/// `(t, q, qd, qdd)` arrays of `t.len()` samples of `dof` joints (row-major flats).
+pub(crate) fn timed<'py>(
+    py: Python<'py>,
+    dof: usize,
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+) -> PyResult<Timed<'py>> {
+    let k = t.len();
+    Ok((
+        numpy::PyArray1::from_vec(py, t),
+        matrix(py, k, dof, q)?,
+        matrix(py, k, dof, qd)?,
+        matrix(py, k, dof, qdd)?,
+    ))
+}
+
+/// A `(K, dof)` array of joint vectors (K ≥ 2), each row finite.
+pub(crate) fn joint_rows(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    dof: usize,
+) -> PyResult<Vec<Vec<f64>>> {
+    let kind = Kind::Planning;
+    let ro = array2(obj, name, &format!("(K, {dof})"), kind)?;
+    let a = ro.as_array();
+    if a.ncols() != dof || a.nrows() < 2 {
+        return Err(kind.err(format!(
+            "`{name}` must have shape (K, {dof}) with K >= 2, got shape {}",
+            shape_text(a.shape())
+        )));
+    }
+    let mut out = Vec::with_capacity(a.nrows());
+    for (i, r) in a.rows().into_iter().enumerate() {
+        let q: Vec<f64> = r.iter().copied().collect();
+        if let Some(j) = q.iter().position(|v| !v.is_finite()) {
+            return Err(kind.err(format!(
+                "`{name}` row {i} joint {j} is not finite: {}",
+                q[j]
+            )));
+        }
+        out.push(q);
+    }
+    Ok(out)
+}
+
 /// A finite 1-D vector; `len` checks its length.
 pub(crate) fn vector(
     obj: &Bound<'_, PyAny>,

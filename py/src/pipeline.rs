@@ -297,6 +297,78 @@ impl Plan {
         self.inner.validation.name()
     }
 
+    /// The whole pick-and-place timed, as a controller follows it:
+    /// ``(t, q, qd, qdd)``, ``t`` of shape (K,) in seconds from the start of the
+    /// motion, uniform within each phase and at most 10 ms apart, and ``q``,
+    /// ``qd``, ``qdd`` of shape (K, dof) in rad, rad/s, rad/s², at rest at both
+    /// ends and at every phase boundary (see :attr:`phases`).
+    fn trajectory<'py>(&self, py: Python<'py>) -> PyResult<arrays::Timed<'py>> {
+        guard(|| {
+            let s = self.paths()?.trajectory.samples();
+            arrays::timed(py, s.dof, s.t, s.q, s.qd, s.qdd)
+        })
+    }
+
+    /// The gripper's commanded opening (m) at the samples of
+    /// :meth:`trajectory`, shape (K,).
+    fn gripper<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        guard(|| {
+            Ok(numpy::PyArray1::from_vec(
+                py,
+                self.paths()?.trajectory.samples().gripper,
+            ))
+        })
+    }
+
+    /// The arm's joint names, base to tip: the columns of :meth:`trajectory`.
+    #[getter]
+    fn joint_names(&self) -> PyResult<Vec<String>> {
+        guard(|| Ok(self.paths()?.trajectory.joint_names.clone()))
+    }
+
+    /// How long the timed motion takes (s).
+    #[getter]
+    fn duration(&self) -> PyResult<f64> {
+        guard(|| Ok(self.paths()?.trajectory.duration()))
+    }
+
+    /// The timed phases in order (``reach``, ``approach``, ``close``, ``lift``,
+    /// ``transport``, ``lower``, ``open``, ``retreat``), each a dict: ``phase``,
+    /// ``start_s``, ``duration_s``, ``joint_path_rad``, ``joint_straight_rad``,
+    /// ``tcp_path_m``, ``tcp_straight_m``, ``line_error_m`` (the straight
+    /// moves' largest distance from their line, else None) and ``gripper_m``
+    /// (the opening at the phase's start and end).
+    #[getter]
+    fn phases<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        guard(|| {
+            self.paths()?
+                .trajectory
+                .phases
+                .iter()
+                .map(|p| {
+                    let d = PyDict::new(py);
+                    d.set_item("phase", p.phase.name())?;
+                    d.set_item("start_s", p.start)?;
+                    d.set_item("duration_s", p.trajectory.duration())?;
+                    d.set_item("joint_path_rad", p.stats.joint_path)?;
+                    d.set_item("joint_straight_rad", p.stats.joint_straight)?;
+                    d.set_item("tcp_path_m", p.stats.tcp_path)?;
+                    d.set_item("tcp_straight_m", p.stats.tcp_straight)?;
+                    d.set_item("line_error_m", p.stats.line_error)?;
+                    d.set_item("gripper_m", p.gripper.to_vec())?;
+                    Ok(d)
+                })
+                .collect()
+        })
+    }
+
+    /// The clearance the carried object kept to everything on the transport
+    /// (m): the scene's ``carry_clearance``, or 0 where it could not be kept.
+    #[getter]
+    fn carry_clearance(&self) -> PyResult<f64> {
+        guard(|| Ok(self.paths()?.carry_clearance))
+    }
+
     /// Path steps of both phases (the paper's measure).
     #[getter]
     fn steps(&self) -> PyResult<usize> {

@@ -13,11 +13,40 @@ use goalgrasp::kinematics::{
     RobotDescription, SamplerOptions,
 };
 
+use goalgrasp::birrt::PlannerOptions;
+use goalgrasp::motion::timing::{time_path, JointValues, TimingSpec};
+use goalgrasp::motion::MotionOptions;
+use goalgrasp::trajectory::TimingOptions;
+
 use crate::arrays;
 use crate::errors::{guard, Kind, OrRaise};
 
 /// Most IK solutions one call may ask for (bounds memory).
 const MAX_SOLUTIONS: usize = 100_000;
+
+/// Most iterations one planning call may ask for (bounds time and memory).
+const MAX_ITERATIONS: usize = 1_000_000;
+
+/// The planner's options of :meth:`Robot.plan` and :meth:`Robot.plan_to_pose`,
+/// checked: the pipeline's, with this seed, budget and resolution.
+fn planner_options(seed: u64, max_iterations: usize, resolution: f64) -> PyResult<PlannerOptions> {
+    if max_iterations == 0 || max_iterations > MAX_ITERATIONS {
+        return Err(Kind::Planning.err(format!(
+            "`max_iterations` must be in [1, {MAX_ITERATIONS}], got {max_iterations}"
+        )));
+    }
+    if !(resolution > 0.0 && resolution <= 1.0) {
+        return Err(Kind::Planning.err(format!(
+            "`resolution` (a fraction of the joint space's extent) must be in (0, 1], got {resolution}"
+        )));
+    }
+    Ok(PlannerOptions {
+        seed,
+        max_iterations,
+        resolution,
+        ..MotionOptions::default().planner
+    })
+}
 
 /// A kinematic chain ``base → tip`` of a URDF robot, with a collision world
 /// (robot links and box obstacles in the base frame) built on first use.
@@ -118,6 +147,16 @@ impl Robot {
             ..SamplerOptions::default()
         })
     }
+}
+
+fn path_matrix<'py>(py: Python<'py>, path: &[Vec<f64>]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let cols = path.first().map_or(0, Vec::len);
+    arrays::matrix(
+        py,
+        path.len(),
+        cols,
+        path.iter().flatten().copied().collect(),
+    )
 }
 
 fn package_roots(items: &[Bound<'_, PyAny>]) -> PyResult<PackageRoots> {
@@ -344,6 +383,102 @@ impl Robot {
                 Err(kinematics::Error::IkNotReached { .. }) => Ok(None),
                 Err(e) => Err(e).or_raise(Kind::Kinematics),
             }
+        })
+    }
+
+    /// A collision-free joint path from ``start`` to ``goal`` among the robot's
+    /// obstacles, (K, dof), from the pipeline's IK-BiRRT (search, shortcuts,
+    /// verification at 4x the resolution). ``resolution`` is the edge-check
+    /// step as a fraction of the joint space's extent (OMPL's convention).
+    #[pyo3(signature = (start, goal, *, seed=0, max_iterations=3000, resolution=0.01))]
+    fn plan<'py>(
+        &self,
+        py: Python<'py>,
+        start: &Bound<'py, PyAny>,
+        goal: &Bound<'py, PyAny>,
+        seed: u64,
+        max_iterations: usize,
+        resolution: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let s = self.checked_q(start, "start")?;
+            let g = self.checked_q(goal, "goal")?;
+            let o = planner_options(seed, max_iterations, resolution)?;
+            let plan = py
+                .detach(|| self.with_world(|w| Ok(goalgrasp::motion::plan_path(w, &s, &g, &o))))
+                .or_raise(Kind::Kinematics)?
+                .or_raise(Kind::Planning)?;
+            path_matrix(py, &plan.path)
+        })
+    }
+
+    /// A collision-free joint path from ``start`` to a configuration that puts
+    /// the tool at ``pose`` (4x4, base frame), (K, dof): the IK-BiRRT whose goal
+    /// tree grows from IK solutions of the pose drawn during the search.
+    #[pyo3(signature = (start, pose, *, seed=0, max_iterations=3000, resolution=0.01))]
+    fn plan_to_pose<'py>(
+        &self,
+        py: Python<'py>,
+        start: &Bound<'py, PyAny>,
+        pose: &Bound<'py, PyAny>,
+        seed: u64,
+        max_iterations: usize,
+        resolution: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let s = self.checked_q(start, "start")?;
+            let target = arrays::pose(pose, "pose", Kind::Planning)?;
+            let o = planner_options(seed, max_iterations, resolution)?;
+            let plan = py
+                .detach(|| {
+                    self.with_world(|w| Ok(goalgrasp::motion::plan_to_pose(w, &s, &target, &o)))
+                })
+                .or_raise(Kind::Kinematics)?
+                .or_raise(Kind::Planning)?;
+            path_matrix(py, &plan.path)
+        })
+    }
+
+    /// Times a joint path (K, dof) under the URDF's velocity limits and
+    /// ``max_acceleration`` (rad/s², one value or one per joint), scaled by
+    /// ``velocity_scale`` and ``acceleration_scale`` in (0, 1] as MoveIt scales
+    /// them: TOPP-RA on a smooth spline through every waypoint, at rest at
+    /// both ends, re-checked within the joint limits and collision-free.
+    /// Returns ``(t, q, qd, qdd)``: ``t`` (N,) s, at most 10 ms apart; the others
+    /// (N, dof) in rad, rad/s, rad/s².
+    #[pyo3(signature = (path, *, max_acceleration, velocity_scale=1.0, acceleration_scale=1.0))]
+    fn time_parameterize<'py>(
+        &self,
+        py: Python<'py>,
+        path: &Bound<'py, PyAny>,
+        max_acceleration: &Bound<'py, PyAny>,
+        velocity_scale: f64,
+        acceleration_scale: f64,
+    ) -> PyResult<arrays::Timed<'py>> {
+        guard(|| {
+            let rows = arrays::joint_rows(path, "path", self.model.dof())?;
+            let acc = match max_acceleration.extract::<f64>() {
+                Ok(v) => JointValues::All(v),
+                Err(_) => JointValues::Each(arrays::joints(max_acceleration, "max_acceleration")?),
+            };
+            let spec = TimingSpec {
+                max_acceleration: acc,
+                options: TimingOptions {
+                    velocity_scale,
+                    acceleration_scale,
+                    ..TimingOptions::default()
+                },
+                ..TimingSpec::default()
+            };
+            let o = MotionOptions::default().planner;
+            let space =
+                goalgrasp::birrt::Space::from_model(&self.model).or_raise(Kind::Planning)?;
+            let res = space.extent() * o.resolution / f64::from(o.verify_subdivision.max(1));
+            let tr = py
+                .detach(|| self.with_world(|w| Ok(time_path(w, &rows, &spec, res))))
+                .or_raise(Kind::Kinematics)?
+                .or_raise(Kind::Planning)?;
+            arrays::timed(py, tr.dof, tr.t, tr.q, tr.qd, tr.qdd)
         })
     }
 

@@ -22,16 +22,31 @@ use crate::kinematics::{hull_deficit, CollisionWorld, Geometry};
 use crate::sq_fit::Superquadric;
 
 mod order;
+pub mod timing;
 
 pub use order::{try_in_rank_order, Attempt, Failure};
+pub use timing::{Phase, PhaseStats, TimedMotion, TimedPhase, TimingError, TimingSpec};
 
-/// Options of [`plan_pick_place`]: the searches (the straight moves' options are
-/// the task's, [`Task::moves`], shared with the validation).
+use timing::PhaseInput;
+
+/// Options of [`plan_pick_place`]: the searches and the timing (the straight
+/// moves' options are the task's, [`Task::moves`], shared with the validation).
 #[derive(Clone, Debug)]
 pub struct MotionOptions {
     /// The IK-BiRRT's options (seed, budget, step, resolution).
     pub planner: PlannerOptions,
+    /// How the motion is timed.
+    pub timing: TimingSpec,
+    /// The clearance the carried object keeps to everything on the transport
+    /// (m): the search keeps the object's shape grown by it off the table and
+    /// the obstacles. Where even the transport's ends violate it (an object
+    /// lifted among close clutter) or no path keeps it, the transport is planned
+    /// without it and [`PickPlace::carry_clearance`] says so.
+    pub carry_clearance: f64,
 }
+
+/// The carried object's clearance on the transport when a scene gives none (m).
+pub const DEFAULT_CARRY_CLEARANCE: f64 = 0.01;
 
 impl Default for MotionOptions {
     fn default() -> Self {
@@ -40,6 +55,8 @@ impl Default for MotionOptions {
                 max_iterations: 3000,
                 ..PlannerOptions::default()
             },
+            timing: TimingSpec::default(),
+            carry_clearance: DEFAULT_CARRY_CLEARANCE,
         }
     }
 }
@@ -68,7 +85,12 @@ pub struct PickPlace {
     pub steps: usize,
     /// Joint-space length of reach and transport (rad).
     pub length: f64,
-    /// Planning time.
+    /// The clearance the carried object kept on the transport (m): the
+    /// option's, or 0 where it could not be kept ([`MotionOptions::carry_clearance`]).
+    pub carry_clearance: f64,
+    /// The whole motion timed, phase by phase.
+    pub trajectory: TimedMotion,
+    /// Planning time (the searches and the timing).
     pub time: Duration,
 }
 
@@ -96,6 +118,9 @@ pub enum MotionError {
     /// The transport search failed.
     #[error("transport: {0}")]
     Transport(birrt::Error),
+    /// The motion could not be timed within the limits.
+    #[error("{0}")]
+    Timing(#[from] TimingError),
 }
 
 /// The smallest clearance kept to an object (m), whatever its fit: a grazing
@@ -263,68 +288,305 @@ pub fn plan_pick_place(
     let o = &p.task.moves;
     let mut scratch = MoveScratch::new(&tw)?;
     let seed = moves::pregrasp_seed(o.seed, g.index);
+    let mut kd = model.data();
+    let start_solutions =
+        with_nearest(model, &mut kd, &g.tool_start, p.home, &g.ik_start.solutions);
     let pick = moves::pick(
         &tw,
         &g.tool_start,
-        &g.ik_start.solutions,
+        &start_solutions,
         o,
         o.max_roots,
         seed,
         &mut scratch,
     )?;
+    let grasped = pick.lifts[0].last().expect("a lift has its ends");
+    let goal_solutions = with_nearest(model, &mut kd, &g.tool_goal, grasped, &g.ik_goal.solutions);
     let place = moves::place(
         &tw,
         &g.tool_goal,
-        &g.ik_goal.solutions,
+        &goal_solutions,
         o,
         o.max_roots,
         &mut scratch,
     )?;
-    let reach = birrt::plan(
-        &space,
-        tw.reach(),
-        p.home,
-        Goal::Set {
-            initial: pick.roots.clone(),
-            sampler: None,
-        },
-        &opts.planner,
-    )
-    .map_err(MotionError::Reach)?;
-    let k = reach.goal_index.min(pick.roots.len() - 1);
+    let reach = search_nearest_first(&space, tw.reach(), p.home, &pick.roots, &opts.planner)
+        .map_err(MotionError::Reach)?;
+    let k = reach.goal_index;
     let mut reach_path = reach.path;
     reach_path.extend(pick.approaches[k].iter().skip(1).cloned());
     let lift = &pick.lifts[k];
-    let transport = birrt::plan(
-        &space,
-        tw.carry(),
-        lift.last().expect("a lift has its ends"),
-        Goal::Set {
-            initial: place.above.clone(),
-            sampler: None,
-        },
-        &opts.planner,
-    )
-    .map_err(MotionError::Transport)?;
-    let j = transport.goal_index.min(place.above.len() - 1);
+    let lifted = lift.last().expect("a lift has its ends");
+    let search = |world: &CollisionWorld| {
+        search_nearest_first(&space, world, lifted, &place.above, &opts.planner)
+    };
+    let kept = carrying_clear(tw.carry(), p, opts.carry_clearance)?;
+    let (transport, carry_clearance, carry_world) = match kept.as_ref().map(|w| (search(w), w)) {
+        Some((Ok(t), w)) => (t, opts.carry_clearance, w),
+        _ => (
+            search(tw.carry()).map_err(MotionError::Transport)?,
+            0.0,
+            tw.carry(),
+        ),
+    };
+    let j = transport.goal_index;
     let mut transport_path = lift.clone();
     transport_path.extend(transport.path.iter().skip(1).cloned());
     transport_path.extend(place.lowerings[j].iter().skip(1).cloned());
     let length =
         birrt::path_length(&space, &reach_path) + birrt::path_length(&space, &transport_path);
+    let retreat = place.retreats[j].clone();
+    let (approach_len, lift_len, lowering_len) = (
+        pick.approaches[k].len(),
+        lift.len(),
+        place.lowerings[j].len(),
+    );
+    let pre = reach_path.len() - approach_len;
+    let lowered = transport_path.len() - lowering_len;
+    let grasped = std::slice::from_ref(reach_path.last().expect("a reach has its ends"));
+    let placed = std::slice::from_ref(transport_path.last().expect("a transport has its ends"));
+    let (open, closed) = (tw.opening(), tw.width());
+    let phases = [
+        (Phase::Reach, &reach_path[..=pre], tw.reach(), [open, open]),
+        (
+            Phase::Approach,
+            &reach_path[pre..],
+            tw.approach(),
+            [open, open],
+        ),
+        (Phase::Close, grasped, tw.approach(), [open, closed]),
+        (
+            Phase::Lift,
+            &transport_path[..lift_len],
+            tw.lift(),
+            [closed, closed],
+        ),
+        (
+            Phase::Transport,
+            &transport_path[lift_len - 1..=lowered],
+            carry_world,
+            [closed, closed],
+        ),
+        (
+            Phase::Lower,
+            &transport_path[lowered..],
+            tw.lowering(),
+            [closed, closed],
+        ),
+        (Phase::Open, placed, tw.release().1, [closed, open]),
+        (Phase::Retreat, &retreat[..], tw.release().1, [open, open]),
+    ]
+    .map(|(phase, path, world, gripper)| PhaseInput {
+        phase,
+        path,
+        world,
+        gripper,
+    });
+    let resolution = space.extent() * opts.planner.resolution
+        / f64::from(opts.planner.verify_subdivision.max(1));
+    let trajectory = timing::time_phases(model, &phases, &opts.timing, resolution)?;
     Ok(PickPlace {
         steps: reach_path.len().saturating_sub(1) + transport_path.len().saturating_sub(1),
         reach: reach_path,
         transport: transport_path,
-        retreat: place.retreats[j].clone(),
-        approach_len: pick.approaches[k].len(),
-        lift_len: lift.len(),
-        lowering_len: place.lowerings[j].len(),
-        opening: tw.opening(),
-        width: tw.width(),
+        retreat,
+        approach_len,
+        lift_len,
+        lowering_len,
+        opening: open,
+        width: closed,
         length,
+        carry_clearance,
+        trajectory,
         time: t0.elapsed(),
     })
+}
+
+/// `solutions` (IK solutions of `pose` on the branches the m_g sampler found)
+/// with, first, the solution IK reaches from `near` (one start, no restart):
+/// the branch next to where the arm comes from, which the sampler's random
+/// starts may have missed. From a home with the elbow tucked the sampler's
+/// branches can all lie 5 rad or more away and the whole arm would swing
+/// round to reach a grasp a few centimetres off.
+fn with_nearest(
+    model: &crate::kinematics::Model,
+    kd: &mut crate::kinematics::Data,
+    pose: &Isometry3<f64>,
+    near: &[f64],
+    solutions: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
+    let defaults = crate::kinematics::IkOptions::default();
+    let one_start = crate::kinematics::IkOptions {
+        max_iterations: defaults.iterations_per_start,
+        ..defaults
+    };
+    let mut out = Vec::with_capacity(solutions.len() + 1);
+    if let Some(q) = continued_ik(model, kd, pose, near, &one_start) {
+        out.push(q);
+    }
+    out.extend(solutions.iter().cloned());
+    out
+}
+
+/// Steps of the tool's pose from `near`'s to the target in [`continued_ik`].
+const CONTINUATION_STEPS: usize = 8;
+
+/// IK of `pose` on the branch of `near`: tried from `near` directly, else
+/// followed from `near`'s tool pose in [`CONTINUATION_STEPS`] interpolated
+/// poses, each solved from the last solution, so that the solution stays on
+/// the branch the arm is on (a single far jump may converge to any).
+fn continued_ik(
+    model: &crate::kinematics::Model,
+    kd: &mut crate::kinematics::Data,
+    pose: &Isometry3<f64>,
+    near: &[f64],
+    o: &crate::kinematics::IkOptions,
+) -> Option<Vec<f64>> {
+    let ok = |q: &[f64]| model.within_limits(q, 0.0);
+    if let Ok(s) = model.ik(kd, pose, Some(near), o) {
+        if ok(&s.q) {
+            return Some(s.q);
+        }
+    }
+    let from = model.fk(kd, near).ok()?;
+    let mut q = near.to_vec();
+    for k in 1..=CONTINUATION_STEPS {
+        let t = k as f64 / CONTINUATION_STEPS as f64;
+        let step = from.lerp_slerp(pose, t);
+        q = model.ik(kd, &step, Some(&q), o).ok()?.q;
+        if !ok(&q) {
+            return None;
+        }
+    }
+    Some(q)
+}
+
+/// How much farther than the nearest goal (rad, joint space, plus a fifth of
+/// the nearest's distance) a goal may lie from the start and still be tried
+/// first.
+const NEAR_GOAL_SLACK: f64 = 0.5;
+
+/// Plans from `start` to one of `goals`, trying first only those about as near
+/// `start` in joint space as the nearest, then, if no path to them is found,
+/// all. The goals are IK solutions of one tool pose on different branches: a
+/// far one (the elbow or the wrist flipped) swings the whole arm, and the
+/// search, which takes whichever root it reaches first, would take it as
+/// readily as the near one. The plan's `goal_index` is an index into `goals`.
+fn search_nearest_first(
+    space: &Space,
+    world: &CollisionWorld,
+    start: &[f64],
+    goals: &[Vec<f64>],
+    o: &PlannerOptions,
+) -> Result<birrt::Plan, birrt::Error> {
+    let d: Vec<f64> = goals.iter().map(|g| space.distance(start, g)).collect();
+    let nearest = d.iter().copied().fold(f64::INFINITY, f64::min);
+    let near: Vec<usize> = (0..goals.len())
+        .filter(|&i| d[i] <= 1.2 * nearest + NEAR_GOAL_SLACK)
+        .collect();
+    let plan_to = |idx: &[usize]| {
+        birrt::plan(
+            space,
+            world,
+            start,
+            Goal::Set {
+                initial: idx.iter().map(|&i| goals[i].clone()).collect(),
+                sampler: None,
+            },
+            o,
+        )
+        .map(|mut p| {
+            p.goal_index = idx[p.goal_index.min(idx.len() - 1)];
+            p
+        })
+    };
+    if near.len() < goals.len() {
+        if let Ok(p) = plan_to(&near) {
+            return Ok(p);
+        }
+    }
+    let all: Vec<usize> = (0..goals.len()).collect();
+    plan_to(&all)
+}
+
+/// The transport's world with the carried object's shape grown by `clearance`
+/// attached beside it (the hand's links may touch it: they hold the object);
+/// `None` for no clearance.
+fn carrying_clear(
+    carry: &CollisionWorld,
+    p: &PickPlaceProblem<'_>,
+    clearance: f64,
+) -> Result<Option<CollisionWorld>, MotionError> {
+    if clearance.is_nan() || clearance <= 0.0 {
+        return Ok(None);
+    }
+    let mut w = carry.clone();
+    let touch: Vec<&str> = p.task.touch_links.iter().map(String::as_str).collect();
+    w.attach(
+        "object clearance",
+        &grown(&p.task.object, clearance),
+        &(p.grasp.tool_start.inverse() * p.object_start),
+        &touch,
+    )
+    .map_err(|e| MotionError::Moves(MoveError::from(crate::grasp_gen::Error::from(e))))?;
+    Ok(Some(w))
+}
+
+/// A geometry containing `g` grown by `by` in every direction.
+fn grown(g: &Geometry, by: f64) -> Geometry {
+    match g {
+        Geometry::Sphere { radius } => Geometry::Sphere {
+            radius: radius + by,
+        },
+        Geometry::Capsule {
+            radius,
+            half_length,
+        } => Geometry::Capsule {
+            radius: radius + by,
+            half_length: *half_length,
+        },
+        Geometry::Box { half_extents } => Geometry::Box {
+            half_extents: half_extents.add_scalar(by),
+        },
+        Geometry::Cylinder {
+            radius,
+            half_length,
+        } => Geometry::Cylinder {
+            radius: radius + by,
+            half_length: half_length + by,
+        },
+        Geometry::Convex { points } => Geometry::RoundConvex {
+            points: points.clone(),
+            radius: by,
+        },
+        Geometry::RoundConvex { points, radius } => Geometry::RoundConvex {
+            points: points.clone(),
+            radius: radius + by,
+        },
+    }
+}
+
+/// Plans a collision-free joint path of `world`'s arm from `start` to `goal`
+/// with the pipeline's IK-BiRRT (the search, shortcutting and verification of
+/// the reach and the transport), among `world`'s obstacles.
+///
+/// # Errors
+/// The planner's: a start or goal outside the limits or in collision (naming
+/// the bodies), no path within the budget, bad options.
+pub fn plan_path(
+    world: &CollisionWorld,
+    start: &[f64],
+    goal: &[f64],
+    opts: &PlannerOptions,
+) -> Result<birrt::Plan, birrt::Error> {
+    let space = Space::from_model(world.model().as_ref())?;
+    birrt::plan(
+        &space,
+        world,
+        start,
+        Goal::Configuration(goal.to_vec()),
+        opts,
+    )
 }
 
 /// Plans a collision-free path of `world`'s arm from `start` to a configuration

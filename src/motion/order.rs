@@ -75,6 +75,11 @@ mod tests {
             width: 0.0,
             steps,
             length: 0.0,
+            carry_clearance: 0.0,
+            trajectory: super::super::TimedMotion {
+                joint_names: Vec::new(),
+                phases: Vec::new(),
+            },
             time: Duration::ZERO,
         }
     }

@@ -29,8 +29,12 @@ fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>>
 /// Writes the plan as an MCAP that Foxglove opens: `/cloud` (the input cloud in
 /// the world frame), `/scene` (table and obstacles, the superquadric as a
 /// triangle list at the start and at the goal, the top grasp frames coloured by
-/// rank, the tool path), `/joint_states` and `/tf` (a transform per link) over
-/// the motion, 20 configurations per second.
+/// rank, the tool path), and the timed motion: `/joint_trajectory` (one ROS 2
+/// `trajectory_msgs/msg/JointTrajectory`, CDR, every sample), `/joint_states`
+/// (ROS 2 `sensor_msgs/msg/JointState`, CDR, positions and velocities),
+/// `/gripper` (the gripper's commanded opening as a one-joint JointState, m)
+/// and `/tf` (a transform per link), all at the trajectory's samples, 100 per
+/// second, stamped from 0 at the motion's start.
 ///
 /// # Errors
 /// If the file cannot be written.
@@ -111,12 +115,36 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     )
     .map_err(out_err)?;
     if let Some(p) = plan.paths() {
-        let names = arm.model.joint_names();
-        for (i, q) in p.configurations().enumerate() {
-            let t = i as u64 * 50_000_000;
-            rec.joint_state("/joint_states", t, &names, q)
+        let m = &p.trajectory;
+        let s = m.samples();
+        let ns = |t: f64| (t * 1e9).round() as u64;
+        rec.ros2_joint_trajectory(
+            "/joint_trajectory",
+            0,
+            "world",
+            &m.joint_names,
+            &s.t,
+            &s.q,
+            &s.qd,
+            &s.qdd,
+        )
+        .map_err(out_err)?;
+        let gripper = [format!("{}_opening", pipeline.scene().hand.name)];
+        for k in 0..s.t.len() {
+            let t = ns(s.t[k]);
+            let row = k * s.dof..(k + 1) * s.dof;
+            rec.ros2_joint_state(
+                "/joint_states",
+                t,
+                &m.joint_names,
+                &s.q[row.clone()],
+                &s.qd[row.clone()],
+                &[],
+            )
+            .map_err(out_err)?;
+            rec.ros2_joint_state("/gripper", t, &gripper, &[s.gripper[k]], &[], &[])
                 .map_err(out_err)?;
-            if let Ok(links) = arm.model.link_poses(&mut d, q) {
+            if let Ok(links) = arm.model.link_poses(&mut d, &s.q[row]) {
                 for (name, pose) in links {
                     rec.frame_transform("/tf", t, "world", &name, &pose)
                         .map_err(out_err)?;

@@ -432,6 +432,18 @@ impl TaskWorlds {
         &self.carry
     }
 
+    /// The lift's world: as [`TaskWorlds::carry`], the object allowed to touch
+    /// what it rests on at the start.
+    pub fn lift(&self) -> &CollisionWorld {
+        &self.carry_ends
+    }
+
+    /// The lowering's world: the object in the closed hand in the goal's world,
+    /// allowed to touch what it comes to rest on there.
+    pub fn lowering(&self) -> &CollisionWorld {
+        &self.lower_ends
+    }
+
     /// The worlds of the retreat at the goal: the object there, the fingers open;
     /// the second lets the hand's links touch the object.
     pub fn release(&self) -> (&CollisionWorld, &CollisionWorld) {

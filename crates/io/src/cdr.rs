@@ -1,4 +1,5 @@
-//! ROS 2 `sensor_msgs/msg/PointCloud2` in (XCDR1) CDR.
+//! ROS 2 messages in (XCDR1) CDR: `sensor_msgs/msg/PointCloud2` read, and the
+//! writer the recorder's joint states and trajectories use.
 //!
 //! The 4-byte encapsulation header (`00 01 00 00` for little endian, `00 00 00 00`
 //! for big endian) comes first; alignment counts from after it; string lengths
@@ -133,6 +134,89 @@ pub(crate) fn decode_pointcloud2(msg: &[u8]) -> Result<PointCloud2<'_>, String> 
 }
 
 /// Encodes a `PointCloud2` in little-endian CDR (for tests).
+/// A little-endian (XCDR1) CDR message being written: the encapsulation header,
+/// then fields aligned to their size counted from after it.
+pub(crate) struct CdrWriter {
+    buf: Vec<u8>,
+}
+
+impl CdrWriter {
+    pub fn new() -> Self {
+        CdrWriter {
+            buf: vec![0, 1, 0, 0],
+        }
+    }
+
+    fn align(&mut self, n: usize) {
+        let pos = self.buf.len() - 4;
+        self.buf.resize(4 + pos.div_ceil(n) * n, 0);
+    }
+
+    pub fn u32(&mut self, v: u32) {
+        self.align(4);
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+
+    pub fn i32(&mut self, v: i32) {
+        self.align(4);
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+
+    pub fn f64(&mut self, v: f64) {
+        self.align(8);
+        self.buf.extend_from_slice(&v.to_le_bytes());
+    }
+
+    /// A sequence's or string's length, refusing one CDR cannot hold.
+    pub fn seq_len(&mut self, n: usize) -> Result<(), String> {
+        self.u32(u32::try_from(n).map_err(|_| format!("{n} elements do not fit a CDR sequence"))?);
+        Ok(())
+    }
+
+    /// A string: its length with the NUL, its bytes, the NUL.
+    pub fn string(&mut self, s: &str) -> Result<(), String> {
+        self.seq_len(s.len() + 1)?;
+        self.buf.extend_from_slice(s.as_bytes());
+        self.buf.push(0);
+        Ok(())
+    }
+
+    pub fn f64_seq(&mut self, v: &[f64]) -> Result<(), String> {
+        self.seq_len(v.len())?;
+        for &x in v {
+            self.f64(x);
+        }
+        Ok(())
+    }
+
+    pub fn string_seq<S: AsRef<str>>(&mut self, v: &[S]) -> Result<(), String> {
+        self.seq_len(v.len())?;
+        for s in v {
+            self.string(s.as_ref())?;
+        }
+        Ok(())
+    }
+
+    /// A `builtin_interfaces/Time` or `Duration` of `ns` nanoseconds.
+    pub fn time(&mut self, ns: u64) -> Result<(), String> {
+        let sec = i32::try_from(ns / 1_000_000_000)
+            .map_err(|_| format!("{ns} ns is beyond a ROS 2 time's range"))?;
+        self.i32(sec);
+        self.u32((ns % 1_000_000_000) as u32);
+        Ok(())
+    }
+
+    /// A `std_msgs/Header`.
+    pub fn header(&mut self, stamp_ns: u64, frame_id: &str) -> Result<(), String> {
+        self.time(stamp_ns)?;
+        self.string(frame_id)
+    }
+
+    pub fn finish(self) -> Vec<u8> {
+        self.buf
+    }
+}
+
 #[cfg(test)]
 pub(crate) fn encode_pointcloud2(m: &PointCloud2<'_>) -> Vec<u8> {
     let mut out = vec![0u8, 1, 0, 0];

@@ -14,6 +14,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use serde_json::{json, Value};
 
 use super::IoError;
+use crate::cdr::CdrWriter;
 
 /// An RGBA colour, components in `[0, 1]`.
 pub type Rgba = [f64; 4];
@@ -114,8 +115,8 @@ pub struct SceneEntity {
 /// ```
 pub struct SceneRecorder<W: Write + Seek> {
     writer: mcap::Writer<W>,
-    /// schema name -> schema id
-    schemas: BTreeMap<&'static str, u16>,
+    /// (schema name, schema encoding) -> schema id
+    schemas: BTreeMap<(&'static str, &'static str), u16>,
     /// (topic, schema name) -> channel id
     channels: BTreeMap<(String, &'static str), u16>,
     sequence: u32,
@@ -166,33 +167,51 @@ impl<W: Write + Seek> SceneRecorder<W> {
         stamp_ns: u64,
         msg: &Value,
     ) -> Result<(), IoError> {
-        let schema_id = match self.schemas.get(schema) {
+        let data = serde_json::to_vec(msg).map_err(|e| IoError::Write {
+            reason: e.to_string(),
+        })?;
+        self.write_encoded(topic, Encoding::Json(schema), stamp_ns, &data)
+    }
+
+    fn write_encoded(
+        &mut self,
+        topic: &str,
+        encoding: Encoding,
+        stamp_ns: u64,
+        data: &[u8],
+    ) -> Result<(), IoError> {
+        let (name, schema_encoding, message_encoding) = match encoding {
+            Encoding::Json(n) => (n, "jsonschema", "json"),
+            Encoding::Ros2(n) => (n, "ros2msg", "cdr"),
+        };
+        let key = (name, schema_encoding);
+        let schema_id = match self.schemas.get(&key) {
             Some(&id) => id,
             None => {
-                let data = schema_json(schema).to_string();
+                let text = match encoding {
+                    Encoding::Json(n) => schema_json(n).to_string(),
+                    Encoding::Ros2(n) => ros2_definition(n).to_string(),
+                };
                 let id = self
                     .writer
-                    .add_schema(schema, "jsonschema", data.as_bytes())
+                    .add_schema(name, schema_encoding, text.as_bytes())
                     .map_err(write_err)?;
-                self.schemas.insert(schema, id);
+                self.schemas.insert(key, id);
                 id
             }
         };
-        let key = (topic.to_owned(), schema);
+        let key = (topic.to_owned(), name);
         let channel_id = match self.channels.get(&key) {
             Some(&id) => id,
             None => {
                 let id = self
                     .writer
-                    .add_channel(schema_id, topic, "json", &BTreeMap::new())
+                    .add_channel(schema_id, topic, message_encoding, &BTreeMap::new())
                     .map_err(write_err)?;
                 self.channels.insert(key, id);
                 id
             }
         };
-        let data = serde_json::to_vec(msg).map_err(|e| IoError::Write {
-            reason: e.to_string(),
-        })?;
         let header = mcap::records::MessageHeader {
             channel_id,
             sequence: self.sequence,
@@ -201,7 +220,7 @@ impl<W: Write + Seek> SceneRecorder<W> {
         };
         self.sequence = self.sequence.wrapping_add(1);
         self.writer
-            .write_to_known_channel(&header, &data)
+            .write_to_known_channel(&header, data)
             .map_err(write_err)
     }
 
@@ -310,6 +329,112 @@ impl<W: Write + Seek> SceneRecorder<W> {
         self.write(topic, "sensor_msgs/msg/JointState", stamp_ns, &msg)
     }
 
+    /// Logs a ROS 2 `sensor_msgs/msg/JointState` (CDR, `ros2msg` schema): what
+    /// ROS 2 tools, Foxglove and `mcap-ros2-support` read. `velocity` and
+    /// `effort` may be empty (as in ROS 2).
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails, or `position` (or a non-empty
+    /// `velocity` or `effort`) has another length than `names`.
+    pub fn ros2_joint_state<S: AsRef<str>>(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        names: &[S],
+        position: &[f64],
+        velocity: &[f64],
+        effort: &[f64],
+    ) -> Result<(), IoError> {
+        let n = names.len();
+        for (what, v, may_be_empty) in [
+            ("positions", position, false),
+            ("velocities", velocity, true),
+            ("efforts", effort, true),
+        ] {
+            if v.len() != n && !(may_be_empty && v.is_empty()) {
+                return Err(IoError::Write {
+                    reason: format!("joint state with {n} names but {} {what}", v.len()),
+                });
+            }
+        }
+        let mut w = CdrWriter::new();
+        let body = (|| {
+            w.header(stamp_ns, "")?;
+            w.string_seq(names)?;
+            w.f64_seq(position)?;
+            w.f64_seq(velocity)?;
+            w.f64_seq(effort)
+        })();
+        body.map_err(|reason| IoError::Write { reason })?;
+        self.write_encoded(
+            topic,
+            Encoding::Ros2("sensor_msgs/msg/JointState"),
+            stamp_ns,
+            &w.finish(),
+        )
+    }
+
+    /// Logs a ROS 2 `trajectory_msgs/msg/JointTrajectory` (CDR, `ros2msg` schema)
+    /// stamped `stamp_ns`: the points' positions, velocities and accelerations
+    /// (rad, rad/s, rad/s², row-major, one row of `names.len()` per point) at
+    /// `time_from_start` (s, non-negative and increasing).
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails, the arrays do not have one row per
+    /// time, or a time is negative, not finite or beyond a ROS 2 duration.
+    #[allow(clippy::too_many_arguments)] // the message's fields, each a slice
+    pub fn ros2_joint_trajectory<S: AsRef<str>>(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        frame_id: &str,
+        names: &[S],
+        time_from_start: &[f64],
+        positions: &[f64],
+        velocities: &[f64],
+        accelerations: &[f64],
+    ) -> Result<(), IoError> {
+        let (n, k) = (names.len(), time_from_start.len());
+        for (what, v) in [
+            ("positions", positions),
+            ("velocities", velocities),
+            ("accelerations", accelerations),
+        ] {
+            if v.len() != n * k {
+                return Err(IoError::Write {
+                    reason: format!(
+                        "joint trajectory of {k} points of {n} joints has {} {what}",
+                        v.len()
+                    ),
+                });
+            }
+        }
+        let mut w = CdrWriter::new();
+        let body = (|| {
+            w.header(stamp_ns, frame_id)?;
+            w.string_seq(names)?;
+            w.seq_len(k)?;
+            for (i, &t) in time_from_start.iter().enumerate() {
+                for v in [positions, velocities, accelerations] {
+                    w.f64_seq(&v[i * n..(i + 1) * n])?;
+                }
+                w.f64_seq(&[])?;
+                if !(t.is_finite() && t >= 0.0) {
+                    return Err(format!("time_from_start {t} s is not finite and >= 0"));
+                }
+                w.time((t * 1e9).round() as u64)?;
+            }
+            Ok(())
+        })();
+        body.map_err(|reason| IoError::Write { reason })?;
+        self.write_encoded(
+            topic,
+            Encoding::Ros2("trajectory_msgs/msg/JointTrajectory"),
+            stamp_ns,
+            &w.finish(),
+        )
+    }
+
     /// Writes the summary and footer and returns the underlying writer.
     ///
     /// # Errors
@@ -318,6 +443,59 @@ impl<W: Write + Seek> SceneRecorder<W> {
         self.writer.finish().map_err(write_err)?;
         Ok(self.writer.into_inner())
     }
+}
+
+/// How a channel's messages are encoded, with its schema's name.
+#[derive(Clone, Copy)]
+enum Encoding {
+    /// JSON with a `jsonschema` schema (the Foxglove schemas).
+    Json(&'static str),
+    /// ROS 2 CDR with a `ros2msg` schema.
+    Ros2(&'static str),
+}
+
+const ROS2_SEPARATOR: &str =
+    "================================================================================\n";
+
+const ROS2_HEADER: &str = "MSG: std_msgs/Header\n\
+# Standard metadata for higher-level stamped data types.\n\
+builtin_interfaces/Time stamp\n\
+string frame_id\n";
+
+const ROS2_TIME: &str = "MSG: builtin_interfaces/Time\nint32 sec\nuint32 nanosec\n";
+
+const ROS2_DURATION: &str = "MSG: builtin_interfaces/Duration\nint32 sec\nuint32 nanosec\n";
+
+/// The `ros2msg` schema text of a message: its definition and, after
+/// separators, those of the types it uses (as rosbag2 writes them).
+fn ros2_definition(name: &str) -> String {
+    let (main, deps): (&str, &[&str]) = match name {
+        "sensor_msgs/msg/JointState" => (
+            "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
+            &[ROS2_HEADER, ROS2_TIME],
+        ),
+        "trajectory_msgs/msg/JointTrajectory" => (
+            "std_msgs/Header header\nstring[] joint_names\nJointTrajectoryPoint[] points\n",
+            &[
+                ROS2_HEADER,
+                ROS2_TIME,
+                "MSG: trajectory_msgs/JointTrajectoryPoint\n\
+                 float64[] positions\n\
+                 float64[] velocities\n\
+                 float64[] accelerations\n\
+                 float64[] effort\n\
+                 builtin_interfaces/Duration time_from_start\n",
+                ROS2_DURATION,
+            ],
+        ),
+        _ => ("", &[]),
+    };
+    let mut s = main.to_string();
+    for d in deps {
+        s.push_str(ROS2_SEPARATOR);
+        s.push_str(d);
+    }
+    s
 }
 
 fn stamp(ns: u64) -> Value {

@@ -88,6 +88,66 @@ impl Trajectory {
         }
     }
 
+    /// A trajectory that holds `q` at rest for `duration` seconds, sampled uniformly at most
+    /// `sample_period` apart: the arm standing still while something else moves (a gripper
+    /// closing), so that a sequence of phases has samples throughout.
+    ///
+    /// # Errors
+    /// [`Error::NonFiniteWaypoint`] for a non-finite `q`, [`Error::ZeroDof`] for an empty one,
+    /// [`Error::InvalidOption`] for a `duration` that is not finite and ≥ 0,
+    /// [`Error::SamplePeriod`] for a period outside (0, 0.01], [`Error::TooManySamples`].
+    pub fn hold(q: &[f64], duration: f64, sample_period: f64) -> crate::Result<Self> {
+        if q.is_empty() {
+            return Err(crate::Error::ZeroDof);
+        }
+        if let Some((joint, &value)) = q.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(crate::Error::NonFiniteWaypoint {
+                index: 0,
+                joint,
+                value,
+            });
+        }
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(crate::Error::InvalidOption {
+                name: "duration",
+                value: duration,
+                expected: "finite and >= 0",
+            });
+        }
+        if !(sample_period > 0.0 && sample_period <= crate::MAX_SAMPLE_PERIOD) {
+            return Err(crate::Error::SamplePeriod(sample_period));
+        }
+        let steps = (duration / sample_period).ceil();
+        if steps >= crate::MAX_SAMPLES as f64 {
+            return Err(crate::Error::TooManySamples {
+                duration,
+                samples: steps + 1.0,
+                max: crate::MAX_SAMPLES,
+            });
+        }
+        let steps = steps as usize;
+        let dof = q.len();
+        let t: Vec<f64> = (0..=steps)
+            .map(|k| {
+                if k == steps {
+                    duration
+                } else {
+                    duration * k as f64 / steps.max(1) as f64
+                }
+            })
+            .collect();
+        let n = t.len();
+        Ok(Trajectory {
+            dof,
+            q: q.repeat(n),
+            qd: vec![0.0; n * dof],
+            qdd: vec![0.0; n * dof],
+            waypoint_times: vec![0.0, duration],
+            t,
+            timed: None,
+        })
+    }
+
     /// The time of the last sample (s).
     pub fn duration(&self) -> f64 {
         self.t.last().copied().unwrap_or(0.0)
@@ -135,8 +195,9 @@ impl Trajectory {
     pub fn state_at(&self, t: f64) -> State {
         let dof = self.dof;
         let Some(tm) = &self.timed else {
+            // At rest throughout: every sample holds the first one's positions.
             return State {
-                q: self.q.clone(),
+                q: self.q[..dof].to_vec(),
                 qd: vec![0.0; dof],
                 qdd: vec![0.0; dof],
             };

@@ -311,6 +311,63 @@ class Robot:
             KinematicsError: ``pose`` not a 4x4 rigid transform (non-finite, last
                 row not ``0 0 0 1``, rotation not orthonormal); bad ``q0``.
         """
+    def plan(
+        self,
+        start: npt.ArrayLike,
+        goal: npt.ArrayLike,
+        *,
+        seed: int = 0,
+        max_iterations: int = 3000,
+        resolution: float = 0.01,
+    ) -> _F64:
+        """A collision-free joint path from ``start`` to ``goal`` among the robot's obstacles, (K, dof).
+
+        The pipeline's IK-BiRRT: search, shortcuts and smoothing, verified at 4x
+        ``resolution`` (the edge-check step as a fraction of the joint space's
+        extent, OMPL's convention). The same seed gives the same path.
+
+        Raises:
+            PlanningError: start or goal outside the limits or in collision (naming
+                the bodies), no path within ``max_iterations``, bad options.
+            KinematicsError: ``start`` or ``goal`` of the wrong length or not finite.
+        """
+    def plan_to_pose(
+        self,
+        start: npt.ArrayLike,
+        pose: npt.ArrayLike,
+        *,
+        seed: int = 0,
+        max_iterations: int = 3000,
+        resolution: float = 0.01,
+    ) -> _F64:
+        """A collision-free joint path from ``start`` to a configuration with the tool at ``pose`` (4x4), (K, dof).
+
+        The IK-BiRRT: its goal tree grows from IK solutions of the pose drawn during the search.
+
+        Raises:
+            PlanningError: as :meth:`plan`, or no collision-free IK solution found.
+        """
+    def time_parameterize(
+        self,
+        path: npt.ArrayLike,
+        *,
+        max_acceleration: float | npt.ArrayLike,
+        velocity_scale: float = 1.0,
+        acceleration_scale: float = 1.0,
+    ) -> tuple[_F64, _F64, _F64, _F64]:
+        """Times a joint path (K, dof), K >= 2: ``(t, q, qd, qdd)``.
+
+        TOPP-RA on a smooth spline through every waypoint under the URDF's velocity
+        limits and ``max_acceleration`` (rad/s², one value or one per joint), both
+        scaled by ``velocity_scale`` / ``acceleration_scale`` in (0, 1] as MoveIt
+        scales them; at rest at both ends; re-checked within the joint limits and
+        collision-free. ``t`` (N,) s, samples at most 10 ms apart; the others (N, dof).
+
+        Raises:
+            PlanningError: a waypoint outside the joint limits or in collision, a
+                non-finite or non-positive limit, a scale outside (0, 1], a path
+                that cannot be timed.
+        """
     def add_box(self, name: str, center: npt.ArrayLike, half_extents: npt.ArrayLike) -> None:
         """Adds an axis-aligned box obstacle (base frame).
 
@@ -492,6 +549,32 @@ class Plan:
     @property
     def validation(self) -> _Validation:
         """The checks the grasps passed."""
+    def trajectory(self) -> tuple[_F64, _F64, _F64, _F64]:
+        """The whole pick-and-place timed: ``(t, q, qd, qdd)``.
+
+        ``t`` (K,) in seconds from the start, at most 10 ms apart; ``q``,
+        ``qd``, ``qdd`` (K, dof) in rad, rad/s, rad/s², at rest at both ends and
+        at every phase boundary (see :attr:`phases`).
+        """
+    def gripper(self) -> _F64:
+        """The gripper's commanded opening (m) at the samples of :meth:`trajectory`, (K,)."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The arm's joint names, base to tip: the columns of :meth:`trajectory`."""
+    @property
+    def duration(self) -> float:
+        """How long the timed motion takes (s)."""
+    @property
+    def phases(self) -> list[PhaseInfo]:
+        """The timed phases in order (reach, approach, close, lift, transport, lower, open, retreat).
+
+        Each a dict: ``phase``, ``start_s``, ``duration_s``, ``joint_path_rad``,
+        ``joint_straight_rad``, ``tcp_path_m``, ``tcp_straight_m``,
+        ``line_error_m`` (straight moves only, else None), ``gripper_m``.
+        """
+    @property
+    def carry_clearance(self) -> float:
+        """The clearance (m) the carried object kept on the transport (0 where it could not be kept)."""
     @property
     def steps(self) -> int:
         """Path steps of both phases (the paper's measure)."""
@@ -532,6 +615,18 @@ class ArmOutcome(TypedDict):
     m_g_start: float | None
     shoulder_distance: float
     failures: list[str]
+
+@type_check_only
+class PhaseInfo(TypedDict):
+    phase: Literal["reach", "approach", "close", "lift", "transport", "lower", "open", "retreat"]
+    start_s: float
+    duration_s: float
+    joint_path_rad: float
+    joint_straight_rad: float
+    tcp_path_m: float
+    tcp_straight_m: float
+    line_error_m: float | None
+    gripper_m: list[float]
 
 @type_check_only
 class CloudInfo(TypedDict):

@@ -57,7 +57,7 @@ pub struct IkArgs {
     pub json: bool,
 }
 
-fn roots(args: &[String]) -> PackageRoots {
+pub(crate) fn roots(args: &[String]) -> PackageRoots {
     let mut r = PackageRoots::default();
     for a in args {
         r.push_arg(a);

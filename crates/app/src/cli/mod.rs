@@ -10,6 +10,7 @@ mod experiment;
 mod fit;
 mod grasps;
 mod kin;
+mod motion;
 pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -36,6 +37,8 @@ enum Command {
     Fk(kin::FkArgs),
     /// Inverse kinematics: JSON array of 4×4 poses on stdin → joint vectors.
     Ik(kin::IkArgs),
+    /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin → paths and trajectories.
+    Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
     Experiment(experiment::ExperimentArgs),
 }
@@ -50,6 +53,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Fit(a) => a.json,
         Command::Grasps(a) => a.json,
         Command::Ik(a) => a.json,
+        Command::Motion(a) => a.json,
         Command::Experiment(a) => a.json(),
     }
 }
@@ -77,8 +81,11 @@ pub fn main() -> ExitCode {
         Command::Plan(a) => plan::plan(a),
         Command::Fk(a) => kin::fk(a),
         Command::Ik(a) => kin::ik(a),
+        Command::Motion(a) => motion::motion(a),
         Command::Experiment(a) => experiment::experiment(a),
     });
+    // A command that printed its own per-item errors in its JSON gets no second JSON document.
+    let reported = matches!(&result, Ok(Err(e)) if e.downcast_ref::<motion::Reported>().is_some());
     let err = match result {
         Ok(Ok(())) => return ExitCode::SUCCESS,
         Ok(Err(e)) => {
@@ -102,7 +109,7 @@ pub fn main() -> ExitCode {
         }
     };
     let one_line = err.replace('\n', " ");
-    if json {
+    if json && !reported {
         println!("{}", serde_json::json!({ "error": one_line }));
     }
     eprintln!("error: {one_line}");

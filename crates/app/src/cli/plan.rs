@@ -8,6 +8,7 @@ use serde_json::{json, Value};
 
 use goalgrasp::io::{read_cloud, PointCloud, ReadOptions};
 use goalgrasp::kinematics::Frame;
+use goalgrasp::motion::TimedMotion;
 use goalgrasp::pipeline::{rejection_counts, PlanOptions};
 use goalgrasp::{Pipeline, Plan, Scene, Strategy, Validation};
 
@@ -170,6 +171,10 @@ pub fn summary(plan: &Plan) -> Value {
         "transport": paths.map(|p| p.transport.clone()),
         "retreat": paths.map(|p| p.retreat.clone()),
         "gripper": paths.map(|p| json!({"open_m": p.opening, "closed_m": p.width})),
+        "carry_clearance_m": paths.map(|p| p.carry_clearance),
+        "phases": paths.map(|p| phases_json(&p.trajectory)),
+        "duration_s": paths.map(|p| p.trajectory.duration()),
+        "trajectory": paths.map(|p| trajectory_json(&p.trajectory)),
         "path_steps": paths.map(|p| p.steps),
         "clutter": plan.object.clutter.len(),
         "timings_ms": {
@@ -178,6 +183,53 @@ pub fn summary(plan: &Plan) -> Value {
             "planning": ms(plan.timings.planning),
             "total": ms(plan.timings.total),
         },
+    })
+}
+
+/// Per phase, what the timed motion does: `joint_path_rad`, `tcp_path_m` and
+/// their straight-line values, the straight moves' largest line error.
+pub fn phases_json(m: &TimedMotion) -> Value {
+    Value::Array(
+        m.phases
+            .iter()
+            .map(|p| {
+                json!({
+                    "phase": p.phase.name(),
+                    "start_s": p.start,
+                    "duration_s": p.trajectory.duration(),
+                    "joint_path_rad": p.stats.joint_path,
+                    "joint_straight_rad": p.stats.joint_straight,
+                    "tcp_path_m": p.stats.tcp_path,
+                    "tcp_straight_m": p.stats.tcp_straight,
+                    "line_error_m": p.stats.line_error,
+                    "gripper_m": p.gripper,
+                })
+            })
+            .collect(),
+    )
+}
+
+/// The timed motion as a controller reads it: the joint names and, per phase,
+/// `t` (s from the motion's start), `q` (rad), `qd`, `qdd` (one row per sample)
+/// and `gripper_m` (the gripper's commanded opening per sample).
+pub fn trajectory_json(m: &TimedMotion) -> Value {
+    fn rows(flat: &[f64], dof: usize) -> Vec<&[f64]> {
+        flat.chunks(dof.max(1)).collect()
+    }
+    json!({
+        "joint_names": m.joint_names,
+        "duration_s": m.duration(),
+        "phases": m.phases.iter().map(|p| {
+            let tr = &p.trajectory;
+            json!({
+                "phase": p.phase.name(),
+                "t": tr.t.iter().map(|t| p.start + t).collect::<Vec<_>>(),
+                "q": rows(&tr.q, tr.dof),
+                "qd": rows(&tr.qd, tr.dof),
+                "qdd": rows(&tr.qdd, tr.dof),
+                "gripper_m": (0..tr.len()).map(|k| p.gripper_at(k)).collect::<Vec<_>>(),
+            })
+        }).collect::<Vec<_>>(),
     })
 }
 
@@ -224,6 +276,17 @@ pub fn run(
             p.transport.len(),
             p.steps,
             p.length
+        );
+        println!(
+            "motion: {:.2} s timed ({}), carried-object clearance {:.0} mm",
+            p.trajectory.duration(),
+            p.trajectory
+                .phases
+                .iter()
+                .map(|ph| format!("{} {:.2} s", ph.phase, ph.trajectory.duration()))
+                .collect::<Vec<_>>()
+                .join(", "),
+            p.carry_clearance * 1e3
         );
         let t = plan.timings;
         println!(

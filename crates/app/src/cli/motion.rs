@@ -1,0 +1,261 @@
+//! `goalgrasp motion`: collision-free, timed joint paths of any URDF chain among
+//! boxes, with the pipeline's planner and timing.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use nalgebra::{Isometry3, Vector3};
+use serde::Deserialize;
+use serde_json::{json, Value};
+
+use goalgrasp::birrt::PlannerOptions;
+use goalgrasp::kinematics::{
+    CollisionOptions, CollisionWorld, Geometry, Obstacle, RobotDescription,
+};
+use goalgrasp::motion::timing::{time_path, JointValues, TimingSpec, DEFAULT_MAX_ACCELERATION};
+use goalgrasp::motion::{plan_path, MotionOptions};
+use goalgrasp::trajectory::TimingOptions;
+
+use super::kin::ChainArgs;
+
+/// Most requests one call may read (bounds time and memory).
+const MAX_REQUESTS: usize = 10_000;
+
+/// Most iterations a search may be given.
+const MAX_ITERATIONS: usize = 1_000_000;
+
+#[derive(Args, Debug)]
+pub struct MotionArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// SRDF of the robot (disabled collision pairs); without one, never/always
+    /// colliding pairs are sampled.
+    #[arg(long)]
+    pub srdf: Option<PathBuf>,
+    /// A box obstacle in the chain's base frame: NAME,CX,CY,CZ,HX,HY,HZ (centre
+    /// and half sizes, m). Repeatable.
+    #[arg(long = "box", value_parser = parse_box, allow_hyphen_values = true)]
+    pub boxes: Vec<BoxArg>,
+    /// Seed of the planner (request i uses seed + i).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Iterations of each search.
+    #[arg(long, default_value_t = 3000)]
+    pub max_iterations: usize,
+    /// Joint acceleration limit (rad/s²): one value, or one per joint separated by commas.
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true, default_values_t = [DEFAULT_MAX_ACCELERATION])]
+    pub max_acceleration: Vec<f64>,
+    /// Factor in (0, 1] on the URDF's velocity limits.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub velocity_scale: f64,
+    /// Factor in (0, 1] on the acceleration limits.
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    pub acceleration_scale: f64,
+    /// Print JSON (the only output form).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A `--box`.
+#[derive(Clone, Debug)]
+pub struct BoxArg {
+    name: String,
+    center: [f64; 3],
+    half: [f64; 3],
+}
+
+fn parse_box(s: &str) -> std::result::Result<BoxArg, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 7 {
+        return Err(format!(
+            "`{s}`: expected NAME,CX,CY,CZ,HX,HY,HZ (7 comma-separated fields), got {}",
+            parts.len()
+        ));
+    }
+    let mut v = [0.0; 6];
+    for (k, p) in parts[1..].iter().enumerate() {
+        v[k] = p
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("`{s}`: field {} `{p}` is not a finite number", k + 2))?;
+    }
+    let name = parts[0].trim();
+    if name.is_empty() {
+        return Err(format!("`{s}`: the box needs a name"));
+    }
+    if v[3..].iter().any(|h| *h <= 0.0) {
+        return Err(format!(
+            "box `{name}`: half sizes must be > 0, got [{}, {}, {}]",
+            v[3], v[4], v[5]
+        ));
+    }
+    Ok(BoxArg {
+        name: name.to_string(),
+        center: [v[0], v[1], v[2]],
+        half: [v[3], v[4], v[5]],
+    })
+}
+
+/// One request on stdin.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Request {
+    start: Vec<f64>,
+    goal: Vec<f64>,
+}
+
+/// The requests on stdin: one JSON object per line, or one JSON list of them.
+fn read_requests() -> Result<Vec<Request>> {
+    let mut text = String::new();
+    std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)?;
+    let mut values = Vec::new();
+    for v in serde_json::Deserializer::from_str(&text).into_iter::<Value>() {
+        match v.context("stdin is not JSON: {\"start\": [...], \"goal\": [...]} objects, one per line or in a list")? {
+            Value::Array(items) => values.extend(items),
+            other => values.push(other),
+        }
+        if values.len() > MAX_REQUESTS {
+            bail!("more than {MAX_REQUESTS} requests on stdin");
+        }
+    }
+    if values.is_empty() {
+        bail!("no request on stdin: give {{\"start\": [...], \"goal\": [...]}} objects");
+    }
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| {
+            serde_json::from_value(v).with_context(|| {
+                format!("request {i}: expected {{\"start\": [...], \"goal\": [...]}}")
+            })
+        })
+        .collect()
+}
+
+/// The error of a command that has printed its own per-request errors.
+#[derive(Debug)]
+pub(crate) struct Reported(pub String);
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Reported {}
+
+pub fn motion(a: &MotionArgs) -> Result<()> {
+    let c = &a.chain;
+    let robot = RobotDescription::from_urdf_file(&c.urdf, &super::kin::roots(&c.package_root))
+        .with_context(|| c.urdf.display().to_string())?;
+    let model = std::sync::Arc::new(robot.chain(&c.base, &c.tip)?);
+    let srdf = a
+        .srdf
+        .as_ref()
+        .map(|p| {
+            goalgrasp::io::read_regular_text(p, goalgrasp::io::MAX_TEXT_FILE_BYTES)
+                .with_context(|| p.display().to_string())
+        })
+        .transpose()?;
+    let mut world = CollisionWorld::new(
+        model.clone(),
+        &CollisionOptions {
+            srdf,
+            ..CollisionOptions::default()
+        },
+    )?;
+    for b in &a.boxes {
+        world
+            .add_obstacle(Obstacle {
+                name: b.name.clone(),
+                pose: Isometry3::translation(b.center[0], b.center[1], b.center[2]),
+                geometry: Geometry::Box {
+                    half_extents: Vector3::from(b.half),
+                },
+            })
+            .with_context(|| format!("--box {}", b.name))?;
+    }
+    if a.max_iterations == 0 || a.max_iterations > MAX_ITERATIONS {
+        bail!(
+            "--max-iterations must be in [1, {MAX_ITERATIONS}], got {}",
+            a.max_iterations
+        );
+    }
+    let spec = TimingSpec {
+        max_acceleration: match a.max_acceleration.as_slice() {
+            [v] => JointValues::All(*v),
+            v => JointValues::Each(v.to_vec()),
+        },
+        options: TimingOptions {
+            velocity_scale: a.velocity_scale,
+            acceleration_scale: a.acceleration_scale,
+            ..TimingOptions::default()
+        },
+        ..TimingSpec::default()
+    };
+    // Bad limits are the command's error, before any request is read.
+    spec.limits(&model)?;
+    let requests = read_requests()?;
+    let base = MotionOptions::default().planner;
+    let space = goalgrasp::birrt::Space::from_model(&model)?;
+    let res = space.extent() * base.resolution / f64::from(base.verify_subdivision.max(1));
+    let mut failed = Vec::new();
+    let out: Vec<Value> = requests
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let o = PlannerOptions {
+                seed: a.seed.wrapping_add(i as u64),
+                max_iterations: a.max_iterations,
+                ..base.clone()
+            };
+            let result = plan_path(&world, &r.start, &r.goal, &o)
+                .map_err(|e| e.to_string())
+                .and_then(|p| {
+                    time_path(&world, &p.path, &spec, res)
+                        .map(|t| (p, t))
+                        .map_err(|e| e.to_string())
+                });
+            match result {
+                Ok((p, t)) => {
+                    let rows = |flat: &[f64]| -> Vec<Vec<f64>> {
+                        flat.chunks(t.dof).map(<[f64]>::to_vec).collect()
+                    };
+                    json!({
+                        "path": p.path,
+                        "joint_path_rad": p.length,
+                        "joint_straight_rad": space.distance(&r.start, &r.goal),
+                        "search_ms": p.search_time.as_secs_f64() * 1e3,
+                        "smooth_ms": p.smooth_time.as_secs_f64() * 1e3,
+                        "duration_s": t.duration(),
+                        "trajectory": {
+                            "joint_names": model.joint_names(),
+                            "t": t.t,
+                            "q": rows(&t.q),
+                            "qd": rows(&t.qd),
+                            "qdd": rows(&t.qdd),
+                            "waypoint_times": t.waypoint_times,
+                        },
+                    })
+                }
+                Err(e) => {
+                    failed.push(format!("request {i}: {e}"));
+                    json!({ "path": null, "error": e })
+                }
+            }
+        })
+        .collect();
+    println!("{}", Value::Array(out));
+    if let Some(first) = failed.first() {
+        return Err(Reported(format!(
+            "{} of {} requests failed; {first}",
+            failed.len(),
+            requests.len()
+        ))
+        .into());
+    }
+    Ok(())
+}

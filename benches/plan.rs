@@ -28,7 +28,7 @@ fn bench(c: &mut Criterion) {
     .unwrap()
     .points;
     let pipeline = Pipeline::new(scene).unwrap();
-    let stages: Mutex<Vec<[Duration; 4]>> = Mutex::new(Vec::new());
+    let stages: Mutex<Vec<[Duration; 6]>> = Mutex::new(Vec::new());
     let mut g = c.benchmark_group("pipeline");
     g.sample_size(20).measurement_time(Duration::from_secs(10));
     g.bench_function(
@@ -41,10 +41,15 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let plan = pipeline.plan(&cloud).unwrap();
                 let t = plan.timings;
-                stages
-                    .lock()
-                    .unwrap()
-                    .push([t.fit, t.grasps, t.planning, t.total]);
+                let p = plan.paths().unwrap();
+                stages.lock().unwrap().push([
+                    t.fit,
+                    t.grasps,
+                    t.planning,
+                    t.total,
+                    p.smoothing,
+                    p.timing,
+                ]);
                 plan
             })
         },
@@ -62,6 +67,17 @@ fn bench(c: &mut Criterion) {
         col(1),
         col(2),
         col(3)
+    );
+    // Issue 17's budget: smoothing and timing of one pick-and-place <= 5 ms on one core.
+    let mut both: Vec<f64> = s
+        .iter()
+        .map(|r| (r[4] + r[5]).as_secs_f64() * 1e3)
+        .collect();
+    println!(
+        "the kept plan's smoothing {:.2} ms + timing {:.2} ms, together {:.2} ms (medians)",
+        col(4),
+        col(5),
+        median(&mut both)
     );
 }
 

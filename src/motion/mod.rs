@@ -90,6 +90,11 @@ pub struct PickPlace {
     pub carry_clearance: f64,
     /// The whole motion timed, phase by phase.
     pub trajectory: TimedMotion,
+    /// Time spent smoothing the reach's and the transport's searched paths
+    /// (shortcuts and the tightening band, within [`PickPlace::time`]).
+    pub smoothing: Duration,
+    /// Time spent timing the phases (within [`PickPlace::time`]).
+    pub timing: Duration,
     /// Planning time (the searches and the timing).
     pub time: Duration,
 }
@@ -384,7 +389,10 @@ pub fn plan_pick_place(
     });
     let resolution = space.extent() * opts.planner.resolution
         / f64::from(opts.planner.verify_subdivision.max(1));
+    let timed_at = Instant::now();
     let trajectory = timing::time_phases(model, &phases, &opts.timing, resolution)?;
+    let timing = timed_at.elapsed();
+    let smoothing = reach.smooth_time + transport.smooth_time;
     Ok(PickPlace {
         steps: reach_path.len().saturating_sub(1) + transport_path.len().saturating_sub(1),
         reach: reach_path,
@@ -398,6 +406,8 @@ pub fn plan_pick_place(
         length,
         carry_clearance,
         trajectory,
+        smoothing,
+        timing,
         time: t0.elapsed(),
     })
 }

@@ -80,6 +80,8 @@ mod tests {
                 joint_names: Vec::new(),
                 phases: Vec::new(),
             },
+            smoothing: Duration::ZERO,
+            timing: Duration::ZERO,
             time: Duration::ZERO,
         }
     }

@@ -175,6 +175,9 @@ pub fn summary(plan: &Plan) -> Value {
         "phases": paths.map(|p| phases_json(&p.trajectory)),
         "duration_s": paths.map(|p| p.trajectory.duration()),
         "trajectory": paths.map(|p| trajectory_json(&p.trajectory)),
+        "motion_ms": paths.map(|p| json!({
+            "smoothing": ms(p.smoothing), "timing": ms(p.timing), "total": ms(p.time),
+        })),
         "path_steps": paths.map(|p| p.steps),
         "clutter": plan.object.clutter.len(),
         "timings_ms": {

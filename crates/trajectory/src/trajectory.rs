@@ -93,9 +93,9 @@ impl Trajectory {
     /// closing), so that a sequence of phases has samples throughout.
     ///
     /// # Errors
-    /// [`Error::NonFiniteWaypoint`] for a non-finite `q`, [`Error::ZeroDof`] for an empty one,
-    /// [`Error::InvalidOption`] for a `duration` that is not finite and ≥ 0,
-    /// [`Error::SamplePeriod`] for a period outside (0, 0.01], [`Error::TooManySamples`].
+    /// [`crate::Error::NonFiniteWaypoint`] for a non-finite `q`, [`crate::Error::ZeroDof`] for an empty one,
+    /// [`crate::Error::InvalidOption`] for a `duration` that is not finite and ≥ 0,
+    /// [`crate::Error::SamplePeriod`] for a period outside (0, 0.01], [`crate::Error::TooManySamples`].
     pub fn hold(q: &[f64], duration: f64, sample_period: f64) -> crate::Result<Self> {
         if q.is_empty() {
             return Err(crate::Error::ZeroDof);

@@ -130,6 +130,21 @@ impl Robot {
         }
     }
 
+    /// Runs a planner on the collision world without the GIL and returns its
+    /// path, (K, dof), or its error as a `PlanningError`.
+    fn search<'py>(
+        &self,
+        py: Python<'py>,
+        plan: impl FnOnce(&CollisionWorld) -> Result<goalgrasp::birrt::Plan, goalgrasp::birrt::Error>
+            + Send,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let plan = py
+            .detach(|| self.with_world(|w| Ok(plan(w))))
+            .or_raise(Kind::Kinematics)?
+            .or_raise(Kind::Planning)?;
+        path_matrix(py, &plan.path)
+    }
+
     fn checked_q(&self, q: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         let q = arrays::joints(q, name)?;
         self.model.check_q(&q).or_raise(Kind::Kinematics)?;
@@ -404,11 +419,7 @@ impl Robot {
             let s = self.checked_q(start, "start")?;
             let g = self.checked_q(goal, "goal")?;
             let o = planner_options(seed, max_iterations, resolution)?;
-            let plan = py
-                .detach(|| self.with_world(|w| Ok(goalgrasp::motion::plan_path(w, &s, &g, &o))))
-                .or_raise(Kind::Kinematics)?
-                .or_raise(Kind::Planning)?;
-            path_matrix(py, &plan.path)
+            self.search(py, |w| goalgrasp::motion::plan_path(w, &s, &g, &o))
         })
     }
 
@@ -429,13 +440,7 @@ impl Robot {
             let s = self.checked_q(start, "start")?;
             let target = arrays::pose(pose, "pose", Kind::Planning)?;
             let o = planner_options(seed, max_iterations, resolution)?;
-            let plan = py
-                .detach(|| {
-                    self.with_world(|w| Ok(goalgrasp::motion::plan_to_pose(w, &s, &target, &o)))
-                })
-                .or_raise(Kind::Kinematics)?
-                .or_raise(Kind::Planning)?;
-            path_matrix(py, &plan.path)
+            self.search(py, |w| goalgrasp::motion::plan_to_pose(w, &s, &target, &o))
         })
     }
 

@@ -378,16 +378,14 @@ pub fn time_path(
             });
         }
     }
-    let mut tr = trajectory::time_parameterize_checked(
+    trajectory::time_parameterize_checked(
         path,
         &limits,
         &spec.options,
         |q| model.within_limits(q, 1e-9) && world.is_free(&mut cd, q),
         resolution,
     )
-    .map_err(TimingError::Path)?;
-    snap_ends(&mut tr, path);
-    Ok(tr)
+    .map_err(TimingError::Path)
 }
 
 /// What the robot does in one phase, measured on its timed samples.
@@ -619,8 +617,6 @@ pub(crate) fn time_phases(
                 .map_err(err)?
             }
         };
-        let mut trajectory = trajectory;
-        snap_ends(&mut trajectory, p.path);
         let stats = stats(model, &mut kd, &trajectory, p)?;
         let phase = TimedPhase {
             phase: p.phase,
@@ -636,18 +632,6 @@ pub(crate) fn time_phases(
         joint_names: model.joints.iter().map(|j| j.name.clone()).collect(),
         phases: out,
     })
-}
-
-/// Puts the first and last samples exactly on the phase's ends (the spline
-/// meets them to rounding), so that consecutive phases join exactly.
-fn snap_ends(tr: &mut Trajectory, path: &[Vec<f64>]) {
-    let (dof, n) = (tr.dof, tr.len());
-    if let (Some(a), Some(b)) = (path.first(), path.last()) {
-        if a.len() == dof && b.len() == dof && n > 0 {
-            tr.q[..dof].copy_from_slice(a);
-            tr.q[(n - 1) * dof..].copy_from_slice(b);
-        }
-    }
 }
 
 fn nonfinite(index: usize) -> trajectory::Error {

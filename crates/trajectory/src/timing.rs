@@ -110,8 +110,16 @@ fn finish(
     spline: Spline,
     grid: Grid,
     profile: crate::toppra::Profile,
-    samples: crate::sample::Samples,
+    mut samples: crate::sample::Samples,
 ) -> Trajectory {
+    // The spline meets its end knots only to rounding; put the end samples on them
+    // exactly, so that consecutive trajectories of one motion join exactly.
+    let (dof, n) = (spline.dof(), samples.t.len());
+    if n > 0 {
+        let last = spline.input_knot().last().copied().unwrap_or(0);
+        samples.q[..dof].copy_from_slice(spline.point(0));
+        samples.q[(n - 1) * dof..].copy_from_slice(spline.point(last));
+    }
     let times = spline
         .input_knot()
         .iter()

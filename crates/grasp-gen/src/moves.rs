@@ -13,6 +13,12 @@
 //! joint path is continuous and never jumps to another branch; every
 //! configuration and the segments between them are collision-checked.
 //!
+//! The waypoints' IK is local: one start from the neighbour, no random
+//! restarts, the joint limits held as an active set
+//! ([`IkOptions::hold_limits`]): clamping the step instead left the redundant
+//! arm crawling along a limit until the budget ran out (most of the moves' IK
+//! time, for lines that failed), where the other joints can take up the motion.
+//!
 //! The hand is checked as it is during each move: the robot's own finger links
 //! (held still at one opening in the chain) are replaced by the hand's finger
 //! boxes ([`Hand::geometry`]), open to the grasp's width plus
@@ -24,9 +30,12 @@ use std::sync::Arc;
 
 use birrt::Space;
 use kinematics::{
-    CollisionData, CollisionWorld, Data, Geometry, IkOptions, Model, Obstacle, SamplerOptions,
+    CollisionData, CollisionWorld, Data, Frame, Geometry, IkOptions, Model, Obstacle,
+    SamplerOptions,
 };
 use nalgebra::{Isometry3, Translation3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 use crate::hand::Hand;
 
@@ -47,8 +56,13 @@ pub struct MoveOptions {
     /// The fresh IK sample of the pre-grasp pose, drawn only when no grasp IK
     /// solution leads to a free pre-grasp.
     pub pregrasp_sampler: SamplerOptions,
-    /// The warm-started IK of each waypoint (its first start is the previous
-    /// waypoint's configuration, so the stall cut is off).
+    /// The warm-started IK of each waypoint: one start from the previous
+    /// waypoint's configuration, with the joint limits held as an active set
+    /// (see the module doc); no random restarts, whose far solutions the line
+    /// would reject. A waypoint a few centimetres from a solved one converges
+    /// in a few iterations (at most 11 on the cracker-box bench); one whose
+    /// error has not halved in 10 (the stall cut) is stuck at the edge of the
+    /// workspace, where the full budget never converged either.
     pub warm_ik: IkOptions,
     /// Tool travel per [`Self::max_joint_step`] (m).
     pub step: f64,
@@ -84,7 +98,10 @@ impl Default for MoveOptions {
             warm_ik: IkOptions {
                 max_iterations: 100,
                 iterations_per_start: 100,
-                stall_window: 0,
+                stall_window: 10,
+                stall_ratio: 0.5,
+                restarts: false,
+                hold_limits: true,
                 ..IkOptions::default()
             },
             step: 0.01,
@@ -466,9 +483,20 @@ impl TaskWorlds {
 /// clone it per thread.
 #[derive(Clone, Debug)]
 pub struct MoveScratch {
-    kd: Data,
+    kin: Kin,
     space: Space,
     cd: CollisionData,
+}
+
+/// The kinematics scratch of the lines: FK and IK data and a joint vector, so
+/// the warm-started IK and the straightness samples allocate nothing.
+#[derive(Clone, Debug)]
+struct Kin {
+    kd: Data,
+    /// The straightness samples' configuration.
+    buf: Vec<f64>,
+    /// The IK's generator of restarts, which [`MoveOptions::warm_ik`] turns off.
+    rng: ChaCha8Rng,
 }
 
 impl MoveScratch {
@@ -484,10 +512,15 @@ impl MoveScratch {
                 reason: e.to_string(),
             }))
         })?;
+        let n = model.dof();
         // Every world has the same robot bodies; the carrying ones attach the
         // most (the fingers and the object), so their scratch fits them all.
         Ok(Self {
-            kd: model.data(),
+            kin: Kin {
+                kd: model.data(),
+                buf: vec![0.0; n],
+                rng: ChaCha8Rng::seed_from_u64(0),
+            },
             space,
             cd: tw.carry.data(),
         })
@@ -508,54 +541,76 @@ pub const STRAIGHT_ROTATION: f64 = 0.02;
 /// Samples per joint-space segment at which a straight move's tool is checked.
 const STRAIGHT_SAMPLES: usize = 8;
 
+/// The order of the samples `k / STRAIGHT_SAMPLES`: the middle first, where a
+/// segment that leaves the line strays the most, so most rejections take one FK.
+const SAMPLE_ORDER: [usize; STRAIGHT_SAMPLES - 1] = [4, 2, 6, 1, 3, 5, 7];
+
 /// Most splits of one straight move before it counts as not straight.
 const MAX_SPLITS: usize = 16;
 
 /// IK of `target` near `near`, kept only if no joint moved more than `window`.
 fn solve(
     model: &Model,
-    kd: &mut Data,
+    k: &mut Kin,
     target: &Isometry3<f64>,
     near: &[f64],
     window: f64,
     o: &MoveOptions,
 ) -> Option<Vec<f64>> {
-    let q = model.ik(kd, target, Some(near), &o.warm_ik).ok()?.q;
-    q.iter()
-        .zip(near)
-        .all(|(a, b)| (a - b).abs() <= window)
-        .then_some(q)
+    let stats = model.ik_into(
+        &mut k.kd,
+        &Frame::from_isometry(target),
+        near,
+        &mut k.rng,
+        &o.warm_ik,
+    );
+    let q = model.ik_result(&k.kd);
+    (stats.converged && q.iter().zip(near).all(|(a, b)| (a - b).abs() <= window))
+        .then(|| q.to_vec())
 }
 
 /// Whether the joint segment `a → b`, which moves the tool from parameter `ta`
 /// to `tb` of the line `from → to`, keeps it on the line.
 fn stays_on(
     model: &Model,
-    kd: &mut Data,
+    k: &mut Kin,
     a: &[f64],
     b: &[f64],
     (from, to): (&Isometry3<f64>, &Isometry3<f64>),
     (ta, tb): (f64, f64),
     o: &MoveOptions,
-    q: &mut [f64],
 ) -> bool {
     let (p0, p1) = (from.translation.vector, to.translation.vector);
     let len2 = (p1 - p0).norm_squared();
-    (1..STRAIGHT_SAMPLES).all(|k| {
-        let s = k as f64 / STRAIGHT_SAMPLES as f64;
-        birrt::interpolate(a, b, s, q);
-        model.fk_unchecked(kd, q);
-        let at = kd.tool.to_isometry();
-        let p = at.translation.vector;
+    // The moves keep the tool's orientation: then the line's is one matrix.
+    let fixed =
+        (from.rotation == to.rotation).then(|| *from.rotation.to_rotation_matrix().matrix());
+    // |angle| <= STRAIGHT_ROTATION as the trace of the relative rotation.
+    let min_trace = 1.0 + 2.0 * STRAIGHT_ROTATION.cos();
+    SAMPLE_ORDER.iter().all(|&i| {
+        let s = i as f64 / STRAIGHT_SAMPLES as f64;
+        birrt::interpolate(a, b, s, &mut k.buf);
+        model.fk_unchecked(&mut k.kd, &k.buf);
+        let tool = &k.kd.tool;
+        let p = tool.p;
         let u = if len2 > 0.0 {
             ((p - p0).dot(&(p1 - p0)) / len2).clamp(0.0, 1.0)
         } else {
             0.0
         };
-        let off = (p - (p0 + (p1 - p0) * u)).norm();
-        let t = ta + (tb - ta) * s;
-        let turn = at.rotation.angle_to(&from.rotation.slerp(&to.rotation, t));
-        off <= o.straightness && turn <= STRAIGHT_ROTATION
+        if (p - (p0 + (p1 - p0) * u)).norm() > o.straightness {
+            return false;
+        }
+        let want = fixed.unwrap_or_else(|| {
+            let t = ta + (tb - ta) * s;
+            *from
+                .rotation
+                .slerp(&to.rotation, t)
+                .to_rotation_matrix()
+                .matrix()
+        });
+        // trace(wantᵀ · r) = 1 + 2 cos(angle)
+        want.component_mul(&tool.r).sum() >= min_trace
     })
 }
 
@@ -565,7 +620,7 @@ fn stays_on(
 /// between two of them leaves it (see the module doc).
 fn line(
     model: &Model,
-    kd: &mut Data,
+    k: &mut Kin,
     q0: &[f64],
     from: &Isometry3<f64>,
     to: &Isometry3<f64>,
@@ -573,23 +628,14 @@ fn line(
 ) -> Option<Path> {
     let dist = (to.translation.vector - from.translation.vector).norm();
     let window = |d: f64| o.max_joint_step * (d / o.step.max(1e-4)).ceil().max(1.0);
-    let end = solve(model, kd, to, q0, window(dist), o)?;
+    let end = solve(model, k, to, q0, window(dist), o)?;
     let mut path = vec![q0.to_vec(), end];
     let mut ts = vec![0.0, 1.0];
-    let mut q = q0.to_vec();
+    let mut mid_q = q0.to_vec();
     let (mut i, mut splits) = (0, 0);
     while i + 1 < path.len() {
         let (ta, tb) = (ts[i], ts[i + 1]);
-        if stays_on(
-            model,
-            kd,
-            &path[i],
-            &path[i + 1],
-            (from, to),
-            (ta, tb),
-            o,
-            &mut q,
-        ) {
+        if stays_on(model, k, &path[i], &path[i + 1], (from, to), (ta, tb), o) {
             i += 1;
             continue;
         }
@@ -598,12 +644,12 @@ fn line(
             return None;
         }
         let tm = 0.5 * (ta + tb);
-        birrt::interpolate(&path[i], &path[i + 1], 0.5, &mut q);
+        birrt::interpolate(&path[i], &path[i + 1], 0.5, &mut mid_q);
         let mid = solve(
             model,
-            kd,
+            k,
             &between(from, to, tm),
-            &q,
+            &mid_q,
             window(dist * (tb - ta)),
             o,
         )?;
@@ -613,8 +659,29 @@ fn line(
     Some(path)
 }
 
-/// Checks a move's path: its edges in `along` (which may allow contacts at the
-/// ends of the move), its end strictly in `end`. Tallies a miss.
+/// A world whose check skips one configuration, known free in a stricter one.
+struct Except<'a> {
+    world: &'a CollisionWorld,
+    known: &'a [f64],
+}
+
+impl birrt::Validity for Except<'_> {
+    type Scratch = CollisionData;
+
+    fn scratch(&self) -> CollisionData {
+        self.world.data()
+    }
+
+    fn is_valid(&self, d: &mut CollisionData, q: &[f64]) -> bool {
+        q == self.known || birrt::Validity::is_valid(self.world, d, q)
+    }
+}
+
+/// Checks a move's path: its end strictly in `end` (first: a move that fails
+/// mostly fails there), its start and edges in `along` (which may allow
+/// contacts at the ends of the move). `end` must be at least as strict as
+/// `along` (the same bodies, fewer allowed contacts), so the end, free there, is
+/// not checked again in `along`. Tallies a miss.
 fn check(
     space: &Space,
     cd: &mut CollisionData,
@@ -625,12 +692,18 @@ fn check(
     t: &mut Misses,
 ) -> bool {
     let last = path.last().expect("a move has its start");
-    if let Some(c) = end.check(cd, last) {
+    if !end.is_free(cd, last) {
         t.blocked += 1;
-        t.contact.get_or_insert(c.to_string());
+        if t.contact.is_none() {
+            t.contact = end.check(cd, last).map(|c| c.to_string());
+        }
         return false;
     }
-    if let Err((i, s)) = birrt::check_path_with(space, along, cd, path, res) {
+    let rest = Except {
+        world: along,
+        known: last,
+    };
+    if let Err((i, s)) = birrt::check_path_with(space, &rest, cd, path, res) {
         t.path_blocked += 1;
         if t.contact.is_none() {
             let mut q = path[i].clone();
@@ -709,9 +782,9 @@ pub fn pick(
                 // the approach backwards, grasp → pre-grasp: its end, the
                 // pre-grasp, must be free of the object
                 let back = if stage == 0 {
-                    line(&model, &mut s.kd, q, grasp, &pre_pose, o)
+                    line(&model, &mut s.kin, q, grasp, &pre_pose, o)
                 } else {
-                    line(&model, &mut s.kd, q, &pre_pose, grasp, o).map(|mut p| {
+                    line(&model, &mut s.kin, q, &pre_pose, grasp, o).map(|mut p| {
                         p.reverse();
                         p
                     })
@@ -734,7 +807,7 @@ pub fn pick(
                 p.reverse();
                 approached += 1;
                 let grasp_q = p.last().expect("a move has its ends").clone();
-                let Some(l) = line(&model, &mut s.kd, &grasp_q, grasp, &lifted, o) else {
+                let Some(l) = line(&model, &mut s.kin, &grasp_q, grasp, &lifted, o) else {
                     lift.no_ik += 1;
                     continue;
                 };
@@ -814,7 +887,7 @@ pub fn place(
     let (mut lower, mut retreat) = (Misses::default(), Misses::default());
     let mut lowered = 0;
     for q in solutions {
-        let Some(mut l) = line(&model, &mut s.kd, q, goal, &above, o) else {
+        let Some(mut l) = line(&model, &mut s.kin, q, goal, &above, o) else {
             lower.no_ik += 1;
             continue;
         };
@@ -832,7 +905,7 @@ pub fn place(
         lowered += 1;
         l.reverse();
         let r = if o.pregrasp > 0.0 {
-            let Some(r) = line(&model, &mut s.kd, q, goal, &back, o) else {
+            let Some(r) = line(&model, &mut s.kin, q, goal, &back, o) else {
                 retreat.no_ik += 1;
                 continue;
             };

@@ -49,6 +49,9 @@ pub(crate) struct IkScratch {
     pub(crate) q: Vec<f64>,
     pub(crate) cand: Vec<f64>,
     pub(crate) best: Vec<f64>,
+    /// The step, and the joints it holds at a limit ([`crate::IkOptions::hold_limits`]).
+    pub(crate) dq: Vec<f64>,
+    pub(crate) held: Vec<bool>,
 }
 
 impl IkScratch {
@@ -59,6 +62,8 @@ impl IkScratch {
             q: vec![0.0; n],
             cand: vec![0.0; n],
             best: vec![0.0; n],
+            dq: vec![0.0; n],
+            held: vec![false; n],
         }
     }
 }

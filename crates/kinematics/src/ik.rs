@@ -41,6 +41,16 @@ pub struct IkOptions {
     pub stall_window: usize,
     /// See `stall_window`.
     pub stall_ratio: f64,
+    /// Random restarts after a start that did not converge; off, the solve is
+    /// local: one start from the initial guess (a warm-started solve whose
+    /// answer must stay near it has no use for a far one).
+    pub restarts: bool,
+    /// Joints the step would push past a limit are held at it and the step is
+    /// solved again for the others (an active set), instead of clamping the
+    /// step afterwards. Clamped, a redundant arm whose solution lies along a
+    /// limit crawls there until the budget runs out; held, the other joints
+    /// take up the motion. A step inside the limits is the same either way.
+    pub hold_limits: bool,
 }
 
 impl Default for IkOptions {
@@ -56,6 +66,8 @@ impl Default for IkOptions {
             locked_joint: None,
             stall_window: 5,
             stall_ratio: 0.5,
+            restarts: true,
+            hold_limits: false,
         }
     }
 }
@@ -241,30 +253,23 @@ impl Model {
                     if let Some((k, _)) = locked {
                         jac.column_mut(k).fill(0.0);
                     }
-                    jjt.fill(0.0);
-                    for col in jac.as_slice().chunks_exact(6) {
-                        for j in 0..6 {
-                            for i in j..6 {
-                                jjt[(i, j)] += col[i] * col[j];
-                            }
-                        }
-                    }
+                    jjt = gram(jac.as_slice(), None);
                     jacobian_current = true;
                 }
                 let jac = &data.jacobian;
-                let mut a = jjt;
                 // Damping grows with the error (Sugihara) and when steps fail.
                 let lambda = (0.5 * cost + 1e-6) * lambda_scale;
-                for d in 0..6 {
-                    a[(d, d)] += lambda;
-                }
-                let y = match a.cholesky() {
-                    Some(ch) => ch.solve(&e),
-                    None => break,
+                let Some(y) = damped(jjt, lambda, &e) else {
+                    break;
                 };
                 for c in 0..n {
-                    let dq = jac.fixed_view::<6, 1>(0, c).dot(&y);
-                    scratch.cand[c] = scratch.q[c] + dq;
+                    scratch.dq[c] = jac.fixed_view::<6, 1>(0, c).dot(&y);
+                }
+                if opts.hold_limits && !self.hold_at_limits(jac, &e, lambda, &mut scratch) {
+                    break;
+                }
+                for c in 0..n {
+                    scratch.cand[c] = scratch.q[c] + scratch.dq[c];
                 }
                 self.clamp(&mut scratch.cand);
                 self.fk_unchecked(data, &scratch.cand);
@@ -288,6 +293,9 @@ impl Model {
                 }
             }
             restarts += 1;
+            if !opts.restarts {
+                break 'starts;
+            }
             self.random_configuration(rng, &mut scratch.q);
             if let Some((k, v)) = locked {
                 scratch.q[k] = v;
@@ -313,10 +321,78 @@ impl Model {
         .with_errors(self, data, target, converged)
     }
 
+    /// The active set of [`IkOptions::hold_limits`] on the step `s.dq` from
+    /// `s.q`: joints it pushes past a limit are held there and the damped step
+    /// is solved again for the rest of the error `e` on the other joints, until
+    /// no more leave their range. `false` if a system is singular.
+    fn hold_at_limits(
+        &self,
+        jac: &nalgebra::Matrix6xX<f64>,
+        e: &Vector6<f64>,
+        lambda: f64,
+        s: &mut IkScratch,
+    ) -> bool {
+        s.held.fill(false);
+        for _ in 0..self.dof() {
+            let mut more = false;
+            for (c, j) in self.joints.iter().enumerate() {
+                let next = s.q[c] + s.dq[c];
+                if !s.held[c] && !j.is_continuous() && !(j.lower..=j.upper).contains(&next) {
+                    s.held[c] = true;
+                    more = true;
+                }
+            }
+            if !more {
+                return true;
+            }
+            let mut rest = *e;
+            for (c, j) in self.joints.iter().enumerate() {
+                if s.held[c] {
+                    s.dq[c] = (s.q[c] + s.dq[c]).clamp(j.lower, j.upper) - s.q[c];
+                    rest -= jac.fixed_view::<6, 1>(0, c) * s.dq[c];
+                }
+            }
+            let Some(y) = damped(gram(jac.as_slice(), Some(&s.held)), lambda, &rest) else {
+                return false;
+            };
+            for c in (0..self.dof()).filter(|&c| !s.held[c]) {
+                s.dq[c] = jac.fixed_view::<6, 1>(0, c).dot(&y);
+            }
+        }
+        true
+    }
+
     /// The configuration left by the last [`Model::ik_into`].
     pub fn ik_result<'d>(&self, data: &'d Data) -> &'d [f64] {
         &data.ik.q
     }
+}
+
+/// `J Jᵀ` (its lower triangle, which Cholesky reads) of the columns of the
+/// 6 × n Jacobian `jac` (column-major) that are not `held`.
+#[inline]
+fn gram(jac: &[f64], held: Option<&[bool]>) -> Matrix6<f64> {
+    let mut jjt = Matrix6::<f64>::zeros();
+    for (c, col) in jac.chunks_exact(6).enumerate() {
+        if held.is_some_and(|h| h[c]) {
+            continue;
+        }
+        for j in 0..6 {
+            for i in j..6 {
+                jjt[(i, j)] += col[i] * col[j];
+            }
+        }
+    }
+    jjt
+}
+
+/// `(A + λ I)⁻¹ e` by Cholesky.
+#[inline]
+fn damped(mut a: Matrix6<f64>, lambda: f64, e: &Vector6<f64>) -> Option<Vector6<f64>> {
+    for d in 0..6 {
+        a[(d, d)] += lambda;
+    }
+    a.cholesky().map(|ch| ch.solve(e))
 }
 
 impl IkStats {

@@ -135,3 +135,64 @@ fn panda_ik_round_trip_on_random_reachable_poses() {
     let rate = solved as f64 / n as f64;
     assert!(rate >= 0.995, "solve rate {rate}");
 }
+
+/// Local IK of poses whose solution has a joint at its limit, from a guess
+/// 0.2 rad off: held at the limit (the active set) the other joints take up
+/// the motion; clamped, the step crawls along the limit. Within the limits the
+/// two are the same solve.
+#[test]
+fn panda_local_ik_holding_the_limits_converges_where_clamping_crawls() {
+    let d = panda_description();
+    let m = d.chain("panda_link0", "panda_hand_tcp").unwrap();
+    let mut data = m.data();
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let local = |hold: bool| IkOptions {
+        max_iterations: 100,
+        iterations_per_start: 100,
+        stall_window: 10,
+        restarts: false,
+        hold_limits: hold,
+        ..IkOptions::default()
+    };
+    let (mut held, mut clamped, mut n) = (0, 0, 0);
+    let mut q = vec![0.0; 7];
+    for k in 0..300 {
+        m.random_configuration(&mut rng, &mut q);
+        // one joint (of 2, 4, 6: the elbow-like ones) at a limit
+        let j = [1, 3, 5][k % 3];
+        let jt = &m.joints[j];
+        q[j] = if k % 2 == 0 { jt.lower } else { jt.upper };
+        let pose = m.fk(&mut data, &q).unwrap();
+        let guess: Vec<f64> = q
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v + if i % 2 == 0 { 0.2 } else { -0.2 })
+            .collect();
+        let mut guess = guess;
+        m.clamp(&mut guess);
+        n += 1;
+        for (hold, count) in [(true, &mut held), (false, &mut clamped)] {
+            if let Ok(s) = m.ik(&mut data, &pose, Some(&guess), &local(hold)) {
+                assert!(m.within_limits(&s.q, 0.0));
+                assert_eq!(s.restarts, 0);
+                *count += 1;
+            }
+        }
+    }
+    assert!(held as f64 >= 0.9 * n as f64, "held {held} of {n}");
+    assert!(
+        held > clamped + n / 10,
+        "held {held}, clamped {clamped} of {n}"
+    );
+    // inside the limits: the same solve, bit for bit
+    for _ in 0..50 {
+        m.random_configuration(&mut rng, &mut q);
+        let mid: Vec<f64> = m.joints.iter().map(|j| 0.5 * (j.lower + j.upper)).collect();
+        let q: Vec<f64> = q.iter().zip(&mid).map(|(a, b)| 0.5 * a + 0.5 * b).collect();
+        let pose = m.fk(&mut data, &q).unwrap();
+        let guess: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
+        let a = m.ik(&mut data, &pose, Some(&guess), &local(true)).unwrap();
+        let b = m.ik(&mut data, &pose, Some(&guess), &local(false)).unwrap();
+        assert_eq!((a.q, a.iterations), (b.q, b.iterations));
+    }
+}

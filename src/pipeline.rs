@@ -43,6 +43,10 @@ pub struct ArmOutcome {
     pub success: Option<(usize, PickPlace)>,
     /// Why each grasp tried before the success (or all, if none) failed.
     pub failures: Vec<Failure>,
+    /// The grasps that planned but whose tool went round (rank, detour):
+    /// passed over for a later one, or kept if every plan did
+    /// ([`crate::motion::try_in_rank_order`]).
+    pub detours: Vec<(usize, f64)>,
     /// Horizontal distance from the arm's shoulder (its first joint) to the
     /// object's start plus that to its goal (m): how far the arm has to go.
     pub shoulder_distance: f64,
@@ -59,23 +63,43 @@ impl ArmOutcome {
 /// best arm's, as a fraction of the best, for the nearer arm to be kept.
 pub const ARM_MG_MARGIN: f64 = 0.3;
 
+/// [`choose_arm`]'s rule in words, as `plan --json` reports it.
+pub fn arm_rule(max_detour: f64) -> String {
+    format!(
+        "of the arms that planned, those whose grasp's m_g at the goal is within {:.0} % of the best; of them those whose tool path on the reach and the transport is within {max_detour} times the straight distance (all, if none); of them the one whose shoulder is nearest the start and the goal",
+        ARM_MG_MARGIN * 100.0
+    )
+}
+
 /// The arm a careful operator would pick among those that planned: of the arms
 /// whose grasp's m_g at the goal is within [`ARM_MG_MARGIN`] of the best one's,
-/// the one whose shoulder is nearest the object's start and goal
-/// ([`ArmOutcome::shoulder_distance`]: the shorter, same-side motion), ties to
-/// the higher m_g. Comfort at the goal stays the criterion; it only gives way
-/// to an arm that need not reach across the body when the two are close.
-pub fn choose_arm(arms: &[ArmOutcome]) -> Option<usize> {
+/// those whose motion does not go round ([`PickPlace::detour`] within
+/// `max_detour`; all of them if none), and of these the one whose shoulder is
+/// nearest the object's start and goal ([`ArmOutcome::shoulder_distance`]:
+/// the shorter, same-side motion), ties to the higher m_g. Comfort at the goal
+/// stays the criterion; it only gives way to an arm that need not swing round
+/// or reach across the body when the two are close.
+pub fn choose_arm(arms: &[ArmOutcome], max_detour: f64) -> Option<usize> {
     let best = arms
         .iter()
         .filter_map(|a| a.grasp().map(|g| g.m_g_goal))
         .fold(f64::NEG_INFINITY, f64::max);
-    arms.iter()
+    let close: Vec<(usize, f64, f64, bool)> = arms
+        .iter()
         .enumerate()
-        .filter_map(|(i, a)| a.grasp().map(|g| (i, g.m_g_goal, a.shoulder_distance)))
-        .filter(|(_, m, _)| *m >= (1.0 - ARM_MG_MARGIN) * best)
+        .filter_map(|(i, a)| {
+            let (_, p) = a.success.as_ref()?;
+            let m = a.grasp()?.m_g_goal;
+            Some((i, m, a.shoulder_distance, p.detour() <= max_detour))
+        })
+        .filter(|c| c.1 >= (1.0 - ARM_MG_MARGIN) * best)
+        .collect();
+    let straight = close.iter().any(|c| c.3);
+    close
+        .into_iter()
+        .filter(|c| c.3 || !straight)
         .min_by(|a, b| a.2.total_cmp(&b.2).then(b.1.total_cmp(&a.1)))
-        .map(|(i, _, _)| i)
+        .map(|c| c.0)
 }
 
 /// The recovered object: what the fit found in the cloud, where it is to go, and
@@ -111,6 +135,9 @@ pub struct Plan {
     pub chosen: usize,
     /// The checks the grasps passed.
     pub validation: Validation,
+    /// The detour the grasps' and the arms' choice allowed (the scene's
+    /// `max_detour`, [`choose_arm`]).
+    pub max_detour: f64,
     /// Timings.
     pub timings: Timings,
 }
@@ -374,8 +401,11 @@ impl Pipeline {
                 let mopts = self
                     .scene
                     .motion_options(po.seed, spec.options.planner_iterations);
-                let attempt =
-                    try_in_rank_order(&set.grasps, spec.options.max_grasps_tried, |_, g| {
+                let attempt = try_in_rank_order(
+                    &set.grasps,
+                    spec.options.max_grasps_tried,
+                    mopts.max_detour,
+                    |_, g| {
                         plan_pick_place(
                             &PickPlaceProblem::for_grasp(
                                 &worlds[k],
@@ -387,7 +417,8 @@ impl Pipeline {
                             ),
                             &mopts,
                         )
-                    });
+                    },
+                );
                 let shoulder = arm
                     .model
                     .joints
@@ -399,13 +430,15 @@ impl Pipeline {
                     grasps: set,
                     success: attempt.success,
                     failures: attempt.failures,
+                    detours: attempt.detours,
                     shoulder_distance: flat(&object.start.translation)
                         + flat(&object.goal.translation),
                 }
             })
             .collect();
         let plan_time = t2.elapsed();
-        let Some(chosen) = choose_arm(&arms) else {
+        let max_detour = spec.options.max_detour;
+        let Some(chosen) = choose_arm(&arms, max_detour) else {
             return Err(PlanningError::NoGrasp {
                 scale: sq.scale.into(),
                 epsilon: sq.epsilon,
@@ -421,6 +454,7 @@ impl Pipeline {
             arms,
             chosen,
             validation: po.validation,
+            max_detour,
             timings: Timings {
                 fit: fit_time,
                 grasps: grasp_time,

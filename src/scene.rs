@@ -241,6 +241,10 @@ pub struct OptionsSpec {
     pub gripper_speed: f64,
     /// The clearance the carried object keeps to everything on the transport (m).
     pub carry_clearance: f64,
+    /// The longest tool path of a reach or transport, as a multiple of the
+    /// straight distance, before the next grasps are tried for a straighter
+    /// motion (≥ 1; `inf`: keep the first grasp that plans).
+    pub max_detour: f64,
 }
 
 impl Default for OptionsSpec {
@@ -264,6 +268,7 @@ impl Default for OptionsSpec {
             acceleration_scale: 1.0,
             gripper_speed: DEFAULT_GRIPPER_SPEED,
             carry_clearance: DEFAULT_CARRY_CLEARANCE,
+            max_detour: crate::motion::MAX_DETOUR,
         }
     }
 }
@@ -489,6 +494,14 @@ impl Scene {
                 name: "carry_clearance",
                 value: o.carry_clearance,
                 expected: "finite and >= 0 m",
+            })
+            .into());
+        }
+        if o.max_detour.is_nan() || o.max_detour < 1.0 {
+            return Err(SceneError::Timing(crate::motion::TimingError::Option {
+                name: "max_detour",
+                value: o.max_detour,
+                expected: ">= 1 (a multiple of the straight tool distance) or inf",
             })
             .into());
         }

@@ -90,6 +90,7 @@ impl Scene {
             },
             timing: self.spec.options.timing_spec(),
             carry_clearance: self.spec.options.carry_clearance,
+            max_detour: self.spec.options.max_detour,
         }
     }
 

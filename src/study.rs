@@ -241,8 +241,16 @@ pub struct Trial {
     pub seed: u64,
     /// Grasps kept (all arms).
     pub kept: usize,
-    /// The top-ranked grasp planned.
+    /// The top-ranked grasp planned (the paper's measure, which looks at no
+    /// path: detour or not).
     pub first_success: bool,
+    /// The top-ranked grasp planned with a tool path that does not go round
+    /// ([`crate::motion::PickPlace::detour`] within the scene's
+    /// `max_detour`), so the pipeline keeps it.
+    pub first_straight: bool,
+    /// Grasps that planned but were passed over, or kept for want of a better
+    /// one, because their tool went round.
+    pub detours: usize,
     /// Rank of the first grasp that planned (0 = the top one).
     pub success_rank: Option<usize>,
     /// Grasps tried.
@@ -604,6 +612,7 @@ impl Study {
         // (grasp position, run) → plan result
         let mut memo: BTreeMap<(usize, usize), Result<PickPlace, MotionError>> = BTreeMap::new();
         let mut trials = Vec::new();
+        let max_detour = self.scene.spec.options.max_detour;
         let mut plan_memo = |p: usize, run: usize| {
             memo.entry((p, run))
                 .or_insert_with(|| {
@@ -621,10 +630,12 @@ impl Study {
             for run in 0..o.runs {
                 let rseed = pose_seed(o.seed ^ 0x0052_414e_444f_4d00, sc.index * 1024 + run);
                 let order = self.order(&grasps, strategy.ranking(rseed));
-                let attempt =
-                    try_in_rank_order(order.iter().copied(), o.max_grasps_tried, |_, p| {
-                        plan_memo(p, run)
-                    });
+                let attempt = try_in_rank_order(
+                    order.iter().copied(),
+                    o.max_grasps_tried,
+                    max_detour,
+                    |_, p| plan_memo(p, run),
+                );
                 let mut trial = Trial {
                     scenario: sc.index,
                     object: object.name.clone(),
@@ -635,7 +646,9 @@ impl Study {
                     run,
                     seed: self.planner_seed(sc.index, run),
                     kept: grasps.len(),
-                    first_success: false,
+                    first_success: attempt.first_planned() == Some(0),
+                    first_straight: false,
+                    detours: attempt.detours.len(),
                     success_rank: None,
                     tried: attempt.tried(),
                     arm: None,
@@ -659,7 +672,8 @@ impl Study {
                 if let Some((rank, pp)) = &attempt.success {
                     let g = &grasps[order[*rank]];
                     let z = (sc.object_goal * g.grasp.object_to_tcp).rotation * Vector3::z();
-                    trial.first_success = *rank == 0;
+                    trial.first_straight =
+                        *rank == 0 && attempt.detours.first().is_none_or(|d| d.0 != 0);
                     trial.success_rank = Some(*rank);
                     trial.arm = Some(names[g.arm].to_string());
                     trial.grasp = Some(g.grasp.index);
@@ -679,6 +693,7 @@ impl Study {
             let search = try_in_rank_order(
                 self.order(&grasps, grasp_gen::Strategy::MgGoal),
                 o.feasibility_grasps,
+                f64::INFINITY,
                 |_, p| plan_memo(p, 0),
             );
             feasibility_tried = search.tried();
@@ -759,8 +774,14 @@ pub struct StrategySummary {
     pub scenarios: usize,
     /// Scenarios where some grasp planned.
     pub feasible: usize,
-    /// Scenarios whose top-ranked grasp planned, mean over runs.
+    /// Scenarios whose top-ranked grasp planned (detour or not), mean over runs.
     pub first_success: f64,
+    /// Scenarios whose top-ranked grasp planned without its tool going round,
+    /// so the pipeline kept it, mean over runs.
+    pub first_straight: f64,
+    /// Plans passed over (or kept for want of a better one) because their tool
+    /// went round, per run.
+    pub detours: f64,
     /// Scenarios where some grasp within the tried ones planned, mean over runs.
     pub any_success: f64,
     /// Mean rank of the first grasp that planned (0 = top), over successful trials.
@@ -821,6 +842,9 @@ pub fn summarize(outcomes: &[ScenarioOutcome]) -> BTreeMap<Strategy, StrategySum
                 scenarios: outcomes.len(),
                 feasible: outcomes.iter().filter(|o| o.feasible).count(),
                 first_success: per_run(&|t| t.first_success),
+                first_straight: per_run(&|t| t.first_straight),
+                detours: trials.iter().map(|t| t.detours).sum::<usize>() as f64
+                    / runs.max(1) as f64,
                 any_success: per_run(&|t| t.success_rank.is_some()),
                 success_rank: mean(
                     &ok.iter()

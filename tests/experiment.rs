@@ -138,11 +138,21 @@ fn a_scenario_is_deterministic_and_its_trials_consistent() {
             );
         }
         for t in &x.trials {
-            assert_eq!(t.first_success, t.success_rank == Some(0));
+            // a plan that goes round is passed over for the next grasps, and kept
+            // only if none is straighter: the top grasp may plan (the paper's
+            // first success) and yet not be kept
+            assert!(!t.first_straight || (t.first_success && t.success_rank == Some(0)));
+            if t.detours == 0 {
+                assert_eq!(t.first_success, t.success_rank == Some(0));
+                assert_eq!(t.first_straight, t.first_success);
+            }
             assert_eq!(t.success_rank.is_some(), t.plan_time_ms.is_some());
             assert!(t.tried <= s.options().max_grasps_tried);
             if let Some(r) = t.success_rank {
-                assert_eq!(t.tried, r + 1);
+                assert!(t.tried > r);
+                if t.detours == 0 {
+                    assert_eq!(t.tried, r + 1);
+                }
                 assert!(t.path_steps.unwrap() > 0);
                 assert!(x.feasible);
             } else {
@@ -164,7 +174,7 @@ fn a_scenario_is_deterministic_and_its_trials_consistent() {
         for t in x
             .trials
             .iter()
-            .filter(|t| t.strategy == goalgrasp::Strategy::MgGoal && t.first_success)
+            .filter(|t| t.strategy == goalgrasp::Strategy::MgGoal && t.first_straight)
         {
             assert_eq!(t.grasp, Some(best.grasp.index));
         }

@@ -39,7 +39,7 @@ fn demo() -> (Pipeline, Vec<Point3<f64>>) {
 /// planner's, against the object as a 48 x 48 hull (finer than the planner's
 /// shapes, with no clearance), with the fingers open on the reach and the
 /// retreat and closed on the object while carrying it.
-fn recheck(p: &Pipeline, plan: &Plan, bound_tool_path: bool) {
+fn recheck(p: &Pipeline, plan: &Plan) {
     let k = plan.chosen;
     let world = p.world_with_clutter(k, plan).unwrap();
     let arm = &p.scene().arms[k];
@@ -134,24 +134,16 @@ fn recheck(p: &Pipeline, plan: &Plan, bound_tool_path: bool) {
     assert!(line(&paths.transport[..paths.lift_len]) < 2e-3);
     assert!(line(&paths.transport[m - paths.lowering_len..]) < 2e-3);
     assert!(line(&paths.retreat) < 2e-3);
-    recheck_timed(p, plan, &tw, &hull, bound_tool_path);
+    recheck_timed(p, plan, &tw, &hull);
 }
 
 /// The timed motion, as a controller would drive it: one trajectory through the
 /// phases in order, continuous, at rest between them, samples at most 10 ms
 /// apart within the limits; every sample collision-free in its phase's world
 /// (the carried object kept 1 cm off everything on the transport), the straight
-/// moves within 2 mm of their lines and never past their ends; and, with
-/// `bound_tool_path`, tool paths no longer than twice the straight distance plus
-/// the straight moves (met on the demo; not yet from the left arm's tucked home
-/// on the YCB box and the Kinect scan, see docs/benchmarks.md).
-fn recheck_timed(
-    p: &Pipeline,
-    plan: &Plan,
-    tw: &TaskWorlds,
-    hull: &Geometry,
-    bound_tool_path: bool,
-) {
+/// moves within 2 mm of their lines and never past their ends; and tool paths
+/// no longer than twice the straight distance plus the straight moves.
+fn recheck_timed(p: &Pipeline, plan: &Plan, tw: &TaskWorlds, hull: &Geometry) {
     use goalgrasp::motion::Phase;
     let arm = &p.scene().arms[plan.chosen];
     let model = &arm.model;
@@ -254,9 +246,6 @@ fn recheck_timed(
         }
         prev = Some((ph.end(), tr.q_row(n - 1).to_vec()));
     }
-    if !bound_tool_path {
-        return;
-    }
     let tool =
         |q: &[f64], d: &mut goalgrasp::kinematics::Data| model.fk(d, q).unwrap().translation.vector;
     let stat = |k: Phase| m.phase(k).unwrap().stats;
@@ -307,17 +296,14 @@ fn demo_plans_and_paths_recheck_collision_free() {
     );
     let (_, g) = plan.grasp().unwrap();
     assert!(g.solutions_goal > 0 && g.solutions_start > 0);
-    // the first grasp each arm ranks is the one that plans (lift and lowering are
-    // checked before the reach, so a grasp configuration that cannot lift is no goal)
+    // the first grasp each arm ranks plans (lift and lowering are checked before
+    // the reach, so a grasp configuration that cannot lift is no goal); the kept
+    // arm's first grasp is kept, its motion straight enough
     for a in &plan.arms {
-        assert_eq!(
-            a.success.as_ref().map(|s| s.0),
-            Some(0),
-            "arm {}: {:?}",
-            a.arm,
-            a.failures
-        );
+        assert!(a.failures.is_empty(), "arm {}: {:?}", a.arm, a.failures);
     }
+    assert_eq!(plan.outcome().success.as_ref().map(|s| s.0), Some(0));
+    assert!(plan.paths().unwrap().detour() <= goalgrasp::motion::MAX_DETOUR);
     // the box is on the right of the table: both arms plan, their m_g at the
     // goal are close, and the right arm, whose shoulder is nearer, is kept
     assert_eq!(plan.outcome().arm, "right");
@@ -328,7 +314,7 @@ fn demo_plans_and_paths_recheck_collision_free() {
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
     let gs = &plan.outcome().grasps.grasps;
     assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));
-    recheck(&p, &plan, true);
+    recheck(&p, &plan);
     // same seed, same plan
     let again = p.plan(&cloud).unwrap();
     assert_eq!(
@@ -338,7 +324,8 @@ fn demo_plans_and_paths_recheck_collision_free() {
 }
 
 #[test]
-fn ycb_cracker_box_rendered_by_the_virtual_camera_plans_with_the_nearer_arm() {
+fn ycb_cracker_box_rendered_by_the_virtual_camera_plans_with_the_nearer_arm_unless_it_swings_round()
+{
     let (p, _) = demo();
     let scene = p.scene();
     let table = scene.spec.table.clone().unwrap();
@@ -378,10 +365,36 @@ fn ycb_cracker_box_rendered_by_the_virtual_camera_plans_with_the_nearer_arm() {
         let arms: Vec<_> = plan
             .arms
             .iter()
-            .map(|a| (&a.arm, a.grasp().map(|g| g.m_g_goal), a.shoulder_distance))
+            .map(|a| {
+                (
+                    &a.arm,
+                    a.grasp().map(|g| g.m_g_goal),
+                    a.shoulder_distance,
+                    a.success.as_ref().map(|s| (s.0, s.1.detour())),
+                    &a.detours,
+                )
+            })
             .collect();
-        assert_eq!(plan.outcome().arm, side, "object at y = {y}: {arms:?}");
-        recheck(&p, &plan, false);
+        // the nearer arm, unless every grasp it tried swings it round (on the left
+        // of the table every goal IK solution of the left arm lies on another
+        // branch, 5 rad from the lift's end: its tool would go 3 m for 0.4 m)
+        let nearer = plan.arms.iter().find(|a| a.arm == side).unwrap();
+        let straight = |a: &goalgrasp::pipeline::ArmOutcome| {
+            a.success.as_ref().unwrap().1.detour() <= goalgrasp::motion::MAX_DETOUR
+        };
+        let want = if straight(nearer) {
+            side
+        } else {
+            plan.arms
+                .iter()
+                .find(|a| a.arm != side)
+                .unwrap()
+                .arm
+                .as_str()
+        };
+        assert_eq!(plan.outcome().arm, want, "object at y = {y}: {arms:?}");
+        assert!(straight(plan.outcome()), "{arms:?}");
+        recheck(&p, &plan);
     }
 }
 
@@ -767,5 +780,5 @@ fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
         (bottom - top).abs() < 0.02,
         "bottom {bottom} vs table {top}"
     );
-    recheck(&p, &plan, false);
+    recheck(&p, &plan);
 }

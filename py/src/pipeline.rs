@@ -428,7 +428,10 @@ impl Plan {
         guard(|| arrays::points_array(py, &self.inner.object.cloud))
     }
 
-    /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None), ``failures``.
+    /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None),
+    /// ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``detour`` (the kept
+    /// plan's tool path over the straight distance, or None), ``detours`` (the
+    /// ``(rank, detour)`` of the plans passed over for going round), ``failures``.
     #[getter]
     fn arms<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         guard(|| {
@@ -443,6 +446,9 @@ impl Plan {
                     d.set_item("m_g_goal", a.grasp().map(|g| g.m_g_goal))?;
                     d.set_item("m_g_start", a.grasp().map(|g| g.m_g_start))?;
                     d.set_item("shoulder_distance", a.shoulder_distance)?;
+                    d.set_item("detour", a.success.as_ref().map(|(_, p)| p.detour()))?;
+                    let detours: Vec<(usize, f64)> = a.detours.clone();
+                    d.set_item("detours", detours)?;
                     let failures: Vec<String> =
                         a.failures.iter().map(ToString::to_string).collect();
                     d.set_item("failures", failures)?;

@@ -43,6 +43,11 @@ pub struct MotionOptions {
     /// lifted among close clutter) or no path keeps it, the transport is planned
     /// without it and [`PickPlace::carry_clearance`] says so.
     pub carry_clearance: f64,
+    /// The longest tool path a reach or transport may take before the next
+    /// grasps are tried for a straighter one, as a multiple of the straight
+    /// distance ([`PickPlace::detour`], [`try_in_rank_order`];
+    /// `f64::INFINITY`: the first grasp that plans).
+    pub max_detour: f64,
 }
 
 /// The carried object's clearance on the transport when a scene gives none (m).
@@ -57,6 +62,7 @@ impl Default for MotionOptions {
             },
             timing: TimingSpec::default(),
             carry_clearance: DEFAULT_CARRY_CLEARANCE,
+            max_detour: MAX_DETOUR,
         }
     }
 }
@@ -99,7 +105,30 @@ pub struct PickPlace {
     pub time: Duration,
 }
 
+/// The longest tool path a searched phase may take, as a multiple of the
+/// straight distance between its ends ([`PickPlace::detour`]), before
+/// [`try_in_rank_order`] looks for a grasp whose motion does not detour.
+pub const MAX_DETOUR: f64 = 2.0;
+
+/// The straight tool distance [`PickPlace::detour`] divides by at least (m):
+/// a reach that starts a few centimetres from its pre-grasp may take a path
+/// several times as long and still be short.
+pub const DETOUR_FLOOR: f64 = 0.1;
+
 impl PickPlace {
+    /// How far the tool goes round on the searched phases (the reach and the
+    /// transport): the larger of their tool paths, each divided by the straight
+    /// tool distance between its ends (at least [`DETOUR_FLOOR`]). 1 is a
+    /// straight line; a branch change of the arm on the way (the elbow or the
+    /// wrist swung round) gives 5 or more.
+    pub fn detour(&self) -> f64 {
+        [Phase::Reach, Phase::Transport]
+            .iter()
+            .filter_map(|&k| self.trajectory.phase(k))
+            .map(|p| p.stats.tcp_path / p.stats.tcp_straight.max(DETOUR_FLOOR))
+            .fold(1.0, f64::max)
+    }
+
     /// The whole motion in order: reach, transport, retreat, each phase's first
     /// configuration (the previous one's last) given once.
     pub fn configurations(&self) -> impl Iterator<Item = &Vec<f64>> {
@@ -305,8 +334,15 @@ pub fn plan_pick_place(
         seed,
         &mut scratch,
     )?;
-    let grasped = pick.lifts[0].last().expect("a lift has its ends");
-    let goal_solutions = with_nearest(model, &mut kd, &g.tool_goal, grasped, &g.ik_goal.solutions);
+    let goal_solutions = with_continued(
+        model,
+        &mut kd,
+        &g.tool_goal,
+        pick.lifts
+            .iter()
+            .map(|l| l.last().expect("a lift has its ends")),
+        &g.ik_goal.solutions,
+    );
     let place = moves::place(
         &tw,
         &g.tool_goal,
@@ -315,15 +351,36 @@ pub fn plan_pick_place(
         o.max_roots,
         &mut scratch,
     )?;
-    let reach = search_nearest_first(&space, tw.reach(), p.home, &pick.roots, &opts.planner)
-        .map_err(MotionError::Reach)?;
+    // a root whose lift leaves the arm on a branch far from every place root
+    // costs a swing of the whole arm on the transport: count it with the reach
+    let onward: Vec<f64> = pick
+        .lifts
+        .iter()
+        .map(|l| {
+            let end = l.last().expect("a lift has its ends");
+            place
+                .above
+                .iter()
+                .map(|a| space.distance(end, a))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let reach = search_nearest_first(
+        &space,
+        tw.reach(),
+        p.home,
+        &pick.roots,
+        &onward,
+        &opts.planner,
+    )
+    .map_err(MotionError::Reach)?;
     let k = reach.goal_index;
     let mut reach_path = reach.path;
     reach_path.extend(pick.approaches[k].iter().skip(1).cloned());
     let lift = &pick.lifts[k];
     let lifted = lift.last().expect("a lift has its ends");
     let search = |world: &CollisionWorld| {
-        search_nearest_first(&space, world, lifted, &place.above, &opts.planner)
+        search_nearest_first(&space, world, lifted, &place.above, &[], &opts.planner)
     };
     let kept = carrying_clear(tw.carry(), p, opts.carry_clearance)?;
     let (transport, carry_clearance, carry_world) = match kept.as_ref().map(|w| (search(w), w)) {
@@ -438,6 +495,37 @@ fn with_nearest(
     out
 }
 
+/// `solutions` (as [`with_nearest`]) with, first, the solutions IK reaches on
+/// the branch of each of `from` (the lifts' ends), duplicates dropped: the
+/// place roots the transport can reach without changing branch.
+fn with_continued<'q>(
+    model: &crate::kinematics::Model,
+    kd: &mut crate::kinematics::Data,
+    pose: &Isometry3<f64>,
+    from: impl Iterator<Item = &'q Vec<f64>>,
+    solutions: &[Vec<f64>],
+) -> Vec<Vec<f64>> {
+    let defaults = crate::kinematics::IkOptions::default();
+    let one_start = crate::kinematics::IkOptions {
+        max_iterations: defaults.iterations_per_start,
+        ..defaults
+    };
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(solutions.len() + 4);
+    for near in from.take(CONTINUED_LIFTS) {
+        if let Some(q) = continued_ik(model, kd, pose, near, &one_start) {
+            let same = |o: &Vec<f64>| o.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-3);
+            if !out.iter().any(same) {
+                out.push(q);
+            }
+        }
+    }
+    out.extend(solutions.iter().cloned());
+    out
+}
+
+/// How many lifts' ends [`with_continued`] follows to the goal.
+const CONTINUED_LIFTS: usize = 4;
+
 /// Steps of the tool's pose from `near`'s to the target in [`continued_ik`].
 const CONTINUATION_STEPS: usize = 8;
 
@@ -481,15 +569,22 @@ const NEAR_GOAL_SLACK: f64 = 0.5;
 /// all. The goals are IK solutions of one tool pose on different branches: a
 /// far one (the elbow or the wrist flipped) swings the whole arm, and the
 /// search, which takes whichever root it reaches first, would take it as
-/// readily as the near one. The plan's `goal_index` is an index into `goals`.
+/// readily as the near one. `onward[i]`, where given, is added to goal `i`'s
+/// distance: what reaching it costs the motion after it. The plan's
+/// `goal_index` is an index into `goals`.
 fn search_nearest_first(
     space: &Space,
     world: &CollisionWorld,
     start: &[f64],
     goals: &[Vec<f64>],
+    onward: &[f64],
     o: &PlannerOptions,
 ) -> Result<birrt::Plan, birrt::Error> {
-    let d: Vec<f64> = goals.iter().map(|g| space.distance(start, g)).collect();
+    let d: Vec<f64> = goals
+        .iter()
+        .enumerate()
+        .map(|(i, g)| space.distance(start, g) + onward.get(i).copied().unwrap_or(0.0))
+        .collect();
     let nearest = d.iter().copied().fold(f64::INFINITY, f64::min);
     let near: Vec<usize> = (0..goals.len())
         .filter(|&i| d[i] <= 1.2 * nearest + NEAR_GOAL_SLACK)

@@ -24,36 +24,79 @@ impl fmt::Display for Failure {
 /// What trying grasps in rank order gave.
 #[derive(Clone, Debug, Default)]
 pub struct Attempt {
-    /// The first grasp that planned: its rank and the plan.
+    /// The grasp kept: the first that planned without a detour, else the one
+    /// whose plan detoured least; its rank and the plan.
     pub success: Option<(usize, PickPlace)>,
-    /// Every grasp tried before it (all tried, if none planned), in rank order.
+    /// Every grasp tried that did not plan, in rank order.
     pub failures: Vec<Failure>,
+    /// The grasps that planned but whose tool went round
+    /// ([`PickPlace::detour`] above the limit): rank and detour, in rank
+    /// order. The kept one is among them if no plan was without a detour.
+    pub detours: Vec<(usize, f64)>,
 }
 
 impl Attempt {
     /// How many grasps were tried.
     pub fn tried(&self) -> usize {
-        self.failures.len() + usize::from(self.success.is_some())
+        let kept = self
+            .success
+            .as_ref()
+            .is_some_and(|(r, _)| !self.detours.iter().any(|(d, _)| d == r));
+        self.failures.len() + self.detours.len() + usize::from(kept)
+    }
+
+    /// The rank of the first grasp that planned, with or without a detour.
+    pub fn first_planned(&self) -> Option<usize> {
+        let detoured = self.detours.first().map(|d| d.0);
+        let kept = self.success.as_ref().map(|s| s.0);
+        detoured.into_iter().chain(kept).min()
     }
 }
 
+/// How many grasps past the first that planned are tried for one whose plan
+/// does not detour: a grasp on another branch of the arm is usually among the
+/// next few, and each try costs a whole plan.
+pub const DETOUR_TRIES: usize = 8;
+
 /// Tries the grasps of `order` (best first), at most `max_tried` of them, with
-/// `plan(rank, grasp)`, and stops at the first that plans.
+/// `plan(rank, grasp)`, and stops at the first that plans with a tool path
+/// within `max_detour` ([`PickPlace::detour`]; `f64::INFINITY` takes the
+/// first that plans). A plan that detours is kept aside and up to
+/// [`DETOUR_TRIES`] more grasps are tried; if none plans without a detour the
+/// plan that detoured least is kept: the robot reaches the object either way,
+/// but a careful operator runs the motion that does not swing the arm round.
 pub fn try_in_rank_order<G>(
     order: impl IntoIterator<Item = G>,
     max_tried: usize,
+    max_detour: f64,
     mut plan: impl FnMut(usize, G) -> Result<PickPlace, MotionError>,
 ) -> Attempt {
     let mut attempt = Attempt::default();
+    let mut aside: Option<(usize, PickPlace)> = None;
     for (rank, g) in order.into_iter().enumerate().take(max_tried) {
+        if attempt
+            .detours
+            .first()
+            .is_some_and(|(first, _)| rank > first + DETOUR_TRIES)
+        {
+            break;
+        }
         match plan(rank, g) {
             Ok(p) => {
-                attempt.success = Some((rank, p));
-                break;
+                let detour = p.detour();
+                if detour <= max_detour {
+                    attempt.success = Some((rank, p));
+                    return attempt;
+                }
+                attempt.detours.push((rank, detour));
+                if aside.as_ref().is_none_or(|(_, a)| detour < a.detour()) {
+                    aside = Some((rank, p));
+                }
             }
             Err(error) => attempt.failures.push(Failure { rank, error }),
         }
     }
+    attempt.success = aside;
     attempt
 }
 
@@ -61,6 +104,7 @@ pub fn try_in_rank_order<G>(
 mod tests {
     use std::time::Duration;
 
+    use super::super::{Phase, PhaseStats, TimedPhase, MAX_DETOUR};
     use super::*;
 
     fn plan_of(steps: usize) -> PickPlace {
@@ -86,6 +130,56 @@ mod tests {
         }
     }
 
+    /// A plan whose transport's tool goes `path` m for 0.3 m straight.
+    fn transport_of(steps: usize, path: f64) -> PickPlace {
+        let mut p = plan_of(steps);
+        p.trajectory.phases.push(TimedPhase {
+            phase: Phase::Transport,
+            start: 0.0,
+            trajectory: crate::trajectory::Trajectory::hold(&[0.0], 0.0, 0.01).unwrap(),
+            gripper: [0.0, 0.0],
+            stats: PhaseStats {
+                joint_path: 1.0,
+                joint_straight: 1.0,
+                tcp_path: path,
+                tcp_straight: 0.3,
+                line_error: None,
+            },
+        });
+        p
+    }
+
+    #[test]
+    fn passes_over_a_detour_for_a_later_grasp_and_keeps_the_least_one_if_all_detour() {
+        // ranks 1 and 2 plan round about (5x, 3x the straight 0.3 m), rank 3 straight
+        let paths = [None, Some(1.5), Some(0.9), Some(0.33)];
+        let plan = |_: usize, g: usize| paths[g].map(|l| transport_of(g, l)).ok_or_else(fail);
+        let a = try_in_rank_order(0..4, 10, MAX_DETOUR, plan);
+        let (rank, p) = a.success.as_ref().unwrap();
+        assert_eq!(*rank, 3);
+        assert!((p.detour() - 1.1).abs() < 1e-12);
+        assert_eq!(a.detours.iter().map(|d| d.0).collect::<Vec<_>>(), [1, 2]);
+        assert_eq!((a.tried(), a.first_planned()), (4, Some(1)));
+        // without rank 3, the 3x detour of rank 2 is kept
+        let a = try_in_rank_order(0..3, 10, MAX_DETOUR, plan);
+        assert_eq!(a.success.as_ref().unwrap().0, 2);
+        assert_eq!((a.tried(), a.first_planned()), (3, Some(1)));
+        // no limit: the first that plans
+        let a = try_in_rank_order(0..4, 10, f64::INFINITY, plan);
+        assert_eq!((a.success.as_ref().unwrap().0, a.tried()), (1, 2));
+    }
+
+    #[test]
+    fn looks_at_most_detour_tries_past_the_first_plan() {
+        let mut asked = 0;
+        let a = try_in_rank_order(0..100, 100, MAX_DETOUR, |_, g| {
+            asked += 1;
+            Ok(transport_of(g, 3.0))
+        });
+        assert_eq!(asked, DETOUR_TRIES + 1);
+        assert_eq!(a.success.unwrap().0, 0);
+    }
+
     fn fail() -> MotionError {
         MotionError::Reach(birrt::Error::InvalidInput("test".into()))
     }
@@ -93,7 +187,7 @@ mod tests {
     #[test]
     fn stops_at_the_first_success_and_keeps_the_failures_before_it() {
         let mut asked = Vec::new();
-        let a = try_in_rank_order([7, 8, 9, 10], 10, |rank, g| {
+        let a = try_in_rank_order([7, 8, 9, 10], 10, MAX_DETOUR, |rank, g| {
             asked.push((rank, g));
             if g == 9 {
                 Ok(plan_of(g))
@@ -117,10 +211,10 @@ mod tests {
 
     #[test]
     fn tries_at_most_max_and_none_when_zero() {
-        let a = try_in_rank_order(0..100, 5, |_, _| Err(fail()));
+        let a = try_in_rank_order(0..100, 5, MAX_DETOUR, |_, _| Err(fail()));
         assert!(a.success.is_none());
         assert_eq!(a.tried(), 5);
-        let a = try_in_rank_order(0..100, 0, |_, _| Ok(plan_of(0)));
+        let a = try_in_rank_order(0..100, 0, MAX_DETOUR, |_, _| Ok(plan_of(0)));
         assert_eq!(a.tried(), 0);
     }
 }

@@ -25,7 +25,7 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
 /// The CSV header of [`trial_row`].
 pub const CSV_HEADER: &str = "scenario,object,cell_i,cell_j,start_x,start_y,yaw_step,strategy,run,seed,kept,\
 feasible,first_success,success_rank,tried,arm,grasp,m_g_goal,m_g_start,approach_x,approach_y,approach_z,\
-plan_time_ms,path_steps,path_length,first_failure";
+plan_time_ms,path_steps,path_length,first_failure,first_straight,detours";
 
 /// Columns of [`CSV_HEADER`] that are wall-clock measurements (they differ between
 /// runs of the same study; every other column is reproducible from the seeds).
@@ -61,6 +61,8 @@ pub fn trial_row(t: &Trial, feasible: bool) -> String {
         opt(t.path_steps),
         opt(t.path_length.map(|v| format!("{v:.4}"))),
         csv_field(t.first_failure.as_deref().unwrap_or("")),
+        u8::from(t.first_straight).to_string(),
+        t.detours.to_string(),
     ]
     .join(",")
 }

@@ -614,6 +614,8 @@ class ArmOutcome(TypedDict):
     m_g_goal: float | None
     m_g_start: float | None
     shoulder_distance: float
+    detour: float | None
+    detours: list[tuple[int, float]]
     failures: list[str]
 
 @type_check_only

@@ -94,6 +94,8 @@ fn strategy_json(s: &StrategySummary) -> Value {
         "scenarios": s.scenarios,
         "feasible": s.feasible,
         "first_success": num(s.first_success),
+        "first_straight": num(s.first_straight),
+        "detours": num(s.detours),
         "plan_time_ms": num(s.plan_time_ms),
         "path_steps": num(s.path_steps),
         "any_success": num(s.any_success),

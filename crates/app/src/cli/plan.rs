@@ -147,10 +147,7 @@ pub fn summary(plan: &Plan) -> Value {
         "rejected": rejected,
         "grasp": grasp,
         "arm": o.arm,
-        "arm_rule": format!(
-            "of the arms that planned, those whose grasp's m_g at the goal is within {:.0} % of the best; of them the one whose shoulder is nearest the start and the goal",
-            goalgrasp::pipeline::ARM_MG_MARGIN * 100.0
-        ),
+        "arm_rule": goalgrasp::pipeline::arm_rule(plan.max_detour),
         "arms": plan.arms.iter().enumerate().map(|(i, a)| json!({
             "arm": a.arm, "kept": a.grasps.len(),
             "chosen": i == plan.chosen,
@@ -159,6 +156,8 @@ pub fn summary(plan: &Plan) -> Value {
             "mg_start": a.grasp().map(|g| g.m_g_start),
             "shoulder_distance_m": a.shoulder_distance,
             "joint_path_rad": a.success.as_ref().map(|(_, p)| p.length),
+            "detour": a.success.as_ref().map(|(_, p)| p.detour()),
+            "detours": a.detours.iter().map(|(r, d)| json!({"rank": r, "detour": d})).collect::<Vec<_>>(),
             "candidates": a.grasps.grasps.iter().take(5).enumerate().map(|(r, g)| json!({
                 "rank": r, "mg_goal": g.m_g_goal, "mg_start": g.m_g_start, "width": g.width,
             })).collect::<Vec<_>>(),

@@ -381,7 +381,12 @@ fn out_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
 ///
 /// # Errors
 /// If a file cannot be drawn or written.
-pub fn write_plots(dir: &Path, study: &Study, outcomes: &[ScenarioOutcome]) -> Result<()> {
+pub fn write_plots(
+    dir: &Path,
+    outputs: &mut crate::output::Outputs,
+    study: &Study,
+    outcomes: &[ScenarioOutcome],
+) -> Result<()> {
     use plotters::prelude::*;
     let o = study.options();
     let mut objects: Vec<usize> = outcomes.iter().map(|x| x.scenario.object).collect();
@@ -396,86 +401,89 @@ pub fn write_plots(dir: &Path, study: &Study, outcomes: &[ScenarioOutcome]) -> R
         let sum = summarize(&owned);
         let n = mine.len().max(1) as f64;
         // success bars
-        let path = dir.join(format!("success_{name}.png"));
-        let root = BitMapBackend::new(&path, (600, 300)).into_drawing_area();
-        root.fill(&WHITE).map_err(out_err)?;
-        let grey = RGBColor(170, 170, 170);
-        let blue = RGBColor(30, 90, 200);
-        let light = RGBColor(150, 190, 240);
-        let (w, h) = (600i32, 300i32);
-        let base = h - 20;
-        let scale = (h - 40) as f64;
-        let y = |f: f64| base - (f.clamp(0.0, 1.0) * scale) as i32;
-        root.draw(&PathElement::new(vec![(10, base), (w - 10, base)], BLACK))
+        let path = outputs.stage(&dir.join(format!("success_{name}.png")))?;
+        crate::report::draw_png(&path, (600, 300), |root| {
+            root.fill(&WHITE).map_err(out_err)?;
+            let grey = RGBColor(170, 170, 170);
+            let blue = RGBColor(30, 90, 200);
+            let light = RGBColor(150, 190, 240);
+            let (w, h) = (600i32, 300i32);
+            let base = h - 20;
+            let scale = (h - 40) as f64;
+            let y = |f: f64| base - (f.clamp(0.0, 1.0) * scale) as i32;
+            root.draw(&PathElement::new(vec![(10, base), (w - 10, base)], BLACK))
+                .map_err(out_err)?;
+            root.draw(&PathElement::new(
+                vec![(10, y(1.0)), (w - 10, y(1.0))],
+                grey,
+            ))
             .map_err(out_err)?;
-        root.draw(&PathElement::new(
-            vec![(10, y(1.0)), (w - 10, y(1.0))],
-            grey,
-        ))
-        .map_err(out_err)?;
-        for (k, st) in Strategy::ALL.into_iter().enumerate() {
-            let m = &sum[&st];
-            let x0 = 30 + k as i32 * 112;
-            let bars = [
-                (m.feasible as f64 / n, grey),
-                (m.first_success / n, blue),
-                (m.any_success / n, light),
-            ];
-            for (b, (f, c)) in bars.iter().enumerate() {
-                let xb = x0 + b as i32 * 28;
-                root.draw(&Rectangle::new([(xb, y(*f)), (xb + 24, base)], c.filled()))
-                    .map_err(out_err)?;
+            for (k, st) in Strategy::ALL.into_iter().enumerate() {
+                let m = &sum[&st];
+                let x0 = 30 + k as i32 * 112;
+                let bars = [
+                    (m.feasible as f64 / n, grey),
+                    (m.first_success / n, blue),
+                    (m.any_success / n, light),
+                ];
+                for (b, (f, c)) in bars.iter().enumerate() {
+                    let xb = x0 + b as i32 * 28;
+                    root.draw(&Rectangle::new([(xb, y(*f)), (xb + 24, base)], c.filled()))
+                        .map_err(out_err)?;
+                }
             }
-        }
-        root.present().map_err(out_err)?;
-        drop(root);
+            Ok(())
+        })?;
+
         // grid panels
         let g = &o.grid;
         let cellpx = 24i32;
         let pw = g.ny as i32 * cellpx + 20;
         let ph = g.nx as i32 * cellpx + 20;
-        let path = dir.join(format!("grid_{name}.png"));
-        let root = BitMapBackend::new(&path, ((pw * 5) as u32, ph as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(out_err)?;
-        for (k, st) in Strategy::ALL.into_iter().enumerate() {
-            for i in 0..g.nx {
-                for j in 0..g.ny {
-                    let cell: Vec<&&ScenarioOutcome> =
-                        mine.iter().filter(|x| x.scenario.cell == [i, j]).collect();
-                    let feasible = cell.iter().filter(|x| x.feasible).count();
-                    let trials: Vec<&Trial> = cell
-                        .iter()
-                        .flat_map(|x| x.trials.iter())
-                        .filter(|t| t.strategy == st)
-                        .collect();
-                    let color = if feasible == 0 {
-                        RGBColor(0, 0, 0)
-                    } else {
-                        let f = trials.iter().filter(|t| t.first_success).count() as f64
-                            / trials.len().max(1) as f64;
-                        RGBColor((255.0 * (1.0 - f)) as u8, (200.0 * f) as u8, 40)
-                    };
-                    // robot at the bottom: x up, y to the left
-                    let px = k as i32 * pw + 10 + (g.ny - 1 - j) as i32 * cellpx;
-                    let py = 10 + (g.nx - 1 - i) as i32 * cellpx;
-                    root.draw(&Rectangle::new(
-                        [(px + 1, py + 1), (px + cellpx - 1, py + cellpx - 1)],
-                        color.filled(),
-                    ))
-                    .map_err(out_err)?;
-                    let c = g.xy(i, j);
-                    if (c[0] - o.goal_xy[0]).abs() < 1e-9 && (c[1] - o.goal_xy[1]).abs() < 1e-9 {
-                        root.draw(&Circle::new(
-                            (px + cellpx / 2, py + cellpx / 2),
-                            4,
-                            BLUE.filled(),
+        let path = outputs.stage(&dir.join(format!("grid_{name}.png")))?;
+        crate::report::draw_png(&path, ((pw * 5) as u32, ph as u32), |root| {
+            root.fill(&WHITE).map_err(out_err)?;
+            for (k, st) in Strategy::ALL.into_iter().enumerate() {
+                for i in 0..g.nx {
+                    for j in 0..g.ny {
+                        let cell: Vec<&&ScenarioOutcome> =
+                            mine.iter().filter(|x| x.scenario.cell == [i, j]).collect();
+                        let feasible = cell.iter().filter(|x| x.feasible).count();
+                        let trials: Vec<&Trial> = cell
+                            .iter()
+                            .flat_map(|x| x.trials.iter())
+                            .filter(|t| t.strategy == st)
+                            .collect();
+                        let color = if feasible == 0 {
+                            RGBColor(0, 0, 0)
+                        } else {
+                            let f = trials.iter().filter(|t| t.first_success).count() as f64
+                                / trials.len().max(1) as f64;
+                            RGBColor((255.0 * (1.0 - f)) as u8, (200.0 * f) as u8, 40)
+                        };
+                        // robot at the bottom: x up, y to the left
+                        let px = k as i32 * pw + 10 + (g.ny - 1 - j) as i32 * cellpx;
+                        let py = 10 + (g.nx - 1 - i) as i32 * cellpx;
+                        root.draw(&Rectangle::new(
+                            [(px + 1, py + 1), (px + cellpx - 1, py + cellpx - 1)],
+                            color.filled(),
                         ))
                         .map_err(out_err)?;
+                        let c = g.xy(i, j);
+                        if (c[0] - o.goal_xy[0]).abs() < 1e-9 && (c[1] - o.goal_xy[1]).abs() < 1e-9
+                        {
+                            root.draw(&Circle::new(
+                                (px + cellpx / 2, py + cellpx / 2),
+                                4,
+                                BLUE.filled(),
+                            ))
+                            .map_err(out_err)?;
+                        }
                     }
                 }
             }
-        }
-        root.present().map_err(out_err)?;
+            Ok(())
+        })?;
     }
     Ok(())
 }

@@ -152,7 +152,11 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             }
         }
     }
-    rec.finish().map_err(out_err)?;
+    // into_inner flushes the buffer and reports what drop would swallow.
+    rec.finish()
+        .map_err(out_err)?
+        .into_inner()
+        .map_err(|e| out_err(e.error()))?;
     Ok(())
 }
 
@@ -211,63 +215,91 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
         .iter()
         .fold(Vector3::repeat(f64::NEG_INFINITY), |a, p| a.sup(&p.coords))
         + Vector3::repeat(0.1);
-    let root = BitMapBackend::new(path, (1200, 420)).into_drawing_area();
-    root.fill(&WHITE).map_err(out_err)?;
-    let panels = root.split_evenly((1, 3));
-    let views: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
-    for (panel, (ax, ay)) in panels.iter().zip(views) {
-        let span = (hi[ax] - lo[ax]).max(hi[ay] - lo[ay]);
-        let (cx, cy) = ((hi[ax] + lo[ax]) * 0.5, (hi[ay] + lo[ay]) * 0.5);
-        let mut chart = ChartBuilder::on(panel)
-            .margin(8)
-            .build_cartesian_2d(
-                cx - span * 0.5..cx + span * 0.5,
-                cy - span * 0.5..cy + span * 0.5,
-            )
-            .map_err(out_err)?;
-        let inside =
-            |p: &Point3<f64>| (p[ax] - cx).abs() < span * 0.5 && (p[ay] - cy).abs() < span * 0.5;
-        let grey = RGBColor(150, 150, 150);
-        chart
-            .draw_series(
-                plan.object
-                    .cloud
-                    .iter()
-                    .filter(|p| inside(p))
-                    .step_by(3)
-                    .map(|p| Circle::new((p[ax], p[ay]), 1, grey.filled())),
-            )
-            .map_err(out_err)?;
-        chart
-            .draw_series(
-                sq_start
-                    .iter()
-                    .map(|p| Circle::new((p[ax], p[ay]), 1, BLUE.filled())),
-            )
-            .map_err(out_err)?;
-        chart
-            .draw_series(
-                sq_goal
-                    .iter()
-                    .map(|p| Circle::new((p[ax], p[ay]), 1, GREEN.filled())),
-            )
-            .map_err(out_err)?;
-        for (rank, (tip, tail)) in grasps.iter().enumerate() {
-            let c = RGBColor(255, (rank * 25).min(255) as u8, 0);
+    draw_png(path, (1200, 420), |root| {
+        root.fill(&WHITE).map_err(out_err)?;
+        let panels = root.split_evenly((1, 3));
+        let views: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
+        for (panel, (ax, ay)) in panels.iter().zip(views) {
+            let span = (hi[ax] - lo[ax]).max(hi[ay] - lo[ay]);
+            let (cx, cy) = ((hi[ax] + lo[ax]) * 0.5, (hi[ay] + lo[ay]) * 0.5);
+            let mut chart = ChartBuilder::on(panel)
+                .margin(8)
+                .build_cartesian_2d(
+                    cx - span * 0.5..cx + span * 0.5,
+                    cy - span * 0.5..cy + span * 0.5,
+                )
+                .map_err(out_err)?;
+            let inside = |p: &Point3<f64>| {
+                (p[ax] - cx).abs() < span * 0.5 && (p[ay] - cy).abs() < span * 0.5
+            };
+            let grey = RGBColor(150, 150, 150);
+            chart
+                .draw_series(
+                    plan.object
+                        .cloud
+                        .iter()
+                        .filter(|p| inside(p))
+                        .step_by(3)
+                        .map(|p| Circle::new((p[ax], p[ay]), 1, grey.filled())),
+                )
+                .map_err(out_err)?;
+            chart
+                .draw_series(
+                    sq_start
+                        .iter()
+                        .map(|p| Circle::new((p[ax], p[ay]), 1, BLUE.filled())),
+                )
+                .map_err(out_err)?;
+            chart
+                .draw_series(
+                    sq_goal
+                        .iter()
+                        .map(|p| Circle::new((p[ax], p[ay]), 1, GREEN.filled())),
+                )
+                .map_err(out_err)?;
+            for (rank, (tip, tail)) in grasps.iter().enumerate() {
+                let c = RGBColor(255, (rank * 25).min(255) as u8, 0);
+                chart
+                    .draw_series(LineSeries::new(
+                        [(tail[ax], tail[ay]), (tip[ax], tip[ay])],
+                        c.stroke_width(2),
+                    ))
+                    .map_err(out_err)?;
+            }
             chart
                 .draw_series(LineSeries::new(
-                    [(tail[ax], tail[ay]), (tip[ax], tip[ay])],
-                    c.stroke_width(2),
+                    tool.iter().map(|p| (p[ax], p[ay])),
+                    RED.stroke_width(2),
                 ))
                 .map_err(out_err)?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                tool.iter().map(|p| (p[ax], p[ay])),
-                RED.stroke_width(2),
-            ))
-            .map_err(out_err)?;
+        Ok(())
+    })
+}
+
+/// Draws a `size` (width, height) picture with `draw` and writes it to `path` as
+/// PNG, whatever the path's extension (plotters' own file backend picks the
+/// format by extension and fails on names without one).
+///
+/// # Errors
+/// If drawing, encoding or writing fails.
+pub fn draw_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    use image::ImageEncoder as _;
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(out_err)?;
     }
-    root.present().map_err(out_err)?;
+    let file = std::fs::File::create(path).map_err(out_err)?;
+    let mut w = std::io::BufWriter::new(file);
+    image::codecs::png::PngEncoder::new(&mut w)
+        .write_image(&rgb, size.0, size.1, image::ColorType::Rgb8)
+        .map_err(out_err)?;
+    std::io::Write::flush(&mut w).map_err(out_err)?;
     Ok(())
 }

@@ -20,6 +20,14 @@ pub struct DemoArgs {
 }
 
 pub fn demo(a: &DemoArgs) -> Result<()> {
+    let names = ["plan.json", "plan.mcap", "plan.png"];
+    let mut outputs = crate::output::Outputs::new();
+    // Up front where the directory exists; one that does not is created after planning.
+    if a.out.is_dir() {
+        for name in names {
+            outputs.check(&a.out.join(name))?;
+        }
+    }
     let scene = Scene::from_toml_str(
         goalgrasp::assets::DEMO_SCENE_TOML,
         std::path::Path::new("."),
@@ -31,19 +39,19 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
     )?;
     let pipeline = Pipeline::new(scene)?;
     let plan = pipeline.plan(&cloud.points)?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    outputs.create_dir(&a.out)?;
     let summary = crate::cli::plan::summary(&plan);
-    // Write to temporary names first so a failure leaves nothing that looks like a result.
-    let files = [("plan.json", 0), ("plan.mcap", 1), ("plan.png", 2)];
-    for (name, kind) in files {
-        let tmp = a.out.join(format!(".tmp-{name}"));
-        match kind {
-            0 => std::fs::write(&tmp, serde_json::to_string_pretty(&summary)?)?,
-            1 => crate::report::write_mcap(&tmp, &pipeline, &plan)?,
-            _ => crate::report::write_png(&tmp, &pipeline, &plan)?,
-        }
-        std::fs::rename(&tmp, a.out.join(name))?;
+    for (kind, name) in names.into_iter().enumerate() {
+        let target = a.out.join(name);
+        let tmp = outputs.stage(&target)?;
+        let written = match kind {
+            0 => std::fs::write(&tmp, serde_json::to_string_pretty(&summary)?).map_err(Into::into),
+            1 => crate::report::write_mcap(&tmp, &pipeline, &plan),
+            _ => crate::report::write_png(&tmp, &pipeline, &plan),
+        };
+        written.with_context(|| format!("writing {}", target.display()))?;
     }
+    outputs.commit()?;
     if a.json {
         println!("{summary}");
         return Ok(());

@@ -131,6 +131,13 @@ fn paper(a: &PaperArgs) -> Result<()> {
         audit: a.audit,
         ..StudyOptions::default()
     };
+    let mut outputs = crate::output::Outputs::new();
+    if !a.no_files && a.out.is_dir() {
+        // Refused before the study runs, not after (the plots' names depend on the objects).
+        for name in ["trials.csv", "report.md", "summary.json"] {
+            outputs.check(&a.out.join(name))?;
+        }
+    }
     let study = Study::demo(opts)?;
     let all_scenarios = study.scenarios();
     if a.list {
@@ -225,7 +232,7 @@ fn paper(a: &PaperArgs) -> Result<()> {
     let summary = Value::Object(top);
 
     if !a.no_files {
-        std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+        outputs.create_dir(&a.out)?;
         let mut info = RunInfo::detect();
         info.command = std::iter::once("goalgrasp".to_string())
             .chain(std::env::args().skip(1))
@@ -235,21 +242,22 @@ fn paper(a: &PaperArgs) -> Result<()> {
         info.wall_s = wall;
         info.load = [load_start, load_average()];
         info.date = utc_now();
-        write_csv(&a.out.join("trials.csv"), &outcomes)?;
-        write_plots(&a.out, &study, &outcomes)?;
+        write_csv(&outputs.stage(&a.out.join("trials.csv"))?, &outcomes)?;
+        write_plots(&a.out, &mut outputs, &study, &outcomes)?;
         std::fs::write(
-            a.out.join("report.md"),
+            outputs.stage(&a.out.join("report.md"))?,
             report_markdown(&study, &outcomes, &info),
         )
         .context("writing report.md")?;
         std::fs::write(
-            a.out.join("summary.json"),
+            outputs.stage(&a.out.join("summary.json"))?,
             serde_json::to_string_pretty(&json!({
                 "command": info.command, "nproc": info.nproc, "cpu": info.cpu,
                 "workers": workers, "wall_s": wall, "load_average": info.load, "strategies": summary,
             }))?,
         )
         .context("writing summary.json")?;
+        outputs.commit()?;
     }
     if a.json {
         println!("{summary}");

@@ -56,6 +56,29 @@ impl Input {
     }
 }
 
+impl Input {
+    /// Records the inputs no output may overwrite: the scene and the cloud and,
+    /// once the scene is loaded, the URDF, SRDF and hand files it names.
+    /// Outputs are checked against those recorded when they are staged.
+    pub fn record_inputs(&self, outputs: &mut crate::output::Outputs, scene: Option<&Scene>) {
+        outputs.input("--scene", &self.scene);
+        outputs.input("--cloud", &self.cloud);
+        if let Some(s) = scene {
+            let spec = &s.spec;
+            let named = [
+                ("the scene's urdf", Some(&spec.robot.urdf)),
+                ("the scene's srdf", spec.robot.srdf.as_ref()),
+                ("the scene's hand", Some(&spec.hand)),
+            ];
+            for (what, p) in named {
+                if let Some(p) = p.filter(|p| !p.starts_with("embedded:")) {
+                    outputs.input(what, &s.base_dir.join(p));
+                }
+            }
+        }
+    }
+}
+
 /// `--validation`: the names [`Validation`] accepts, listed in `--help`.
 pub fn validation_parser() -> impl clap::builder::TypedValueParser<Value = Validation> {
     use clap::builder::TypedValueParser as _;
@@ -86,10 +109,12 @@ pub fn read_input_cloud(path: &Path, topic: Option<String>) -> Result<PointCloud
 pub struct PlanArgs {
     #[command(flatten)]
     pub input: Input,
-    /// Write a Foxglove MCAP of the scene and the plan here.
+    /// Write a Foxglove MCAP of the scene and the plan here (atomically: renamed
+    /// into place only if the whole command succeeds; never an input, a FIFO or a device).
     #[arg(long)]
     pub mcap: Option<PathBuf>,
-    /// Write a PNG picture of the scene and the plan here.
+    /// Write a PNG picture of the scene and the plan here (PNG whatever the
+    /// name; atomically, as --mcap).
     #[arg(long)]
     pub png: Option<PathBuf>,
     /// Print JSON.
@@ -243,17 +268,26 @@ pub fn run(
     png: Option<&Path>,
     json_out: bool,
 ) -> Result<Value> {
+    let mut outputs = crate::output::Outputs::new();
+    input.record_inputs(&mut outputs, None);
+    for path in mcap.iter().chain(&png) {
+        outputs.check(path)?;
+    }
     let (pipeline, cloud, po) = input.load()?;
+    input.record_inputs(&mut outputs, Some(pipeline.scene()));
     let plan = pipeline.plan_with(&cloud.points, &po)?;
     let out = summary(&plan);
     if let Some(path) = mcap {
-        crate::report::write_mcap(path, &pipeline, &plan)
+        let staged = outputs.stage(path)?;
+        crate::report::write_mcap(&staged, &pipeline, &plan)
             .with_context(|| format!("writing {}", path.display()))?;
     }
     if let Some(path) = png {
-        crate::report::write_png(path, &pipeline, &plan)
+        let staged = outputs.stage(path)?;
+        crate::report::write_png(&staged, &pipeline, &plan)
             .with_context(|| format!("writing {}", path.display()))?;
     }
+    outputs.commit()?;
     if json_out {
         println!("{out}");
     } else {

@@ -102,6 +102,19 @@ pub enum IoError {
         /// The limit in force.
         max: usize,
     },
+    /// The file announces more bytes of some part than the reader's cap for it
+    /// (checked from the header, before anything is inflated or allocated).
+    #[error("{format} {what} of {claimed} bytes is more than the limit of {max} bytes")]
+    TooManyBytes {
+        /// The format being read.
+        format: CloudFormat,
+        /// The part, e.g. `binary_compressed data once decompressed`.
+        what: &'static str,
+        /// The bytes announced.
+        claimed: u128,
+        /// The limit in force.
+        max: u64,
+    },
 }
 
 impl IoError {

@@ -58,7 +58,10 @@ pub use error::IoError;
 pub use mcap_in::{list_cloud_topics, list_topics, TopicInfo};
 pub use mcap_out::{Primitive, Rgba, SceneEntity, SceneRecorder};
 pub use npy::{write_npy, write_npy_to_bytes};
-pub use pcd::{write_pcd, write_pcd_to_bytes, PcdEncoding};
+pub use pcd::{
+    write_pcd, write_pcd_to_bytes, PcdEncoding,
+    MAX_DECOMPRESSED_BYTES as PCD_MAX_DECOMPRESSED_BYTES,
+};
 pub use ply::{write_ply, write_ply_to_bytes, write_ply_with, PlyEncoding};
 
 /// A point cloud as read from a file.

@@ -10,6 +10,13 @@ use super::{lzf, to_point, write_file, CloudFormat, IoError, PointCloud, ReadOpt
 
 const F: CloudFormat = CloudFormat::Pcd;
 
+/// Largest decompressed `binary_compressed` PCD data (bytes), checked against
+/// the header (points × point size) before inflating. 512 MiB holds 16 million
+/// points of 32 bytes (x y z rgb and a normal); with the points read from it
+/// (24 bytes each) a PCD never takes more than about 1.6 GB, whatever its
+/// compression ratio.
+pub const MAX_DECOMPRESSED_BYTES: u64 = 512 << 20;
+
 /// How [`write_pcd`] stores the points.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PcdEncoding {
@@ -274,6 +281,15 @@ pub(crate) fn read(bytes: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoErr
                 .ok_or_else(|| bad("binary_compressed data shorter than its 8-byte sizes"))?;
             let csize = u32::from_le_bytes([head[0], head[1], head[2], head[3]]) as usize;
             let usize_ = u32::from_le_bytes([head[4], head[5], head[6], head[7]]) as usize;
+            // Checked before inflating: a few MB of LZF can announce gigabytes.
+            if total as u64 > MAX_DECOMPRESSED_BYTES {
+                return Err(IoError::TooManyBytes {
+                    format: F,
+                    what: "binary_compressed data once decompressed",
+                    claimed: total as u128,
+                    max: MAX_DECOMPRESSED_BYTES,
+                });
+            }
             if usize_ != total {
                 return Err(bad(format!(
                     "binary_compressed uncompressed size {usize_} differs from {n} points x {point_size} bytes = {total}"

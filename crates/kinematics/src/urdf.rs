@@ -288,7 +288,17 @@ fn read_regular_text(path: &Path) -> std::io::Result<String> {
     Ok(text)
 }
 
-/// Reads the vertices of a binary or ASCII STL file, scaled.
+/// Largest mesh file read (bytes): a binary STL of 2.7 million triangles.
+/// Collision meshes have thousands; the limit keeps a huge (or sparse) file
+/// from being read whole, which `stl_io` does looking for the first line.
+pub const MAX_MESH_BYTES: u64 = 128 << 20;
+
+/// Most triangles a mesh may have (a binary STL's header claims its count,
+/// which is checked against this and the file's size before reading).
+pub const MAX_MESH_TRIANGLES: u64 = 2_000_000;
+
+/// Reads the vertices of a binary or ASCII STL file, scaled. The file must be
+/// regular, at most [`MAX_MESH_BYTES`] and [`MAX_MESH_TRIANGLES`].
 ///
 /// # Errors
 /// A message saying why the file is not a usable STL mesh.
@@ -296,9 +306,43 @@ pub fn read_stl_vertices(
     path: &Path,
     scale: &Vector3<f64>,
 ) -> std::result::Result<Vec<Point3<f64>>, String> {
-    check_regular(path).map_err(|e| format!("cannot open: {e}"))?;
+    use std::io::Read as _;
+    let len = check_regular(path).map_err(|e| format!("cannot open: {e}"))?;
+    if len > MAX_MESH_BYTES {
+        return Err(format!(
+            "the file has {len} bytes, more than the limit of {MAX_MESH_BYTES} for a mesh"
+        ));
+    }
     let mut file = std::fs::File::open(path).map_err(|e| format!("cannot open: {e}"))?;
-    let mesh = stl_io::read_stl(&mut file).map_err(|e| format!("not a readable STL file: {e}"))?;
+    let mut bytes = Vec::with_capacity(84);
+    (&mut file)
+        .take(84)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read: {e}"))?;
+    // A binary STL: 80-byte header, u32 triangle count, 50 bytes per triangle;
+    // its count is checked before the rest is read. ASCII ones start with
+    // `solid ` (so may binary headers: then the size decides).
+    let claimed = bytes
+        .get(80..84)
+        .map(|b| u64::from(u32::from_le_bytes([b[0], b[1], b[2], b[3]])));
+    let binary = claimed.filter(|&n| 84 + 50 * n == len || !bytes.starts_with(b"solid "));
+    if let Some(n) = binary.filter(|&n| n > MAX_MESH_TRIANGLES) {
+        return Err(format!(
+            "STL file claims {n} triangles, more than the limit of {MAX_MESH_TRIANGLES}"
+        ));
+    }
+    bytes.reserve_exact(len.saturating_sub(84) as usize);
+    file.take(len.saturating_sub(84))
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read: {e}"))?;
+    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes))
+        .map_err(|e| format!("not a readable STL file: {e}"))?;
+    if mesh.faces.len() as u64 > MAX_MESH_TRIANGLES {
+        return Err(format!(
+            "STL file has {} triangles, more than the limit of {MAX_MESH_TRIANGLES}",
+            mesh.faces.len()
+        ));
+    }
     if mesh.vertices.is_empty() {
         return Err("STL file has no vertices".into());
     }

@@ -33,11 +33,11 @@ enum Command {
     Grasps(grasps::GraspsArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
     Urdf(kin::UrdfArgs),
-    /// Forward kinematics: JSON array of joint vectors on stdin → poses, Jacobians, manipulability.
+    /// Forward kinematics: JSON array of joint vectors on stdin (at most 64 MiB) → poses, Jacobians, manipulability.
     Fk(kin::FkArgs),
-    /// Inverse kinematics: JSON array of 4×4 poses on stdin → joint vectors.
+    /// Inverse kinematics: JSON array of 4×4 poses on stdin (at most 64 MiB) → joint vectors.
     Ik(kin::IkArgs),
-    /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin → paths and trajectories.
+    /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin (at most 64 MiB) → paths and trajectories.
     Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
     Experiment(experiment::ExperimentArgs),
@@ -116,10 +116,30 @@ pub fn main() -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// Reads all of stdin as JSON.
+/// Most bytes `fk`, `ik` and `motion` read from stdin: 64 MiB is about 1.6
+/// million 7-joint vectors. More (or `< /dev/zero`, which never ends) is an
+/// error once the limit is passed, not a read until memory runs out.
+pub const MAX_STDIN_BYTES: u64 = 64 << 20;
+
+/// Reads stdin as text, at most [`MAX_STDIN_BYTES`].
+pub(crate) fn read_stdin_text() -> anyhow::Result<String> {
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .lock()
+        .take(MAX_STDIN_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| anyhow::anyhow!("reading stdin: {e}"))?;
+    if bytes.len() as u64 > MAX_STDIN_BYTES {
+        anyhow::bail!(
+            "stdin holds more than {MAX_STDIN_BYTES} bytes (64 MiB), the limit of what is read from it: split the input"
+        );
+    }
+    String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("stdin is not UTF-8 text: {e}"))
+}
+
+/// Reads all of stdin (at most [`MAX_STDIN_BYTES`]) as JSON.
 pub(crate) fn read_stdin_json<T: serde::de::DeserializeOwned>(what: &str) -> anyhow::Result<T> {
-    let mut s = String::new();
-    std::io::stdin().read_to_string(&mut s)?;
+    let s = read_stdin_text()?;
     serde_json::from_str(&s)
         .map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
 }

@@ -109,8 +109,7 @@ struct Request {
 
 /// The requests on stdin: one JSON object per line, or one JSON list of them.
 fn read_requests() -> Result<Vec<Request>> {
-    let mut text = String::new();
-    std::io::Read::read_to_string(&mut std::io::stdin(), &mut text)?;
+    let text = crate::cli::read_stdin_text()?;
     let mut values = Vec::new();
     for v in serde_json::Deserializer::from_str(&text).into_iter::<Value>() {
         match v.context("stdin is not JSON: {\"start\": [...], \"goal\": [...]} objects, one per line or in a list")? {

@@ -57,7 +57,7 @@ pub use sampler::{pose_seed, IkSet, SamplerOptions, Situated};
 pub use srdf::{parse_disabled_collisions, srdf_disabled_pairs, DisabledCollision};
 pub use urdf::{
     read_stl_vertices, CollisionGeometry, JointInfo, JointKind, LinkInfo, PackageRoots,
-    RobotDescription, Shape, MAX_MESH_BYTES, MAX_MESH_TRIANGLES,
+    RobotDescription, Shape, MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MAX_XML_DEPTH, TREE_MAX_INDENT,
 };
 
 #[cfg(test)]

@@ -207,7 +207,88 @@ fn finite3(v: &[f64; 3]) -> bool {
 /// attribute whose namespace prefix it cannot bind, RustyXML 0.3 panics ("No namespace
 /// prefix bound") while urdf-rs re-serialises the document (found by fuzzing;
 /// `fuzz/regressions/urdf/unbound-namespace-prefix.urdf`).
+/// Deepest element nesting a URDF may have. Real ones nest five deep
+/// (`robot/link/collision/geometry/mesh`); urdf-rs recurses once per level
+/// (skipping unknown elements too), so 20,000 nested elements overflowed the
+/// stack. Checked by [`xml_too_deep`] before urdf-rs sees the text.
+pub const MAX_XML_DEPTH: usize = 100;
+
+/// The line and tag of the first element nested deeper than `max`, if any. A
+/// linear scan of the markup that needs no well-formed XML (urdf-rs reports
+/// what else is wrong): comments, CDATA, processing instructions, the DOCTYPE
+/// and quoted attribute values are skipped, end tags and `/>` close a level.
+fn xml_too_deep(text: &str, max: usize) -> Option<(usize, String)> {
+    let b = text.as_bytes();
+    let find = |from: usize, pat: &[u8]| -> usize {
+        b.get(from..)
+            .and_then(|rest| rest.windows(pat.len()).position(|w| w == pat))
+            .map_or(b.len(), |k| from + k + pat.len())
+    };
+    let mut depth = 0usize;
+    let mut i = 0;
+    while let Some(k) = b
+        .get(i..)
+        .and_then(|rest| rest.iter().position(|&c| c == b'<'))
+    {
+        i += k;
+        let rest = &b[i..];
+        if rest.starts_with(b"<!--") {
+            i = find(i + 4, b"-->");
+        } else if rest.starts_with(b"<![CDATA[") {
+            i = find(i + 9, b"]]>");
+        } else if rest.starts_with(b"<?") {
+            i = find(i + 2, b"?>");
+        } else if rest.starts_with(b"<!") {
+            // A DOCTYPE's internal subset holds `>`s of its own.
+            let gt = find(i + 2, b">");
+            let bracket = find(i + 2, b"[");
+            i = if bracket < gt {
+                find(bracket, b"]")
+            } else {
+                gt
+            };
+            i = find(i, b">");
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            i = find(i + 2, b">");
+        } else {
+            let mut j = i + 1;
+            let mut quote = None;
+            while j < b.len() {
+                let c = b[j];
+                match quote {
+                    Some(q) if c == q => quote = None,
+                    Some(_) => {}
+                    None if c == b'"' || c == b'\'' => quote = Some(c),
+                    None if c == b'>' => break,
+                    None => {}
+                }
+                j += 1;
+            }
+            if j > 0 && b.get(j - 1) != Some(&b'/') {
+                depth += 1;
+                if depth > max {
+                    let line = 1 + b[..i].iter().filter(|&&c| c == b'\n').count();
+                    let tag: String = text[i + 1..]
+                        .chars()
+                        .take_while(|c| !c.is_whitespace() && *c != '/' && *c != '>')
+                        .take(40)
+                        .collect();
+                    return Some((line, tag));
+                }
+            }
+            i = j + 1;
+        }
+    }
+    None
+}
+
 fn parse_urdf(text: &str) -> Result<urdf_rs::Robot> {
+    if let Some((line, tag)) = xml_too_deep(text, MAX_XML_DEPTH) {
+        return Err(Error::MalformedUrdf(format!(
+            "elements nested more than {MAX_XML_DEPTH} deep (line {line}, `<{tag}>`)"
+        )));
+    }
     match std::panic::catch_unwind(|| urdf_rs::read_from_string(text)) {
         Ok(r) => r.map_err(|e| Error::MalformedUrdf(e.to_string())),
         Err(p) => {
@@ -232,6 +313,11 @@ fn pose_frame(p: &urdf_rs::Pose) -> Option<Frame> {
         p: Vector3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
     })
 }
+
+/// Deepest indentation of [`RobotDescription::tree_string`] (levels of four
+/// spaces): deeper lines keep it, so a chain of n links prints O(n) text, not
+/// O(n²) (200 MB for 10,000 links).
+pub const TREE_MAX_INDENT: usize = 16;
 
 /// Largest URDF file read (bytes); real ones are a few hundred kB.
 const MAX_URDF_BYTES: u64 = 64 << 20;
@@ -696,7 +782,8 @@ impl RobotDescription {
         out
     }
 
-    /// The link/joint tree as indented text, like urdfdom's `check_urdf`.
+    /// The link/joint tree as indented text, like urdfdom's `check_urdf`;
+    /// indented by at most [`TREE_MAX_INDENT`] levels.
     pub fn tree_string(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "robot name is: {}", self.name);
@@ -707,15 +794,27 @@ impl RobotDescription {
             self.links[self.root].name,
             self.links[self.root].child_joints.len()
         );
-        self.write_children(&mut s, self.root, 1);
+        self.write_children(&mut s, self.root);
         s
     }
 
-    fn write_children(&self, s: &mut String, link: usize, depth: usize) {
-        for &j in &self.links[link].child_joints {
+    /// Depth-first, with a stack of its own (a 30,000-link chain overflowed the
+    /// recursive version), one line per joint; the indentation stops growing at
+    /// [`TREE_MAX_INDENT`] levels so the text stays linear in the number of
+    /// links (`child(N)` still gives the depth).
+    fn write_children(&self, s: &mut String, root: usize) {
+        // (link, index of its next child joint, depth of its children)
+        let mut stack = vec![(root, 0usize, 1usize)];
+        while let Some(top) = stack.last_mut() {
+            let (link, next, depth) = *top;
+            let Some(&j) = self.links[link].child_joints.get(next) else {
+                stack.pop();
+                continue;
+            };
+            top.1 += 1;
             let joint = &self.joints[j];
             let child = &self.links[joint.child];
-            let indent = "    ".repeat(depth);
+            let indent = "    ".repeat(depth.min(TREE_MAX_INDENT));
             let limits = match joint.kind {
                 JointKind::Revolute | JointKind::Prismatic => {
                     format!(" [{:.4}, {:.4}]", joint.lower, joint.upper)
@@ -727,7 +826,7 @@ impl RobotDescription {
                 "{indent}child({}):  {}  via {} joint `{}`{limits}",
                 depth, child.name, joint.type_name, joint.name
             );
-            self.write_children(s, joint.child, depth + 1);
+            stack.push((joint.child, 0, depth + 1));
         }
     }
 }

@@ -540,9 +540,7 @@ impl Scene {
             .map(|arm| {
                 self.hand.tcp_in_tool(&arm.model)?;
                 let mut w = CollisionWorld::new(arm.model.clone(), &opts)?;
-                for o in &obstacles {
-                    w.add_obstacle(o.clone())?;
-                }
+                w.add_obstacles(obstacles.iter().cloned())?;
                 let mut d = w.data();
                 if let Some(contact) = w.check(&mut d, &arm.home) {
                     return Err(SceneError::HomeInCollision {

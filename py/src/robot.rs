@@ -84,9 +84,7 @@ impl Robot {
             ..CollisionOptions::default()
         };
         let mut world = CollisionWorld::new(model.clone(), &collision)?;
-        for o in obstacles {
-            world.add_obstacle(o)?;
-        }
+        world.add_obstacles(obstacles)?;
         Ok(Self {
             model,
             collision,

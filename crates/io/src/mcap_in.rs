@@ -175,6 +175,9 @@ fn scan(
     let mut rest = bytes;
     let mut schemas: HashMap<u16, String> = HashMap::new();
     let mut channels: HashMap<u16, usize> = HashMap::new();
+    // Topic → its index in `scan.topics`: a search of the list per channel made
+    // 65,535 channels take over a minute.
+    let mut topic_index: HashMap<String, usize> = HashMap::new();
     let mut scan = Scan {
         topics: Vec::new(),
         chosen: None,
@@ -213,9 +216,10 @@ fn scan(
                                 ))
                             })?
                         };
-                        let idx = match scan.topics.iter().position(|t| t.topic == ch.topic) {
-                            Some(i) => i,
+                        let idx = match topic_index.get(&ch.topic) {
+                            Some(&i) => i,
                             None => {
+                                topic_index.insert(ch.topic.clone(), scan.topics.len());
                                 if scan.first_cloud.is_none()
                                     && kind(&schema_name, &ch.message_encoding).is_some()
                                 {

@@ -55,23 +55,38 @@ impl CollisionWorld {
         Ok(world)
     }
 
-    /// Adds an obstacle fixed in the base frame.
+    /// Adds an obstacle fixed in the base frame. To add many, use
+    /// [`CollisionWorld::add_obstacles`]: each call rebuilds the pair lists.
     ///
     /// # Errors
     /// [`Error::InvalidArgument`] for bad sizes, degenerate convex points or a non-finite pose.
     pub fn add_obstacle(&mut self, obstacle: Obstacle) -> Result<()> {
-        check_isometry(&obstacle.pose)?;
-        let (corr, prim, parry, radius) = build(&obstacle.geometry, &obstacle.name)?;
-        self.env.push(Body {
-            name: obstacle.name,
-            frame: STATIC,
-            offset: Frame::from_isometry(&obstacle.pose).mul(&corr),
-            prim,
-            parry,
-            radius,
-            link: usize::MAX,
-            corr,
-        });
+        self.add_obstacles([obstacle])
+    }
+
+    /// Adds obstacles fixed in the base frame, rebuilding the pair lists once:
+    /// linear in their number, where adding them one by one is quadratic
+    /// (10,000 boxes took over a minute). All or none are added.
+    ///
+    /// # Errors
+    /// As [`CollisionWorld::add_obstacle`], for the first bad obstacle.
+    pub fn add_obstacles(&mut self, obstacles: impl IntoIterator<Item = Obstacle>) -> Result<()> {
+        let mut bodies = Vec::new();
+        for obstacle in obstacles {
+            check_isometry(&obstacle.pose)?;
+            let (corr, prim, parry, radius) = build(&obstacle.geometry, &obstacle.name)?;
+            bodies.push(Body {
+                name: obstacle.name,
+                frame: STATIC,
+                offset: Frame::from_isometry(&obstacle.pose).mul(&corr),
+                prim,
+                parry,
+                radius,
+                link: usize::MAX,
+                corr,
+            });
+        }
+        self.env.extend(bodies);
         self.rebuild_pairs();
         Ok(())
     }

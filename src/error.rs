@@ -119,6 +119,10 @@ pub enum SceneError {
     /// The study cannot run on this set-up.
     #[error("{0}")]
     Study(StudySetupError),
+    /// A scene option outside its accepted range, or naming a link the robot
+    /// lacks ([`crate::limits`]).
+    #[error("{0}")]
+    Limit(crate::limits::LimitError),
     /// A timing option is out of range.
     #[error("options: {0}")]
     Timing(crate::motion::TimingError),

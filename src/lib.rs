@@ -8,7 +8,8 @@
 //! This root library holds the method's orchestration; `docs/architecture.md`
 //! maps the crates and the data flow. Its modules, lower layers first:
 //! - [`strategy`]: the ranking strategies as users name them.
-//! - [`scene`]: scene files, typed and checked, and each arm's collision world.
+//! - [`scene`]: scene files, typed and checked, and each arm's collision world;
+//!   [`limits`]: the accepted range of every scene option, checked on load.
 //! - `stages`: the one conversion from scene options to each stage's options.
 //! - [`motion`]: one grasp's pick-and-place ([`motion::plan_pick_place`]) and
 //!   the rank-order loop ([`motion::try_in_rank_order`]), timed phase by phase
@@ -27,6 +28,7 @@ pub use trajectory;
 
 pub mod assets;
 mod error;
+pub mod limits;
 pub mod motion;
 pub mod pipeline;
 pub mod scene;

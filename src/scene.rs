@@ -501,14 +501,16 @@ impl Scene {
                     source,
                 })?;
         }
-        Ok(Self {
+        let scene = Self {
             spec,
             robot,
             srdf,
             arms,
             hand,
             base_dir: base_dir.to_path_buf(),
-        })
+        };
+        crate::limits::check_scene(&scene)?;
+        Ok(scene)
     }
 
     /// The table and obstacles as collision objects.

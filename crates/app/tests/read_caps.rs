@@ -217,7 +217,7 @@ fn meshes_are_capped_by_file_size_and_triangle_count() {
             .unwrap();
         let all = String::from_utf8_lossy(&out.stdout);
         assert!(
-            all.contains(&format!("warning: link `l1` collision mesh")) && all.contains(want),
+            all.contains("warning: link `l1` collision mesh") && all.contains(want),
             "{mesh:?}: {all}"
         );
     }

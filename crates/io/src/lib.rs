@@ -17,7 +17,7 @@
 //! - PCD v0.6/v0.7: `ascii`, `binary`, `binary_compressed` (LZF); `x y z` of
 //!   type `F` size 4 or 8; other fields skipped; organized clouds; `VIEWPOINT`.
 //! - NPY v1/v2/v3: `<f8`, `>f8`, `<f4`, `>f4`, shape `(N, 3)` or `(H, W, 3)`
-//!   (a last axis longer than 3 keeps its first three columns), C or Fortran
+//!   (a last axis longer than 3 keeps its first three columns; (3, N) with N > 3 is refused as transposed), C or Fortran
 //!   order.
 //! - MCAP: ROS 2 `sensor_msgs/msg/PointCloud2` (`cdr`), `foxglove.PointCloud`
 //!   (`protobuf` or `json`; its `pose` is applied so points are in `frame_id`).

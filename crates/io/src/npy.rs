@@ -184,6 +184,15 @@ pub(crate) fn read(bytes: &[u8], opts: &ReadOptions) -> Result<PointCloud, IoErr
             "last axis of shape {shape:?} has {cols} entries, fewer than x y z"
         )));
     }
+    // (3, N) with N > 3 is a transposed cloud (rows x, y, z), not 3 points
+    // with N columns each; (3, 3) stays 3 points, as written.
+    if let [3, c] = shape.as_slice() {
+        if *c > 3 {
+            return Err(bad(format!(
+                "shape {shape:?} looks transposed: a cloud is (N, 3), one row per point; save points.T"
+            )));
+        }
+    }
     let n = check_count(F, u128::from(height) * u128::from(width), opts.max_points)?;
     let cols = usize::try_from(cols).map_err(|_| bad("last axis too long"))?;
     let elem = scalar.size();

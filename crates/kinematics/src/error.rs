@@ -39,6 +39,15 @@ pub enum Error {
         /// Its URDF type.
         kind: String,
     },
+    /// A movable joint on the chain follows another joint (URDF `<mimic>`);
+    /// coupled joints are not modelled, and a free one would break the coupling.
+    #[error("joint `{joint}` mimics joint `{follows}`: coupled (mimic) joints are not supported inside a chain; make it fixed or end the chain before it")]
+    MimicJoint {
+        /// The mimic joint.
+        joint: String,
+        /// The joint it follows.
+        follows: String,
+    },
     /// A link named by the caller is not in the URDF.
     #[error("unknown link `{0}`")]
     UnknownLink(String),

@@ -95,7 +95,8 @@ impl RobotDescription {
     ///
     /// # Errors
     /// [`Error::UnknownLink`], [`Error::NotAChain`], [`Error::UnsupportedJoint`] for
-    /// floating/planar/spherical joints on the path, [`Error::NoMovableJoint`].
+    /// floating/planar/spherical joints on the path, [`Error::MimicJoint`] for a
+    /// movable joint on the path that follows another, [`Error::NoMovableJoint`].
     pub fn chain(&self, base: &str, tip: &str) -> Result<Model> {
         self.chain_with_positions(base, tip, &[])
     }
@@ -139,6 +140,14 @@ impl RobotDescription {
                     acc = acc.mul(&j.origin);
                 }
                 JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => {
+                    // Planned as free it would move apart from the joint it
+                    // follows: refused rather than silently decoupled.
+                    if let Some(followed) = &j.mimic {
+                        return Err(Error::MimicJoint {
+                            joint: j.name.clone(),
+                            follows: followed.clone(),
+                        });
+                    }
                     joints.push(ChainJoint {
                         name: j.name.clone(),
                         kind: j.kind,

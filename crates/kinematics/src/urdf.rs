@@ -119,6 +119,10 @@ pub struct JointInfo {
     pub parent: usize,
     /// Child link index.
     pub child: usize,
+    /// The joint this one follows (URDF `<mimic joint=".."/>`), if any. A chain
+    /// refuses a movable mimic joint on its path (it is not a free joint);
+    /// off the path it is held like every other joint.
+    pub mimic: Option<String>,
 }
 
 /// Where `package://NAME/...` URIs and relative mesh paths are looked up.
@@ -667,6 +671,7 @@ impl RobotDescription {
                 velocity,
                 parent,
                 child,
+                mimic: j.mimic.as_ref().map(|m| m.joint.clone()),
             });
         }
         for (ji, j) in joints.iter().enumerate() {

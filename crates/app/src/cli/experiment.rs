@@ -40,7 +40,7 @@ pub struct PaperArgs {
     /// Also yaw the start by 0, π/4, …, 7π/4 (Table II: 280 scenarios per object).
     #[arg(long)]
     pub rotations: bool,
-    /// Planner seeds per scenario and strategy.
+    /// Planner seeds per scenario and strategy (1 ..= 1000).
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
     /// Object: box, can, ovoid or all.
@@ -49,7 +49,7 @@ pub struct PaperArgs {
     /// Arm(s): left, right or both (both: each strategy ranks the union of their grasps).
     #[arg(long, default_value = "right")]
     pub arm: String,
-    /// Worker threads (rayon pool); default: all logical CPUs.
+    /// Worker threads (rayon pool), 1 ..= 4 × the logical CPUs; default: all logical CPUs.
     #[arg(long)]
     pub workers: Option<usize>,
     /// Run only these scenarios (indices of the full list, repeatable or comma-separated).
@@ -58,7 +58,7 @@ pub struct PaperArgs {
     /// Base seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Grasps tried per trial before it counts as failed.
+    /// Grasps tried per trial before it counts as failed (1 ..= 100000).
     #[arg(long, default_value_t = 20)]
     pub max_grasps: usize,
     /// Checks before ranking: full (the default) or paper (Algorithms 1 and 2 only).
@@ -103,7 +103,41 @@ fn strategy_json(s: &StrategySummary) -> Value {
     })
 }
 
+/// Most planner seeds per scenario: 1000 × 280 scenarios × 5 strategies is
+/// already days of planning; 2⁶⁴ − 1 never ended.
+pub const MAX_RUNS: usize = 1000;
+
+/// Most worker threads per logical CPU: more only adds switching (3000
+/// workers took 45 s for one scenario).
+pub const WORKERS_PER_CPU: usize = 4;
+
+/// The options that size the study's work, checked before anything runs.
+fn check_sizes(a: &PaperArgs) -> Result<()> {
+    if !(1..=MAX_RUNS).contains(&a.runs) {
+        bail!(
+            "--runs {} is out of range: accepted 1 ..= {MAX_RUNS}",
+            a.runs
+        );
+    }
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(w) = a.workers {
+        let max = WORKERS_PER_CPU * cpus;
+        if !(1..=max).contains(&w) {
+            bail!("--workers {w} is out of range: accepted 1 ..= {max} ({WORKERS_PER_CPU} × the {cpus} logical CPUs)");
+        }
+    }
+    let max = goalgrasp::limits::MAX_GRASPS_TRIED;
+    if !(1..=max).contains(&a.max_grasps) {
+        bail!(
+            "--max-grasps {} is out of range: accepted 1 ..= {max}",
+            a.max_grasps
+        );
+    }
+    Ok(())
+}
+
 fn paper(a: &PaperArgs) -> Result<()> {
+    check_sizes(a)?;
     let t0 = Instant::now();
     let load_start = load_average();
     let all = household_objects();
@@ -126,7 +160,7 @@ fn paper(a: &PaperArgs) -> Result<()> {
         seed: a.seed,
         objects,
         arms,
-        max_grasps_tried: a.max_grasps.max(1),
+        max_grasps_tried: a.max_grasps,
         validation: a.validation,
         audit: a.audit,
         ..StudyOptions::default()

@@ -15,7 +15,10 @@ use goalgrasp::{Pipeline, Plan, Scene, Strategy, Validation};
 /// The scene, the cloud and the per-call options that `plan` and `grasps` share.
 #[derive(Args, Debug)]
 pub struct Input {
-    /// Scene file (TOML).
+    /// Scene file (TOML). Options out of range are refused on load, e.g.
+    /// grasp_spacing >= 0.005 m, ik_solutions 1..=1000, max_grasps_tried
+    /// 1..=100000, pregrasp >= the hand's contact band behind its TCP, lift 0..=2 m (all in
+    /// docs/robustness.md, "Options").
     #[arg(long)]
     pub scene: PathBuf,
     /// The cloud: PLY, PCD, NPY or MCAP, in the scene's cloud frame.

@@ -1,0 +1,220 @@
+//! The accepted range of every scene option, in one place, checked when a
+//! scene loads ([`Scene::from_toml_str`](crate::Scene::from_toml_str) calls
+//! [`check_scene`] once everything it names is read), so no work starts on a
+//! value that would allocate without bound, never plan, or be silently ignored.
+//!
+//! The ranges follow from the physics and from what the work costs:
+//!
+//! | key | accepted | why |
+//! |---|---|---|
+//! | `options.grasp_spacing` | finite, ≥ [`MIN_GRASP_SPACING`] (5 mm) | candidates grow as 1/spacing²: 1 mm made 184,554 of them (56 s), 1e-9 m asked for 6 GB; 5 mm is finer than the fit's residual |
+//! | `options.ik_solutions` | 1 ..= [`MAX_IK_SOLUTIONS`] (1000) | memory and time per grasp are linear in it (the paper uses ~100); 10⁹ allocated 24 GB |
+//! | `options.max_grasps_tried` | 1 ..= [`MAX_GRASPS_TRIED`] | 0 tried nothing and said "no grasp could be planned" |
+//! | `options.planner_iterations` | 1 ..= [`MAX_PLANNER_ITERATIONS`] | the search's budget per phase |
+//! | `options.tilt_deg` | finite, 0 ..= 90 | a tilt beyond 90° turns the approach away from the object |
+//! | `options.pregrasp` | finite, ≥ [`min_pregrasp`] of the hand (0.021 m for the Franka hand, 0.035 m for the Schunk SDH), ≤ [`MAX_MOVE`] | a shorter retreat starts the open fingers around the object: such grasps never plan |
+//! | `options.lift` | finite, 0 ..= [`MAX_MOVE`] | a negative lift pushes the object into the table |
+//! | `options.margin` | finite, 0 ..= [`MAX_MOVE`] | a distance |
+//! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
+//! | `robot.arms[i].touch_links`, `finger_links` | links of the robot | an unknown name was accepted and matched nothing |
+//! | `robot.srdf` | well-formed SRDF naming only links of the robot | another robot's SRDF loaded and then blamed a self-collision of the home pose |
+//!
+//! The timing options (`max_acceleration`, `velocity_scale`, …) are checked by
+//! [`crate::motion`]'s own limits, the hand by [`grasp_gen::Hand`].
+
+use std::collections::HashSet;
+
+use crate::error::SceneError;
+use crate::scene::Scene;
+
+/// Finest grasp spacing accepted (m).
+pub const MIN_GRASP_SPACING: f64 = 0.005;
+/// Most IK solutions per grasp accepted for m_g.
+pub const MAX_IK_SOLUTIONS: usize = 1000;
+/// Most grasps tried in rank order.
+pub const MAX_GRASPS_TRIED: usize = 100_000;
+/// Most IK-BiRRT iterations per phase.
+pub const MAX_PLANNER_ITERATIONS: usize = 10_000_000;
+/// Longest pre-grasp retreat, lift or margin accepted (m): beyond any arm's reach.
+pub const MAX_MOVE: f64 = 2.0;
+
+/// A scene value outside its accepted range, or naming what does not exist.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LimitError {
+    /// A value outside its range.
+    #[error("{key} = {value} is out of range: accepted {accepted}")]
+    OutOfRange {
+        /// The key as the scene file spells it (`options.grasp_spacing`).
+        key: String,
+        /// The value given.
+        value: String,
+        /// The accepted range, and why where it is not obvious.
+        accepted: String,
+    },
+    /// A link name the robot does not have.
+    #[error("{key} names link `{link}`, which the robot `{robot}` does not have")]
+    UnknownLink {
+        /// Where the name is (`robot.srdf`, `robot.arms[left].touch_links`).
+        key: String,
+        /// The first unknown name.
+        link: String,
+        /// The URDF's robot name.
+        robot: String,
+    },
+}
+
+/// The shortest pre-grasp retreat a hand accepts (m): how far its fingers'
+/// contact band (`finger.depth` back from the fingertip) reaches behind the
+/// TCP, i.e. the depth less what the fingertips reach beyond the TCP
+/// (`finger.length − palm.offset`). 0.021 m for the Franka hand (no plan was
+/// found below 0.03 m in issue 20's trials), 0.035 m for the Schunk SDH (which
+/// plans at the default 0.06 m).
+pub fn min_pregrasp(hand: &grasp_gen::Hand) -> f64 {
+    (hand.finger.depth - (hand.finger.length - hand.palm.offset)).max(0.0)
+}
+
+fn out_of_range(
+    key: &str,
+    value: impl std::fmt::Display,
+    accepted: impl Into<String>,
+) -> LimitError {
+    LimitError::OutOfRange {
+        key: key.to_string(),
+        value: value.to_string(),
+        accepted: accepted.into(),
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<(), LimitError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(out_of_range(key, v, "a finite number"))
+    }
+}
+
+fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), LimitError> {
+    if v.is_finite() && (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(out_of_range(key, v, format!("{lo} ..= {hi}{unit}")))
+    }
+}
+
+fn count(key: &str, v: usize, hi: usize) -> Result<(), LimitError> {
+    if (1..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(out_of_range(key, v, format!("1 ..= {hi}")))
+    }
+}
+
+/// Checks every option of a loaded scene against its range (see the module
+/// documentation); the first violation is the error.
+///
+/// # Errors
+/// [`SceneError::Limit`] with [`LimitError::OutOfRange`] naming the key, the
+/// value and the accepted range, or [`LimitError::UnknownLink`] for a link
+/// name the robot lacks; [`SceneError::Robot`] for SRDF text that is not a
+/// well-formed SRDF.
+pub fn check_scene(scene: &Scene) -> Result<(), SceneError> {
+    check_options(scene).map_err(SceneError::Limit)?;
+    if let Some(srdf) = &scene.srdf {
+        check_srdf(&scene.robot, srdf)?;
+    }
+    Ok(())
+}
+
+fn check_options(scene: &Scene) -> Result<(), LimitError> {
+    let spec = &scene.spec;
+    let o = &spec.options;
+    if !(o.grasp_spacing.is_finite() && o.grasp_spacing >= MIN_GRASP_SPACING) {
+        return Err(out_of_range(
+            "options.grasp_spacing",
+            o.grasp_spacing,
+            format!(">= {MIN_GRASP_SPACING} m (candidates grow as 1/spacing²: 1 mm made 184,554)"),
+        ));
+    }
+    count("options.ik_solutions", o.ik_solutions, MAX_IK_SOLUTIONS)?;
+    count(
+        "options.max_grasps_tried",
+        o.max_grasps_tried,
+        MAX_GRASPS_TRIED,
+    )?;
+    count(
+        "options.planner_iterations",
+        o.planner_iterations,
+        MAX_PLANNER_ITERATIONS,
+    )?;
+    within("options.tilt_deg", o.tilt_deg, 0.0, 90.0, " deg")?;
+    within("options.lift", o.lift, 0.0, MAX_MOVE, " m")?;
+    within("options.margin", o.margin, 0.0, MAX_MOVE, " m")?;
+    let min = min_pregrasp(&scene.hand);
+    if !(o.pregrasp.is_finite() && o.pregrasp >= min - 1e-12 && o.pregrasp <= MAX_MOVE) {
+        let f = &scene.hand.finger;
+        return Err(out_of_range(
+            "options.pregrasp",
+            o.pregrasp,
+            format!(
+                "{min:.3} ..= {MAX_MOVE} m: the hand `{}`'s contact band reaches {min:.3} m behind its TCP (finger depth {} m less the {:.3} m its fingertips reach beyond it); a shorter retreat starts the open fingers around the object",
+                scene.hand.name,
+                f.depth,
+                f.length - scene.hand.palm.offset
+            ),
+        ));
+    }
+    if let Some(z) = spec.object.goal.z {
+        finite("object.goal.z", z)?;
+    }
+    if let Some(near) = spec.object.near {
+        for (c, v) in ["x", "y", "z"].iter().zip(near) {
+            finite(&format!("object.near.{c}"), v)?;
+        }
+    }
+    if let Some(t) = &spec.table {
+        finite("table.yaw", t.yaw)?;
+    }
+    for (i, b) in spec.obstacles.iter().enumerate() {
+        finite(&format!("obstacles[{i}].yaw"), b.yaw)?;
+    }
+    let links: HashSet<&str> = scene.robot.links.iter().map(|l| l.name.as_str()).collect();
+    let unknown = |key: String, names: &[String]| -> Result<(), LimitError> {
+        match names.iter().find(|n| !links.contains(n.as_str())) {
+            Some(n) => Err(LimitError::UnknownLink {
+                key,
+                link: n.clone(),
+                robot: scene.robot.name.clone(),
+            }),
+            None => Ok(()),
+        }
+    };
+    for a in &spec.robot.arms {
+        if let Some(t) = &a.touch_links {
+            unknown(format!("robot.arms[{}].touch_links", a.name), t)?;
+        }
+        if let Some(f) = &a.finger_links {
+            unknown(format!("robot.arms[{}].finger_links", a.name), f)?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks an SRDF against the robot: well-formed, and every link its
+/// `disable_collisions` entries name is one of the robot's.
+fn check_srdf(robot: &kinematics::RobotDescription, srdf: &str) -> Result<(), SceneError> {
+    let pairs = kinematics::parse_disabled_collisions(srdf).map_err(SceneError::Robot)?;
+    let links: HashSet<&str> = robot.links.iter().map(|l| l.name.as_str()).collect();
+    for p in &pairs {
+        for l in [&p.link1, &p.link2] {
+            if !links.contains(l.as_str()) {
+                return Err(SceneError::Limit(LimitError::UnknownLink {
+                    key: "robot.srdf".into(),
+                    link: l.clone(),
+                    robot: robot.name.clone(),
+                }));
+            }
+        }
+    }
+    Ok(())
+}

@@ -132,20 +132,62 @@ pub fn fk(a: &FkArgs) -> Result<()> {
     Ok(())
 }
 
+/// How far from orthonormal (largest entry of |RᵀR − I|) a pose's rotation
+/// may be and still be taken, made orthonormal: a rotation printed with 4 to 6
+/// decimals is off by up to about 1e-5 (kinematics itself wants 1e-6).
+pub const POSE_ORTHONORMAL_TOLERANCE: f64 = 1e-4;
+
+/// The pose with its rotation replaced by the nearest rotation if it is
+/// orthonormal within [`POSE_ORTHONORMAL_TOLERANCE`] but not within 1e-6;
+/// otherwise as given (kinematics then says what is wrong).
+fn reorthonormalized(p: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    let r = nalgebra::Matrix3::from_fn(|i, j| p[i][j]);
+    if !r.iter().all(|v| v.is_finite()) || r.determinant() <= 0.0 {
+        return *p;
+    }
+    let err = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
+    if err <= 1e-6 || err > POSE_ORTHONORMAL_TOLERANCE {
+        return *p;
+    }
+    // The nearest rotation (polar decomposition): U Vᵀ of R's SVD; det R > 0
+    // and R almost orthonormal, so no reflection to undo.
+    let svd = r.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return *p;
+    };
+    let m = u * v_t;
+    let mut out = *p;
+    for i in 0..3 {
+        for j in 0..3 {
+            out[i][j] = m[(i, j)];
+        }
+    }
+    out
+}
+
 pub fn ik(a: &IkArgs) -> Result<()> {
     let m = load(&a.chain)?;
     let poses: Vec<[[f64; 4]; 4]> = crate::cli::read_stdin_json("4x4 poses")?;
-    let targets = poses
+    // A bad pose is that entry's error; the others are still answered.
+    let targets: Vec<Result<nalgebra::Isometry3<f64>, String>> = poses
         .iter()
         .enumerate()
-        .map(|(i, p)| isometry_from_rows(p).with_context(|| format!("pose {i}")))
-        .collect::<Result<Vec<_>>>()?;
+        .map(|(i, p)| {
+            isometry_from_rows(&reorthonormalized(p)).map_err(|e| format!("pose {i}: {e}"))
+        })
+        .collect();
     let results: Vec<Value> = targets
         .par_iter()
         .enumerate()
         .map_init(
             || m.data(),
             |d, (i, t)| {
+                let t = match t {
+                    Ok(t) => t,
+                    Err(e) => return json!({ "q": null, "iterations": 0, "error": e }),
+                };
                 let opts = IkOptions {
                     seed: a.seed.wrapping_add(i as u64),
                     ..IkOptions::default()
@@ -164,5 +206,16 @@ pub fn ik(a: &IkArgs) -> Result<()> {
         bail!("internal error: lost results");
     }
     println!("{}", Value::Array(results));
+    // Every pose is answered above; invalid ones still fail the command (as
+    // `motion`'s failed requests do), with the first named on stderr.
+    let bad: Vec<&String> = targets.iter().filter_map(|t| t.as_ref().err()).collect();
+    if let Some(first) = bad.first() {
+        return Err(crate::cli::motion::Reported(format!(
+            "{} of {} poses invalid; {first}",
+            bad.len(),
+            targets.len()
+        ))
+        .into());
+    }
     Ok(())
 }

@@ -10,7 +10,7 @@ mod experiment;
 mod fit;
 mod grasps;
 mod kin;
-mod motion;
+pub(crate) mod motion;
 pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -108,12 +108,43 @@ pub fn main() -> ExitCode {
             format!("internal error (please report): {msg}")
         }
     };
-    let one_line = err.replace('\n', " ");
+    let one_line = one_line_message(&err);
     if json && !reported {
         println!("{}", serde_json::json!({ "error": one_line }));
     }
     eprintln!("error: {one_line}");
     ExitCode::FAILURE
+}
+
+/// Longest error message printed, in characters: a message quoting a 300 kB
+/// line of its input (a TOML error does) keeps its first 700 and last 200
+/// characters around a note of how many were left out.
+pub const MAX_ERROR_CHARS: usize = 1000;
+
+/// The message as the one `error:` line: newlines become spaces, other
+/// control characters (ESC, CR, tab) are escaped (`\u{1b}`, `\r`) so a name
+/// in the input can neither break the line nor drive the terminal, and an
+/// over-long message is cut in the middle to [`MAX_ERROR_CHARS`].
+pub fn one_line_message(msg: &str) -> String {
+    let mut s = String::with_capacity(msg.len());
+    for c in msg.chars() {
+        match c {
+            '\n' => s.push(' '),
+            c if c.is_control() => s.extend(c.escape_default()),
+            c => s.push(c),
+        }
+    }
+    let n = s.chars().count();
+    if n <= MAX_ERROR_CHARS {
+        return s;
+    }
+    let (head, tail) = (700, 200);
+    let start: String = s.chars().take(head).collect();
+    let end: String = s.chars().skip(n - tail).collect();
+    format!(
+        "{start} … [{} characters left out] … {end}",
+        n - head - tail
+    )
 }
 
 /// Most bytes `fk`, `ik` and `motion` read from stdin: 64 MiB is about 1.6

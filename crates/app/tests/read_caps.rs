@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use goalgrasp::io::{read_cloud_bytes, CloudFormat, ReadOptions, PCD_MAX_DECOMPRESSED_BYTES};
+use goalgrasp::io::{
+    read_cloud_bytes, CloudFormat, ReadOptions, MCAP_MAX_RECORD_BYTES, PCD_MAX_DECOMPRESSED_BYTES,
+};
 
 fn repo(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -300,4 +302,60 @@ fn pcd_decompressed_size_is_checked_against_its_cap_before_inflating() {
     let o = run_limited(&["fit", f.to_str().unwrap()], Stdio::null(), 300_000);
     assert_error(&o, &["more than the limit of 536870912 bytes"]);
     let _ = std::fs::remove_file(&f);
+}
+
+/// An MCAP whose one zstd chunk declares `uncompressed` bytes, holding
+/// `compressed` bytes of (invalid) data: the reader must refuse it from the
+/// chunk's header.
+fn mcap_with_chunk(uncompressed: u64, compressed: usize) -> Vec<u8> {
+    fn string(b: &mut Vec<u8>, s: &str) {
+        b.extend_from_slice(&(s.len() as u32).to_le_bytes());
+        b.extend_from_slice(s.as_bytes());
+    }
+    fn record(out: &mut Vec<u8>, op: u8, body: &[u8]) {
+        out.push(op);
+        out.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        out.extend_from_slice(body);
+    }
+    let mut f = b"\x89MCAP0\r\n".to_vec();
+    let mut header = Vec::new();
+    string(&mut header, "");
+    string(&mut header, "read_caps");
+    record(&mut f, 0x01, &header);
+    let mut chunk = Vec::new();
+    chunk.extend_from_slice(&0u64.to_le_bytes()); // message start time
+    chunk.extend_from_slice(&0u64.to_le_bytes()); // message end time
+    chunk.extend_from_slice(&uncompressed.to_le_bytes());
+    chunk.extend_from_slice(&0u32.to_le_bytes()); // crc: none
+    string(&mut chunk, "zstd");
+    chunk.extend_from_slice(&(compressed as u64).to_le_bytes());
+    chunk.extend(std::iter::repeat_n(0u8, compressed));
+    record(&mut f, 0x06, &chunk);
+    f
+}
+
+#[test]
+fn mcap_chunks_are_capped_before_inflating() {
+    // 1 MiB of file made the reader's own limit 1 GiB; the cap is 512 MiB.
+    let bytes = mcap_with_chunk(600 << 20, 1 << 20);
+    let e = read_cloud_bytes(&bytes, CloudFormat::Mcap, &ReadOptions::default()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "MCAP chunk (compressed or decompressed) of {} bytes is more than the limit of {MCAP_MAX_RECORD_BYTES} bytes",
+            600u64 << 20
+        )
+    );
+    // A small file's limit is smaller still: 64 MiB.
+    let e = read_cloud_bytes(
+        &mcap_with_chunk(100 << 20, 100),
+        CloudFormat::Mcap,
+        &ReadOptions::default(),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .ends_with("more than the limit of 67108864 bytes"),
+        "{e}"
+    );
 }

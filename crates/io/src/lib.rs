@@ -55,7 +55,9 @@ mod ply;
 mod protobuf;
 
 pub use error::IoError;
-pub use mcap_in::{list_cloud_topics, list_topics, TopicInfo};
+pub use mcap_in::{
+    list_cloud_topics, list_topics, TopicInfo, MAX_RECORD_BYTES as MCAP_MAX_RECORD_BYTES,
+};
 pub use mcap_out::{Primitive, Rgba, SceneEntity, SceneRecorder};
 pub use npy::{write_npy, write_npy_to_bytes};
 pub use pcd::{

@@ -80,7 +80,11 @@ fn le_u32(b: &[u8], at: usize) -> Option<u32> {
 /// first and reports it. Anything else that is wrong with the file (truncation,
 /// bad lengths at the top level, bad chunk headers) ends the walk silently: the
 /// mcap reader reports those itself.
-fn check_uncompressed_chunks(bytes: &[u8]) -> Result<(), IoError> {
+///
+/// Every compressed chunk's declared decompressed size is checked against
+/// `limit` here too: mcap inflates what it has read before it compares that
+/// size with its own limit.
+fn check_uncompressed_chunks(bytes: &[u8], limit: usize) -> Result<(), IoError> {
     const MAGIC: &[u8] = b"\x89MCAP0\r\n";
     const HEAD: usize = 9; // opcode + u64 length
     if !bytes.starts_with(MAGIC) {
@@ -103,6 +107,15 @@ fn check_uncompressed_chunks(bytes: &[u8]) -> Result<(), IoError> {
             let Some(clen) = le_u32(bytes, body + 28) else {
                 return Ok(());
             };
+            // (an uncompressed chunk's records are in the file: its size field is not inflated)
+            if let Some(n) = le_u64(bytes, body + 16).filter(|&n| clen > 0 && n > limit as u64) {
+                return Err(IoError::TooManyBytes {
+                    format: F,
+                    what: "chunk (compressed or decompressed)",
+                    claimed: u128::from(n),
+                    max: limit as u64,
+                });
+            }
             let rec_len_at = body + 32 + clen as usize;
             let Some(records_len) = le_u64(bytes, rec_len_at) else {
                 return Ok(());
@@ -147,6 +160,13 @@ fn check_uncompressed_chunks(bytes: &[u8]) -> Result<(), IoError> {
     Ok(())
 }
 
+/// Largest MCAP record or chunk, compressed or decompressed, read (bytes):
+/// each is held in memory whole, and a chunk's declared decompressed size is
+/// checked before it is inflated. Writers make chunks of about 1 MiB; below
+/// this cap a smaller one follows from the file's size (1024 × it, at least
+/// 64 MiB) and from `ReadOptions::max_points`.
+pub const MAX_RECORD_BYTES: u64 = 512 << 20;
+
 /// Reads every record of the file (so a damaged file is reported whatever is
 /// asked), counting messages per topic and keeping message `index` of the
 /// topic `want` (or of the first cloud topic when `want` is `None`).
@@ -159,14 +179,15 @@ fn scan(
     if bytes.is_empty() {
         return Err(bad("empty input"));
     }
-    check_uncompressed_chunks(bytes)?;
     // Records may be larger than the file (compressed chunks) but not wildly:
     // bound what a corrupt length can make the reader allocate.
     let limit = bytes
         .len()
         .saturating_mul(1024)
         .max(64 << 20)
-        .min(max_points.saturating_mul(1024).max(1 << 20));
+        .min(max_points.saturating_mul(1024).max(1 << 20))
+        .min(MAX_RECORD_BYTES as usize);
+    check_uncompressed_chunks(bytes, limit)?;
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_record_length_limit(limit)
@@ -183,7 +204,21 @@ fn scan(
         chosen: None,
         first_cloud: None,
     };
-    let mcap_err = |e: mcap::McapError| bad(e.to_string());
+    let mcap_err = |e: mcap::McapError| match e {
+        mcap::McapError::ChunkTooLarge(n) => IoError::TooManyBytes {
+            format: CloudFormat::Mcap,
+            what: "chunk (compressed or decompressed)",
+            claimed: u128::from(n),
+            max: limit as u64,
+        },
+        mcap::McapError::RecordTooLarge { len, .. } => IoError::TooManyBytes {
+            format: CloudFormat::Mcap,
+            what: "record",
+            claimed: u128::from(len),
+            max: limit as u64,
+        },
+        e => bad(e.to_string()),
+    };
     while let Some(event) = reader.next_event() {
         match event.map_err(mcap_err)? {
             LinearReadEvent::ReadRequest(need) => {

@@ -49,6 +49,10 @@ seed hand "$ROOT"/assets/hands/*.toml
 seed cloud_ply "$ROOT"/fuzz/seeds/cloud_ply/*
 seed cloud_pcd "$ROOT"/fuzz/seeds/cloud_pcd/*
 seed cloud_npy "$ROOT"/fuzz/seeds/cloud_npy/*
+# Issue 20's entry points: scene options at the bounds of goalgrasp::limits, a
+# URDF nested 4000 deep (past the depth limit) with a mimic joint.
+seed scene "$ROOT"/fuzz/seeds/scene/*
+seed urdf "$ROOT"/fuzz/seeds/urdf/*
 
 cd "$ROOT/fuzz"
 # the binaries are looked up below in fuzz/target, whatever CARGO_TARGET_DIR says

@@ -7,7 +7,7 @@
 //!
 //! | key | accepted | why |
 //! |---|---|---|
-//! | `options.grasp_spacing` | finite, ≥ [`MIN_GRASP_SPACING`] (5 mm) | candidates grow as 1/spacing²: 1 mm made 184,554 of them (56 s), 1e-9 m asked for 6 GB; 5 mm is finer than the fit's residual |
+//! | `options.grasp_spacing` | finite, ≥ [`MIN_GRASP_SPACING`] (5 mm) | candidates grow as 1/spacing²: 1 mm made 184,554 of them (56 s, past the 30 s any input may take), 1e-9 m asked for 6 GB; 5 mm gives about 25 times fewer, and is finer than a gripper needs its fingers placed |
 //! | `options.ik_solutions` | 1 ..= [`MAX_IK_SOLUTIONS`] (1000) | memory and time per grasp are linear in it (the paper uses ~100); 10⁹ allocated 24 GB |
 //! | `options.max_grasps_tried` | 1 ..= [`MAX_GRASPS_TRIED`] | 0 tried nothing and said "no grasp could be planned" |
 //! | `options.planner_iterations` | 1 ..= [`MAX_PLANNER_ITERATIONS`] | the search's budget per phase |

@@ -514,14 +514,16 @@ impl Scene {
                     source,
                 })?;
         }
-        Ok(Self {
+        let scene = Self {
             spec,
             robot,
             srdf,
             arms,
             hand,
             base_dir: base_dir.to_path_buf(),
-        })
+        };
+        crate::limits::check_scene(&scene)?;
+        Ok(scene)
     }
 
     /// The table and obstacles as collision objects.
@@ -553,9 +555,7 @@ impl Scene {
             .map(|arm| {
                 self.hand.tcp_in_tool(&arm.model)?;
                 let mut w = CollisionWorld::new(arm.model.clone(), &opts)?;
-                for o in &obstacles {
-                    w.add_obstacle(o.clone())?;
-                }
+                w.add_obstacles(obstacles.iter().cloned())?;
                 let mut d = w.data();
                 if let Some(contact) = w.check(&mut d, &arm.home) {
                     return Err(SceneError::HomeInCollision {

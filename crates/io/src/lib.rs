@@ -17,7 +17,7 @@
 //! - PCD v0.6/v0.7: `ascii`, `binary`, `binary_compressed` (LZF); `x y z` of
 //!   type `F` size 4 or 8; other fields skipped; organized clouds; `VIEWPOINT`.
 //! - NPY v1/v2/v3: `<f8`, `>f8`, `<f4`, `>f4`, shape `(N, 3)` or `(H, W, 3)`
-//!   (a last axis longer than 3 keeps its first three columns), C or Fortran
+//!   (a last axis longer than 3 keeps its first three columns; (3, N) with N > 3 is refused as transposed), C or Fortran
 //!   order.
 //! - MCAP: ROS 2 `sensor_msgs/msg/PointCloud2` (`cdr`), `foxglove.PointCloud`
 //!   (`protobuf` or `json`; its `pose` is applied so points are in `frame_id`).
@@ -55,10 +55,15 @@ mod ply;
 mod protobuf;
 
 pub use error::IoError;
-pub use mcap_in::{list_cloud_topics, list_topics, TopicInfo};
+pub use mcap_in::{
+    list_cloud_topics, list_topics, TopicInfo, MAX_RECORD_BYTES as MCAP_MAX_RECORD_BYTES,
+};
 pub use mcap_out::{Primitive, Rgba, SceneEntity, SceneRecorder};
 pub use npy::{write_npy, write_npy_to_bytes};
-pub use pcd::{write_pcd, write_pcd_to_bytes, PcdEncoding};
+pub use pcd::{
+    write_pcd, write_pcd_to_bytes, PcdEncoding,
+    MAX_DECOMPRESSED_BYTES as PCD_MAX_DECOMPRESSED_BYTES,
+};
 pub use ply::{write_ply, write_ply_to_bytes, write_ply_with, PlyEncoding};
 
 /// A point cloud as read from a file.

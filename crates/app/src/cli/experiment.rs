@@ -40,7 +40,7 @@ pub struct PaperArgs {
     /// Also yaw the start by 0, π/4, …, 7π/4 (Table II: 280 scenarios per object).
     #[arg(long)]
     pub rotations: bool,
-    /// Planner seeds per scenario and strategy.
+    /// Planner seeds per scenario and strategy (1 ..= 1000).
     #[arg(long, default_value_t = 5)]
     pub runs: usize,
     /// Object: box, can, ovoid or all.
@@ -49,7 +49,7 @@ pub struct PaperArgs {
     /// Arm(s): left, right or both (both: each strategy ranks the union of their grasps).
     #[arg(long, default_value = "right")]
     pub arm: String,
-    /// Worker threads (rayon pool); default: all logical CPUs.
+    /// Worker threads (rayon pool), 1 ..= 4 × the logical CPUs; default: all logical CPUs.
     #[arg(long)]
     pub workers: Option<usize>,
     /// Run only these scenarios (indices of the full list, repeatable or comma-separated).
@@ -58,7 +58,7 @@ pub struct PaperArgs {
     /// Base seed.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Grasps tried per trial before it counts as failed.
+    /// Grasps tried per trial before it counts as failed (1 ..= 100000).
     #[arg(long, default_value_t = 20)]
     pub max_grasps: usize,
     /// Checks before ranking: full (the default) or paper (Algorithms 1 and 2 only).
@@ -105,7 +105,41 @@ fn strategy_json(s: &StrategySummary) -> Value {
     })
 }
 
+/// Most planner seeds per scenario: 1000 × 280 scenarios × 5 strategies is
+/// already days of planning; 2⁶⁴ − 1 never ended.
+pub const MAX_RUNS: usize = 1000;
+
+/// Most worker threads per logical CPU: more only adds switching (3000
+/// workers took 45 s for one scenario).
+pub const WORKERS_PER_CPU: usize = 4;
+
+/// The options that size the study's work, checked before anything runs.
+fn check_sizes(a: &PaperArgs) -> Result<()> {
+    if !(1..=MAX_RUNS).contains(&a.runs) {
+        bail!(
+            "--runs {} is out of range: accepted 1 ..= {MAX_RUNS}",
+            a.runs
+        );
+    }
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(w) = a.workers {
+        let max = WORKERS_PER_CPU * cpus;
+        if !(1..=max).contains(&w) {
+            bail!("--workers {w} is out of range: accepted 1 ..= {max} ({WORKERS_PER_CPU} × the {cpus} logical CPUs)");
+        }
+    }
+    let max = goalgrasp::limits::MAX_GRASPS_TRIED;
+    if !(1..=max).contains(&a.max_grasps) {
+        bail!(
+            "--max-grasps {} is out of range: accepted 1 ..= {max}",
+            a.max_grasps
+        );
+    }
+    Ok(())
+}
+
 fn paper(a: &PaperArgs) -> Result<()> {
+    check_sizes(a)?;
     let t0 = Instant::now();
     let load_start = load_average();
     let all = household_objects();
@@ -128,11 +162,18 @@ fn paper(a: &PaperArgs) -> Result<()> {
         seed: a.seed,
         objects,
         arms,
-        max_grasps_tried: a.max_grasps.max(1),
+        max_grasps_tried: a.max_grasps,
         validation: a.validation,
         audit: a.audit,
         ..StudyOptions::default()
     };
+    let mut outputs = crate::output::Outputs::new();
+    if !a.no_files && a.out.is_dir() {
+        // Refused before the study runs, not after (the plots' names depend on the objects).
+        for name in ["trials.csv", "report.md", "summary.json"] {
+            outputs.check(&a.out.join(name))?;
+        }
+    }
     let study = Study::demo(opts)?;
     let all_scenarios = study.scenarios();
     if a.list {
@@ -227,7 +268,7 @@ fn paper(a: &PaperArgs) -> Result<()> {
     let summary = Value::Object(top);
 
     if !a.no_files {
-        std::fs::create_dir_all(&a.out).with_context(|| a.out.display().to_string())?;
+        outputs.create_dir(&a.out)?;
         let mut info = RunInfo::detect();
         info.command = std::iter::once("goalgrasp".to_string())
             .chain(std::env::args().skip(1))
@@ -237,21 +278,22 @@ fn paper(a: &PaperArgs) -> Result<()> {
         info.wall_s = wall;
         info.load = [load_start, load_average()];
         info.date = utc_now();
-        write_csv(&a.out.join("trials.csv"), &outcomes)?;
-        write_plots(&a.out, &study, &outcomes)?;
+        write_csv(&outputs.stage(&a.out.join("trials.csv"))?, &outcomes)?;
+        write_plots(&a.out, &mut outputs, &study, &outcomes)?;
         std::fs::write(
-            a.out.join("report.md"),
+            outputs.stage(&a.out.join("report.md"))?,
             report_markdown(&study, &outcomes, &info),
         )
         .context("writing report.md")?;
         std::fs::write(
-            a.out.join("summary.json"),
+            outputs.stage(&a.out.join("summary.json"))?,
             serde_json::to_string_pretty(&json!({
                 "command": info.command, "nproc": info.nproc, "cpu": info.cpu,
                 "workers": workers, "wall_s": wall, "load_average": info.load, "strategies": summary,
             }))?,
         )
         .context("writing summary.json")?;
+        outputs.commit()?;
     }
     if a.json {
         println!("{summary}");

@@ -10,7 +10,7 @@ mod experiment;
 mod fit;
 mod grasps;
 mod kin;
-mod motion;
+pub(crate) mod motion;
 pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -33,11 +33,11 @@ enum Command {
     Grasps(grasps::GraspsArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
     Urdf(kin::UrdfArgs),
-    /// Forward kinematics: JSON array of joint vectors on stdin → poses, Jacobians, manipulability.
+    /// Forward kinematics: JSON array of joint vectors on stdin (at most 64 MiB) → poses, Jacobians, manipulability.
     Fk(kin::FkArgs),
-    /// Inverse kinematics: JSON array of 4×4 poses on stdin → joint vectors.
+    /// Inverse kinematics: JSON array of 4×4 poses on stdin (at most 64 MiB) → joint vectors.
     Ik(kin::IkArgs),
-    /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin → paths and trajectories.
+    /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin (at most 64 MiB) → paths and trajectories.
     Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
     Experiment(experiment::ExperimentArgs),
@@ -108,7 +108,7 @@ pub fn main() -> ExitCode {
             format!("internal error (please report): {msg}")
         }
     };
-    let one_line = err.replace('\n', " ");
+    let one_line = one_line_message(&err);
     if json && !reported {
         println!("{}", serde_json::json!({ "error": one_line }));
     }
@@ -116,10 +116,61 @@ pub fn main() -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// Reads all of stdin as JSON.
+/// Longest error message printed, in characters: a message quoting a 300 kB
+/// line of its input (a TOML error does) keeps its first 700 and last 200
+/// characters around a note of how many were left out.
+pub const MAX_ERROR_CHARS: usize = 1000;
+
+/// The message as the one `error:` line: newlines become spaces, other
+/// control characters (ESC, CR, tab) are escaped (`\u{1b}`, `\r`) so a name
+/// in the input can neither break the line nor drive the terminal, and an
+/// over-long message is cut in the middle to [`MAX_ERROR_CHARS`].
+pub fn one_line_message(msg: &str) -> String {
+    let mut s = String::with_capacity(msg.len());
+    for c in msg.chars() {
+        match c {
+            '\n' => s.push(' '),
+            c if c.is_control() => s.extend(c.escape_default()),
+            c => s.push(c),
+        }
+    }
+    let n = s.chars().count();
+    if n <= MAX_ERROR_CHARS {
+        return s;
+    }
+    let (head, tail) = (700, 200);
+    let start: String = s.chars().take(head).collect();
+    let end: String = s.chars().skip(n - tail).collect();
+    format!(
+        "{start} … [{} characters left out] … {end}",
+        n - head - tail
+    )
+}
+
+/// Most bytes `fk`, `ik` and `motion` read from stdin: 64 MiB is about 1.6
+/// million 7-joint vectors. More (or `< /dev/zero`, which never ends) is an
+/// error once the limit is passed, not a read until memory runs out.
+pub const MAX_STDIN_BYTES: u64 = 64 << 20;
+
+/// Reads stdin as text, at most [`MAX_STDIN_BYTES`].
+pub(crate) fn read_stdin_text() -> anyhow::Result<String> {
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .lock()
+        .take(MAX_STDIN_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| anyhow::anyhow!("reading stdin: {e}"))?;
+    if bytes.len() as u64 > MAX_STDIN_BYTES {
+        anyhow::bail!(
+            "stdin holds more than {MAX_STDIN_BYTES} bytes (64 MiB), the limit of what is read from it: split the input"
+        );
+    }
+    String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("stdin is not UTF-8 text: {e}"))
+}
+
+/// Reads all of stdin (at most [`MAX_STDIN_BYTES`]) as JSON.
 pub(crate) fn read_stdin_json<T: serde::de::DeserializeOwned>(what: &str) -> anyhow::Result<T> {
-    let mut s = String::new();
-    std::io::stdin().read_to_string(&mut s)?;
+    let s = read_stdin_text()?;
     serde_json::from_str(&s)
         .map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
 }

@@ -6,6 +6,7 @@ mod common;
 use birrt::{check_path, plan, Error, Goal, PlannerOptions};
 use common::{PointWorld, Rect};
 use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 fn rect() -> impl Strategy<Value = Rect> {
     (0.0..0.95f64, 0.0..0.95f64, 0.01..0.4f64, 0.01..0.6f64)
@@ -17,7 +18,8 @@ fn point() -> impl Strategy<Value = Vec<f64>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 10000, ..ProptestConfig::default() })]
+    // Seeded so CI is reproducible (the saved regressions run first); change the seed to explore.
+    #![proptest_config(ProptestConfig { cases: 256, max_global_rejects: 10000, rng_seed: RngSeed::Fixed(11), ..ProptestConfig::default() })]
 
     #[test]
     fn returned_paths_are_valid_at_a_finer_resolution(

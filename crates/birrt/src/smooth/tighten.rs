@@ -54,6 +54,9 @@ pub(crate) fn tighten<V: Validity + ?Sized>(
     let original = subdivide(space, pts, total / tg.nodes.max(1) as f64);
     let n = pts.len() / dim;
     let mut checked: Vec<bool> = (0..n - 1).map(|k| original[k] && original[k + 1]).collect();
+    // Nodes whose state has been checked: the vertices, and the band's moves (a move checks its
+    // new state, not its unmoved neighbours, which may be pieces of an edge).
+    let mut known = original.clone();
     let mut cand = vec![0.0; dim];
     let mut mid = vec![0.0; dim];
     let mut sweeps = 0;
@@ -90,6 +93,7 @@ pub(crate) fn tighten<V: Validity + ?Sized>(
                 pts[i * dim..(i + 1) * dim].copy_from_slice(&cand);
                 checked[i - 1] = true;
                 checked[i] = true;
+                known[i] = true;
             }
         }
         let after = path_len(space, pts);
@@ -97,7 +101,7 @@ pub(crate) fn tighten<V: Validity + ?Sized>(
             break;
         }
     }
-    if !rejoin(ck, pts, &original, &checked, res) {
+    if !rejoin(ck, pts, &original, &checked, &known, res) {
         // A piece of an edge failed at its own checked states (rare: the edge passed at
         // others): give the band up rather than return an edge nobody checked.
         *pts = before_band;
@@ -109,13 +113,16 @@ pub(crate) fn tighten<V: Validity + ?Sized>(
 
 /// Replaces every run of unchecked pieces (nodes the band left where the subdivision put
 /// them) by one edge: the original edge itself if the run spans it (checked already), else
-/// its part between the run's ends, checked at every resolution of `res`. False if such a
-/// part fails.
+/// its part between the run's ends, checked at every resolution of `res`. Every node kept
+/// whose state is not `known` (a piece left beside a moved node: the move's edges checked
+/// the states between, not their ends) is checked too: a point on an edge lies between its
+/// checked states and may be inside a thin corner they missed. False if any check fails.
 fn rejoin<V: Validity + ?Sized>(
     ck: &mut Checker<'_, V>,
     pts: &mut Vec<f64>,
     original: &[bool],
     checked: &[bool],
+    known: &[bool],
     res: &[f64],
 ) -> bool {
     let dim = ck.space.dim();
@@ -125,7 +132,11 @@ fn rejoin<V: Validity + ?Sized>(
     let mut k = 0;
     while k + 1 < n {
         if checked[k] {
-            out.extend_from_slice(&pts[(k + 1) * dim..(k + 2) * dim]);
+            let b = &pts[(k + 1) * dim..(k + 2) * dim];
+            if !known[k + 1] && !ck.valid(b) {
+                return false;
+            }
+            out.extend_from_slice(b);
             k += 1;
             continue;
         }
@@ -138,7 +149,7 @@ fn rejoin<V: Validity + ?Sized>(
         let (a, b) = (&pts[k * dim..(k + 1) * dim], &pts[e * dim..(e + 1) * dim]);
         // Both ends original: the run is the whole original edge, checked already.
         let whole = original[k] && original[e];
-        if !whole && !ck.edge_all(a, b, res, false) {
+        if !whole && !ck.edge_all(a, b, res, !known[e]) {
             return false;
         }
         out.extend_from_slice(b);

@@ -15,6 +15,7 @@
 //! | `options.pregrasp` | finite, ≥ [`min_pregrasp`] of the hand (0.021 m for the Franka hand, 0.035 m for the Schunk SDH), ≤ [`MAX_MOVE`] | a shorter retreat starts the open fingers around the object: such grasps never plan |
 //! | `options.lift` | finite, 0 ..= [`MAX_MOVE`] | a negative lift pushes the object into the table |
 //! | `options.margin` | finite, 0 ..= [`MAX_MOVE`] | a distance |
+//! | `options.max_detour` | ≥ 1, or `inf` | a ratio of tool path to straight distance; `inf` turns the search for a straighter plan off |
 //! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
 //! | `robot.arms[i].touch_links`, `finger_links` | links of the robot | an unknown name was accepted and matched nothing |
 //! | `robot.srdf` | well-formed SRDF naming only links of the robot | another robot's SRDF loaded and then blamed a self-collision of the home pose |
@@ -150,6 +151,13 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
     within("options.tilt_deg", o.tilt_deg, 0.0, 90.0, " deg")?;
     within("options.lift", o.lift, 0.0, MAX_MOVE, " m")?;
     within("options.margin", o.margin, 0.0, MAX_MOVE, " m")?;
+    if o.max_detour.is_nan() || o.max_detour < 1.0 {
+        return Err(out_of_range(
+            "options.max_detour",
+            o.max_detour,
+            ">= 1 (a multiple of the straight tool distance), or inf to keep the first grasp that plans",
+        ));
+    }
     let min = min_pregrasp(&scene.hand);
     if !(o.pregrasp.is_finite() && o.pregrasp >= min - 1e-12 && o.pregrasp <= MAX_MOVE) {
         let f = &scene.hand.finger;

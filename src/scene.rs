@@ -497,14 +497,6 @@ impl Scene {
             })
             .into());
         }
-        if o.max_detour.is_nan() || o.max_detour < 1.0 {
-            return Err(SceneError::Timing(crate::motion::TimingError::Option {
-                name: "max_detour",
-                value: o.max_detour,
-                expected: ">= 1 (a multiple of the straight tool distance) or inf",
-            })
-            .into());
-        }
         let timing = o.timing_spec();
         for a in &arms {
             timing

@@ -95,6 +95,14 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
             ],
         ),
         (
+            with_option(&base, "max_detour = 0.5"),
+            vec!["options.max_detour = 0.5 is out of range: accepted >= 1"],
+        ),
+        (
+            with_option(&base, "max_detour = nan"),
+            vec!["options.max_detour = NaN is out of range"],
+        ),
+        (
             with_option(&base, "tilt_deg = 400"),
             vec!["options.tilt_deg = 400", "0 ..= 90 deg"],
         ),

@@ -173,3 +173,42 @@ fn ik_takes_rounded_rotations_and_answers_the_good_poses_of_a_bad_batch() {
         r[2]
     );
 }
+
+/// A reader who closes the pipe early (`goalgrasp fk ... | head -c 100`) ends the
+/// command quietly: no panic message, no backtrace (Rust's println! panicked on
+/// the broken pipe), exit code 141 as a shell reports a tool SIGPIPE ended.
+#[test]
+fn a_closed_stdout_ends_the_command_without_a_panic() {
+    use std::io::Read as _;
+    let q = format!(
+        "[{}]",
+        vec!["[0.1,0.2,0.3,-1.5,0.1,1.8,0.4]"; 20_000].join(",")
+    );
+    let urdf = repo("assets/robots/panda_arm.urdf");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_goalgrasp"))
+        .args(["fk", "--urdf", urdf.to_str().unwrap()])
+        .args(["--base", "panda_link0", "--tip", "panda_hand_tcp", "--json"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdin = child.stdin.take().unwrap();
+    let feed = std::thread::spawn(move || {
+        let _ = stdin.write_all(q.as_bytes());
+    });
+    let mut first = [0u8; 100];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    // the stdout handle is dropped here: the rest of the answer has no reader
+    let out = child.wait_with_output().unwrap();
+    feed.join().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        first.starts_with(b"[{"),
+        "{:?}",
+        String::from_utf8_lossy(&first)
+    );
+    assert!(err.is_empty(), "{err}");
+    assert_eq!(out.status.code(), Some(141), "{:?}", out.status);
+}

@@ -1,6 +1,6 @@
 //! Subcommands of the `goalgrasp` CLI, one file each. `anyhow` lives only here.
 
-use std::io::Read;
+use std::io::{Read, Write as _};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -73,6 +73,19 @@ pub fn main() -> ExitCode {
         }
     };
     let json = wants_json(&cli.command);
+    // println! panics when the reader has closed stdout (`goalgrasp fk ... | head`): that
+    // is the reader's choice, not a failure; say nothing of it (see below).
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let p = info.payload();
+        let msg = p
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| p.downcast_ref::<&str>().copied());
+        if !msg.is_some_and(closed_stdout) {
+            default_hook(info);
+        }
+    }));
     let result = std::panic::catch_unwind(|| match &cli.command {
         Command::Demo(a) => demo::demo(a),
         Command::Urdf(a) => kin::urdf(a),
@@ -88,6 +101,19 @@ pub fn main() -> ExitCode {
     let reported = matches!(&result, Ok(Err(e)) if e.downcast_ref::<motion::Reported>().is_some());
     let err = match result {
         Ok(Ok(())) => return ExitCode::SUCCESS,
+        Ok(Err(e))
+            if e.chain().any(|c| {
+                let kind = c
+                    .downcast_ref::<std::io::Error>()
+                    .map(std::io::Error::kind)
+                    .or_else(|| c.downcast_ref::<serde_json::Error>()?.io_error_kind());
+                kind == Some(std::io::ErrorKind::BrokenPipe)
+            }) =>
+        {
+            // A command that writes through its own buffer sees the closed stdout
+            // as an error: the same quiet end as println!'s panic below.
+            return ExitCode::from(CLOSED_STDOUT_EXIT);
+        }
         Ok(Err(e)) => {
             // Each cause once: many errors already print their source in their own message.
             let mut msg = e.to_string();
@@ -105,15 +131,34 @@ pub fn main() -> ExitCode {
                 .map(String::as_str)
                 .or_else(|| p.downcast_ref::<&str>().copied())
                 .unwrap_or("unknown panic");
+            if closed_stdout(msg) {
+                // As a Unix tool killed by SIGPIPE ends (128 + 13), with what the
+                // reader took written and nothing on stderr.
+                return ExitCode::from(CLOSED_STDOUT_EXIT);
+            }
             format!("internal error (please report): {msg}")
         }
     };
     let one_line = one_line_message(&err);
+    // Written, not printed: outside catch_unwind a closed stream must not panic.
     if json && !reported {
-        println!("{}", serde_json::json!({ "error": one_line }));
+        let _ = writeln!(
+            std::io::stdout(),
+            "{}",
+            serde_json::json!({ "error": one_line })
+        );
     }
-    eprintln!("error: {one_line}");
+    let _ = writeln!(std::io::stderr(), "error: {one_line}");
     ExitCode::FAILURE
+}
+
+/// The exit code when the reader closed stdout before the answer was written:
+/// 128 + SIGPIPE, what a shell reports for a tool the closed pipe ended.
+pub const CLOSED_STDOUT_EXIT: u8 = 141;
+
+/// Whether a panic message is println!'s on a stdout nobody reads any more.
+fn closed_stdout(msg: &str) -> bool {
+    msg.starts_with("failed printing to stdout") && msg.contains("Broken pipe")
 }
 
 /// Longest error message printed, in characters: a message quoting a 300 kB

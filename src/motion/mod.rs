@@ -323,8 +323,13 @@ pub fn plan_pick_place(
     let mut scratch = MoveScratch::new(&tw)?;
     let seed = moves::pregrasp_seed(o.seed, g.index);
     let mut kd = model.data();
-    let start_solutions =
-        with_nearest(model, &mut kd, &g.tool_start, p.home, &g.ik_start.solutions);
+    let start_solutions = with_continued(
+        model,
+        &mut kd,
+        &g.tool_start,
+        [p.home],
+        &g.ik_start.solutions,
+    );
     let pick = moves::pick(
         &tw,
         &g.tool_start,
@@ -340,7 +345,7 @@ pub fn plan_pick_place(
         &g.tool_goal,
         pick.lifts
             .iter()
-            .map(|l| l.last().expect("a lift has its ends")),
+            .map(|l| l.last().expect("a lift has its ends").as_slice()),
         &g.ik_goal.solutions,
     );
     let place = moves::place(
@@ -470,39 +475,17 @@ pub fn plan_pick_place(
 }
 
 /// `solutions` (IK solutions of `pose` on the branches the m_g sampler found)
-/// with, first, the solution IK reaches from `near` (one start, no restart):
-/// the branch next to where the arm comes from, which the sampler's random
-/// starts may have missed. From a home with the elbow tucked the sampler's
-/// branches can all lie 5 rad or more away and the whole arm would swing
-/// round to reach a grasp a few centimetres off.
-fn with_nearest(
-    model: &crate::kinematics::Model,
-    kd: &mut crate::kinematics::Data,
-    pose: &Isometry3<f64>,
-    near: &[f64],
-    solutions: &[Vec<f64>],
-) -> Vec<Vec<f64>> {
-    let defaults = crate::kinematics::IkOptions::default();
-    let one_start = crate::kinematics::IkOptions {
-        max_iterations: defaults.iterations_per_start,
-        ..defaults
-    };
-    let mut out = Vec::with_capacity(solutions.len() + 1);
-    if let Some(q) = continued_ik(model, kd, pose, near, &one_start) {
-        out.push(q);
-    }
-    out.extend(solutions.iter().cloned());
-    out
-}
-
-/// `solutions` (as [`with_nearest`]) with, first, the solutions IK reaches on
-/// the branch of each of `from` (the lifts' ends), duplicates dropped: the
-/// place roots the transport can reach without changing branch.
+/// with, first, the solutions IK reaches on the branch of each of `from` (at
+/// most [`CONTINUED_STARTS`] of them; one start's budget), duplicates
+/// dropped: the branches next to where the arm comes from, which the sampler's
+/// random starts may have missed. From a home with the elbow tucked, or at the
+/// end of a lift, the sampler's branches can all lie 5 rad or more away and
+/// the whole arm would swing round to reach a pose a few centimetres off.
 fn with_continued<'q>(
     model: &crate::kinematics::Model,
     kd: &mut crate::kinematics::Data,
     pose: &Isometry3<f64>,
-    from: impl Iterator<Item = &'q Vec<f64>>,
+    from: impl IntoIterator<Item = &'q [f64]>,
     solutions: &[Vec<f64>],
 ) -> Vec<Vec<f64>> {
     let defaults = crate::kinematics::IkOptions::default();
@@ -510,8 +493,8 @@ fn with_continued<'q>(
         max_iterations: defaults.iterations_per_start,
         ..defaults
     };
-    let mut out: Vec<Vec<f64>> = Vec::with_capacity(solutions.len() + 4);
-    for near in from.take(CONTINUED_LIFTS) {
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(solutions.len() + CONTINUED_STARTS);
+    for near in from.into_iter().take(CONTINUED_STARTS) {
         if let Some(q) = continued_ik(model, kd, pose, near, &one_start) {
             let same = |o: &Vec<f64>| o.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-3);
             if !out.iter().any(same) {
@@ -523,8 +506,8 @@ fn with_continued<'q>(
     out
 }
 
-/// How many lifts' ends [`with_continued`] follows to the goal.
-const CONTINUED_LIFTS: usize = 4;
+/// How many starts (the lifts' ends, for the goal) [`with_continued`] follows.
+const CONTINUED_STARTS: usize = 4;
 
 /// Steps of the tool's pose from `near`'s to the target in [`continued_ik`].
 const CONTINUATION_STEPS: usize = 8;

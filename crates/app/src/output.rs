@@ -48,32 +48,6 @@ impl FileId {
     }
 }
 
-/// What a non-regular file is, for the refusal.
-fn kind(meta: &Metadata) -> &'static str {
-    let t = meta.file_type();
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt as _;
-        if t.is_fifo() {
-            return "a FIFO (named pipe)";
-        }
-        if t.is_char_device() {
-            return "a character device";
-        }
-        if t.is_block_device() {
-            return "a block device";
-        }
-        if t.is_socket() {
-            return "a socket";
-        }
-    }
-    if t.is_dir() {
-        "a directory"
-    } else {
-        "not a regular file"
-    }
-}
-
 #[derive(Debug)]
 struct Staged {
     target: PathBuf,
@@ -157,7 +131,7 @@ impl Outputs {
                 if !meta.is_file() {
                     bail!(
                         "{shown} is {}, not a regular file: refused as an output",
-                        kind(&meta)
+                        goalgrasp::io::file_kind(&meta.file_type())
                     );
                 }
                 let id = FileId::of(target, &meta);
@@ -242,7 +216,7 @@ impl Outputs {
                     bail!(
                         "{} is {}, not a regular file: refused as an output",
                         s.target.display(),
-                        kind(&meta)
+                        goalgrasp::io::file_kind(&meta.file_type())
                     );
                 }
             }

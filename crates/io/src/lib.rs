@@ -278,8 +278,10 @@ pub fn read_cloud_bytes(
     }
 }
 
-/// What kind of file a non-regular file is, for error messages.
-fn file_kind(t: &std::fs::FileType) -> &'static str {
+/// What kind of file a non-regular file is, for error messages ("a FIFO
+/// (named pipe)", "a directory", …): the readers refuse such inputs and the CLI
+/// such outputs with the same words.
+pub fn file_kind(t: &std::fs::FileType) -> &'static str {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;

@@ -3,6 +3,9 @@
 # exists, the Python tests on the installed wheel). CI runs exactly this.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# A clean clone gains nothing from incremental caches (2+ GiB of disk); set
+# CARGO_INCREMENTAL=1 to keep them on a working copy.
+export CARGO_INCREMENTAL=${CARGO_INCREMENTAL:-0}
 
 # Toolchain components: present on this machine's image; add them only if missing.
 for c in rustfmt clippy; do
@@ -34,6 +37,7 @@ GOALGRASP_BIN="$TARGET_DIR/debug/goalgrasp" "$RAY_VENV/bin/python" -m pytest -p 
 # skips it. The 10-minute runs and the ASan run are in docs/robustness.md.
 if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
   echo "== fuzz smoke (${FUZZ_SECONDS:-60} s per target)"
+  df -h . | tail -1
   command -v cargo-fuzz >/dev/null || cargo install --locked cargo-fuzz --version 0.13.2
   # urdf is left out: libFuzzer aborts on any panic, even one caught, and RustyXML under
   # urdf-rs panics on unbound namespace prefixes (caught in kinematics::urdf, an error for

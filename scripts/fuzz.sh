@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Coverage-guided fuzzing (cargo-fuzz / libFuzzer) of every reader of user input:
-# the four point-cloud formats, URDF, scene TOML and hand TOML.
+# the four point-cloud formats, URDF, scene TOML and hand TOML; the stdin of fk, ik
+# and motion (target stdin), and the demo scene's [options] table through grasps
+# (target scene_options).
 #
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     # default 60 s per target, all targets
 #
@@ -20,7 +22,7 @@ cd "$(dirname "$0")/.."
 ROOT=$PWD
 SECONDS_PER_TARGET=${1:-60}
 shift || true
-ALL_TARGETS=(cloud_ply cloud_pcd cloud_npy cloud_mcap urdf scene hand)
+ALL_TARGETS=(cloud_ply cloud_pcd cloud_npy cloud_mcap urdf scene hand stdin scene_options)
 TARGETS=("$@")
 [ ${#TARGETS[@]} -eq 0 ] && TARGETS=("${ALL_TARGETS[@]}")
 SANITIZER=${FUZZ_SANITIZER:-address}
@@ -53,6 +55,9 @@ seed cloud_npy "$ROOT"/fuzz/seeds/cloud_npy/*
 # URDF nested 4000 deep (past the depth limit) with a mimic joint.
 seed scene "$ROOT"/fuzz/seeds/scene/*
 seed urdf "$ROOT"/fuzz/seeds/urdf/*
+# stdin of fk (first byte 0), ik (1) and motion (2); the [options] table of the demo scene.
+seed stdin "$ROOT"/fuzz/seeds/stdin/*
+seed scene_options "$ROOT"/fuzz/seeds/scene_options/* "$ROOT"/fuzz/regressions/scene_options/*
 
 cd "$ROOT/fuzz"
 # the binaries are looked up below in fuzz/target, whatever CARGO_TARGET_DIR says
@@ -79,12 +84,19 @@ for t in "${TARGETS[@]}"; do
         cloud_*) max_len=262144 ;;
         *) max_len=65536 ;;
     esac
+    # scene_options runs the grasp stage, whose worst accepted input (the IK-work
+    # bound, about 4 s in a release build) takes up to ~3 times that in this
+    # instrumented one: its limit is the issue's 30 s, not the readers' 10 s.
+    case "$t" in
+        scene_options) timeout=30 ;;
+        *) timeout=10 ;;
+    esac
     mkdir -p "$ROOT/fuzz/artifacts/$t"
     echo "== $t: ${SECONDS_PER_TARGET}s (sanitizer $SANITIZER)"
     start=$(date +%s)
     if ! "$BIN/$t" "$ROOT/fuzz/corpus/$t" \
         -artifact_prefix="$ROOT/fuzz/artifacts/$t/" \
-        -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -timeout=10 \
+        -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -timeout="$timeout" \
         -max_len="$max_len" $fork_flags $seed_flag -print_final_stats=1 \
         >"$ROOT/fuzz/last-$t.log" 2>&1; then
         echo "!! $t: crash, see fuzz/artifacts/$t/ and fuzz/last-$t.log"

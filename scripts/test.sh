@@ -42,5 +42,5 @@ if [ "${FUZZ_SECONDS:-60}" != 0 ]; then
   # urdf is left out: libFuzzer aborts on any panic, even one caught, and RustyXML under
   # urdf-rs panics on unbound namespace prefixes (caught in kinematics::urdf, an error for
   # users; crates/kinematics/tests/bad_input.rs). Run it with `scripts/fuzz.sh 600 urdf`.
-  FUZZ_SANITIZER=none FUZZ_SEED=${FUZZ_SEED:-1} bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}" cloud_ply cloud_pcd cloud_npy cloud_mcap scene hand
+  FUZZ_SANITIZER=none FUZZ_SEED=${FUZZ_SEED:-1} bash scripts/fuzz.sh "${FUZZ_SECONDS:-60}" cloud_ply cloud_pcd cloud_npy cloud_mcap scene hand stdin scene_options
 fi

@@ -10,7 +10,9 @@
 //! | `options.grasp_spacing` | finite, ≥ [`MIN_GRASP_SPACING`] (5 mm) | candidates grow as 1/spacing²: 1 mm made 184,554 of them (56 s, past the 30 s any input may take), 1e-9 m asked for 6 GB; 5 mm gives about 25 times fewer, and is finer than a gripper needs its fingers placed |
 //! | `options.ik_solutions` | 1 ..= [`MAX_IK_SOLUTIONS`] (1000) | memory and time per grasp are linear in it (the paper uses ~100); 10⁹ allocated 24 GB |
 //! | `options.max_grasps_tried` | 1 ..= [`MAX_GRASPS_TRIED`] | 0 tried nothing and said "no grasp could be planned" |
-//! | `options.planner_iterations` | 1 ..= [`MAX_PLANNER_ITERATIONS`] | the search's budget per phase |
+//! | `options.planner_iterations` | 1 ..= [`MAX_PLANNER_ITERATIONS`] (100,000) | the search's budget per phase: about 70 µs an iteration on this machine's 2 cores, so 100,000 is about 7 s for a search that cannot succeed |
+//! | `options.max_grasps_tried` × `options.planner_iterations` | ≤ [`MAX_PLANNING_ITERATIONS`] (150,000) | every grasp tried may search its reach and its transport to the end: 2 × 150,000 iterations an arm (the arms are planned side by side) is about 21 s, within the 30 s any input may take; the defaults (20 × 3000) use 60,000 |
+//! | the object's grasp candidates × (`options.ik_solutions` + [`IK_DRAWS_BEFORE_SOLUTIONS`]) | ≤ [`MAX_IK_WORK`] (2,000,000 draws, about 4 s) per arm, checked once the candidates are known ([`check_ik_work`]) | each candidate samples up to `ik_solutions` IK solutions at both ends: the demo box at 5 mm spacing (7,470 candidates) with 1000 solutions took 16 s, with 150 3.8 s, and a larger object more |
 //! | `options.tilt_deg` | finite, 0 ..= 90 | a tilt beyond 90° turns the approach away from the object |
 //! | `options.pregrasp` | finite, ≥ [`min_pregrasp`] of the hand (0.021 m for the Franka hand, 0.035 m for the Schunk SDH), ≤ [`MAX_MOVE`] | a shorter retreat starts the open fingers around the object: such grasps never plan |
 //! | `options.lift` | finite, 0 ..= [`MAX_MOVE`] | a negative lift pushes the object into the table |
@@ -34,8 +36,27 @@ pub const MIN_GRASP_SPACING: f64 = 0.005;
 pub const MAX_IK_SOLUTIONS: usize = 1000;
 /// Most grasps tried in rank order.
 pub const MAX_GRASPS_TRIED: usize = 100_000;
-/// Most IK-BiRRT iterations per phase.
-pub const MAX_PLANNER_ITERATIONS: usize = 10_000_000;
+/// Most IK-BiRRT iterations per phase (scene `planner_iterations`, `motion
+/// --max-iterations`, Python's `max_iterations`): at about 70 µs an iteration
+/// (a Panda among boxes, release build, 2 cores), a search that cannot
+/// succeed ends within about 7 s.
+pub const MAX_PLANNER_ITERATIONS: usize = 100_000;
+/// Most of `max_grasps_tried × planner_iterations`: each grasp tried may run
+/// its reach and its transport searches to the end, so this bounds a plan
+/// that fails for every grasp to about 2 × 150,000 iterations an arm (about
+/// 21 s), within the 30 s any input may take.
+pub const MAX_PLANNING_ITERATIONS: usize = 150_000;
+/// Most IK draws the grasps of one arm may make: the object's grasp
+/// candidates × (`ik_solutions` + [`IK_DRAWS_BEFORE_SOLUTIONS`]), since each
+/// candidate samples up to `ik_solutions` solutions at its start and its goal
+/// after a fixed number of draws that every candidate makes. Measured on the
+/// demo box at 5 mm spacing (7,470 candidates, release build, 2 cores under
+/// load): 150 solutions 3.8 s, 400 6.4 s, 1000 16.3 s, about 2 µs a draw; so
+/// 2,000,000 draws are about 4 s.
+pub const MAX_IK_WORK: usize = 2_000_000;
+/// The draws every grasp candidate makes whatever `ik_solutions` asks (the
+/// intercept of the measurements of [`MAX_IK_WORK`]).
+pub const IK_DRAWS_BEFORE_SOLUTIONS: usize = 100;
 /// Longest pre-grasp retreat, lift or margin accepted (m): beyond any arm's reach.
 pub const MAX_MOVE: f64 = 2.0;
 
@@ -52,6 +73,21 @@ pub enum LimitError {
         value: String,
         /// The accepted range, and why where it is not obvious.
         accepted: String,
+    },
+    /// More IK work than [`MAX_IK_WORK`]: the object's candidates at this
+    /// spacing, times the IK solutions asked of each.
+    #[error("the object gives {candidates} grasp candidates at options.grasp_spacing = {spacing} m; with options.ik_solutions = {ik_solutions} that is {work} IK draws per arm (candidates × (ik_solutions + {IK_DRAWS_BEFORE_SOLUTIONS})), more than the limit of {limit} (about 4 s): raise grasp_spacing or lower ik_solutions")]
+    TooMuchIkWork {
+        /// Grasp candidates generated on the object.
+        candidates: usize,
+        /// The scene's `options.grasp_spacing` (m).
+        spacing: f64,
+        /// The scene's `options.ik_solutions`.
+        ik_solutions: usize,
+        /// candidates × (ik_solutions + [`IK_DRAWS_BEFORE_SOLUTIONS`]).
+        work: usize,
+        /// [`MAX_IK_WORK`].
+        limit: usize,
     },
     /// A link name the robot does not have.
     #[error("{key} names link `{link}`, which the robot `{robot}` does not have")]
@@ -148,6 +184,14 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         o.planner_iterations,
         MAX_PLANNER_ITERATIONS,
     )?;
+    let searched = o.max_grasps_tried.saturating_mul(o.planner_iterations);
+    if searched > MAX_PLANNING_ITERATIONS {
+        return Err(out_of_range(
+            "options.max_grasps_tried × options.planner_iterations",
+            format!("{} × {} = {searched}", o.max_grasps_tried, o.planner_iterations),
+            format!("<= {MAX_PLANNING_ITERATIONS} (every grasp tried may search its reach and transport to the end: about 70 µs an iteration)"),
+        ));
+    }
     within("options.tilt_deg", o.tilt_deg, 0.0, 90.0, " deg")?;
     within("options.lift", o.lift, 0.0, MAX_MOVE, " m")?;
     within("options.margin", o.margin, 0.0, MAX_MOVE, " m")?;
@@ -204,6 +248,31 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         if let Some(f) = &a.finger_links {
             unknown(format!("robot.arms[{}].finger_links", a.name), f)?;
         }
+    }
+    Ok(())
+}
+
+/// Checks the IK work the grasps of one arm would ask for, once the object's
+/// candidates are known: `candidates × (ik_solutions +`
+/// [`IK_DRAWS_BEFORE_SOLUTIONS`]`)` ≤ [`MAX_IK_WORK`].
+///
+/// # Errors
+/// [`LimitError::TooMuchIkWork`] naming the counts, the two options and the
+/// limit.
+pub fn check_ik_work(
+    candidates: usize,
+    spacing: f64,
+    ik_solutions: usize,
+) -> Result<(), LimitError> {
+    let work = candidates.saturating_mul(ik_solutions.saturating_add(IK_DRAWS_BEFORE_SOLUTIONS));
+    if work > MAX_IK_WORK {
+        return Err(LimitError::TooMuchIkWork {
+            candidates,
+            spacing,
+            ik_solutions,
+            work,
+            limit: MAX_IK_WORK,
+        });
     }
     Ok(())
 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use rayon::prelude::*;
 
-use crate::error::{ArmFailure, PlanningError};
+use crate::error::{ArmFailure, PlanningError, SceneError};
 use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
 use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
@@ -296,23 +296,44 @@ impl Pipeline {
         // Clutter: other clusters on the table, as convex hulls.
         let mut clutter = Vec::new();
         let mut worlds = self.worlds.clone();
-        for (i, c) in rec.other_clusters.iter().enumerate() {
-            let o = Obstacle {
+        let obstacles: Vec<Obstacle> = rec
+            .other_clusters
+            .iter()
+            .enumerate()
+            .map(|(i, c)| Obstacle {
                 name: format!("clutter{i}"),
                 pose: Isometry3::identity(),
                 geometry: Geometry::Convex { points: c.clone() },
-            };
-            let mut ok = true;
-            for w in &mut worlds {
-                ok &= w.add_obstacle(o.clone()).is_ok();
-            }
-            if ok {
-                clutter.push(c.clone());
+            })
+            .collect();
+        // All at once (the collision pairs are built once, not per cluster);
+        // a cluster whose hull cannot be built is then left out one by one.
+        let batch = worlds
+            .iter_mut()
+            .try_for_each(|w| w.add_obstacles(obstacles.iter().cloned()));
+        if batch.is_ok() {
+            clutter.extend(rec.other_clusters.iter().cloned());
+        } else {
+            worlds = self.worlds.clone();
+            for (o, c) in obstacles.into_iter().zip(&rec.other_clusters) {
+                let mut ok = true;
+                for w in &mut worlds {
+                    ok &= w.add_obstacle(o.clone()).is_ok();
+                }
+                if ok {
+                    clutter.push(c.clone());
+                }
             }
         }
         let t1 = Instant::now();
         let hand = &self.scene.hand;
         let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())?;
+        crate::limits::check_ik_work(
+            candidates.len(),
+            spec.options.grasp_spacing,
+            spec.options.ik_solutions,
+        )
+        .map_err(SceneError::Limit)?;
         let clearance = clearance_of_fit(rec.fit.stats.residual);
         let shapes = object_shapes(&local, clearance)?;
         let tasks: Vec<Task> = self

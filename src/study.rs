@@ -36,7 +36,7 @@ use std::path::Path;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 
-use crate::error::StudySetupError;
+use crate::error::{SceneError, StudySetupError};
 use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, Hand, RankedGrasp};
 use crate::kinematics::{pose_seed, CollisionWorld, Obstacle};
@@ -507,6 +507,8 @@ impl Study {
         let so = &self.scene.spec.options;
         let hand = &self.scene.hand;
         let candidates = grasp_gen::generate(hand, &sq, &so.generate_options())?;
+        crate::limits::check_ik_work(candidates.len(), so.grasp_spacing, so.ik_solutions)
+            .map_err(SceneError::Limit)?;
         let mut out = Vec::new();
         for (a, w) in self.worlds.iter().enumerate() {
             let eopts = so.eval_options(

@@ -14,6 +14,7 @@ use goalgrasp::kinematics::{
 };
 
 use goalgrasp::birrt::PlannerOptions;
+use goalgrasp::limits::MAX_PLANNER_ITERATIONS;
 use goalgrasp::motion::timing::{time_path, JointValues, TimingSpec};
 use goalgrasp::motion::MotionOptions;
 use goalgrasp::trajectory::TimingOptions;
@@ -24,15 +25,12 @@ use crate::errors::{guard, Kind, OrRaise};
 /// Most IK solutions one call may ask for (bounds memory).
 const MAX_SOLUTIONS: usize = 100_000;
 
-/// Most iterations one planning call may ask for (bounds time and memory).
-const MAX_ITERATIONS: usize = 1_000_000;
-
 /// The planner's options of :meth:`Robot.plan` and :meth:`Robot.plan_to_pose`,
 /// checked: the pipeline's, with this seed, budget and resolution.
 fn planner_options(seed: u64, max_iterations: usize, resolution: f64) -> PyResult<PlannerOptions> {
-    if max_iterations == 0 || max_iterations > MAX_ITERATIONS {
+    if max_iterations == 0 || max_iterations > MAX_PLANNER_ITERATIONS {
         return Err(Kind::Planning.err(format!(
-            "`max_iterations` must be in [1, {MAX_ITERATIONS}], got {max_iterations}"
+            "`max_iterations` must be in [1, {MAX_PLANNER_ITERATIONS}], got {max_iterations}"
         )));
     }
     if !(resolution > 0.0 && resolution <= 1.0) {

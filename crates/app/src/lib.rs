@@ -5,6 +5,7 @@
 //! `goalgrasp` library; this crate only reads arguments, calls it and writes
 //! what it returns, so clap, anyhow, indicatif and plotters live here only.
 
+pub mod batch;
 pub mod cli;
 pub mod experiment;
 pub mod output;

@@ -103,6 +103,14 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
             vec!["options.max_detour = NaN is out of range"],
         ),
         (
+            with_option(&base, "planner_iterations = 200000"),
+            vec!["options.planner_iterations = 200000 is out of range: accepted 1 ..= 100000"],
+        ),
+        (
+            with_option(&base, "max_grasps_tried = 100\nplanner_iterations = 3000"),
+            vec!["options.max_grasps_tried × options.planner_iterations = 100 × 3000 = 300000 is out of range: accepted <= 150000"],
+        ),
+        (
             with_option(&base, "tilt_deg = 400"),
             vec!["options.tilt_deg = 400", "0 ..= 90 deg"],
         ),
@@ -169,6 +177,82 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
         "pregrasp = 0.021\nmax_grasps_tried = 1\nlift = 0.0",
     );
     Scene::from_toml_str(&edge, Path::new(".")).unwrap();
+    let edge = with_option(&base, "max_grasps_tried = 1\nplanner_iterations = 100000");
+    Scene::from_toml_str(&edge, Path::new(".")).unwrap();
+}
+
+/// The IK work of a grasp set is known once the candidates are: the demo box
+/// at the finest spacing with the most IK solutions each (7,470 × 1100 draws,
+/// 16 s in a release build) is refused before any IK, naming both options.
+#[test]
+fn ik_work_beyond_its_limit_is_refused_before_any_ik() {
+    let d = tmpdir("ik-work");
+    let f = d.join("scene.toml");
+    std::fs::write(
+        &f,
+        with_option(&demo(), "grasp_spacing = 0.005\nik_solutions = 1000"),
+    )
+    .unwrap();
+    let cloud = repo("assets/scenes/demo.mcap");
+    for cmd in ["grasps", "plan"] {
+        let o = run(
+            &[
+                cmd,
+                "--scene",
+                f.to_str().unwrap(),
+                "--cloud",
+                cloud.to_str().unwrap(),
+                "--json",
+            ],
+            "",
+        );
+        assert_error(
+            &o,
+            &[
+                "grasp candidates at options.grasp_spacing = 0.005 m; with options.ik_solutions = 1000 that is",
+                "IK draws per arm (candidates × (ik_solutions + 100)), more than the limit of 2000000 (about 4 s): raise grasp_spacing or lower ik_solutions",
+            ],
+        );
+    }
+    // Within the limit (the default spacing, 1000 solutions) it runs.
+    std::fs::write(&f, with_option(&demo(), "ik_solutions = 1000")).unwrap();
+    let o = run(
+        &[
+            "grasps",
+            "--scene",
+            f.to_str().unwrap(),
+            "--cloud",
+            cloud.to_str().unwrap(),
+            "--json",
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The shortest pre-grasp retreat accepted (the Franka hand's contact band,
+/// 0.021 m behind its TCP) still plans on the demo: the bound is where
+/// planning stops being possible, not a guess above it.
+#[test]
+fn the_shortest_accepted_pregrasp_plans_on_the_demo() {
+    let d = tmpdir("pregrasp");
+    let f = d.join("scene.toml");
+    std::fs::write(&f, with_option(&demo(), "pregrasp = 0.021")).unwrap();
+    let cloud = repo("assets/scenes/demo.mcap");
+    let o = run(
+        &[
+            "plan",
+            "--scene",
+            f.to_str().unwrap(),
+            "--cloud",
+            cloud.to_str().unwrap(),
+            "--json",
+        ],
+        "",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(v["arm"].is_string(), "{v}");
 }
 
 #[test]
@@ -285,4 +369,27 @@ fn study_flags_that_size_the_work_are_bounded() {
         let o = run(&args, "");
         assert_error(&o, &[&want]);
     }
+}
+
+/// `motion`'s search budget has the scene's bound
+/// (`goalgrasp::limits::MAX_PLANNER_ITERATIONS`), checked before stdin is read.
+#[test]
+fn motion_search_budget_is_bounded() {
+    let urdf = repo("assets/robots/panda_arm.urdf");
+    let o = run(
+        &[
+            "motion",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--base",
+            "panda_link0",
+            "--tip",
+            "panda_link8",
+            "--max-iterations",
+            "200000",
+            "--json",
+        ],
+        "",
+    );
+    assert_error(&o, &["--max-iterations must be in [1, 100000], got 200000"]);
 }

@@ -359,3 +359,80 @@ fn mcap_chunks_are_capped_before_inflating() {
         "{e}"
     );
 }
+
+/// Points on a 10 cm box's faces, 1 m in front of the camera (optical frame):
+/// a cloud `fit` reads and fits whole.
+fn box_cloud(n: usize) -> Vec<nalgebra::Point3<f64>> {
+    (0..n)
+        .map(|i| {
+            let u = (i as f64 * 0.618_034).fract() * 0.1 - 0.05;
+            let v = (i as f64 * 0.414_214).fract() * 0.1 - 0.05;
+            let p = match i % 3 {
+                0 => [u, v, -0.05],
+                1 => [u, -0.05, v],
+                _ => [-0.05, u, v],
+            };
+            nalgebra::Point3::new(p[0], p[1], p[2] + 1.0)
+        })
+        .collect()
+}
+
+/// Every cloud reader holds a file of a million points within a small
+/// multiple of what it holds ("Bounded resources" in docs/robustness.md): the
+/// file's bytes and the points (24 B each) at once, and for an MCAP (a zstd
+/// chunk of a JSON `foxglove.PointCloud`) also the inflated chunk and the
+/// message's base64 data, with 40 MB of address space for the binary, its
+/// threads and the fit. Measured floors: 60 MB (PLY, PCD, NPY of 24 MB),
+/// 120 MB (the 14 MB MCAP).
+#[test]
+fn cloud_readers_stay_within_a_small_multiple_of_the_file() {
+    use goalgrasp::io::{PcdEncoding, PlyEncoding};
+    let d = tmpdir("readers");
+    let n = 1_000_000;
+    let points = box_cloud(n);
+    let mut files: Vec<(PathBuf, Vec<u8>)> = vec![
+        (
+            d.join("cloud.ply"),
+            goalgrasp::io::write_ply_to_bytes(&points, PlyEncoding::BinaryLittleEndian),
+        ),
+        (
+            d.join("cloud.pcd"),
+            goalgrasp::io::write_pcd_to_bytes(&points, PcdEncoding::Binary),
+        ),
+        (
+            d.join("cloud.npy"),
+            goalgrasp::io::write_npy_to_bytes(&points),
+        ),
+    ];
+    let mut rec = goalgrasp::io::SceneRecorder::new(std::io::Cursor::new(Vec::new())).unwrap();
+    rec.point_cloud("/points", 0, "camera", &points).unwrap();
+    files.push((d.join("cloud.mcap"), rec.finish().unwrap().into_inner()));
+    for (path, bytes) in &files {
+        std::fs::write(path, bytes).unwrap();
+        let held = if path.extension().is_some_and(|e| e == "mcap") {
+            2 * bytes.len() + 4 * 24 * n
+        } else {
+            2 * bytes.len() + 24 * n
+        };
+        let limit_kb = held as u64 / 1000 + 40_000;
+        let o = run_limited(
+            &["fit", path.to_str().unwrap(), "--no-table", "--json"],
+            Stdio::null(),
+            limit_kb,
+        );
+        assert!(
+            o.status.success(),
+            "{} ({} bytes) under {limit_kb} kB: {}",
+            path.display(),
+            bytes.len(),
+            stderr(&o)
+        );
+        // Every point was read (the limited run's stdout is discarded).
+        let out = Command::new(env!("CARGO_BIN_EXE_goalgrasp"))
+            .args(["fit", path.to_str().unwrap(), "--no-table", "--json"])
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["points_read"].as_u64(), Some(n as u64), "{v}");
+    }
+}

@@ -73,6 +73,7 @@ pub fn fit(a: &FitArgs) -> Result<()> {
         "iterations": r.fit.stats.iterations,
         "starts": r.fit.stats.starts,
         "points_used": r.fit.stats.points_used,
+        "points_read": cloud.points.len(),
         "object_points": r.object_points.len(),
         "dropped_nonfinite": r.dropped_nonfinite,
         "table": r.table.map(|p| json!({"normal": [p.normal.x, p.normal.y, p.normal.z], "offset": p.offset})),

@@ -212,10 +212,3 @@ pub(crate) fn read_stdin_text() -> anyhow::Result<String> {
     }
     String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("stdin is not UTF-8 text: {e}"))
 }
-
-/// Reads all of stdin (at most [`MAX_STDIN_BYTES`]) as JSON.
-pub(crate) fn read_stdin_json<T: serde::de::DeserializeOwned>(what: &str) -> anyhow::Result<T> {
-    let s = read_stdin_text()?;
-    serde_json::from_str(&s)
-        .map_err(|e| anyhow::anyhow!("stdin is not a JSON array of {what}: {e}"))
-}

@@ -6,24 +6,16 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use nalgebra::{Isometry3, Vector3};
-use serde::Deserialize;
-use serde_json::{json, Value};
+use serde_json::Value;
 
-use goalgrasp::birrt::PlannerOptions;
 use goalgrasp::kinematics::{
     CollisionOptions, CollisionWorld, Geometry, Obstacle, RobotDescription,
 };
-use goalgrasp::motion::timing::{time_path, JointValues, TimingSpec, DEFAULT_MAX_ACCELERATION};
-use goalgrasp::motion::{plan_path, MotionOptions};
+use goalgrasp::limits::MAX_PLANNER_ITERATIONS;
+use goalgrasp::motion::timing::{JointValues, TimingSpec, DEFAULT_MAX_ACCELERATION};
 use goalgrasp::trajectory::TimingOptions;
 
 use super::kin::ChainArgs;
-
-/// Most requests one call may read (bounds time and memory).
-const MAX_REQUESTS: usize = 10_000;
-
-/// Most iterations a search may be given.
-const MAX_ITERATIONS: usize = 1_000_000;
 
 #[derive(Args, Debug)]
 pub struct MotionArgs {
@@ -99,41 +91,6 @@ fn parse_box(s: &str) -> std::result::Result<BoxArg, String> {
     })
 }
 
-/// One request on stdin.
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Request {
-    start: Vec<f64>,
-    goal: Vec<f64>,
-}
-
-/// The requests on stdin: one JSON object per line, or one JSON list of them.
-fn read_requests() -> Result<Vec<Request>> {
-    let text = crate::cli::read_stdin_text()?;
-    let mut values = Vec::new();
-    for v in serde_json::Deserializer::from_str(&text).into_iter::<Value>() {
-        match v.context("stdin is not JSON: {\"start\": [...], \"goal\": [...]} objects, one per line or in a list")? {
-            Value::Array(items) => values.extend(items),
-            other => values.push(other),
-        }
-        if values.len() > MAX_REQUESTS {
-            bail!("more than {MAX_REQUESTS} requests on stdin");
-        }
-    }
-    if values.is_empty() {
-        bail!("no request on stdin: give {{\"start\": [...], \"goal\": [...]}} objects");
-    }
-    values
-        .into_iter()
-        .enumerate()
-        .map(|(i, v)| {
-            serde_json::from_value(v).with_context(|| {
-                format!("request {i}: expected {{\"start\": [...], \"goal\": [...]}}")
-            })
-        })
-        .collect()
-}
-
 /// The error of a command that has printed its own per-request errors.
 #[derive(Debug)]
 pub(crate) struct Reported(pub String);
@@ -177,9 +134,9 @@ pub fn motion(a: &MotionArgs) -> Result<()> {
             })
             .with_context(|| format!("--box {}", b.name))?;
     }
-    if a.max_iterations == 0 || a.max_iterations > MAX_ITERATIONS {
+    if a.max_iterations == 0 || a.max_iterations > MAX_PLANNER_ITERATIONS {
         bail!(
-            "--max-iterations must be in [1, {MAX_ITERATIONS}], got {}",
+            "--max-iterations must be in [1, {MAX_PLANNER_ITERATIONS}], got {}",
             a.max_iterations
         );
     }
@@ -197,56 +154,10 @@ pub fn motion(a: &MotionArgs) -> Result<()> {
     };
     // Bad limits are the command's error, before any request is read.
     spec.limits(&model)?;
-    let requests = read_requests()?;
-    let base = MotionOptions::default().planner;
-    let space = goalgrasp::birrt::Space::from_model(&model)?;
-    let res = space.extent() * base.resolution / f64::from(base.verify_subdivision.max(1));
-    let mut failed = Vec::new();
-    let out: Vec<Value> = requests
-        .iter()
-        .enumerate()
-        .map(|(i, r)| {
-            let o = PlannerOptions {
-                seed: a.seed.wrapping_add(i as u64),
-                max_iterations: a.max_iterations,
-                ..base.clone()
-            };
-            let result = plan_path(&world, &r.start, &r.goal, &o)
-                .map_err(|e| e.to_string())
-                .and_then(|p| {
-                    time_path(&world, &p.path, &spec, res)
-                        .map(|t| (p, t))
-                        .map_err(|e| e.to_string())
-                });
-            match result {
-                Ok((p, t)) => {
-                    let rows = |flat: &[f64]| -> Vec<Vec<f64>> {
-                        flat.chunks(t.dof).map(<[f64]>::to_vec).collect()
-                    };
-                    json!({
-                        "path": p.path,
-                        "joint_path_rad": p.length,
-                        "joint_straight_rad": space.distance(&r.start, &r.goal),
-                        "search_ms": p.search_time.as_secs_f64() * 1e3,
-                        "smooth_ms": p.smooth_time.as_secs_f64() * 1e3,
-                        "duration_s": t.duration(),
-                        "trajectory": {
-                            "joint_names": model.joint_names(),
-                            "t": t.t,
-                            "q": rows(&t.q),
-                            "qd": rows(&t.qd),
-                            "qdd": rows(&t.qdd),
-                            "waypoint_times": t.waypoint_times,
-                        },
-                    })
-                }
-                Err(e) => {
-                    failed.push(format!("request {i}: {e}"));
-                    json!({ "path": null, "error": e })
-                }
-            }
-        })
-        .collect();
+    let text = crate::cli::read_stdin_text()?;
+    let requests = crate::batch::parse_requests(&text)?;
+    let (out, failed) =
+        crate::batch::motion_answers(&world, &spec, &requests, a.seed, a.max_iterations)?;
     println!("{}", Value::Array(out));
     if let Some(first) = failed.first() {
         return Err(Reported(format!(

@@ -27,6 +27,25 @@ const CHORD_TOLERANCE: f64 = 1e-6;
 /// A line passing the shape closer than about this (metres) may count as a miss.
 const MISS_TOLERANCE: f64 = 1e-5;
 
+/// Most fingers a hand has ([`Hand::fingers`] is 2 or 3).
+pub const MAX_FINGERS: usize = 3;
+
+/// Finger sample points whose reach lies within this distance (metres) of the
+/// finger's stop share its contact patch: on a flat face all of them do, on a
+/// curved one only the first to touch.
+const PATCH_TOLERANCE: f64 = 2e-4;
+
+/// Where one finger touches the object, in the TCP frame of the closed grasp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FingerContact {
+    /// Centre of the contact patch: the mean of the finger's sample points that
+    /// touch (within 0.2 mm of its stop), on the plane of its inner face.
+    pub point: Point3<f64>,
+    /// Unit surface normal pointing into the object, from the superquadric's
+    /// analytic gradient at the patch's centre.
+    pub normal: Unit<Vector3<f64>>,
+}
+
 /// How the hand closed on the object.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Closure {
@@ -36,7 +55,22 @@ pub struct Closure {
     pub shift: f64,
     /// How far the TCP was moved back along `−z` so the palm clears the object.
     pub retreat: f64,
+    /// The fingers' contacts in [`Hand::finger_places`] order; the first
+    /// [`Closure::fingers`] entries are set (a fixed array, so a closure stays `Copy`).
+    pub contacts: [FingerContact; MAX_FINGERS],
+    /// How many entries of `contacts` hold a contact.
+    pub fingers: usize,
 }
+
+impl Closure {
+    /// The fingers' contacts, TCP frame ([`FingerContact`]).
+    pub fn contacts(&self) -> &[FingerContact] {
+        &self.contacts[..self.fingers.min(MAX_FINGERS)]
+    }
+}
+
+/// The contacts `measure` found, TCP frame of the pose it measured in.
+type Contacts = ([FingerContact; MAX_FINGERS], usize);
 
 /// Why the hand cannot close on the object (all counted as "aperture" rejections).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -253,8 +287,8 @@ impl View<'_> {
 /// A closing line's chord (if it hits) and whether the line lies in the pad.
 type LineChord = (Option<(f64, f64)>, bool);
 
-/// Finger stop positions along `x` and the width, or why not.
-fn measure(hand: &Hand, view: &View<'_>) -> Result<(f64, f64), CloseFailure> {
+/// Finger stop positions along `x` and the fingers' contacts, or why not.
+fn measure(hand: &Hand, view: &View<'_>) -> Result<(f64, f64, Contacts), CloseFailure> {
     let f = &hand.finger;
     let tip = hand.tip_z();
     let pad_low = tip - f.depth;
@@ -311,10 +345,35 @@ fn measure(hand: &Hand, view: &View<'_>) -> Result<(f64, f64), CloseFailure> {
                 }
             }
         }
-        stops.push((stop, pad, at));
+        // the patch: every sample point that reaches (nearly) as far as the stop
+        let (mut sum, mut count) = (Vector3::zeros(), 0.0);
+        for (k, &(chord, _)) in chords.iter().enumerate() {
+            if let Some((a, b)) = chord {
+                let r = if place.side > 0.0 { b } else { -a };
+                if r >= stop - PATCH_TOLERANCE {
+                    let (dy, z) = (k / zs.len(), zs[k % zs.len()].0);
+                    sum += Vector3::new(
+                        place.side * stop,
+                        place.y + 0.5 * f.width * (dy as f64 - 1.0),
+                        z,
+                    );
+                    count += 1.0;
+                }
+            }
+        }
+        let centre = if count > 0.0 {
+            Point3::from(sum / count)
+        } else {
+            at
+        };
+        stops.push((stop, pad, at, centre));
     }
     let cos_cone = FRICTION_ANGLE.cos();
-    for (i, (place, &(stop, pad, at))) in places.iter().zip(&stops).enumerate() {
+    let mut contacts = [FingerContact {
+        point: Point3::origin(),
+        normal: Vector3::x_axis(),
+    }; MAX_FINGERS];
+    for (i, (place, &(stop, pad, at, centre))) in places.iter().zip(&stops).enumerate() {
         if !stop.is_finite() || pad < stop - CONTACT_TOLERANCE {
             return Err(CloseFailure::NoContact { finger: i });
         }
@@ -325,13 +384,26 @@ fn measure(hand: &Hand, view: &View<'_>) -> Result<(f64, f64), CloseFailure> {
         if place.side * n.x < cos_cone * n.norm() {
             return Err(CloseFailure::Slip { finger: i });
         }
+        // the patch's normal at its centre: on a flat face the first touching
+        // point may sit where a box-like superquadric already rounds off
+        let nc = view
+            .m
+            .rotation
+            .inverse_transform_vector(&view.gauge.gradient(&(view.m * centre).coords));
+        let inward = Unit::try_new(-nc, 1e-300).or_else(|| Unit::try_new(-n, 1e-300));
+        if let (Some(slot), Some(inward)) = (contacts.get_mut(i), inward) {
+            *slot = FingerContact {
+                point: centre,
+                normal: inward,
+            };
+        }
         if place.side > 0.0 {
             x_hi = x_hi.max(stop);
         } else {
             x_lo = x_lo.min(-stop);
         }
     }
-    Ok((x_lo, x_hi))
+    Ok((x_lo, x_hi, (contacts, places.len().min(MAX_FINGERS))))
 }
 
 /// Lowest `z` (TCP frame) of the object within the palm's footprint, if it
@@ -400,11 +472,14 @@ impl Hand {
                 gauge,
                 m: inv_sq * pose,
             };
-            let (x_lo, x_hi) = measure(self, &view)?;
+            let (x_lo, x_hi, (mut contacts, fingers)) = measure(self, &view)?;
             let width = x_hi - x_lo;
             let mid = 0.5 * (x_lo + x_hi);
             pose *= Translation3::new(mid, 0.0, 0.0);
             shift += mid;
+            for c in &mut contacts {
+                c.point.x -= mid;
+            }
             let view = View {
                 gauge,
                 m: inv_sq * pose,
@@ -423,6 +498,8 @@ impl Hand {
                         width,
                         shift,
                         retreat,
+                        contacts,
+                        fingers,
                     },
                 ));
             }

@@ -72,6 +72,8 @@ struct HandFile {
     max_aperture: f64,
     palm: Palm,
     finger: Finger,
+    #[serde(default)]
+    max_grip_force: Option<f64>,
 }
 
 /// A gripper: a palm box and two (parallel jaw) or three (a thumb on `−x`
@@ -99,6 +101,11 @@ pub struct Hand {
     pub palm: Palm,
     /// The fingers.
     pub finger: Finger,
+    /// Largest normal force one finger presses on the object with, in newtons
+    /// (for a parallel jaw: the grip force), as the maker rates it for continuous
+    /// use. The holding check ([`crate::hold`]) needs it; `None` if the file
+    /// gives none.
+    pub max_grip_force: Option<f64>,
 }
 
 /// Where a finger stands: its side along `x` (`+1` or `−1`) and its centre `y`.
@@ -125,6 +132,7 @@ impl Hand {
     /// tcp = { xyz = [0.0, 0.0, 0.0], rpy = [0.0, 0.0, 1.5707963267948966] }
     /// palm = { size = [0.21, 0.066, 0.0584], offset = 0.045 }
     /// finger = { width = 0.022, thickness = 0.0272, length = 0.054, depth = 0.054 }
+    /// max_grip_force = 70.0   # N per finger; optional, the holding check needs it
     /// ```
     ///
     /// # Errors
@@ -157,6 +165,7 @@ impl Hand {
             max_aperture: f.max_aperture,
             palm: f.palm,
             finger: f.finger,
+            max_grip_force: f.max_grip_force,
         };
         if ![tx, ty, tz, r, p, y].iter().all(|v| v.is_finite()) {
             return Err(hand.bad("tcp xyz/rpy must be finite"));
@@ -198,8 +207,9 @@ impl Hand {
     }
 
     /// Checks every value: positive finite sizes, `0 ≤ min_aperture ≤ max_aperture`,
-    /// `0 < finger.depth ≤ finger.length`, 2 or 3 fingers, a finite TCP pose, and
-    /// for three fingers a spacing that keeps the two `+x` fingers apart.
+    /// `0 < finger.depth ≤ finger.length`, 2 or 3 fingers, a finite TCP pose, a
+    /// positive finite `max_grip_force` if given, and for three fingers a spacing
+    /// that keeps the two `+x` fingers apart.
     ///
     /// # Errors
     /// [`Error::InvalidHand`] naming the first bad value.
@@ -261,6 +271,13 @@ impl Hand {
                 "min_aperture {} exceeds max_aperture {}",
                 self.min_aperture, self.max_aperture
             )));
+        }
+        if let Some(v) = self.max_grip_force {
+            if !pos(v) {
+                return Err(self.bad(format!(
+                    "max_grip_force must be positive and finite (N), got {v}"
+                )));
+            }
         }
         if !f.spacing.is_finite() || f.spacing < 0.0 {
             return Err(self.bad(format!(

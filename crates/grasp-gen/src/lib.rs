@@ -38,9 +38,12 @@ mod error;
 mod evaluate;
 mod generate;
 mod hand;
+pub mod hold;
 pub mod moves;
 
-pub use closing::{CloseFailure, Closure, CONTACT_TOLERANCE, FRICTION_ANGLE};
+pub use closing::{
+    CloseFailure, Closure, FingerContact, CONTACT_TOLERANCE, FRICTION_ANGLE, MAX_FINGERS,
+};
 pub use error::{Error, Result};
 pub use evaluate::{
     evaluate, rank, Checks, Context, EvalOptions, GraspSet, RankedGrasp, Reason, Rejections,

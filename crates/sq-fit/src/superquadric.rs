@@ -193,6 +193,27 @@ impl Superquadric {
         )
     }
 
+    /// Outward unit normal at an object-frame point, from the analytic gradient of
+    /// `F` ([`Self::grad_ln_inside_outside_local`], which is parallel to it); on
+    /// the surface it is the surface normal, off it the normal of the level set
+    /// `F = F(q)` through `q`. The centre itself, where the gradient vanishes, gives `+z`.
+    ///
+    /// # Example
+    /// ```
+    /// use nalgebra::{Isometry3, Point3, Vector3};
+    /// use sq_fit::Superquadric;
+    /// let ball = Superquadric::new(Isometry3::identity(), Vector3::repeat(0.04), [1.0, 1.0])?;
+    /// let n = ball.local_normal_at(&Point3::new(0.0, 0.04, 0.0));
+    /// assert!((n.into_inner() - Vector3::y()).norm() < 1e-12);
+    /// # Ok::<(), sq_fit::Error>(())
+    /// ```
+    pub fn local_normal_at(&self, q: &Point3<f64>) -> Unit<Vector3<f64>> {
+        if q.coords == Vector3::zeros() {
+            return Vector3::z_axis();
+        }
+        Unit::try_new(self.grad_ln_inside_outside_local(q), 1e-300).unwrap_or(Vector3::z_axis())
+    }
+
     /// Where the ray from the centre through the object-frame point `u ⊙ scale`
     /// meets the surface, and the outward normal direction there (unnormalised),
     /// given `ln max(|uᵢ|, 1e-12)`: the direction's part of `ln F` does not depend

@@ -1,0 +1,657 @@
+//! Holding: can the fingers' contact forces carry the object, and by how much?
+//!
+//! A closed grasp ([`Closure`]) touches the superquadric at one patch per finger.
+//! Each contact becomes a **soft finger** (Murray, Li & Sastry, *A Mathematical
+//! Introduction to Robotic Manipulation*, §5.2): a normal force `N ≥ 0` along
+//! the inward surface normal (the superquadric's analytic gradient), a
+//! tangential force `T` inside the Coulomb cone `‖T‖ ≤ μ·N` (a second-order
+//! cone), and a torque `τ` about the normal with `|τ| ≤ γ·N` (`γ`, the
+//! torsional friction, in metres: the friction of the contact patch). No finger
+//! presses harder than the hand's grip-force limit `N ≤ F_max`
+//! ([`crate::Hand::max_grip_force`]).
+//!
+//! The object (mass `m` from [`HoldOptions::mass`] or its volume ×
+//! [`HoldOptions::density`], centre of mass at the superquadric's centre) must be
+//! held against its weight and its inertia while the arm carries it. Until the
+//! planner's timed trajectories feed in, the inertia is a documented
+//! **acceleration envelope**: an acceleration of up to
+//! [`HoldOptions::acceleration`] ([`ACCELERATION_ENVELOPE`], 0.3 g) along any
+//! world axis. The contacts must supply the force `m·(a + g·ẑ)` through the
+//! centre of mass (the object's rotational inertia is neglected: objects a hand
+//! holds are small).
+//!
+//! **Disturbance set and margin.** The loads are the weight alone and the weight
+//! with each of the six envelope vertices `a = ±A·x̂, ±A·ŷ, ±A·ẑ`, at every
+//! orientation the object is held in (start and goal: the same load in the
+//! object frame when they differ by a turn about the vertical). For each load
+//! `w_k` the problem "largest `s_k` such that `s_k·w_k` is held with forces in
+//! the cones and under the limit" is a second-order cone program; the **holding
+//! margin** is `min_k s_k` (1: the grasp holds exactly its load; 0: it cannot
+//! hold any part of it). The minimum normal force per finger that holds the
+//! weight, the **grip force**, is `F_max / s_0` of the weight-only load: the
+//! problem is positively homogeneous, so scaling a load by `s` scales the forces
+//! needed by `s`. The required force is a convex function of the load, so the
+//! envelope's six vertices bound the whole octahedron of accelerations between
+//! them.
+//!
+//! All loads of one grasp go into one SOCP (their blocks are independent and the
+//! objective is the sum of the `s_k`, so each is maximised on its own), solved by
+//! clarabel's interior-point method. [`HoldSolver`] builds the sparsity pattern,
+//! the KKT factorisation's symbolic structure and the solver's buffers once per
+//! object and hand; each grasp only overwrites the contact values of the
+//! constraint matrix ([`HoldSolver::solve`] allocates nothing of its own).
+//!
+//! ```
+//! use nalgebra::{Isometry3, Point3, Vector3};
+//! use grasp_gen::hold::{Contact, HoldOptions, HoldSolver, GRAVITY};
+//! // a 5 cm cube held by two opposing fingers on its side faces, no envelope
+//! let cube = sq_fit::Superquadric::new(Isometry3::identity(), Vector3::repeat(0.025), [0.1, 0.1])?;
+//! let opts = HoldOptions { mass: Some(0.2), acceleration: 0.0, ..HoldOptions::default() };
+//! let mut solver = HoldSolver::new(2, &cube, &[Isometry3::identity().rotation], 70.0, &opts)?;
+//! let contacts = [
+//!     Contact::new(Point3::new(-0.025, 0.0, 0.0), Vector3::x())?,
+//!     Contact::new(Point3::new(0.025, 0.0, 0.0), -Vector3::x())?,
+//! ];
+//! let h = solver.solve(&contacts)?;
+//! // each finger's friction carries half the weight: N = m g / (2 μ)
+//! let need = 0.2 * GRAVITY / (2.0 * 0.5);
+//! assert!((h.grip_force.unwrap() - need).abs() < 1e-6);
+//! assert!((h.margin - 70.0 / need).abs() < 1e-4);
+//! # Ok::<(), grasp_gen::Error>(())
+//! ```
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use sq_fit::Superquadric;
+
+use crate::closing::{Closure, MAX_FINGERS};
+use crate::error::{invalid_arg, Error, Result};
+
+/// Standard gravity, m/s².
+pub const GRAVITY: f64 = 9.80665;
+
+/// Default friction coefficient between pad and object (rubber-tipped fingers on
+/// cardboard or plastic); also the cone of the closing's slip check
+/// ([`crate::FRICTION_ANGLE`] = atan 0.5).
+pub const DEFAULT_MU: f64 = 0.5;
+
+/// Default density of the object, kg/m³ (a filled cardboard box or a plastic
+/// bottle; a YCB cracker box is 411 g in 2.0 dm³, about 200; a full carton of
+/// milk about 1000).
+pub const DEFAULT_DENSITY: f64 = 600.0;
+
+/// Default torsional friction `γ` (m): the torque about the contact normal a
+/// pad's patch resists per newton of normal force. Uniform pressure on a patch
+/// gives `γ = μ·ρ`, `ρ` the patch's mean distance from its centre (≈ 0.38·s for
+/// a square of side `s`). A Franka pad on a flat face touches over its width
+/// (17.5–22 mm) and the 30 mm contact band, `ρ ≈ 0.38·√(22·30 mm²) ≈ 9.8 mm`;
+/// with μ = 0.5 that is 4.9 mm, taken as 5 mm. Curved faces touch on less: a
+/// ball's pinch is resisted mostly by the tangential friction, which this
+/// number does not enter.
+pub const DEFAULT_TORSIONAL_FRICTION: f64 = 0.005;
+
+/// Default smallest holding margin a kept grasp has (the load may grow by half
+/// in its worst direction before the object slips).
+pub const DEFAULT_MIN_HOLDING_MARGIN: f64 = 1.5;
+
+/// Default acceleration envelope, m/s²: 0.3 g along any world axis, above
+/// the peak Cartesian accelerations of the planner's timed motions with the
+/// default joint limits (3 rad/s² at up to about 0.8 m from the joints), which
+/// stay under 2.5 m/s².
+pub const ACCELERATION_ENVELOPE: f64 = 0.3 * GRAVITY;
+
+/// One point contact of a finger on the object, in the object frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Where the finger touches (the centre of its patch).
+    pub point: Point3<f64>,
+    /// Unit surface normal pointing into the object: the direction the finger pushes.
+    pub normal: Unit<Vector3<f64>>,
+}
+
+impl Contact {
+    /// A contact at `point` pushing along `inward` (normalised here).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a non-finite point or a zero or non-finite normal.
+    pub fn new(point: Point3<f64>, inward: Vector3<f64>) -> Result<Self> {
+        if !point.coords.iter().all(|v| v.is_finite()) {
+            return Err(invalid_arg(
+                "contact",
+                format!("point must be finite, got {point:?}"),
+            ));
+        }
+        match Unit::try_new(inward, 1e-12) {
+            Some(normal) if normal.iter().all(|v| v.is_finite()) => Ok(Self { point, normal }),
+            _ => Err(invalid_arg(
+                "contact",
+                format!("normal must be finite and non-zero, got {inward:?}"),
+            )),
+        }
+    }
+
+    /// The contact on the superquadric at an object-frame surface point `point`,
+    /// its normal from the analytic gradient there ([`Superquadric::local_normal_at`],
+    /// `sq` in the object frame).
+    pub fn on(sq: &Superquadric, point: Point3<f64>) -> Self {
+        let local = sq.pose.inverse_transform_point(&point);
+        let outward = sq.pose.rotation * sq.local_normal_at(&local);
+        Self {
+            point,
+            normal: -outward,
+        }
+    }
+}
+
+/// The closure's contacts in the object frame (`object_to_tcp`: the grasp's
+/// TCP pose in the object frame, as [`crate::Candidate::object_to_tcp`]); the
+/// first [`Closure::fingers`] entries are set.
+pub fn object_contacts(
+    closure: &Closure,
+    object_to_tcp: &Isometry3<f64>,
+) -> [Contact; MAX_FINGERS] {
+    closure.contacts.map(|c| Contact {
+        point: object_to_tcp * c.point,
+        normal: object_to_tcp.rotation * c.normal,
+    })
+}
+
+/// What the holding computation assumes about friction, the object and its motion.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HoldOptions {
+    /// Coulomb friction coefficient of the pads on the object (≥ 0; 0 is frictionless).
+    pub mu: f64,
+    /// Torsional (soft-finger) friction `γ`, m: `|τ| ≤ γ·N` about each contact
+    /// normal; 0 for point contacts with friction.
+    pub torsional_friction: f64,
+    /// The object's mass, kg; `None`: its superquadric's volume × `density`.
+    pub mass: Option<f64>,
+    /// Density used when `mass` is not given, kg/m³.
+    pub density: f64,
+    /// Half-width of the acceleration envelope along each world axis, m/s² (0: the
+    /// weight alone).
+    pub acceleration: f64,
+    /// Grasps whose margin is below this are rejected by [`crate::evaluate`]
+    /// (0: none are).
+    pub min_margin: f64,
+}
+
+impl Default for HoldOptions {
+    fn default() -> Self {
+        Self {
+            mu: DEFAULT_MU,
+            torsional_friction: DEFAULT_TORSIONAL_FRICTION,
+            mass: None,
+            density: DEFAULT_DENSITY,
+            acceleration: ACCELERATION_ENVELOPE,
+            min_margin: DEFAULT_MIN_HOLDING_MARGIN,
+        }
+    }
+}
+
+impl HoldOptions {
+    /// Checks every value: finite, `mu`, `torsional_friction`, `acceleration`,
+    /// `min_margin` ≥ 0, `density` and `mass` (if given) > 0.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming the first bad value.
+    pub fn validate(&self) -> Result<()> {
+        let nonneg = |name: &'static str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid_arg(
+                    name,
+                    format!("must be finite and >= 0, got {v}"),
+                ))
+            }
+        };
+        let pos = |name: &'static str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid_arg(
+                    name,
+                    format!("must be finite and > 0, got {v}"),
+                ))
+            }
+        };
+        nonneg("mu", self.mu)?;
+        nonneg("torsional_friction", self.torsional_friction)?;
+        nonneg("acceleration", self.acceleration)?;
+        nonneg("min_holding_margin", self.min_margin)?;
+        pos("density", self.density)?;
+        if let Some(m) = self.mass {
+            pos("mass", m)?;
+        }
+        Ok(())
+    }
+
+    /// The object's mass, kg: [`HoldOptions::mass`], else the exact volume of
+    /// `sq` ([`Superquadric::volume`]) × [`HoldOptions::density`].
+    pub fn mass_of(&self, sq: &Superquadric) -> f64 {
+        self.mass.unwrap_or_else(|| sq.volume() * self.density)
+    }
+}
+
+/// The verdict on one grasp.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Holding {
+    /// Normal force per finger needed to hold the object's weight (the least,
+    /// over all force distributions, of the largest finger's normal force), N;
+    /// `None` if no grip force holds it.
+    pub grip_force: Option<f64>,
+    /// The largest factor by which the load may grow in the worst direction of
+    /// the disturbance set (module doc) with the forces inside the cones and the
+    /// grip limit; 0 if the grasp cannot hold the object at all.
+    pub margin: f64,
+}
+
+/// The variables of one load's block, per contact: the normal force, the two
+/// tangential forces (if `μ > 0`) and the torsional torque (if `γ > 0`).
+#[derive(Clone, Copy, Debug)]
+struct Layout {
+    contacts: usize,
+    tangential: bool,
+    torsion: bool,
+    /// Loads (blocks).
+    loads: usize,
+}
+
+impl Layout {
+    fn per_contact(&self) -> usize {
+        1 + 2 * usize::from(self.tangential) + usize::from(self.torsion)
+    }
+    /// Columns of one block: the contacts' variables and the load's scale `s_k`.
+    fn per_load(&self) -> usize {
+        self.contacts * self.per_contact() + 1
+    }
+    fn vars(&self) -> usize {
+        self.loads * self.per_load()
+    }
+    /// Non-negative rows per contact: the grip limit, the two torsion bounds,
+    /// `N ≥ 0` when no friction cone implies it.
+    fn nonneg_per_contact(&self) -> usize {
+        1 + 2 * usize::from(self.torsion) + usize::from(!self.tangential)
+    }
+}
+
+/// The holding SOCP of one object and hand, reused grasp after grasp.
+///
+/// Units inside: forces in `F_max`, lengths in the object's largest semi-axis,
+/// so every entry of the problem is of order one whatever the object.
+pub struct HoldSolver {
+    layout: Layout,
+    solver: DefaultSolver<f64>,
+    /// The constraint matrix's values, in the fixed sparsity pattern.
+    nzval: Vec<f64>,
+    /// Index into `nzval` of each block's first balance entry per contact:
+    /// `balance[k * contacts + i]`.
+    balance: Vec<usize>,
+    /// Which blocks carry the weight alone (the grip force comes from them).
+    weight_only: Vec<bool>,
+    centre: Point3<f64>,
+    length: f64,
+    mu: f64,
+    max_force: f64,
+}
+
+impl std::fmt::Debug for HoldSolver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("HoldSolver")
+            .field("layout", &self.layout)
+            .field("mu", &self.mu)
+            .field("max_force", &self.max_force)
+            .finish_non_exhaustive()
+    }
+}
+
+/// `6 × 1` wrench of a unit force `d` at `r` (torque in units of the length scale).
+#[inline]
+fn wrench(r: &Vector3<f64>, d: &Vector3<f64>) -> [f64; 6] {
+    let m = r.cross(d);
+    [d.x, d.y, d.z, m.x, m.y, m.z]
+}
+
+/// Two unit tangents completing `n` to a right-handed frame (deterministic).
+#[inline]
+fn tangents(n: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    let a = if n.x.abs() < 0.6 {
+        Vector3::x()
+    } else if n.y.abs() < 0.6 {
+        Vector3::y()
+    } else {
+        Vector3::z()
+    };
+    let t1 = (a - n * n.dot(&a)).normalize();
+    (t1, n.cross(&t1))
+}
+
+impl HoldSolver {
+    /// The problem for a hand of `fingers` contacts holding `sq` (in the object
+    /// frame; its centre is the centre of mass) at each object orientation in
+    /// `orientations` (object frame → world, `z` up: the start and the goal),
+    /// each finger pressing at most `max_grip_force` newtons.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for bad options ([`HoldOptions::validate`]), no
+    /// orientation, 0 or more than [`MAX_FINGERS`] fingers, a non-positive or
+    /// non-finite force limit, or a solver that refuses the problem;
+    /// [`Error::InvalidShape`] for a degenerate superquadric.
+    pub fn new(
+        fingers: usize,
+        sq: &Superquadric,
+        orientations: &[UnitQuaternion<f64>],
+        max_grip_force: f64,
+        opts: &HoldOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        crate::error::check_shape(sq)?;
+        if fingers == 0 || fingers > MAX_FINGERS {
+            return Err(invalid_arg(
+                "fingers",
+                format!("must be 1 to {MAX_FINGERS}, got {fingers}"),
+            ));
+        }
+        if !(max_grip_force.is_finite() && max_grip_force > 0.0) {
+            return Err(invalid_arg(
+                "max_grip_force",
+                format!("must be finite and > 0 N, got {max_grip_force}"),
+            ));
+        }
+        if orientations.is_empty() {
+            return Err(invalid_arg("orientations", "need at least one"));
+        }
+        let mass = opts.mass_of(sq);
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(invalid_arg(
+                "mass",
+                format!("must be finite and > 0, got {mass}"),
+            ));
+        }
+        let weight = mass * GRAVITY / max_grip_force;
+        // the loads, object frame, in units of F_max: weight alone first, then the
+        // envelope's vertices; equal loads (start and goal upright) kept once
+        let mut loads: Vec<(Vector3<f64>, bool)> = Vec::new();
+        let push = |w: Vector3<f64>, alone: bool, loads: &mut Vec<(Vector3<f64>, bool)>| {
+            if !loads
+                .iter()
+                .any(|(v, _)| (v - w).norm() <= 1e-12 * weight.max(1e-300))
+            {
+                loads.push((w, alone));
+            }
+        };
+        for q in orientations {
+            push(
+                q.inverse_transform_vector(&Vector3::z()) * weight,
+                true,
+                &mut loads,
+            );
+        }
+        if opts.acceleration > 0.0 {
+            let k = opts.acceleration / GRAVITY;
+            for q in orientations {
+                for axis in 0..3 {
+                    for sign in [1.0, -1.0] {
+                        let a = Vector3::z() + Vector3::ith(axis, sign * k);
+                        push(q.inverse_transform_vector(&a) * weight, false, &mut loads);
+                    }
+                }
+            }
+        }
+        let layout = Layout {
+            contacts: fingers,
+            tangential: opts.mu > 0.0,
+            torsion: opts.torsional_friction > 0.0,
+            loads: loads.len(),
+        };
+        let length = sq.scale.max();
+        let torsion_scaled = opts.torsional_friction / length;
+        let (nc, pc, nl) = (layout.contacts, layout.per_contact(), layout.loads);
+        let zero_rows = 6 * nl;
+        let nn_rows = nl * nc * layout.nonneg_per_contact();
+        let soc_rows = if layout.tangential { 3 * nl * nc } else { 0 };
+        let rows = zero_rows + nn_rows + soc_rows;
+        let nonneg_row =
+            |k: usize, i: usize| zero_rows + (k * nc + i) * layout.nonneg_per_contact();
+        let soc_row = |k: usize, i: usize| zero_rows + nn_rows + 3 * (k * nc + i);
+
+        // the sparsity pattern, column by column, rows ascending
+        let mut colptr = Vec::with_capacity(layout.vars() + 1);
+        let mut rowval = Vec::new();
+        let mut nzval = Vec::new();
+        let mut balance = Vec::with_capacity(nl * nc);
+        let mut b = vec![0.0; rows];
+        let mut q = vec![0.0; layout.vars()];
+        colptr.push(0);
+        for (k, (w, _)) in loads.iter().enumerate() {
+            for i in 0..nc {
+                balance.push(rowval.len());
+                let nn = nonneg_row(k, i);
+                // N: the whole balance (placeholder values, overwritten per grasp)
+                for r in 0..6 {
+                    rowval.push(6 * k + r);
+                    nzval.push(1.0);
+                }
+                rowval.push(nn);
+                nzval.push(1.0); // N ≤ 1
+                b[nn] = 1.0;
+                if layout.torsion {
+                    // γN − τ ≥ 0, γN + τ ≥ 0
+                    rowval.extend([nn + 1, nn + 2]);
+                    nzval.extend([-torsion_scaled, -torsion_scaled]);
+                }
+                if !layout.tangential {
+                    let r = nn + 1 + 2 * usize::from(layout.torsion);
+                    rowval.push(r);
+                    nzval.push(-1.0); // N ≥ 0
+                } else {
+                    rowval.push(soc_row(k, i));
+                    nzval.push(-opts.mu); // (μN, T1, T2) ∈ SOC
+                }
+                colptr.push(rowval.len());
+                if layout.tangential {
+                    for t in 1..=2 {
+                        for r in 0..6 {
+                            rowval.push(6 * k + r);
+                            nzval.push(1.0);
+                        }
+                        rowval.push(soc_row(k, i) + t);
+                        nzval.push(-1.0);
+                        colptr.push(rowval.len());
+                    }
+                }
+                if layout.torsion {
+                    for r in 3..6 {
+                        rowval.push(6 * k + r);
+                        nzval.push(1.0);
+                    }
+                    rowval.extend([nn + 1, nn + 2]);
+                    nzval.extend([1.0, -1.0]);
+                    colptr.push(rowval.len());
+                }
+            }
+            // s_k: G x_k − s_k w_k = 0; the load passes through the centre of mass,
+            // so only its force rows, all three kept (zeros too) for a fixed pattern
+            for r in 0..3 {
+                rowval.push(6 * k + r);
+                nzval.push(-w[r]);
+            }
+            colptr.push(rowval.len());
+            q[k * layout.per_load() + nc * pc] = -1.0;
+        }
+        let a = CscMatrix::new(rows, layout.vars(), colptr, rowval, nzval.clone());
+        let p = CscMatrix::zeros((layout.vars(), layout.vars()));
+        let mut cones = vec![
+            SupportedConeT::ZeroConeT(zero_rows),
+            SupportedConeT::NonnegativeConeT(nn_rows),
+        ];
+        if layout.tangential {
+            cones.extend((0..nl * nc).map(|_| SupportedConeT::SecondOrderConeT(3)));
+        }
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .equilibrate_enable(false)
+            .max_iter(100)
+            .build()
+            .map_err(|e| invalid_arg("solver settings", e.to_string()))?;
+        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+            .map_err(|e| invalid_arg("holding problem", e.to_string()))?;
+        Ok(Self {
+            layout,
+            solver,
+            nzval,
+            balance,
+            weight_only: loads.iter().map(|(_, alone)| *alone).collect(),
+            centre: Point3::from(sq.pose.translation.vector),
+            length,
+            mu: opts.mu,
+            max_force: max_grip_force,
+        })
+    }
+
+    /// How many contacts each grasp must give.
+    pub fn fingers(&self) -> usize {
+        self.layout.contacts
+    }
+
+    /// The grip force and holding margin of a grasp touching the object at
+    /// `contacts` (object frame, one per finger, as [`object_contacts`] gives).
+    ///
+    /// An interior-point run that neither converges nor proves anything (a
+    /// numerical failure) counts as not holding: margin 0, no grip force.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a number of contacts other than
+    /// [`HoldSolver::fingers`] or a non-finite contact.
+    pub fn solve(&mut self, contacts: &[Contact]) -> Result<Holding> {
+        let l = self.layout;
+        if contacts.len() != l.contacts {
+            return Err(invalid_arg(
+                "contacts",
+                format!("expected {}, got {}", l.contacts, contacts.len()),
+            ));
+        }
+        for (i, c) in contacts.iter().enumerate() {
+            let finite = c
+                .point
+                .coords
+                .iter()
+                .chain(c.normal.iter())
+                .all(|v| v.is_finite());
+            if !finite {
+                return Err(invalid_arg(
+                    "contacts",
+                    format!("contact {i} is not finite"),
+                ));
+            }
+            let r = (c.point - self.centre) / self.length;
+            let n = c.normal.into_inner();
+            let (t1, t2) = tangents(&n);
+            let (wn, w1, w2) = (wrench(&r, &n), wrench(&r, &t1), wrench(&r, &t2));
+            for k in 0..l.loads {
+                let mut at = self.balance[k * l.contacts + i];
+                self.nzval[at..at + 6].copy_from_slice(&wn);
+                at += 6 + 1 + 2 * usize::from(l.torsion) + 1;
+                if l.tangential {
+                    self.nzval[at..at + 6].copy_from_slice(&w1);
+                    at += 7;
+                    self.nzval[at..at + 6].copy_from_slice(&w2);
+                    at += 7;
+                }
+                if l.torsion {
+                    self.nzval[at..at + 3].copy_from_slice(&[n.x, n.y, n.z]);
+                }
+            }
+        }
+        self.solver
+            .update_A(&self.nzval)
+            .map_err(|e| invalid_arg("holding problem", e.to_string()))?;
+        self.solver.solve();
+        let sol = &self.solver.solution;
+        if !matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
+            return Ok(Holding {
+                grip_force: None,
+                margin: 0.0,
+            });
+        }
+        let s_col = l.contacts * l.per_contact();
+        let (mut margin, mut weight) = (f64::INFINITY, f64::INFINITY);
+        for k in 0..l.loads {
+            let s = sol.x[k * l.per_load() + s_col].max(0.0);
+            margin = margin.min(s);
+            if self.weight_only[k] {
+                weight = weight.min(s);
+            }
+        }
+        // below this the solver's tolerance, not the grasp, decides
+        const HOLDS_NOTHING: f64 = 1e-7;
+        let margin = if margin > HOLDS_NOTHING { margin } else { 0.0 };
+        Ok(Holding {
+            grip_force: (weight > HOLDS_NOTHING).then(|| self.max_force / weight),
+            margin,
+        })
+    }
+}
+
+/// Convenience: the holding of one closed grasp, building the solver for it
+/// (a loop over grasps should keep one [`HoldSolver`] instead).
+///
+/// # Errors
+/// As [`HoldSolver::new`] and [`HoldSolver::solve`]; [`Error::InvalidHand`] if
+/// the hand has no [`crate::Hand::max_grip_force`].
+pub fn holding(
+    hand: &crate::Hand,
+    sq: &Superquadric,
+    closure: &Closure,
+    object_to_tcp: &Isometry3<f64>,
+    orientations: &[UnitQuaternion<f64>],
+    opts: &HoldOptions,
+) -> Result<Holding> {
+    let limit = grip_limit(hand)?;
+    let mut solver = HoldSolver::new(closure.fingers, sq, orientations, limit, opts)?;
+    let contacts = object_contacts(closure, object_to_tcp);
+    solver.solve(&contacts[..closure.fingers.min(MAX_FINGERS)])
+}
+
+/// The hand's grip-force limit, or the error saying the hand file lacks it.
+///
+/// # Errors
+/// [`Error::InvalidHand`] naming `max_grip_force`.
+pub fn grip_limit(hand: &crate::Hand) -> Result<f64> {
+    hand.max_grip_force.ok_or_else(|| Error::InvalidHand {
+        hand: hand.name.clone(),
+        reason: "no `max_grip_force` (N per finger): the holding check needs the hand's \
+                 grip-force limit; add it to the hand file or set min_holding_margin = 0"
+            .into(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tangents_are_an_orthonormal_right_handed_frame() {
+        for n in [
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::z(),
+            Vector3::new(0.3, -0.5, 0.8).normalize(),
+            Vector3::new(-0.7, 0.7, 0.1).normalize(),
+        ] {
+            let (a, b) = tangents(&n);
+            assert!(a.dot(&n).abs() < 1e-12 && b.dot(&n).abs() < 1e-12 && a.dot(&b).abs() < 1e-12);
+            assert!((a.norm() - 1.0).abs() < 1e-12 && (b.norm() - 1.0).abs() < 1e-12);
+            assert!((a.cross(&b) - n).norm() < 1e-12);
+        }
+    }
+}

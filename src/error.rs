@@ -131,6 +131,16 @@ pub enum SceneError {
         /// Why.
         source: crate::motion::TimingError,
     },
+    /// A holding option (friction, mass, density, margin) is out of range.
+    #[error("options: {name} = {value} must be {expected}")]
+    HoldOption {
+        /// The option.
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// Its range.
+        expected: &'static str,
+    },
 }
 
 /// Why the paper's study cannot run on a scene.

@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{GoalBlocker, SceneError};
-use crate::grasp_gen::Hand;
+use crate::grasp_gen::{hold, Hand};
 use crate::kinematics::{
     CollisionOptions, CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
 };
@@ -241,6 +241,21 @@ pub struct OptionsSpec {
     pub gripper_speed: f64,
     /// The clearance the carried object keeps to everything on the transport (m).
     pub carry_clearance: f64,
+    /// Friction coefficient of the fingers' pads on the object (> 0), for the
+    /// holding check ([`crate::grasp_gen::hold`]).
+    pub mu: f64,
+    /// Torsional (soft-finger) friction of a pad (m): the torque about the
+    /// contact normal resisted per newton of normal force (≥ 0).
+    pub torsional_friction: f64,
+    /// The object's mass (kg); default: the fitted superquadric's volume × `density`.
+    pub mass: Option<f64>,
+    /// The object's density (kg/m³) when `mass` is not given.
+    pub density: f64,
+    /// Grasps whose holding margin (how far the load may grow in its worst
+    /// direction before the object slips) is below this are rejected as
+    /// `cannot_hold`; 0 turns the check off (margins are still reported if the
+    /// hand has a `max_grip_force`).
+    pub min_holding_margin: f64,
 }
 
 impl Default for OptionsSpec {
@@ -264,6 +279,11 @@ impl Default for OptionsSpec {
             acceleration_scale: 1.0,
             gripper_speed: DEFAULT_GRIPPER_SPEED,
             carry_clearance: DEFAULT_CARRY_CLEARANCE,
+            mu: hold::DEFAULT_MU,
+            torsional_friction: hold::DEFAULT_TORSIONAL_FRICTION,
+            mass: None,
+            density: hold::DEFAULT_DENSITY,
+            min_holding_margin: hold::DEFAULT_MIN_HOLDING_MARGIN,
         }
     }
 }
@@ -492,6 +512,44 @@ impl Scene {
             })
             .into());
         }
+        let hold_option = |name: &'static str, value: f64, ok: bool, expected: &'static str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(SceneError::HoldOption {
+                    name,
+                    value,
+                    expected,
+                })
+            }
+        };
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let nonneg = |v: f64| v.is_finite() && v >= 0.0;
+        hold_option("mu", o.mu, positive(o.mu), "finite and > 0")?;
+        hold_option(
+            "torsional_friction",
+            o.torsional_friction,
+            nonneg(o.torsional_friction),
+            "finite and >= 0 m",
+        )?;
+        hold_option(
+            "density",
+            o.density,
+            positive(o.density),
+            "finite and > 0 kg/m^3",
+        )?;
+        if let Some(m) = o.mass {
+            hold_option("mass", m, positive(m), "finite and > 0 kg")?;
+        }
+        hold_option(
+            "min_holding_margin",
+            o.min_holding_margin,
+            nonneg(o.min_holding_margin),
+            "finite and >= 0",
+        )?;
+        if o.min_holding_margin > 0.0 {
+            hold::grip_limit(&hand).map_err(SceneError::Hand)?;
+        }
         let timing = o.timing_spec();
         for a in &arms {
             timing
@@ -636,6 +694,52 @@ mod tests {
             "optical".parse::<CloudFrame>().unwrap_err(),
             "unknown cloud frame `optical` (camera, world)"
         );
+    }
+
+    #[test]
+    fn holding_options_are_checked_on_load() {
+        let s = demo_with("[options]", "[options]\nmu = 0.8\nmass = 0.4").unwrap();
+        assert_eq!((s.spec.options.mu, s.spec.options.mass), (0.8, Some(0.4)));
+        assert_eq!(s.spec.options.min_holding_margin, 1.5);
+        for (opt, says) in [
+            ("mu = 0.0", "mu = 0 must be finite and > 0"),
+            ("mu = nan", "mu = NaN must be"),
+            ("mu = -0.5", "mu = -0.5 must be"),
+            ("density = 0.0", "density = 0 must be"),
+            ("mass = -1.0", "mass = -1 must be"),
+            (
+                "torsional_friction = -0.001",
+                "torsional_friction = -0.001 must be",
+            ),
+            (
+                "min_holding_margin = inf",
+                "min_holding_margin = inf must be",
+            ),
+        ] {
+            let e = demo_with("[options]", &format!("[options]\n{opt}")).unwrap_err();
+            assert!(
+                matches!(e, Error::Scene(SceneError::HoldOption { .. })),
+                "{e}"
+            );
+            assert!(e.to_string().contains(says), "{opt}: {e}");
+        }
+        // a hand without a grip-force limit: an error while the check is on
+        let dir = std::env::temp_dir().join(format!("goalgrasp-hold-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let hand = dir.join("hand.toml");
+        let text = crate::assets::FRANKA_HAND_TOML.replace("max_grip_force = 70.0", "");
+        std::fs::write(&hand, text).unwrap();
+        let spec = format!("hand = \"{}\"", hand.display());
+        let e = demo_with("hand = \"embedded:franka_hand\"", &spec).unwrap_err();
+        assert!(matches!(e, Error::Scene(SceneError::Hand(_))), "{e}");
+        assert!(e.to_string().contains("max_grip_force"), "{e}");
+        let text = crate::assets::DEMO_SCENE_TOML
+            .replace("hand = \"embedded:franka_hand\"", &spec)
+            .replace("[options]", "[options]\nmin_holding_margin = 0.0");
+        let s = Scene::from_toml_str(&text, Path::new(".")).unwrap();
+        assert_eq!(s.hand.max_grip_force, None);
+        assert_eq!(s.spec.options.hold_options(&s.hand), None);
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

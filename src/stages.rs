@@ -1,8 +1,9 @@
 //! The one conversion from a scene's options to each stage's own options, so
 //! the pipeline and the study configure the stages the same way.
 
+use crate::grasp_gen::hold::HoldOptions;
 use crate::grasp_gen::moves::{MoveOptions, Task};
-use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions};
+use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions, Hand};
 use crate::kinematics::Geometry;
 use crate::motion::{MotionOptions, TimingSpec};
 use crate::scene::{Arm, OptionsSpec, Scene};
@@ -30,7 +31,8 @@ impl OptionsSpec {
     }
 
     /// Grasp validation by `validation` (the straight moves of `task` for
-    /// [`Validation::Full`]) and ranking by `ranking`, the IK sampler seeded by `seed`.
+    /// [`Validation::Full`]) and ranking by `ranking`, the IK sampler seeded by
+    /// `seed`, the holding check for the task's hand ([`OptionsSpec::hold_options`]).
     pub fn eval_options(
         &self,
         ranking: grasp_gen::Strategy,
@@ -48,7 +50,21 @@ impl OptionsSpec {
             ..EvalOptions::default()
         };
         eopts.sampler.solutions = self.ik_solutions.max(1);
+        eopts.hold = self.hold_options(&task.hand);
         eopts
+    }
+
+    /// The holding check's options for `hand`: `None` (not computed) when
+    /// `min_holding_margin` is 0 and the hand has no grip-force limit.
+    pub fn hold_options(&self, hand: &Hand) -> Option<HoldOptions> {
+        (self.min_holding_margin > 0.0 || hand.max_grip_force.is_some()).then(|| HoldOptions {
+            mu: self.mu,
+            torsional_friction: self.torsional_friction,
+            mass: self.mass,
+            density: self.density,
+            min_margin: self.min_holding_margin,
+            ..HoldOptions::default()
+        })
     }
 
     /// How motions are timed: the limits, their scales, the gripper.

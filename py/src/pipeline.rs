@@ -266,6 +266,21 @@ impl Plan {
         guard(|| Ok(self.grasp()?.1.width))
     }
 
+    /// The grasp's holding margin: how far the load (weight and the acceleration
+    /// envelope) may grow in its worst direction before the object slips; None
+    /// if the holding check did not run.
+    #[getter]
+    fn holding_margin(&self) -> PyResult<Option<f64>> {
+        guard(|| Ok(self.grasp()?.1.holding.map(|h| h.margin)))
+    }
+
+    /// Normal force per finger (N) the grasp needs to hold the object's weight;
+    /// None if the check did not run or no force holds it.
+    #[getter]
+    fn grip_force(&self) -> PyResult<Option<f64>> {
+        guard(|| Ok(self.grasp()?.1.holding.and_then(|h| h.grip_force)))
+    }
+
     /// Home → pre-grasp → grasp, (K, dof).
     #[getter]
     fn reach<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {

@@ -52,6 +52,9 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     np.testing.assert_allclose(moved, plan.tool_goal, atol=1e-6)
     assert plan.m_g_goal > 0 and plan.m_g_start > 0
     assert 0 < plan.width < 0.08
+    # the holding check ran (the Franka hand has a force limit) and kept a grasp that holds
+    assert plan.holding_margin is not None and plan.holding_margin >= 1.5
+    assert plan.grip_force is not None and 0 < plan.grip_force < 70
     assert plan.steps > 0 and plan.length > 0
     assert plan.kept <= plan.candidates and plan.candidates > 0
     # every reason is reported (slip once went missing), the hand's closing summed in aperture
@@ -59,6 +62,7 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     arm = [
         "hand_collision_goal",
         "hand_collision_start",
+        "cannot_hold",
         "no_ik_goal",
         "no_ik_start",
         "no_approach_start",

@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
         object_start: common::resting(0.45, 0.25, 0.105),
         object_goal: common::resting(0.55, -0.1, 0.105),
     };
-    let opts = EvalOptions::default();
+    let opts = common::cracker_opts();
     for spacing in [0.03, 0.02] {
         let gopts = GenerateOptions {
             spacing,
@@ -68,7 +68,7 @@ fn bench(c: &mut Criterion) {
             finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
             moves: Default::default(),
         })),
-        ..EvalOptions::default()
+        ..common::cracker_opts()
     };
     let gopts = GenerateOptions {
         spacing: 0.02,
@@ -94,7 +94,7 @@ fn bench(c: &mut Criterion) {
     };
     let paper = EvalOptions {
         sampler: SamplerOptions::default(),
-        ..EvalOptions::default()
+        ..common::cracker_opts()
     };
     let mut g = c.benchmark_group("default sampler");
     g.sample_size(10);

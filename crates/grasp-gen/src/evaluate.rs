@@ -17,6 +17,7 @@ use crate::closing::CloseFailure;
 use crate::error::{check_pose, check_shape, invalid_arg, Result};
 use crate::generate::Candidate;
 use crate::hand::Hand;
+use crate::hold::{self, HoldOptions, HoldSolver, Holding};
 use crate::moves::{self, MoveError, MoveScratch, Task, TaskWorlds};
 
 /// The two situations a grasp must work in. The worlds hold the robot, the
@@ -78,6 +79,11 @@ pub struct EvalOptions {
     pub seed: u64,
     /// The checks a kept grasp passes.
     pub checks: Checks,
+    /// The holding check ([`crate::hold`]): each grasp's grip force and margin,
+    /// and grasps with a margin below [`HoldOptions::min_margin`] rejected
+    /// ([`Reason::CannotHold`]). On by default; the hand must then have a
+    /// [`Hand::max_grip_force`]. `None`: not computed.
+    pub hold: Option<HoldOptions>,
 }
 
 impl EvalOptions {
@@ -110,6 +116,7 @@ impl Default for EvalOptions {
             strategy: Strategy::MgGoal,
             seed: 0,
             checks: Checks::Paper,
+            hold: Some(HoldOptions::default()),
         }
     }
 }
@@ -144,11 +151,13 @@ pub struct RankedGrasp {
     pub ik_start: IkSet,
     /// The IK solutions at the goal (the planner's goal-tree roots).
     pub ik_goal: IkSet,
+    /// Grip force and holding margin, if the holding check ran ([`EvalOptions::hold`]).
+    pub holding: Option<Holding>,
 }
 
 /// How many candidates were dropped, by the first check they failed, in the
 /// order the checks run: aperture (closing), hand collision at the goal, hand
-/// collision at the start, IK at the goal, IK at the start.
+/// collision at the start, holding, IK at the goal, IK at the start, the moves.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rejections {
     /// The object is wider than the largest opening where the fingers close.
@@ -165,6 +174,9 @@ pub struct Rejections {
     pub hand_collision_goal: usize,
     /// The closed hand hits an obstacle at the start.
     pub hand_collision_start: usize,
+    /// The contact forces cannot hold the object with the required margin
+    /// ([`EvalOptions::hold`]).
+    pub cannot_hold: usize,
     /// No collision-free IK solution at the goal.
     pub no_ik_goal: usize,
     /// No collision-free IK solution at the start.
@@ -201,6 +213,8 @@ pub enum Reason {
     HandCollisionGoal,
     /// The closed hand hits an obstacle at the start.
     HandCollisionStart,
+    /// The contact forces cannot hold the object with the required margin.
+    CannotHold,
     /// No collision-free IK solution at the goal.
     NoIkGoal,
     /// No collision-free IK solution at the start.
@@ -217,7 +231,7 @@ pub enum Reason {
 
 impl Reason {
     /// Every reason, in the order the checks run (the hand's closing first).
-    pub const ALL: [Reason; 13] = [
+    pub const ALL: [Reason; 14] = [
         Reason::TooWide,
         Reason::TooNarrow,
         Reason::NoContact,
@@ -225,6 +239,7 @@ impl Reason {
         Reason::Palm,
         Reason::HandCollisionGoal,
         Reason::HandCollisionStart,
+        Reason::CannotHold,
         Reason::NoIkGoal,
         Reason::NoIkStart,
         Reason::NoApproachStart,
@@ -243,6 +258,7 @@ impl Reason {
             Reason::Palm => "palm",
             Reason::HandCollisionGoal => "hand_collision_goal",
             Reason::HandCollisionStart => "hand_collision_start",
+            Reason::CannotHold => "cannot_hold",
             Reason::NoIkGoal => "no_ik_goal",
             Reason::NoIkStart => "no_ik_start",
             Reason::NoApproachStart => "no_approach_start",
@@ -272,6 +288,7 @@ impl Rejections {
             Reason::Palm => self.palm,
             Reason::HandCollisionGoal => self.hand_collision_goal,
             Reason::HandCollisionStart => self.hand_collision_start,
+            Reason::CannotHold => self.cannot_hold,
             Reason::NoIkGoal => self.no_ik_goal,
             Reason::NoIkStart => self.no_ik_start,
             Reason::NoApproachStart => self.no_approach_start,
@@ -282,7 +299,7 @@ impl Rejections {
     }
 
     /// Every reason with its count, in [`Reason::ALL`] order.
-    pub fn counts(&self) -> [(Reason, usize); 13] {
+    pub fn counts(&self) -> [(Reason, usize); 14] {
         Reason::ALL.map(|r| (r, self.count(r)))
     }
 
@@ -307,7 +324,7 @@ impl fmt::Display for Rejections {
         write!(
             f,
             "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
-             hand collision at goal {}, at start {}, no IK at goal {}, at start {}, \
+             hand collision at goal {}, at start {}, cannot hold {}, no IK at goal {}, at start {}, \
              no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}",
             self.aperture(),
             self.too_wide,
@@ -317,6 +334,7 @@ impl fmt::Display for Rejections {
             self.palm,
             self.hand_collision_goal,
             self.hand_collision_start,
+            self.cannot_hold,
             self.no_ik_goal,
             self.no_ik_start,
             self.no_approach_start,
@@ -378,6 +396,7 @@ enum Verdict {
     Aperture(CloseFailure),
     HandGoal(String),
     HandStart(String),
+    CannotHold,
     NoIkGoal,
     NoIkStart,
     Move(Reason),
@@ -406,7 +425,9 @@ fn hand_hits(
 /// IK for a candidate that fails one): the hand must close on the object
 /// ([`Candidate::closure`]); the closed hand (palm and fingers at the measured
 /// width, [`Hand::geometry`]) must touch no obstacle at the goal, nor at the
-/// start; the goal world must have a collision-free IK solution for the tool
+/// start; its contacts must hold the object with the margin
+/// [`EvalOptions::hold`] asks (one [`HoldSolver`] per rayon job, the object
+/// held at its start and goal orientations); the goal world must have a collision-free IK solution for the tool
 /// pose of the grasp (Algorithm 2); then the start world (Algorithm 1). The IK
 /// sets come from [`CollisionWorld::ik_solutions_batch`] with one pose per
 /// call inside a rayon loop over candidates, seeded by the candidate's index,
@@ -419,7 +440,8 @@ fn hand_hits(
 /// # Errors
 /// [`crate::Error::InvalidShape`] for a degenerate superquadric,
 /// [`crate::Error::InvalidPose`] for a non-finite object pose or candidate pose,
-/// [`crate::Error::InvalidHand`], [`crate::Error::TipLinkNotInChain`],
+/// [`crate::Error::InvalidHand`] (also for a hand without a
+/// [`Hand::max_grip_force`] when the holding check is on), [`crate::Error::TipLinkNotInChain`],
 /// [`crate::Error::InvalidArgument`] for a sampler with zero solutions or seeds,
 /// [`crate::Error::Kinematics`] if a query fails.
 pub fn evaluate(
@@ -449,24 +471,63 @@ pub fn evaluate(
             object * grasp * tcp_in_tool.inverse()
         };
 
-    // cheap checks: closing, hand collisions
-    let cheap: Vec<std::result::Result<f64, Verdict>> = candidates
+    // the holding problem, set up once here so that bad options are an error
+    // before any work, then once per rayon job
+    let orientations = [ctx.object_start.rotation, ctx.object_goal.rotation];
+    let hold_setup = match &opts.hold {
+        Some(h) => {
+            let limit = hold::grip_limit(hand)?;
+            HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h)?;
+            Some((h, limit))
+        }
+        None => None,
+    };
+    type Cheap = std::result::Result<(f64, Option<Holding>), Verdict>;
+    // cheap checks: closing, hand collisions, holding
+    let cheap: Vec<Cheap> = candidates
         .par_iter()
-        .map(|c| -> Result<std::result::Result<f64, Verdict>> {
-            let width = match &c.closure {
-                Ok(cl) => cl.width,
-                Err(e) => return Ok(Err(Verdict::Aperture(*e))),
-            };
-            let parts = hand.geometry(width);
-            if let Some(hit) = hand_hits(ctx.goal, &parts, &(ctx.object_goal * c.object_to_tcp))? {
-                return Ok(Err(Verdict::HandGoal(hit)));
-            }
-            if let Some(hit) = hand_hits(ctx.start, &parts, &(ctx.object_start * c.object_to_tcp))?
-            {
-                return Ok(Err(Verdict::HandStart(hit)));
-            }
-            Ok(Ok(width))
-        })
+        .map_init(
+            || {
+                hold_setup.and_then(|(h, limit)| {
+                    HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h).ok()
+                })
+            },
+            |solver, c| -> Result<Cheap> {
+                let (width, closure) = match &c.closure {
+                    Ok(cl) => (cl.width, cl),
+                    Err(e) => return Ok(Err(Verdict::Aperture(*e))),
+                };
+                let parts = hand.geometry(width);
+                if let Some(hit) =
+                    hand_hits(ctx.goal, &parts, &(ctx.object_goal * c.object_to_tcp))?
+                {
+                    return Ok(Err(Verdict::HandGoal(hit)));
+                }
+                if let Some(hit) =
+                    hand_hits(ctx.start, &parts, &(ctx.object_start * c.object_to_tcp))?
+                {
+                    return Ok(Err(Verdict::HandStart(hit)));
+                }
+                let holding = match (hold_setup, solver.as_mut()) {
+                    (Some((h, _)), Some(s)) => {
+                        let k = hold::object_contacts(closure, &c.object_to_tcp);
+                        let held = s.solve(&k[..closure.fingers.min(k.len())])?;
+                        if held.margin < h.min_margin {
+                            return Ok(Err(Verdict::CannotHold));
+                        }
+                        Some(held)
+                    }
+                    (Some(_), None) => {
+                        return Err(invalid_arg(
+                            "hold",
+                            "the holding problem could not be set up",
+                        ))
+                    }
+                    (None, _) => None,
+                };
+                Ok(Ok((width, holding)))
+            },
+        )
         .collect::<Result<_>>()?;
 
     let ik = |world: &CollisionWorld, pose: &Isometry3<f64>, seed: u64| -> Result<IkSet> {
@@ -500,7 +561,7 @@ pub fn evaluate(
         .zip(cheap.into_par_iter())
         .map(
             |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
-                let width = match pre {
+                let (width, holding) = match pre {
                     Ok(w) => w,
                     Err(v) => return Ok(Err(v)),
                 };
@@ -566,6 +627,7 @@ pub fn evaluate(
                     solutions_goal: ik_goal.len(),
                     ik_start,
                     ik_goal,
+                    holding,
                 }))
             },
         )
@@ -595,6 +657,7 @@ pub fn evaluate(
                 rejected.hand_collision_start += 1;
                 *rejected.obstacles_hit.entry(name).or_default() += 1;
             }
+            Err(Verdict::CannotHold) => rejected.cannot_hold += 1,
             Err(Verdict::NoIkGoal) => rejected.no_ik_goal += 1,
             Err(Verdict::NoIkStart) => rejected.no_ik_start += 1,
             Err(Verdict::Move(r)) => match r {

@@ -361,3 +361,103 @@ fn bad_options_and_contacts_are_errors_naming_the_value() {
     );
     assert_eq!(grasp_gen::hold::grip_limit(&Hand::franka()).unwrap(), 70.0);
 }
+
+#[test]
+fn evaluation_rejects_what_cannot_hold_and_keeps_the_ranking_of_the_rest() {
+    let hand = Hand::franka();
+    let sq = cracker();
+    let w = world(&[]);
+    let ctx = grasp_gen::Context {
+        start: &w,
+        goal: &w,
+        object_start: resting(0.45, 0.25, 0.105),
+        object_goal: resting(0.55, -0.1, 0.105),
+    };
+    let gopts = grasp_gen::GenerateOptions {
+        spacing: 0.03,
+        ..Default::default()
+    };
+    let c = grasp_gen::generate(&hand, &sq, &gopts).unwrap();
+    let light = grasp_gen::evaluate(&c, &hand, &sq, &ctx, &cracker_opts()).unwrap();
+    // the same box at 1.2 kg (the default 600 kg/m³): grasps far from its centre
+    // of mass, which only torsional friction can keep from pivoting, go
+    let heavy = HoldOptions {
+        mass: Some(1.2),
+        ..HoldOptions::default()
+    };
+    let opts = grasp_gen::EvalOptions {
+        hold: Some(heavy.clone()),
+        ..Default::default()
+    };
+    let set = grasp_gen::evaluate(&c, &hand, &sq, &ctx, &opts).unwrap();
+    assert!(
+        set.rejected.cannot_hold > light.rejected.cannot_hold,
+        "{}",
+        set.summary()
+    );
+    assert!(!set.is_empty(), "{}", set.summary());
+    assert_eq!(set.len() + set.rejected.total(), c.len());
+    assert_eq!(
+        set.rejected.count(grasp_gen::Reason::CannotHold),
+        set.rejected.cannot_hold
+    );
+    // the kept grasps hold with the margin and keep their order from the light run
+    let kept: Vec<usize> = set.grasps.iter().map(|g| g.index).collect();
+    let light_order: Vec<usize> = light
+        .grasps
+        .iter()
+        .map(|g| g.index)
+        .filter(|i| kept.contains(i))
+        .collect();
+    assert_eq!(kept, light_order);
+    let mut solver = HoldSolver::new(
+        2,
+        &sq,
+        &[ctx.object_start.rotation, ctx.object_goal.rotation],
+        70.0,
+        &heavy,
+    )
+    .unwrap();
+    for g in &set.grasps {
+        let h = g.holding.unwrap();
+        assert!(h.margin >= 1.5, "{h:?}");
+        let cand = &c[g.index];
+        let k = object_contacts(cand.closure.as_ref().unwrap(), &cand.object_to_tcp);
+        assert_eq!(solver.solve(&k[..2]).unwrap(), h);
+    }
+    // a rejected one is held off its centre of mass: the light box keeps it
+    let dropped: Vec<&grasp_gen::RankedGrasp> = light
+        .grasps
+        .iter()
+        .filter(|g| !kept.contains(&g.index))
+        .collect();
+    assert!(!dropped.is_empty());
+    for g in dropped {
+        let cand = &c[g.index];
+        let k = object_contacts(cand.closure.as_ref().unwrap(), &cand.object_to_tcp);
+        let h = solver.solve(&k[..2]).unwrap();
+        assert!(h.margin < 1.5, "{h:?}");
+        let mid = nalgebra::center(&k[0].point, &k[1].point);
+        assert!(
+            mid.coords.norm() > 0.03,
+            "held {:.3} m off the centre: {h:?}",
+            mid.coords.norm()
+        );
+    }
+    // without the check nothing is computed and nothing rejected for it
+    let none = grasp_gen::EvalOptions {
+        hold: None,
+        ..Default::default()
+    };
+    let set = grasp_gen::evaluate(&c, &hand, &sq, &ctx, &none).unwrap();
+    assert_eq!(set.rejected.cannot_hold, 0);
+    assert!(set.grasps.iter().all(|g| g.holding.is_none()));
+    assert!(set.len() >= light.len());
+    // a hand without a grip-force limit is an error while the check is on
+    let bare = Hand {
+        max_grip_force: None,
+        ..hand
+    };
+    let e = grasp_gen::evaluate(&c, &bare, &sq, &ctx, &cracker_opts()).unwrap_err();
+    assert!(e.to_string().contains("max_grip_force"), "{e}");
+}

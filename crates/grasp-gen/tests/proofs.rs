@@ -97,17 +97,17 @@ fn a_grasp_whose_palm_enters_the_table_is_rejected() {
     let parts = hand.geometry(low.width().unwrap());
     let finger_bottom = (obj * low.object_to_tcp * parts[1].0).translation.z - 0.011;
     assert!(finger_bottom > 0.0);
-    let set = evaluate(&[low], &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let set = evaluate(&[low], &hand, &sq, &ctx, &cracker_opts()).unwrap();
     assert!(set.is_empty());
     assert_eq!(set.rejected.hand_collision_goal, 1, "{}", set.summary());
     assert_eq!(set.rejected.obstacles_hit.get("table"), Some(&1));
     // the same grasp higher up is kept
     let high = side_grasp(&hand, 0.18);
-    let set = evaluate(&[high], &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let set = evaluate(&[high], &hand, &sq, &ctx, &cracker_opts()).unwrap();
     assert_eq!(set.len(), 1, "{}", set.summary());
     // and no kept grasp of the full set puts a hand part below the table top
     let c = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
-    let set = evaluate(&c, &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let set = evaluate(&c, &hand, &sq, &ctx, &cracker_opts()).unwrap();
     assert!(set.len() > 20, "{}", set.summary());
     assert!(
         set.rejected
@@ -171,7 +171,7 @@ fn a_goal_in_a_narrow_open_box_keeps_only_grasps_from_above() {
         object_goal: resting(gx, gy, 0.105),
     };
     let c = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
-    let set = evaluate(&c, &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let set = evaluate(&c, &hand, &sq, &ctx, &cracker_opts()).unwrap();
     assert!(!set.is_empty(), "{}", set.summary());
     let wall_hits: usize = set
         .rejected
@@ -194,7 +194,7 @@ fn a_goal_in_a_narrow_open_box_keeps_only_grasps_from_above() {
         goal: &start_world,
         ..ctx
     };
-    let set = evaluate(&c, &hand, &sq, &open, &EvalOptions::default()).unwrap();
+    let set = evaluate(&c, &hand, &sq, &open, &cracker_opts()).unwrap();
     let side = set
         .grasps
         .iter()
@@ -220,7 +220,7 @@ fn an_unreachable_goal_gives_an_empty_set_with_counts() {
         object_goal: resting(1.6, 0.0, 0.105),
     };
     let c = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
-    let set = evaluate(&c, &hand, &sq, &ctx, &EvalOptions::default()).unwrap();
+    let set = evaluate(&c, &hand, &sq, &ctx, &cracker_opts()).unwrap();
     assert!(set.is_empty());
     assert!(set.rejected.no_ik_goal > 100, "{}", set.summary());
     assert_eq!(set.rejected.no_ik_start, 0);
@@ -247,7 +247,7 @@ fn ranking_is_ordered_deterministic_and_solutions_reach_the_grasp() {
         },
     )
     .unwrap();
-    let opts = EvalOptions::default();
+    let opts = cracker_opts();
     let set = evaluate(&c, &hand, &sq, &ctx, &opts).unwrap();
     assert!(set.len() > 10, "{}", set.summary());
     assert_eq!(set.len() + set.rejected.total(), c.len());

@@ -534,6 +534,15 @@ class Plan:
     def width(self) -> float:
         """Gripper opening at contact (m)."""
     @property
+    def holding_margin(self) -> float | None:
+        """The grasp's holding margin: how far the load (weight and the acceleration
+        envelope) may grow in its worst direction before the object slips; None
+        if the holding check did not run."""
+    @property
+    def grip_force(self) -> float | None:
+        """Normal force per finger (N) the grasp needs to hold the object's weight;
+        None if the check did not run or no force holds it."""
+    @property
     def reach(self) -> _F64:
         """Home → pre-grasp → grasp, (K, dof)."""
     @property
@@ -592,7 +601,8 @@ class Plan:
         """Candidates rejected, by the first check they failed: ``aperture``
         (the hand does not close on the object: the sum of ``too_wide``,
         ``too_narrow``, ``no_contact``, ``slip`` and ``palm``, which follow), then
-        ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
+        ``hand_collision_goal``, ``hand_collision_start``, ``cannot_hold`` (the
+        contact forces do not hold the object with ``min_holding_margin``), ``no_ik_goal``,
         ``no_ik_start``, and the straight moves of the full validation:
         ``no_approach_start``, ``no_lift_start``, ``no_lowering_goal``,
         ``no_retreat_goal``."""

@@ -53,6 +53,8 @@ fn summary(g: &Grasps, top: usize) -> Value {
                         "solutions_start": r.solutions_start,
                         "width": r.width,
                         "approach_goal": [z.x, z.y, z.z],
+                        "holding_margin": r.holding.map(|h| h.margin),
+                        "grip_force_n": r.holding.and_then(|h| h.grip_force),
                     })
                 })
                 .collect();

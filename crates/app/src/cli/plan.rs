@@ -134,7 +134,9 @@ pub fn summary(plan: &Plan) -> Value {
     let o = plan.outcome();
     let grasp = plan.grasp().map(|(rank, g)| {
         json!({ "rank": rank, "pose": rows(&g.object_to_tcp), "mg_goal": g.m_g_goal, "mg_start": g.m_g_start,
-                "solutions_goal": g.solutions_goal, "solutions_start": g.solutions_start, "width": g.width })
+                "solutions_goal": g.solutions_goal, "solutions_start": g.solutions_start, "width": g.width,
+                "holding_margin": g.holding.map(|h| h.margin),
+                "grip_force_n": g.holding.and_then(|h| h.grip_force) })
     });
     let paths = plan.paths();
     let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
@@ -161,6 +163,7 @@ pub fn summary(plan: &Plan) -> Value {
             "joint_path_rad": a.success.as_ref().map(|(_, p)| p.length),
             "candidates": a.grasps.grasps.iter().take(5).enumerate().map(|(r, g)| json!({
                 "rank": r, "mg_goal": g.m_g_goal, "mg_start": g.m_g_start, "width": g.width,
+                "holding_margin": g.holding.map(|h| h.margin),
             })).collect::<Vec<_>>(),
             "rejected": rejected_json(&a.grasps.rejected),
             "failures": a.failures.iter().map(ToString::to_string).collect::<Vec<_>>(),
@@ -273,6 +276,13 @@ pub fn run(
             g.solutions_goal,
             g.m_g_start
         );
+        if let Some(h) = g.holding {
+            let grip = h.grip_force.map_or("-".into(), |f| format!("{f:.1} N"));
+            println!(
+                "holding: margin {:.2}, grip force {grip} per finger",
+                h.margin
+            );
+        }
         println!(
             "paths: reach {} + transport {} configurations, {} path steps, {:.2} rad",
             p.reach.len(),

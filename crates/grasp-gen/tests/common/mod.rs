@@ -62,6 +62,21 @@ pub fn cracker() -> Superquadric {
     boxy([0.16, 0.06, 0.21])
 }
 
+/// The YCB cracker box's mass, kg: 411 g in its 2.0 dm³, a third of what the
+/// default density (600 kg/m³) would make it.
+pub const CRACKER_MASS: f64 = 0.411;
+
+/// The evaluation defaults with the cracker box's real mass for the holding check.
+pub fn cracker_opts() -> grasp_gen::EvalOptions {
+    grasp_gen::EvalOptions {
+        hold: Some(grasp_gen::hold::HoldOptions {
+            mass: Some(CRACKER_MASS),
+            ..Default::default()
+        }),
+        ..Default::default()
+    }
+}
+
 /// Object frame → base for an object of half height `hz` resting on the table at (x, y).
 pub fn resting(x: f64, y: f64, hz: f64) -> Isometry3<f64> {
     Isometry3::translation(x, y, hz + 1e-3)

@@ -411,7 +411,7 @@ impl Plan {
     /// Candidates rejected, by the first check they failed: ``aperture`` (the
     /// sum of the hand's closing reasons ``too_wide``, ``too_narrow``,
     /// ``no_contact``, ``slip``, ``palm``, which follow), then the arm's, then
-    /// the straight moves' of the full validation.
+    /// the straight moves' of the full validation, and last `cannot_hold` (the holding check).
     #[getter]
     fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {

@@ -62,13 +62,13 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     arm = [
         "hand_collision_goal",
         "hand_collision_start",
-        "cannot_hold",
         "no_ik_goal",
         "no_ik_start",
         "no_approach_start",
         "no_lift_start",
         "no_lowering_goal",
         "no_retreat_goal",
+        "cannot_hold",
     ]
     assert list(plan.rejected) == ["aperture", *closing, *arm]
     assert plan.rejected["aperture"] == sum(plan.rejected[k] for k in closing)

@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sq_fit::Superquadric;
 
-use crate::closing::CloseFailure;
+use crate::closing::{CloseFailure, Closure};
 use crate::error::{check_pose, check_shape, invalid_arg, Result};
 use crate::generate::Candidate;
 use crate::hand::Hand;
@@ -157,7 +157,7 @@ pub struct RankedGrasp {
 
 /// How many candidates were dropped, by the first check they failed, in the
 /// order the checks run: aperture (closing), hand collision at the goal, hand
-/// collision at the start, holding, IK at the goal, IK at the start, the moves.
+/// collision at the start, IK at the goal, IK at the start, the moves, holding.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rejections {
     /// The object is wider than the largest opening where the fingers close.
@@ -174,9 +174,6 @@ pub struct Rejections {
     pub hand_collision_goal: usize,
     /// The closed hand hits an obstacle at the start.
     pub hand_collision_start: usize,
-    /// The contact forces cannot hold the object with the required margin
-    /// ([`EvalOptions::hold`]).
-    pub cannot_hold: usize,
     /// No collision-free IK solution at the goal.
     pub no_ik_goal: usize,
     /// No collision-free IK solution at the start.
@@ -189,6 +186,9 @@ pub struct Rejections {
     pub no_lowering_goal: usize,
     /// No free release and retreat of the open hand at the goal ([`Checks::Full`]).
     pub no_retreat_goal: usize,
+    /// The contact forces cannot hold the object with the required margin
+    /// ([`EvalOptions::hold`]).
+    pub cannot_hold: usize,
     /// The narrowest width among the too-wide candidates, metres.
     pub narrowest_too_wide: Option<f64>,
     /// Hand-collision rejections by the obstacle hit (goal and start together).
@@ -213,8 +213,6 @@ pub enum Reason {
     HandCollisionGoal,
     /// The closed hand hits an obstacle at the start.
     HandCollisionStart,
-    /// The contact forces cannot hold the object with the required margin.
-    CannotHold,
     /// No collision-free IK solution at the goal.
     NoIkGoal,
     /// No collision-free IK solution at the start.
@@ -227,6 +225,8 @@ pub enum Reason {
     NoLoweringGoal,
     /// No free release and retreat at the goal.
     NoRetreatGoal,
+    /// The contact forces cannot hold the object with the required margin.
+    CannotHold,
 }
 
 impl Reason {
@@ -239,13 +239,13 @@ impl Reason {
         Reason::Palm,
         Reason::HandCollisionGoal,
         Reason::HandCollisionStart,
-        Reason::CannotHold,
         Reason::NoIkGoal,
         Reason::NoIkStart,
         Reason::NoApproachStart,
         Reason::NoLiftStart,
         Reason::NoLoweringGoal,
         Reason::NoRetreatGoal,
+        Reason::CannotHold,
     ];
 
     /// The key reports use (`too_wide`, `hand_collision_goal`, …).
@@ -324,8 +324,9 @@ impl fmt::Display for Rejections {
         write!(
             f,
             "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
-             hand collision at goal {}, at start {}, cannot hold {}, no IK at goal {}, at start {}, \
-             no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}",
+             hand collision at goal {}, at start {}, no IK at goal {}, at start {}, \
+             no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}, \
+             cannot hold {}",
             self.aperture(),
             self.too_wide,
             self.too_narrow,
@@ -334,13 +335,13 @@ impl fmt::Display for Rejections {
             self.palm,
             self.hand_collision_goal,
             self.hand_collision_start,
-            self.cannot_hold,
             self.no_ik_goal,
             self.no_ik_start,
             self.no_approach_start,
             self.no_lift_start,
             self.no_lowering_goal,
-            self.no_retreat_goal
+            self.no_retreat_goal,
+            self.cannot_hold
         )?;
         if let Some(w) = self.narrowest_too_wide {
             write!(f, "; narrowest too-wide closing {w:.4} m")?;
@@ -425,10 +426,12 @@ fn hand_hits(
 /// IK for a candidate that fails one): the hand must close on the object
 /// ([`Candidate::closure`]); the closed hand (palm and fingers at the measured
 /// width, [`Hand::geometry`]) must touch no obstacle at the goal, nor at the
-/// start; its contacts must hold the object with the margin
-/// [`EvalOptions::hold`] asks (one [`HoldSolver`] per rayon job, the object
-/// held at its start and goal orientations); the goal world must have a collision-free IK solution for the tool
-/// pose of the grasp (Algorithm 2); then the start world (Algorithm 1). The IK
+/// start; the goal world must have a collision-free IK solution for the tool
+/// pose of the grasp (Algorithm 2); then the start world (Algorithm 1); then
+/// the task's moves ([`Checks::Full`]); last, its contacts must hold the object
+/// with the margin [`EvalOptions::hold`] asks (an SOCP per grasp, dearer than
+/// all but IK and the moves; one [`HoldSolver`] per rayon job, the object held
+/// at its start and goal orientations). The IK
 /// sets come from [`CollisionWorld::ik_solutions_batch`] with one pose per
 /// call inside a rayon loop over candidates, seeded by the candidate's index,
 /// so the result does not depend on the number of threads or on which other
@@ -482,52 +485,25 @@ pub fn evaluate(
         }
         None => None,
     };
-    type Cheap = std::result::Result<(f64, Option<Holding>), Verdict>;
-    // cheap checks: closing, hand collisions, holding
-    let cheap: Vec<Cheap> = candidates
+    type Cheap<'c> = std::result::Result<(f64, &'c Closure), Verdict>;
+    // cheap checks: closing, hand collisions
+    let cheap: Vec<Cheap<'_>> = candidates
         .par_iter()
-        .map_init(
-            || {
-                hold_setup.and_then(|(h, limit)| {
-                    HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h).ok()
-                })
-            },
-            |solver, c| -> Result<Cheap> {
-                let (width, closure) = match &c.closure {
-                    Ok(cl) => (cl.width, cl),
-                    Err(e) => return Ok(Err(Verdict::Aperture(*e))),
-                };
-                let parts = hand.geometry(width);
-                if let Some(hit) =
-                    hand_hits(ctx.goal, &parts, &(ctx.object_goal * c.object_to_tcp))?
-                {
-                    return Ok(Err(Verdict::HandGoal(hit)));
-                }
-                if let Some(hit) =
-                    hand_hits(ctx.start, &parts, &(ctx.object_start * c.object_to_tcp))?
-                {
-                    return Ok(Err(Verdict::HandStart(hit)));
-                }
-                let holding = match (hold_setup, solver.as_mut()) {
-                    (Some((h, _)), Some(s)) => {
-                        let k = hold::object_contacts(closure, &c.object_to_tcp);
-                        let held = s.solve(&k[..closure.fingers.min(k.len())])?;
-                        if held.margin < h.min_margin {
-                            return Ok(Err(Verdict::CannotHold));
-                        }
-                        Some(held)
-                    }
-                    (Some(_), None) => {
-                        return Err(invalid_arg(
-                            "hold",
-                            "the holding problem could not be set up",
-                        ))
-                    }
-                    (None, _) => None,
-                };
-                Ok(Ok((width, holding)))
-            },
-        )
+        .map(|c| -> Result<Cheap<'_>> {
+            let (width, closure) = match &c.closure {
+                Ok(cl) => (cl.width, cl),
+                Err(e) => return Ok(Err(Verdict::Aperture(*e))),
+            };
+            let parts = hand.geometry(width);
+            if let Some(hit) = hand_hits(ctx.goal, &parts, &(ctx.object_goal * c.object_to_tcp))? {
+                return Ok(Err(Verdict::HandGoal(hit)));
+            }
+            if let Some(hit) = hand_hits(ctx.start, &parts, &(ctx.object_start * c.object_to_tcp))?
+            {
+                return Ok(Err(Verdict::HandStart(hit)));
+            }
+            Ok(Ok((width, closure)))
+        })
         .collect::<Result<_>>()?;
 
     let ik = |world: &CollisionWorld, pose: &Isometry3<f64>, seed: u64| -> Result<IkSet> {
@@ -559,9 +535,14 @@ pub fn evaluate(
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
         .par_iter()
         .zip(cheap.into_par_iter())
-        .map(
-            |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
-                let (width, holding) = match pre {
+        .map_init(
+            || {
+                hold_setup.and_then(|(h, limit)| {
+                    HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h).ok()
+                })
+            },
+            |solver, (c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
+                let (width, closure) = match pre {
                     Ok(w) => w,
                     Err(v) => return Ok(Err(v)),
                 };
@@ -613,6 +594,24 @@ pub fn evaluate(
                         return Ok(Err(Verdict::Move(r)));
                     }
                 }
+                // last: an SOCP per grasp costs more than the other checks but the moves
+                let holding = match (hold_setup, solver.as_mut()) {
+                    (Some((h, _)), Some(s)) => {
+                        let k = hold::object_contacts(closure, &c.object_to_tcp);
+                        let held = s.solve(&k[..closure.fingers.min(k.len())])?;
+                        if held.margin < h.min_margin {
+                            return Ok(Err(Verdict::CannotHold));
+                        }
+                        Some(held)
+                    }
+                    (Some(_), None) => {
+                        return Err(invalid_arg(
+                            "hold",
+                            "the holding problem could not be set up",
+                        ))
+                    }
+                    (None, _) => None,
+                };
                 Ok(Ok(RankedGrasp {
                     index: c.index,
                     sample: c.sample,

@@ -498,6 +498,9 @@ impl HoldSolver {
             .input_sparse_dropzeros(false)
             .equilibrate_enable(false)
             .max_iter(100)
+            .direct_solve_method("qdldl".to_string())
+            .max_threads(1)
+            .iterative_refinement_max_iter(3)
             .build()
             .map_err(|e| invalid_arg("solver settings", e.to_string()))?;
         let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)

@@ -601,11 +601,11 @@ class Plan:
         """Candidates rejected, by the first check they failed: ``aperture``
         (the hand does not close on the object: the sum of ``too_wide``,
         ``too_narrow``, ``no_contact``, ``slip`` and ``palm``, which follow), then
-        ``hand_collision_goal``, ``hand_collision_start``, ``cannot_hold`` (the
-        contact forces do not hold the object with ``min_holding_margin``), ``no_ik_goal``,
+        ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
         ``no_ik_start``, and the straight moves of the full validation:
         ``no_approach_start``, ``no_lift_start``, ``no_lowering_goal``,
-        ``no_retreat_goal``."""
+        ``no_retreat_goal``, and last the holding check, ``cannot_hold`` (the contact
+        forces do not hold the object with the scene's ``min_holding_margin``)."""
     @property
     def timings(self) -> dict[str, float]:
         """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""

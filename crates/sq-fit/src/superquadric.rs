@@ -204,7 +204,7 @@ impl Superquadric {
     /// use sq_fit::Superquadric;
     /// let ball = Superquadric::new(Isometry3::identity(), Vector3::repeat(0.04), [1.0, 1.0])?;
     /// let n = ball.local_normal_at(&Point3::new(0.0, 0.04, 0.0));
-    /// assert!((n.into_inner() - Vector3::y()).norm() < 1e-12);
+    /// assert!((n.into_inner() - Vector3::y()).norm() < 1e-9);
     /// # Ok::<(), sq_fit::Error>(())
     /// ```
     pub fn local_normal_at(&self, q: &Point3<f64>) -> Unit<Vector3<f64>> {

@@ -18,6 +18,8 @@
 //! | `options.lift` | finite, 0 ..= [`MAX_MOVE`] | a negative lift pushes the object into the table |
 //! | `options.margin` | finite, 0 ..= [`MAX_MOVE`] | a distance |
 //! | `options.max_detour` | ≥ 1, or `inf` | a ratio of tool path to straight distance; `inf` turns the search for a straighter plan off |
+//! | `options.mu`, `options.density`, `options.mass` | finite, > 0 | the holding check's friction and load ([`grasp_gen::hold`]) |
+//! | `options.torsional_friction`, `options.min_holding_margin` | finite, ≥ 0 | a length (torque per newton) and a factor; a margin > 0 needs the hand's `max_grip_force` |
 //! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
 //! | `robot.arms[i].touch_links`, `finger_links` | links of the robot | an unknown name was accepted and matched nothing |
 //! | `robot.srdf` | well-formed SRDF naming only links of the robot | another robot's SRDF loaded and then blamed a self-collision of the home pose |
@@ -139,6 +141,22 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), LimitEr
     }
 }
 
+fn positive(key: &str, v: f64, unit: &str) -> Result<(), LimitError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(out_of_range(key, v, format!("> 0{unit}")))
+    }
+}
+
+fn non_negative(key: &str, v: f64, unit: &str) -> Result<(), LimitError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(out_of_range(key, v, format!(">= 0{unit}")))
+    }
+}
+
 fn count(key: &str, v: usize, hi: usize) -> Result<(), LimitError> {
     if (1..=hi).contains(&v) {
         Ok(())
@@ -157,6 +175,10 @@ fn count(key: &str, v: usize, hi: usize) -> Result<(), LimitError> {
 /// well-formed SRDF.
 pub fn check_scene(scene: &Scene) -> Result<(), SceneError> {
     check_options(scene).map_err(SceneError::Limit)?;
+    // The holding check needs the hand's grip-force limit.
+    if scene.spec.options.min_holding_margin > 0.0 {
+        grasp_gen::hold::grip_limit(&scene.hand).map_err(SceneError::Hand)?;
+    }
     if let Some(srdf) = &scene.srdf {
         check_srdf(&scene.robot, srdf)?;
     }
@@ -202,6 +224,17 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
             ">= 1 (a multiple of the straight tool distance), or inf to keep the first grasp that plans",
         ));
     }
+    positive("options.mu", o.mu, " (finite)")?;
+    non_negative("options.torsional_friction", o.torsional_friction, " m")?;
+    positive("options.density", o.density, " kg/m³ (finite)")?;
+    if let Some(m) = o.mass {
+        positive("options.mass", m, " kg (finite)")?;
+    }
+    non_negative(
+        "options.min_holding_margin",
+        o.min_holding_margin,
+        " (finite)",
+    )?;
     let min = min_pregrasp(&scene.hand);
     if !(o.pregrasp.is_finite() && o.pregrasp >= min - 1e-12 && o.pregrasp <= MAX_MOVE) {
         let f = &scene.hand.finger;

@@ -12,7 +12,7 @@ use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
 use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
 use crate::motion::{
     clearance_of_fit, object_geometry, object_shapes, plan_pick_place, try_in_rank_order, Failure,
-    PickPlace, PickPlaceProblem,
+    MotionError, PickPlace, PickPlaceProblem,
 };
 use crate::scene::{CloudFrame, Scene};
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, Superquadric};
@@ -165,6 +165,9 @@ impl Plan {
 pub struct Grasps {
     /// The recovered object.
     pub object: FittedObject,
+    /// The candidates the sets' grasps were chosen from (their contacts, for
+    /// the holding check of the grasps the planner tries).
+    candidates: Vec<grasp_gen::Candidate>,
     /// Every arm's name and ranked grasps.
     pub arms: Vec<(String, GraspSet)>,
     /// The arms' collision worlds with the clutter, as the grasps were checked in.
@@ -175,6 +178,19 @@ pub struct Grasps {
     pub fit_time: Duration,
     /// Time of grasp generation, validation and ranking (all arms).
     pub grasp_time: Duration,
+}
+
+/// Where the holding check ([`grasp_gen::hold`]) runs. One SOCP costs about a
+/// millisecond (clarabel's interior-point iterations on 7 loads), so a plan
+/// checks only the grasps it tries, in rank order: it keeps the same grasp as
+/// checking every one first would (the first in rank order that holds and
+/// plans), at a few milliseconds instead of tens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum HoldStage {
+    /// Every grasp that passes the other checks (`grasps`, the listing).
+    Every,
+    /// Each grasp as the planner tries it (`plan`).
+    Tried,
 }
 
 /// Options the caller may override per call.
@@ -256,6 +272,17 @@ impl Pipeline {
     /// object at its goal would be inside an obstacle or the table
     /// ([`Scene::goal_collision`], checked before any grasp is generated).
     pub fn grasps_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Grasps, Error> {
+        self.grasps_checked(cloud, po, HoldStage::Every)
+    }
+
+    /// [`Pipeline::grasps_with`], with the holding check on every kept grasp
+    /// or left to the planner (which checks the grasps it tries).
+    fn grasps_checked(
+        &self,
+        cloud: &[Point3<f64>],
+        po: &PlanOptions,
+        hold: HoldStage,
+    ) -> Result<Grasps, Error> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let cam = self.scene.camera_pose();
@@ -346,12 +373,15 @@ impl Pipeline {
             .iter()
             .zip(&tasks)
             .map(|(w, task)| {
-                let eopts = spec.options.eval_options(
+                let mut eopts = spec.options.eval_options(
                     po.strategy.ranking(po.seed),
                     po.seed,
                     po.validation,
                     task,
                 );
+                if hold == HoldStage::Tried {
+                    eopts.hold = None;
+                }
                 grasp_gen::evaluate(
                     &candidates,
                     hand,
@@ -368,6 +398,7 @@ impl Pipeline {
             .collect::<Result<_, _>>()?;
         let grasp_time = t1.elapsed();
         Ok(Grasps {
+            candidates,
             object: FittedObject {
                 superquadric: sq,
                 fit: rec.fit.stats,
@@ -395,6 +426,42 @@ impl Pipeline {
         })
     }
 
+    /// The holding of a grasp of `object` (fitted as `sq`) at its start and
+    /// goal orientations, from the contacts of the candidate it came from.
+    fn holding_of(
+        &self,
+        candidates: &[grasp_gen::Candidate],
+        sq: &Superquadric,
+        object: &FittedObject,
+        g: &grasp_gen::RankedGrasp,
+        opts: &grasp_gen::hold::HoldOptions,
+    ) -> Result<grasp_gen::hold::Holding, MotionError> {
+        let closure = candidates
+            .get(g.index)
+            .filter(|c| c.index == g.index)
+            .and_then(|c| c.closure.as_ref().ok())
+            .ok_or(MotionError::CannotHold {
+                margin: 0.0,
+                min: opts.min_margin,
+            })?;
+        let local =
+            Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon).map_err(|_| {
+                MotionError::CannotHold {
+                    margin: 0.0,
+                    min: opts.min_margin,
+                }
+            })?;
+        grasp_gen::hold::holding(
+            &self.scene.hand,
+            &local,
+            closure,
+            &g.object_to_tcp,
+            &[object.start.rotation, object.goal.rotation],
+            opts,
+        )
+        .map_err(|e| MotionError::Holding(e.to_string()))
+    }
+
     /// Runs the whole method on a cloud in the scene's cloud frame.
     ///
     /// # Errors
@@ -403,8 +470,9 @@ impl Pipeline {
     pub fn plan_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Plan, Error> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
-        let g = self.grasps_with(cloud, po)?;
+        let g = self.grasps_checked(cloud, po, HoldStage::Tried)?;
         let Grasps {
+            candidates,
             object,
             arms: sets,
             worlds,
@@ -417,16 +485,28 @@ impl Pipeline {
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
             .enumerate()
-            .map(|(k, (_, set))| {
+            .map(|(k, (_, mut set))| {
                 let arm = &self.scene.arms[k];
                 let mopts = self
                     .scene
                     .motion_options(po.seed, spec.options.planner_iterations);
+                let hold = spec.options.hold_options(&tasks[k].hand);
+                let mut holdings = Vec::new();
                 let attempt = try_in_rank_order(
                     &set.grasps,
                     spec.options.max_grasps_tried,
                     mopts.max_detour,
-                    |_, g| {
+                    |rank, g| {
+                        if let Some(h) = &hold {
+                            let held = self.holding_of(&candidates, sq, &object, g, h)?;
+                            holdings.push((rank, held));
+                            if held.margin < h.min_margin {
+                                return Err(MotionError::CannotHold {
+                                    margin: held.margin,
+                                    min: h.min_margin,
+                                });
+                            }
+                        }
                         plan_pick_place(
                             &PickPlaceProblem::for_grasp(
                                 &worlds[k],
@@ -440,6 +520,11 @@ impl Pipeline {
                         )
                     },
                 );
+                for (rank, held) in holdings {
+                    if let Some(g) = set.grasps.get_mut(rank) {
+                        g.holding = Some(held);
+                    }
+                }
                 let shoulder = arm
                     .model
                     .joints

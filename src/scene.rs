@@ -11,7 +11,7 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{GoalBlocker, SceneError};
-use crate::grasp_gen::Hand;
+use crate::grasp_gen::{hold, Hand};
 use crate::kinematics::{
     CollisionOptions, CollisionWorld, Geometry, Model, Obstacle, PackageRoots, RobotDescription,
 };
@@ -245,6 +245,21 @@ pub struct OptionsSpec {
     /// straight distance, before the next grasps are tried for a straighter
     /// motion (≥ 1; `inf`: keep the first grasp that plans).
     pub max_detour: f64,
+    /// Friction coefficient of the fingers' pads on the object (> 0), for the
+    /// holding check ([`crate::grasp_gen::hold`]).
+    pub mu: f64,
+    /// Torsional (soft-finger) friction of a pad (m): the torque about the
+    /// contact normal resisted per newton of normal force (≥ 0).
+    pub torsional_friction: f64,
+    /// The object's mass (kg); default: the fitted superquadric's volume × `density`.
+    pub mass: Option<f64>,
+    /// The object's density (kg/m³) when `mass` is not given.
+    pub density: f64,
+    /// Grasps whose holding margin (how far the load may grow in its worst
+    /// direction before the object slips) is below this are rejected as
+    /// `cannot_hold`; 0 turns the check off (margins are still reported if the
+    /// hand has a `max_grip_force`).
+    pub min_holding_margin: f64,
 }
 
 impl Default for OptionsSpec {
@@ -269,6 +284,11 @@ impl Default for OptionsSpec {
             gripper_speed: DEFAULT_GRIPPER_SPEED,
             carry_clearance: DEFAULT_CARRY_CLEARANCE,
             max_detour: crate::motion::MAX_DETOUR,
+            mu: hold::DEFAULT_MU,
+            torsional_friction: hold::DEFAULT_TORSIONAL_FRICTION,
+            mass: None,
+            density: hold::DEFAULT_DENSITY,
+            min_holding_margin: hold::DEFAULT_MIN_HOLDING_MARGIN,
         }
     }
 }
@@ -641,6 +661,58 @@ mod tests {
             "optical".parse::<CloudFrame>().unwrap_err(),
             "unknown cloud frame `optical` (camera, world)"
         );
+    }
+
+    #[test]
+    fn holding_options_are_checked_on_load() {
+        let s = demo_with("[options]", "[options]\nmu = 0.8\nmass = 0.4").unwrap();
+        assert_eq!((s.spec.options.mu, s.spec.options.mass), (0.8, Some(0.4)));
+        assert_eq!(s.spec.options.min_holding_margin, 1.5);
+        for (opt, says) in [
+            (
+                "mu = 0.0",
+                "options.mu = 0 is out of range: accepted > 0 (finite)",
+            ),
+            ("mu = nan", "options.mu = NaN is out of range"),
+            ("mu = -0.5", "options.mu = -0.5 is out of range"),
+            (
+                "density = 0.0",
+                "options.density = 0 is out of range: accepted > 0 kg/m³",
+            ),
+            (
+                "mass = -1.0",
+                "options.mass = -1 is out of range: accepted > 0 kg",
+            ),
+            (
+                "torsional_friction = -0.001",
+                "options.torsional_friction = -0.001 is out of range: accepted >= 0 m",
+            ),
+            (
+                "min_holding_margin = inf",
+                "options.min_holding_margin = inf is out of range",
+            ),
+        ] {
+            let e = demo_with("[options]", &format!("[options]\n{opt}")).unwrap_err();
+            assert!(matches!(e, Error::Scene(SceneError::Limit(_))), "{e}");
+            assert!(e.to_string().contains(says), "{opt}: {e}");
+        }
+        // a hand without a grip-force limit: an error while the check is on
+        let dir = std::env::temp_dir().join(format!("goalgrasp-hold-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let hand = dir.join("hand.toml");
+        let text = crate::assets::FRANKA_HAND_TOML.replace("max_grip_force = 70.0", "");
+        std::fs::write(&hand, text).unwrap();
+        let spec = format!("hand = \"{}\"", hand.display());
+        let e = demo_with("hand = \"embedded:franka_hand\"", &spec).unwrap_err();
+        assert!(matches!(e, Error::Scene(SceneError::Hand(_))), "{e}");
+        assert!(e.to_string().contains("max_grip_force"), "{e}");
+        let text = crate::assets::DEMO_SCENE_TOML
+            .replace("hand = \"embedded:franka_hand\"", &spec)
+            .replace("[options]", "[options]\nmin_holding_margin = 0.0");
+        let s = Scene::from_toml_str(&text, Path::new(".")).unwrap();
+        assert_eq!(s.hand.max_grip_force, None);
+        assert_eq!(s.spec.options.hold_options(&s.hand), None);
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

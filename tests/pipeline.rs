@@ -782,3 +782,62 @@ fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
     );
     recheck(&p, &plan);
 }
+
+/// The holding check runs on the grasps the planner tries (issue 19): with
+/// the demo box at 1.5 kg, the top grasps of both arms cannot hold it with the
+/// default margin of 1.5; the plan passes them over, each failure says so, and
+/// the grasp it keeps is the one `grasps` (which checks every kept grasp)
+/// ranks first among those that hold: the same grasp, a few SOCPs instead of
+/// one per kept grasp.
+#[test]
+fn a_heavy_box_is_planned_with_the_first_grasp_that_holds_it() {
+    let text =
+        goalgrasp::assets::DEMO_SCENE_TOML.replacen("[options]\n", "[options]\nmass = 1.5\n", 1);
+    let scene = Scene::from_toml_str(&text, std::path::Path::new(".")).unwrap();
+    let min = scene.spec.options.min_holding_margin;
+    let (_, cloud) = demo();
+    let p = Pipeline::new(scene).unwrap();
+    let plan = p.plan(&cloud).unwrap();
+    let (rank, g) = plan.grasp().unwrap();
+    let held = g.holding.expect("the kept grasp's holding");
+    assert!(held.margin >= min, "{held:?}");
+    let arm = &plan.arms[plan.chosen];
+    assert!(rank > 0, "the top grasp of {} held: {held:?}", arm.arm);
+    for f in arm.failures.iter().filter(|f| f.rank < rank) {
+        let e = f.error.to_string();
+        if e.starts_with("cannot hold") {
+            let m = arm.grasps.grasps[f.rank].holding.expect("checked").margin;
+            assert!(m < min, "rank {}: {e}", f.rank);
+        }
+    }
+    assert!(
+        arm.failures
+            .iter()
+            .any(|f| f.error.to_string().starts_with("cannot hold")),
+        "{:?}",
+        arm.failures
+    );
+    // Checked eagerly, the listing keeps only the grasps that hold; the plan's
+    // is the first of them that plans.
+    let listed = p.grasps_with(&cloud, &p.default_options()).unwrap();
+    let (_, set) = &listed.arms[plan.chosen];
+    assert!(set.rejected.cannot_hold > 0);
+    assert!(set
+        .grasps
+        .iter()
+        .all(|l| l.holding.is_some_and(|h| h.margin >= min)));
+    // Before the kept grasp, the ones that held but did not plan or went round.
+    let held_before = arm
+        .failures
+        .iter()
+        .filter(|f| f.rank < rank && !f.error.to_string().starts_with("cannot hold"))
+        .count()
+        + arm.detours.iter().filter(|(r, _)| *r < rank).count();
+    let listed_g = &set.grasps[held_before];
+    assert_eq!(
+        listed_g.index, g.index,
+        "listed {} vs planned {}",
+        listed_g.index, g.index
+    );
+    assert!((listed_g.holding.unwrap().margin - held.margin).abs() < 1e-6);
+}

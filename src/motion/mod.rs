@@ -155,6 +155,19 @@ pub enum MotionError {
     /// The motion could not be timed within the limits.
     #[error("{0}")]
     Timing(#[from] TimingError),
+    /// The grasp's contacts cannot hold the object with the margin asked
+    /// (the holding check runs on each grasp the planner tries).
+    #[error("cannot hold: holding margin {margin:.2} below min_holding_margin {min}")]
+    CannotHold {
+        /// The grasp's holding margin (0: it holds nothing).
+        margin: f64,
+        /// The scene's `min_holding_margin`.
+        min: f64,
+    },
+    /// The holding problem of the grasp could not be set up or solved (the
+    /// grasp-gen error, as text).
+    #[error("holding: {0}")]
+    Holding(String),
 }
 
 /// The smallest clearance kept to an object (m), whatever its fit: a grazing

@@ -42,7 +42,12 @@ impl Attempt {
             .success
             .as_ref()
             .is_some_and(|(r, _)| !self.detours.iter().any(|(d, _)| d == r));
-        self.failures.len() + self.detours.len() + usize::from(kept)
+        let planned = self
+            .failures
+            .iter()
+            .filter(|f| !matches!(f.error, MotionError::CannotHold { .. }))
+            .count();
+        planned + self.detours.len() + usize::from(kept)
     }
 
     /// The rank of the first grasp that planned, with or without a detour.
@@ -65,6 +70,8 @@ pub const DETOUR_TRIES: usize = 8;
 /// [`DETOUR_TRIES`] more grasps are tried; if none plans without a detour the
 /// plan that detoured least is kept: the robot reaches the object either way,
 /// but a careful operator runs the motion that does not swing the arm round.
+/// A grasp `plan` passes over with [`MotionError::CannotHold`] (the holding
+/// check, before any planning) is a failure of its rank but no try.
 pub fn try_in_rank_order<G>(
     order: impl IntoIterator<Item = G>,
     max_tried: usize,
@@ -73,15 +80,19 @@ pub fn try_in_rank_order<G>(
 ) -> Attempt {
     let mut attempt = Attempt::default();
     let mut aside: Option<(usize, PickPlace)> = None;
-    for (rank, g) in order.into_iter().enumerate().take(max_tried) {
-        if attempt
-            .detours
-            .first()
-            .is_some_and(|(first, _)| rank > first + DETOUR_TRIES)
-        {
+    // Grasps passed over because they cannot hold the object cost no planning
+    // and count neither towards `max_tried` nor towards the tries past a detour.
+    let mut tried = 0;
+    let mut first_detour_at: Option<usize> = None;
+    for (rank, g) in order.into_iter().enumerate() {
+        if tried >= max_tried || first_detour_at.is_some_and(|at| tried > at + DETOUR_TRIES) {
             break;
         }
-        match plan(rank, g) {
+        let result = plan(rank, g);
+        if !matches!(result, Err(MotionError::CannotHold { .. })) {
+            tried += 1;
+        }
+        match result {
             Ok(p) => {
                 let detour = p.detour();
                 if detour <= max_detour {
@@ -89,6 +100,7 @@ pub fn try_in_rank_order<G>(
                     return attempt;
                 }
                 attempt.detours.push((rank, detour));
+                first_detour_at.get_or_insert(tried - 1);
                 if aside.as_ref().is_none_or(|(_, a)| detour < a.detour()) {
                     aside = Some((rank, p));
                 }
@@ -178,6 +190,27 @@ mod tests {
         });
         assert_eq!(asked, DETOUR_TRIES + 1);
         assert_eq!(a.success.unwrap().0, 0);
+    }
+
+    #[test]
+    fn grasps_that_cannot_hold_cost_no_try() {
+        // ranks 0-4 cannot hold; rank 5 fails to plan, rank 6 plans: with two
+        // tries allowed, rank 6 is reached
+        let plan = |_: usize, g: usize| match g {
+            0..=4 => Err(MotionError::CannotHold {
+                margin: 0.5,
+                min: 1.5,
+            }),
+            5 => Err(fail()),
+            _ => Ok(plan_of(g)),
+        };
+        let a = try_in_rank_order(0..10, 2, MAX_DETOUR, plan);
+        assert_eq!(a.success.as_ref().map(|s| s.0), Some(6));
+        assert_eq!((a.failures.len(), a.tried()), (6, 2));
+        // one try: rank 5's failure is the last
+        let a = try_in_rank_order(0..10, 1, MAX_DETOUR, plan);
+        assert!(a.success.is_none());
+        assert_eq!((a.failures.len(), a.tried()), (6, 1));
     }
 
     fn fail() -> MotionError {

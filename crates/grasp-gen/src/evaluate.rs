@@ -13,10 +13,11 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use sq_fit::Superquadric;
 
-use crate::closing::CloseFailure;
+use crate::closing::{CloseFailure, Closure};
 use crate::error::{check_pose, check_shape, invalid_arg, Result};
 use crate::generate::Candidate;
 use crate::hand::Hand;
+use crate::hold::{self, HoldOptions, HoldSolver, Holding};
 use crate::moves::{self, MoveError, MoveScratch, Task, TaskWorlds};
 
 /// The two situations a grasp must work in. The worlds hold the robot, the
@@ -78,6 +79,11 @@ pub struct EvalOptions {
     pub seed: u64,
     /// The checks a kept grasp passes.
     pub checks: Checks,
+    /// The holding check ([`crate::hold`]): each grasp's grip force and margin,
+    /// and grasps with a margin below [`HoldOptions::min_margin`] rejected
+    /// ([`Reason::CannotHold`]). On by default; the hand must then have a
+    /// [`Hand::max_grip_force`]. `None`: not computed.
+    pub hold: Option<HoldOptions>,
 }
 
 impl EvalOptions {
@@ -110,6 +116,7 @@ impl Default for EvalOptions {
             strategy: Strategy::MgGoal,
             seed: 0,
             checks: Checks::Paper,
+            hold: Some(HoldOptions::default()),
         }
     }
 }
@@ -144,11 +151,13 @@ pub struct RankedGrasp {
     pub ik_start: IkSet,
     /// The IK solutions at the goal (the planner's goal-tree roots).
     pub ik_goal: IkSet,
+    /// Grip force and holding margin, if the holding check ran ([`EvalOptions::hold`]).
+    pub holding: Option<Holding>,
 }
 
 /// How many candidates were dropped, by the first check they failed, in the
 /// order the checks run: aperture (closing), hand collision at the goal, hand
-/// collision at the start, IK at the goal, IK at the start.
+/// collision at the start, IK at the goal, IK at the start, the moves, holding.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rejections {
     /// The object is wider than the largest opening where the fingers close.
@@ -177,6 +186,9 @@ pub struct Rejections {
     pub no_lowering_goal: usize,
     /// No free release and retreat of the open hand at the goal ([`Checks::Full`]).
     pub no_retreat_goal: usize,
+    /// The contact forces cannot hold the object with the required margin
+    /// ([`EvalOptions::hold`]).
+    pub cannot_hold: usize,
     /// The narrowest width among the too-wide candidates, metres.
     pub narrowest_too_wide: Option<f64>,
     /// Hand-collision rejections by the obstacle hit (goal and start together).
@@ -213,11 +225,13 @@ pub enum Reason {
     NoLoweringGoal,
     /// No free release and retreat at the goal.
     NoRetreatGoal,
+    /// The contact forces cannot hold the object with the required margin.
+    CannotHold,
 }
 
 impl Reason {
     /// Every reason, in the order the checks run (the hand's closing first).
-    pub const ALL: [Reason; 13] = [
+    pub const ALL: [Reason; 14] = [
         Reason::TooWide,
         Reason::TooNarrow,
         Reason::NoContact,
@@ -231,6 +245,7 @@ impl Reason {
         Reason::NoLiftStart,
         Reason::NoLoweringGoal,
         Reason::NoRetreatGoal,
+        Reason::CannotHold,
     ];
 
     /// The key reports use (`too_wide`, `hand_collision_goal`, …).
@@ -243,6 +258,7 @@ impl Reason {
             Reason::Palm => "palm",
             Reason::HandCollisionGoal => "hand_collision_goal",
             Reason::HandCollisionStart => "hand_collision_start",
+            Reason::CannotHold => "cannot_hold",
             Reason::NoIkGoal => "no_ik_goal",
             Reason::NoIkStart => "no_ik_start",
             Reason::NoApproachStart => "no_approach_start",
@@ -272,6 +288,7 @@ impl Rejections {
             Reason::Palm => self.palm,
             Reason::HandCollisionGoal => self.hand_collision_goal,
             Reason::HandCollisionStart => self.hand_collision_start,
+            Reason::CannotHold => self.cannot_hold,
             Reason::NoIkGoal => self.no_ik_goal,
             Reason::NoIkStart => self.no_ik_start,
             Reason::NoApproachStart => self.no_approach_start,
@@ -282,7 +299,7 @@ impl Rejections {
     }
 
     /// Every reason with its count, in [`Reason::ALL`] order.
-    pub fn counts(&self) -> [(Reason, usize); 13] {
+    pub fn counts(&self) -> [(Reason, usize); 14] {
         Reason::ALL.map(|r| (r, self.count(r)))
     }
 
@@ -308,7 +325,8 @@ impl fmt::Display for Rejections {
             f,
             "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
              hand collision at goal {}, at start {}, no IK at goal {}, at start {}, \
-             no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}",
+             no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}, \
+             cannot hold {}",
             self.aperture(),
             self.too_wide,
             self.too_narrow,
@@ -322,7 +340,8 @@ impl fmt::Display for Rejections {
             self.no_approach_start,
             self.no_lift_start,
             self.no_lowering_goal,
-            self.no_retreat_goal
+            self.no_retreat_goal,
+            self.cannot_hold
         )?;
         if let Some(w) = self.narrowest_too_wide {
             write!(f, "; narrowest too-wide closing {w:.4} m")?;
@@ -378,6 +397,7 @@ enum Verdict {
     Aperture(CloseFailure),
     HandGoal(String),
     HandStart(String),
+    CannotHold,
     NoIkGoal,
     NoIkStart,
     Move(Reason),
@@ -407,7 +427,11 @@ fn hand_hits(
 /// ([`Candidate::closure`]); the closed hand (palm and fingers at the measured
 /// width, [`Hand::geometry`]) must touch no obstacle at the goal, nor at the
 /// start; the goal world must have a collision-free IK solution for the tool
-/// pose of the grasp (Algorithm 2); then the start world (Algorithm 1). The IK
+/// pose of the grasp (Algorithm 2); then the start world (Algorithm 1); then
+/// the task's moves ([`Checks::Full`]); last, its contacts must hold the object
+/// with the margin [`EvalOptions::hold`] asks (an SOCP per grasp, dearer than
+/// all but IK and the moves; one [`HoldSolver`] per rayon job, the object held
+/// at its start and goal orientations). The IK
 /// sets come from [`CollisionWorld::ik_solutions_batch`] with one pose per
 /// call inside a rayon loop over candidates, seeded by the candidate's index,
 /// so the result does not depend on the number of threads or on which other
@@ -419,7 +443,8 @@ fn hand_hits(
 /// # Errors
 /// [`crate::Error::InvalidShape`] for a degenerate superquadric,
 /// [`crate::Error::InvalidPose`] for a non-finite object pose or candidate pose,
-/// [`crate::Error::InvalidHand`], [`crate::Error::TipLinkNotInChain`],
+/// [`crate::Error::InvalidHand`] (also for a hand without a
+/// [`Hand::max_grip_force`] when the holding check is on), [`crate::Error::TipLinkNotInChain`],
 /// [`crate::Error::InvalidArgument`] for a sampler with zero solutions or seeds,
 /// [`crate::Error::Kinematics`] if a query fails.
 pub fn evaluate(
@@ -449,12 +474,24 @@ pub fn evaluate(
             object * grasp * tcp_in_tool.inverse()
         };
 
+    // the holding problem, set up once here so that bad options are an error
+    // before any work, then once per rayon job
+    let orientations = [ctx.object_start.rotation, ctx.object_goal.rotation];
+    let hold_setup = match &opts.hold {
+        Some(h) => {
+            let limit = hold::grip_limit(hand)?;
+            HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h)?;
+            Some((h, limit))
+        }
+        None => None,
+    };
+    type Cheap<'c> = std::result::Result<(f64, &'c Closure), Verdict>;
     // cheap checks: closing, hand collisions
-    let cheap: Vec<std::result::Result<f64, Verdict>> = candidates
+    let cheap: Vec<Cheap<'_>> = candidates
         .par_iter()
-        .map(|c| -> Result<std::result::Result<f64, Verdict>> {
-            let width = match &c.closure {
-                Ok(cl) => cl.width,
+        .map(|c| -> Result<Cheap<'_>> {
+            let (width, closure) = match &c.closure {
+                Ok(cl) => (cl.width, cl),
                 Err(e) => return Ok(Err(Verdict::Aperture(*e))),
             };
             let parts = hand.geometry(width);
@@ -465,7 +502,7 @@ pub fn evaluate(
             {
                 return Ok(Err(Verdict::HandStart(hit)));
             }
-            Ok(Ok(width))
+            Ok(Ok((width, closure)))
         })
         .collect::<Result<_>>()?;
 
@@ -498,9 +535,14 @@ pub fn evaluate(
     let results: Vec<std::result::Result<RankedGrasp, Verdict>> = candidates
         .par_iter()
         .zip(cheap.into_par_iter())
-        .map(
-            |(c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
-                let width = match pre {
+        .map_init(
+            || {
+                hold_setup.and_then(|(h, limit)| {
+                    HoldSolver::new(usize::from(hand.fingers), sq, &orientations, limit, h).ok()
+                })
+            },
+            |solver, (c, pre)| -> Result<std::result::Result<RankedGrasp, Verdict>> {
+                let (width, closure) = match pre {
                     Ok(w) => w,
                     Err(v) => return Ok(Err(v)),
                 };
@@ -552,6 +594,24 @@ pub fn evaluate(
                         return Ok(Err(Verdict::Move(r)));
                     }
                 }
+                // last: an SOCP per grasp costs more than the other checks but the moves
+                let holding = match (hold_setup, solver.as_mut()) {
+                    (Some((h, _)), Some(s)) => {
+                        let k = hold::object_contacts(closure, &c.object_to_tcp);
+                        let held = s.solve(&k[..closure.fingers.min(k.len())])?;
+                        if held.margin < h.min_margin {
+                            return Ok(Err(Verdict::CannotHold));
+                        }
+                        Some(held)
+                    }
+                    (Some(_), None) => {
+                        return Err(invalid_arg(
+                            "hold",
+                            "the holding problem could not be set up",
+                        ))
+                    }
+                    (None, _) => None,
+                };
                 Ok(Ok(RankedGrasp {
                     index: c.index,
                     sample: c.sample,
@@ -566,6 +626,7 @@ pub fn evaluate(
                     solutions_goal: ik_goal.len(),
                     ik_start,
                     ik_goal,
+                    holding,
                 }))
             },
         )
@@ -595,6 +656,7 @@ pub fn evaluate(
                 rejected.hand_collision_start += 1;
                 *rejected.obstacles_hit.entry(name).or_default() += 1;
             }
+            Err(Verdict::CannotHold) => rejected.cannot_hold += 1,
             Err(Verdict::NoIkGoal) => rejected.no_ik_goal += 1,
             Err(Verdict::NoIkStart) => rejected.no_ik_start += 1,
             Err(Verdict::Move(r)) => match r {

@@ -534,6 +534,15 @@ class Plan:
     def width(self) -> float:
         """Gripper opening at contact (m)."""
     @property
+    def holding_margin(self) -> float | None:
+        """The grasp's holding margin: how far the load (weight and the acceleration
+        envelope) may grow in its worst direction before the object slips; None
+        if the holding check did not run."""
+    @property
+    def grip_force(self) -> float | None:
+        """Normal force per finger (N) the grasp needs to hold the object's weight;
+        None if the check did not run or no force holds it."""
+    @property
     def reach(self) -> _F64:
         """Home → pre-grasp → grasp, (K, dof)."""
     @property
@@ -595,7 +604,11 @@ class Plan:
         ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
         ``no_ik_start``, and the straight moves of the full validation:
         ``no_approach_start``, ``no_lift_start``, ``no_lowering_goal``,
-        ``no_retreat_goal``."""
+        ``no_retreat_goal``, and last the holding check, ``cannot_hold`` (the contact
+        forces do not hold the object with the scene's ``min_holding_margin``). A plan
+        checks holding on the grasps it tries, in rank order, so here ``cannot_hold``
+        is 0 and those grasps are among the arm's failures (``cannot hold: …``);
+        the CLI's ``goalgrasp grasps`` listing counts every one."""
     @property
     def timings(self) -> dict[str, float]:
         """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""

@@ -352,25 +352,16 @@ pub struct Scene {
     pub base_dir: PathBuf,
 }
 
-fn read_text(base: &Path, spec: &str, embedded: &[(&str, &str)]) -> Result<String, Error> {
-    if let Some(name) = spec.strip_prefix("embedded:") {
-        return embedded
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, t)| (*t).to_string())
-            .ok_or_else(|| {
-                SceneError::NoEmbedded {
-                    name: name.to_string(),
-                    have: embedded
-                        .iter()
-                        .map(|(n, _)| *n)
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                }
-                .into()
-            });
+fn read_text(base: &Path, spec: &str, embedded: &[(&str, &'static str)]) -> Result<String, Error> {
+    match crate::assets::embedded(spec, embedded) {
+        Some(Ok(text)) => Ok(text.to_string()),
+        Some(Err(have)) => Err(SceneError::NoEmbedded {
+            name: spec.trim_start_matches("embedded:").to_string(),
+            have,
+        }
+        .into()),
+        None => read_file(&base.join(spec)),
     }
-    read_file(&base.join(spec))
 }
 
 fn read_file(path: &Path) -> Result<String, Error> {
@@ -404,20 +395,12 @@ impl Scene {
     /// As [`Scene::from_file`].
     pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self, Error> {
         let spec: SceneSpec = toml::from_str(text).map_err(SceneError::Toml)?;
-        let urdfs = [
-            ("panda_arm", crate::assets::PANDA_ARM_URDF),
-            ("bimanual", crate::assets::BIMANUAL_URDF),
-        ];
-        let srdfs = [
-            ("panda_arm", crate::assets::PANDA_ARM_SRDF),
-            ("bimanual", crate::assets::BIMANUAL_SRDF),
-        ];
-        let urdf = read_text(base_dir, &spec.robot.urdf, &urdfs)?;
+        let urdf = read_text(base_dir, &spec.robot.urdf, crate::assets::URDFS)?;
         let srdf = spec
             .robot
             .srdf
             .as_deref()
-            .map(|s| read_text(base_dir, s, &srdfs))
+            .map(|s| read_text(base_dir, s, crate::assets::SRDFS))
             .transpose()?;
         let mut roots = PackageRoots {
             base_dir: Some(base_dir.to_path_buf()),
@@ -489,11 +472,7 @@ impl Scene {
                 finger_links,
             });
         }
-        let hands = [
-            ("franka_hand", crate::assets::FRANKA_HAND_TOML),
-            ("schunk_sdh", crate::assets::SCHUNK_SDH_TOML),
-        ];
-        let hand = Hand::from_toml_str(&read_text(base_dir, &spec.hand, &hands)?)
+        let hand = Hand::from_toml_str(&read_text(base_dir, &spec.hand, crate::assets::HANDS)?)
             .map_err(SceneError::Hand)?;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !finite(&spec.camera.pose.xyz)

@@ -301,3 +301,58 @@ fn motion_refuses_bad_boxes_and_limits() {
     assert_eq!(code, 1);
     assert!(out.contains("outside the joint limits"), "{out}");
 }
+
+/// `embedded:NAME` is taken wherever a URDF or SRDF is, as in scene files
+/// (issue 21); an unknown name lists the ones there are.
+#[test]
+fn embedded_robots_are_taken_by_every_command() {
+    let (code, out, err) = run(&["urdf", "embedded:bimanual"], "");
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("torso -> left_panda_hand_tcp: 7 movable joints"), "{out}");
+    let chain = [
+        "--urdf",
+        "embedded:panda_arm",
+        "--base",
+        "panda_link0",
+        "--tip",
+        "panda_link8",
+    ];
+    let fk: Vec<&str> = ["fk"].into_iter().chain(chain).collect();
+    let (code, out, err) = run(&fk, "[[0, 0, 0, -1.5, 0, 1.5, 0.8]]");
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v[0]["manipulability"].as_f64().unwrap() > 0.0, "{v}");
+    let motion: Vec<&str> = ["motion"]
+        .into_iter()
+        .chain(chain)
+        .chain(["--srdf", "embedded:panda_arm", "--json"])
+        .collect();
+    let (code, out, err) = run(
+        &motion,
+        r#"{"start": [0, 0, 0, -1.5, 0, 1.5, 0.8], "goal": [0.5, 0, 0, -1.5, 0, 1.5, 0.8]}"#,
+    );
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v[0]["path"].is_array(), "{v}");
+    let (code, _, err) = run(
+        &["fk", "--urdf", "embedded:ur5", "--base", "a", "--tip", "b"],
+        "[]",
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("embedded:ur5: no embedded URDF of that name (have: panda_arm, bimanual)"),
+        "{err}"
+    );
+}
+
+/// Vector options take negative numbers without `=` (issue 21: `--camera
+/// -0.5,1.0,0.8` was "unexpected argument '-0' found").
+#[test]
+fn negative_vectors_are_taken_as_values() {
+    let cloud = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenes/demo.mcap");
+    let (code, out, err) = run(&["fit", cloud, "--camera", "-0.5,1.0,0.8", "--json"], "");
+    assert!(!err.contains("unexpected argument"), "{err}");
+    assert!(code == 0 || out.contains("error"), "{err}");
+    let (_, _, err) = run(&["fit", cloud, "--camera", "-0.5,1.0", "--json"], "");
+    assert!(err.contains("is not three finite numbers X,Y,Z"), "{err}");
+}

@@ -16,7 +16,7 @@ pub struct FitArgs {
     pub cloud: PathBuf,
     /// Camera position in the cloud's frame (default: the file's viewpoint, else the origin,
     /// which is right for clouds in the camera's optical frame).
-    #[arg(long, value_parser = parse_xyz)]
+    #[arg(long, value_parser = parse_xyz, allow_hyphen_values = true)]
     pub camera: Option<[f64; 3]>,
     /// Do not mirror the view about a symmetry plane.
     #[arg(long)]

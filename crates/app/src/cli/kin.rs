@@ -2,15 +2,15 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use serde_json::Value;
 
-use goalgrasp::kinematics::{Model, PackageRoots, RobotDescription};
+use goalgrasp::kinematics::{Model, PackageRoots};
 
 #[derive(Args, Debug)]
 pub struct UrdfArgs {
-    /// The URDF file.
+    /// The URDF file, or `embedded:panda_arm` / `embedded:bimanual`.
     pub file: PathBuf,
     /// Where `package://NAME/...` resolves: DIR (its last component or DIR/NAME) or NAME=DIR. Repeatable.
     #[arg(long = "package-root")]
@@ -19,7 +19,7 @@ pub struct UrdfArgs {
 
 #[derive(Args, Debug)]
 pub struct ChainArgs {
-    /// The URDF file.
+    /// The URDF file, or `embedded:panda_arm` / `embedded:bimanual`.
     #[arg(long)]
     pub urdf: PathBuf,
     /// Base link of the chain.
@@ -63,14 +63,12 @@ pub(crate) fn roots(args: &[String]) -> PackageRoots {
 }
 
 fn load(c: &ChainArgs) -> Result<Model> {
-    let d = RobotDescription::from_urdf_file(&c.urdf, &roots(&c.package_root))
-        .with_context(|| c.urdf.display().to_string())?;
+    let d = crate::cli::read_robot(&c.urdf, &roots(&c.package_root))?;
     Ok(d.chain(&c.base, &c.tip)?)
 }
 
 pub fn urdf(a: &UrdfArgs) -> Result<()> {
-    let d = RobotDescription::from_urdf_file(&a.file, &roots(&a.package_root))
-        .with_context(|| a.file.display().to_string())?;
+    let d = crate::cli::read_robot(&a.file, &roots(&a.package_root))?;
     print!("{}", d.tree_string());
     let chains = d.movable_chains();
     println!("movable chains ({}):", chains.len());

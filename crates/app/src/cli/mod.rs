@@ -212,3 +212,32 @@ pub(crate) fn read_stdin_text() -> anyhow::Result<String> {
     }
     String::from_utf8(bytes).map_err(|e| anyhow::anyhow!("stdin is not UTF-8 text: {e}"))
 }
+
+/// The robot a `--urdf` (or `urdf FILE`) names: a file, or `embedded:NAME`
+/// as in scene files.
+pub(crate) fn read_robot(
+    path: &std::path::Path,
+    roots: &goalgrasp::kinematics::PackageRoots,
+) -> anyhow::Result<goalgrasp::kinematics::RobotDescription> {
+    use anyhow::Context as _;
+    let spec = path.to_string_lossy();
+    match goalgrasp::assets::embedded(&spec, goalgrasp::assets::URDFS) {
+        Some(Ok(text)) => goalgrasp::kinematics::RobotDescription::from_urdf_str(text, roots)
+            .with_context(|| spec.to_string()),
+        Some(Err(have)) => anyhow::bail!("{spec}: no embedded URDF of that name (have: {have})"),
+        None => goalgrasp::kinematics::RobotDescription::from_urdf_file(path, roots)
+            .with_context(|| path.display().to_string()),
+    }
+}
+
+/// The text of an `--srdf`: a file (at most 64 MiB), or `embedded:NAME`.
+pub(crate) fn read_srdf(path: &std::path::Path) -> anyhow::Result<String> {
+    use anyhow::Context as _;
+    let spec = path.to_string_lossy();
+    match goalgrasp::assets::embedded(&spec, goalgrasp::assets::SRDFS) {
+        Some(Ok(text)) => Ok(text.to_string()),
+        Some(Err(have)) => anyhow::bail!("{spec}: no embedded SRDF of that name (have: {have})"),
+        None => goalgrasp::io::read_regular_text(path, goalgrasp::io::MAX_TEXT_FILE_BYTES)
+            .with_context(|| path.display().to_string()),
+    }
+}

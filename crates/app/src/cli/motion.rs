@@ -8,9 +8,7 @@ use clap::Args;
 use nalgebra::{Isometry3, Vector3};
 use serde_json::Value;
 
-use goalgrasp::kinematics::{
-    CollisionOptions, CollisionWorld, Geometry, Obstacle, RobotDescription,
-};
+use goalgrasp::kinematics::{CollisionOptions, CollisionWorld, Geometry, Obstacle};
 use goalgrasp::limits::MAX_PLANNER_ITERATIONS;
 use goalgrasp::motion::timing::{JointValues, TimingSpec, DEFAULT_MAX_ACCELERATION};
 use goalgrasp::trajectory::TimingOptions;
@@ -21,7 +19,7 @@ use super::kin::ChainArgs;
 pub struct MotionArgs {
     #[command(flatten)]
     pub chain: ChainArgs,
-    /// SRDF of the robot (disabled collision pairs); without one, never/always
+    /// SRDF of the robot (disabled collision pairs; a file or `embedded:NAME`); without one, never/always
     /// colliding pairs are sampled.
     #[arg(long)]
     pub srdf: Option<PathBuf>,
@@ -105,17 +103,9 @@ impl std::error::Error for Reported {}
 
 pub fn motion(a: &MotionArgs) -> Result<()> {
     let c = &a.chain;
-    let robot = RobotDescription::from_urdf_file(&c.urdf, &super::kin::roots(&c.package_root))
-        .with_context(|| c.urdf.display().to_string())?;
+    let robot = crate::cli::read_robot(&c.urdf, &super::kin::roots(&c.package_root))?;
     let model = std::sync::Arc::new(robot.chain(&c.base, &c.tip)?);
-    let srdf = a
-        .srdf
-        .as_ref()
-        .map(|p| {
-            goalgrasp::io::read_regular_text(p, goalgrasp::io::MAX_TEXT_FILE_BYTES)
-                .with_context(|| p.display().to_string())
-        })
-        .transpose()?;
+    let srdf = a.srdf.as_deref().map(crate::cli::read_srdf).transpose()?;
     let mut world = CollisionWorld::new(
         model.clone(),
         &CollisionOptions {

@@ -308,7 +308,10 @@ fn motion_refuses_bad_boxes_and_limits() {
 fn embedded_robots_are_taken_by_every_command() {
     let (code, out, err) = run(&["urdf", "embedded:bimanual"], "");
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("torso -> left_panda_hand_tcp: 7 movable joints"), "{out}");
+    assert!(
+        out.contains("torso -> left_panda_hand_tcp: 7 movable joints"),
+        "{out}"
+    );
     let chain = [
         "--urdf",
         "embedded:panda_arm",

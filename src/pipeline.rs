@@ -426,40 +426,49 @@ impl Pipeline {
         })
     }
 
-    /// The holding of a grasp of `object` (fitted as `sq`) at its start and
-    /// goal orientations, from the contacts of the candidate it came from.
+    /// The holding of grasp `g` of `object`, from the contacts of the
+    /// candidate it came from, by `solver`: set up on the first grasp an arm
+    /// tries (the object at its start and goal orientations) and reused for the
+    /// next, as [`grasp_gen::evaluate`] reuses one per job.
     fn holding_of(
         &self,
+        solver: &mut Option<grasp_gen::hold::HoldSolver>,
         candidates: &[grasp_gen::Candidate],
-        sq: &Superquadric,
         object: &FittedObject,
         g: &grasp_gen::RankedGrasp,
         opts: &grasp_gen::hold::HoldOptions,
     ) -> Result<grasp_gen::hold::Holding, MotionError> {
+        let failed = |e: &dyn std::fmt::Display| MotionError::Holding(e.to_string());
         let closure = candidates
             .get(g.index)
             .filter(|c| c.index == g.index)
             .and_then(|c| c.closure.as_ref().ok())
-            .ok_or(MotionError::CannotHold {
-                margin: 0.0,
-                min: opts.min_margin,
-            })?;
-        let local =
-            Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon).map_err(|_| {
-                MotionError::CannotHold {
-                    margin: 0.0,
-                    min: opts.min_margin,
-                }
-            })?;
-        grasp_gen::hold::holding(
-            &self.scene.hand,
-            &local,
-            closure,
-            &g.object_to_tcp,
-            &[object.start.rotation, object.goal.rotation],
-            opts,
-        )
-        .map_err(|e| MotionError::Holding(e.to_string()))
+            .ok_or_else(|| failed(&format!("grasp {} has no closing contacts", g.index)))?;
+        let solver = match solver {
+            Some(s) => s,
+            None => {
+                let hand = &self.scene.hand;
+                let sq = &object.superquadric;
+                let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
+                    .map_err(|e| failed(&e))?;
+                let limit = grasp_gen::hold::grip_limit(hand).map_err(|e| failed(&e))?;
+                let orientations = [object.start.rotation, object.goal.rotation];
+                solver.insert(
+                    grasp_gen::hold::HoldSolver::new(
+                        usize::from(hand.fingers),
+                        &local,
+                        &orientations,
+                        limit,
+                        opts,
+                    )
+                    .map_err(|e| failed(&e))?,
+                )
+            }
+        };
+        let contacts = grasp_gen::hold::object_contacts(closure, &g.object_to_tcp);
+        solver
+            .solve(&contacts[..closure.fingers.min(contacts.len())])
+            .map_err(|e| failed(&e))
     }
 
     /// Runs the whole method on a cloud in the scene's cloud frame.
@@ -490,7 +499,8 @@ impl Pipeline {
                 let mopts = self
                     .scene
                     .motion_options(po.seed, spec.options.planner_iterations);
-                let hold = spec.options.hold_options(&tasks[k].hand);
+                let hold = spec.options.hold_options(&self.scene.hand);
+                let mut solver = None;
                 let mut holdings = Vec::new();
                 let attempt = try_in_rank_order(
                     &set.grasps,
@@ -498,7 +508,7 @@ impl Pipeline {
                     mopts.max_detour,
                     |rank, g| {
                         if let Some(h) = &hold {
-                            let held = self.holding_of(&candidates, sq, &object, g, h)?;
+                            let held = self.holding_of(&mut solver, &candidates, &object, g, h)?;
                             holdings.push((rank, held));
                             if held.margin < h.min_margin {
                                 return Err(MotionError::CannotHold {

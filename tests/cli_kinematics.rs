@@ -349,13 +349,18 @@ fn embedded_robots_are_taken_by_every_command() {
 }
 
 /// Vector options take negative numbers without `=` (issue 21: `--camera
-/// -0.5,1.0,0.8` was "unexpected argument '-0' found").
+/// -0.5,1.0,0.8` was "unexpected argument '-0' found"). The demo cloud is in
+/// its camera's frame, so `--camera -0.0,0,0` is its camera: the same fit as
+/// without the flag.
 #[test]
 fn negative_vectors_are_taken_as_values() {
     let cloud = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/scenes/demo.mcap");
-    let (code, out, err) = run(&["fit", cloud, "--camera", "-0.5,1.0,0.8", "--json"], "");
-    assert!(!err.contains("unexpected argument"), "{err}");
-    assert!(code == 0 || out.contains("error"), "{err}");
+    let (code, out, err) = run(&["fit", cloud, "--camera", "-0.0,0,0", "--json"], "");
+    assert_eq!(code, 0, "{err}");
+    let (code, plain, err) = run(&["fit", cloud, "--json"], "");
+    assert_eq!(code, 0, "{err}");
+    let scale = |s: &str| serde_json::from_str::<serde_json::Value>(s).unwrap()["scale"].clone();
+    assert_eq!(scale(&out), scale(&plain));
     let (_, _, err) = run(&["fit", cloud, "--camera", "-0.5,1.0", "--json"], "");
     assert!(err.contains("is not three finite numbers X,Y,Z"), "{err}");
 }

@@ -139,9 +139,6 @@ pub fn ik_answers(m: &Model, text: &str, seed: u64) -> Result<(Vec<Value>, Vec<S
             },
         )
         .collect();
-    if results.len() != targets.len() {
-        bail!("internal error: lost results");
-    }
     let bad = targets.into_iter().filter_map(Result::err).collect();
     Ok((results, bad))
 }

@@ -55,6 +55,25 @@ fn with_option(text: &str, line: &str) -> String {
     text.replace("[options]\n", &format!("[options]\n{line}\n"))
 }
 
+/// `goalgrasp CMD --scene S --cloud demo.mcap --json` with the scene `text`
+/// written to `dir`.
+fn run_on_demo(cmd: &str, dir: &Path, text: &str) -> Output {
+    let f = dir.join("scene.toml");
+    std::fs::write(&f, text).unwrap();
+    let cloud = repo("assets/scenes/demo.mcap");
+    run(
+        &[
+            cmd,
+            "--scene",
+            f.to_str().unwrap(),
+            "--cloud",
+            cloud.to_str().unwrap(),
+            "--json",
+        ],
+        "",
+    )
+}
+
 #[test]
 fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
     let base = demo();
@@ -142,7 +161,6 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
         ),
     ];
     let d = tmpdir("scene");
-    let cloud = repo("assets/scenes/demo.mcap");
     for (k, (text, needles)) in cases.iter().enumerate() {
         assert_ne!(*text, base, "case {k}: the replacement did not apply");
         let e = Scene::from_toml_str(text, Path::new("."))
@@ -153,19 +171,7 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
         }
         // One through the CLI: up front, exit 1, JSON too.
         if k == 0 {
-            let f = d.join("scene.toml");
-            std::fs::write(&f, text).unwrap();
-            let o = run(
-                &[
-                    "plan",
-                    "--scene",
-                    f.to_str().unwrap(),
-                    "--cloud",
-                    cloud.to_str().unwrap(),
-                    "--json",
-                ],
-                "",
-            );
+            let o = run_on_demo("plan", &d, text);
             assert_error(&o, needles);
             let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
             assert!(v["error"].as_str().unwrap().contains(needles[0]), "{v}");
@@ -187,27 +193,10 @@ fn scene_options_out_of_range_are_refused_on_load_naming_key_value_and_range() {
 #[test]
 fn ik_work_beyond_its_limit_is_refused_before_any_ik() {
     let d = tmpdir("ik-work");
-    let f = d.join("scene.toml");
-    std::fs::write(
-        &f,
-        with_option(&demo(), "grasp_spacing = 0.005\nik_solutions = 1000"),
-    )
-    .unwrap();
-    let cloud = repo("assets/scenes/demo.mcap");
+    let finest = with_option(&demo(), "grasp_spacing = 0.005\nik_solutions = 1000");
     for cmd in ["grasps", "plan"] {
-        let o = run(
-            &[
-                cmd,
-                "--scene",
-                f.to_str().unwrap(),
-                "--cloud",
-                cloud.to_str().unwrap(),
-                "--json",
-            ],
-            "",
-        );
         assert_error(
-            &o,
+            &run_on_demo(cmd, &d, &finest),
             &[
                 "grasp candidates at options.grasp_spacing = 0.005 m; with options.ik_solutions = 1000 that is",
                 "IK draws per arm (candidates × (ik_solutions + 100)), more than the limit of 2000000 (about 4 s): raise grasp_spacing or lower ik_solutions",
@@ -215,18 +204,7 @@ fn ik_work_beyond_its_limit_is_refused_before_any_ik() {
         );
     }
     // Within the limit (the default spacing, 1000 solutions) it runs.
-    std::fs::write(&f, with_option(&demo(), "ik_solutions = 1000")).unwrap();
-    let o = run(
-        &[
-            "grasps",
-            "--scene",
-            f.to_str().unwrap(),
-            "--cloud",
-            cloud.to_str().unwrap(),
-            "--json",
-        ],
-        "",
-    );
+    let o = run_on_demo("grasps", &d, &with_option(&demo(), "ik_solutions = 1000"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
@@ -236,20 +214,7 @@ fn ik_work_beyond_its_limit_is_refused_before_any_ik() {
 #[test]
 fn the_shortest_accepted_pregrasp_plans_on_the_demo() {
     let d = tmpdir("pregrasp");
-    let f = d.join("scene.toml");
-    std::fs::write(&f, with_option(&demo(), "pregrasp = 0.021")).unwrap();
-    let cloud = repo("assets/scenes/demo.mcap");
-    let o = run(
-        &[
-            "plan",
-            "--scene",
-            f.to_str().unwrap(),
-            "--cloud",
-            cloud.to_str().unwrap(),
-            "--json",
-        ],
-        "",
-    );
+    let o = run_on_demo("plan", &d, &with_option(&demo(), "pregrasp = 0.021"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert!(v["arm"].is_string(), "{v}");

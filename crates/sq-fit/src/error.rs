@@ -55,6 +55,47 @@ pub enum Error {
     /// Nothing is left once the table and small clusters are removed.
     #[error("no object cluster left after segmentation")]
     NoCluster,
+    /// No object has the id asked for.
+    #[error("there is no object {id}: the cloud holds {count} (ids 0..{count}; `goalgrasp objects` lists them)")]
+    NoSuchObject {
+        /// The id asked for.
+        id: usize,
+        /// The objects there are.
+        count: usize,
+    },
+    /// The point given to choose an object by lies far from every object.
+    #[error(
+        "no object near [{:.3}, {:.3}, {:.3}]: the nearest, object {nearest}, has its centre {distance:.3} m away (it spans {radius:.3} m about it)",
+        point[0], point[1], point[2]
+    )]
+    NothingNear {
+        /// The point.
+        point: [f64; 3],
+        /// The nearest object's id.
+        nearest: usize,
+        /// The distance of its centroid (m).
+        distance: f64,
+        /// Half its bounding diagonal (m).
+        radius: f64,
+    },
+    /// The object asked for lies beyond the range limit.
+    #[error("object {id} is {distance:.3} m from the camera, beyond max_range = {max_range} m")]
+    BeyondRange {
+        /// Its id.
+        id: usize,
+        /// Its centroid's distance from the camera (m).
+        distance: f64,
+        /// The limit (m).
+        max_range: f64,
+    },
+    /// The fit says the chosen cluster is not one whole object.
+    #[error("object {id} is not one whole object: {reasons} (allow_partial / --allow-partial to go on)")]
+    NotWholeObject {
+        /// The object's id.
+        id: usize,
+        /// The gate's refusals ([`crate::objects::Concern`]), in words.
+        reasons: String,
+    },
     /// A parameter or option is out of its valid range.
     #[error("invalid parameter `{name}`: {reason}")]
     InvalidParameter {

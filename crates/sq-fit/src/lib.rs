@@ -10,6 +10,8 @@
 //! - [`chamfer_distance`]: symmetric mean nearest-neighbour distance of two clouds.
 //! - [`cloud::segment`]: preprocessing, table plane, clusters.
 //! - [`symmetry::complete`]: mirror the view about the best symmetry plane.
+//! - [`objects::survey`]: every object on the table, with stable ids and flags;
+//!   [`objects::assess`]: the quality gate on a fit.
 //! - [`recover`]: the whole chain, cloud → [`Recovery`].
 //! - [`fit::fit`]: Levenberg–Marquardt superquadric fit ([`fit::FitOptions`],
 //!   [`fit::FitRequest`]).
@@ -28,7 +30,8 @@
 //!   distance transform, [`view::ViewCheck`].
 //! - [`symmetry`] (on view, points): symmetry completion.
 //! - [`fit`] (on view, points, superquadric): the LM fit.
-//! - `recover` (on cloud, symmetry, view, fit, points): the whole chain.
+//! - [`objects`] (on cloud, fit, points): the survey, the choice, the gate.
+//! - `recover` (on objects, symmetry, view, fit, points): the whole chain.
 //! - [`camera`] (on mesh, superquadric), [`synthetic`] (on camera, recover): virtual
 //!   views and seeded studies.
 
@@ -40,6 +43,7 @@ mod error;
 pub mod fit;
 mod knn;
 mod mesh;
+pub mod objects;
 mod plane;
 mod points;
 mod recover;
@@ -53,6 +57,6 @@ pub use error::{Error, Result};
 pub use knn::chamfer_distance;
 pub use mesh::TriMesh;
 pub use plane::Plane;
-pub use recover::{recover, RecoverOptions, Recovery, Timings};
+pub use recover::{fit_object, recover, recover_in, ObjectFit, RecoverOptions, Recovery, Timings};
 pub use sample::{superellipse_quadrant, superellipse_ring, SurfaceSample};
 pub use superquadric::{Superquadric, EPS_MAX, EPS_MAX_VALID, EPS_MIN};

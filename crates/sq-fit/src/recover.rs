@@ -4,8 +4,11 @@ use std::time::{Duration, Instant};
 
 use nalgebra::Point3;
 
-use crate::cloud::{segment, CloudOptions, Selector};
+use crate::cloud::{CloudOptions, Selector};
 use crate::error::{Error, Result};
+use crate::objects::{
+    assess, survey, ImageSize, Quality, QualityLimits, SceneObject, Survey, SurveyOptions,
+};
 use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
 use crate::plane::Plane;
 use crate::points::principal_axes;
@@ -40,6 +43,32 @@ pub struct RecoverOptions {
     pub silhouette_without_table: bool,
     /// The fit; its `table` is overwritten by the detected table when `use_table`.
     pub fit: FitOptions,
+    /// Objects farther than this from the camera (m) are not chosen by default
+    /// and are not clutter ([`SurveyOptions::max_range`]).
+    pub max_range: f64,
+    /// The cloud's image size, if organized (for the border cut).
+    pub image: Option<ImageSize>,
+    /// Objects with fewer points are `few_points` (a warning).
+    pub min_points: usize,
+    /// The quality gate's thresholds.
+    pub quality: QualityLimits,
+    /// Go on with a fit the gate refuses (its refusals stay in
+    /// [`Recovery::quality`]); off: such a fit is [`Error::NotWholeObject`].
+    pub allow_partial: bool,
+}
+
+impl RecoverOptions {
+    /// The survey these options run.
+    pub fn survey_options(&self) -> SurveyOptions {
+        let mut cloud = self.cloud.clone();
+        cloud.find_table &= self.use_table;
+        SurveyOptions {
+            cloud,
+            max_range: self.max_range,
+            image: self.image,
+            min_points: self.min_points,
+        }
+    }
 }
 
 impl Default for RecoverOptions {
@@ -53,6 +82,11 @@ impl Default for RecoverOptions {
             visibility_ranking: true,
             silhouette_without_table: false,
             fit: FitOptions::default(),
+            max_range: f64::INFINITY,
+            image: None,
+            min_points: SurveyOptions::default().min_points,
+            quality: QualityLimits::default(),
+            allow_partial: false,
         }
     }
 }
@@ -86,8 +120,19 @@ pub struct Recovery {
     pub symmetry_plane: Option<Plane>,
     /// Violation share of the best symmetry plane (lower is better), if searched.
     pub symmetry_score: Option<f64>,
-    /// The other clusters (clutter obstacles), largest first.
+    /// The chosen object's id ([`crate::objects`]).
+    pub object_id: usize,
+    /// For a `near` choice, the distance of the object's centroid from the point.
+    pub near_distance: Option<f64>,
+    /// The other clusters within range (clutter obstacles), by id.
     pub other_clusters: Vec<Vec<Point3<f64>>>,
+    /// The ids of `other_clusters`.
+    pub other_ids: Vec<usize>,
+    /// Every object the survey found, by id (the chosen one too).
+    pub objects: Vec<SceneObject>,
+    /// The quality gate's verdict on the fit (with `allow_partial`, its
+    /// refusals too).
+    pub quality: Quality,
     /// Non-finite input points dropped.
     pub dropped_nonfinite: usize,
     /// Stage timings.
@@ -112,43 +157,138 @@ fn flat_cluster(points: &[Point3<f64>], plane_distance: f64) -> Result<Option<Er
 /// Recovers the superquadric of one object from one depth view.
 ///
 /// `points` are in any frame; `camera` is the sensor's optical centre in that frame.
+/// The object is the one `opts.select` chooses among those [`survey`] finds.
 ///
 /// # Errors
-/// Those of [`segment`] and [`fit`]: [`Error::EmptyCloud`], [`Error::AllNonFinite`],
-/// [`Error::OnlyPlane`], [`Error::NoCluster`], [`Error::TooFewPoints`],
+/// Those of [`survey`], [`Survey::choose`] and [`fit`]: [`Error::EmptyCloud`],
+/// [`Error::AllNonFinite`], [`Error::OnlyPlane`], [`Error::NoCluster`],
+/// [`Error::NoSuchObject`], [`Error::NothingNear`], [`Error::TooFewPoints`],
 /// [`Error::DegenerateCloud`], …; without a table, [`Error::FlatCluster`] if the
-/// object's points lie flat on a plane.
+/// object's points lie flat on a plane; [`Error::NotWholeObject`] if the quality
+/// gate refuses the fit and `allow_partial` is off.
 pub fn recover(
     points: &[Point3<f64>],
     camera: Point3<f64>,
     opts: &RecoverOptions,
 ) -> Result<Recovery> {
     let t0 = Instant::now();
-    let mut copts = opts.cloud.clone();
-    copts.find_table &= opts.use_table;
-    let mut seg = segment(points, camera, &copts)?;
-    let pick = seg.select(opts.select).ok_or(Error::NoCluster)?;
-    let object = seg.clusters.swap_remove(pick);
-    // swap_remove moved the last cluster into `pick`: restore size order
-    seg.clusters.sort_by_key(|c| std::cmp::Reverse(c.len()));
-    let t1 = Instant::now();
+    let sv = survey(points, camera, &opts.survey_options())?;
+    recover_in(sv, camera, opts, t0)
+}
+
+/// [`recover`] on a survey already made (with [`RecoverOptions::survey_options`]);
+/// `t0` is when it started (for the timings).
+///
+/// # Errors
+/// As [`recover`].
+pub fn recover_in(
+    sv: Survey,
+    camera: Point3<f64>,
+    opts: &RecoverOptions,
+    t0: Instant,
+) -> Result<Recovery> {
+    let choice = sv.choose(opts.select)?;
+    let Survey {
+        segmentation: seg,
+        objects,
+        ..
+    } = sv;
     let table = seg.table.filter(|_| opts.use_table);
+    let mut object = Vec::new();
+    let mut other_clusters = Vec::new();
+    let mut other_ids = Vec::new();
+    for (id, c) in seg.clusters.into_iter().enumerate() {
+        if id == choice.id {
+            object = c;
+        } else if !objects[id].flags.beyond_range {
+            other_clusters.push(c);
+            other_ids.push(id);
+        }
+    }
+    let t1 = Instant::now();
+    let of = fit_object(&object, table, camera, opts)?;
+    let quality = assess(
+        &of.fit.stats,
+        &objects[choice.id],
+        opts.min_points,
+        &opts.quality,
+    );
+    if !opts.allow_partial && !quality.refusals.is_empty() {
+        let reasons: Vec<String> = quality.refusals.iter().map(|c| c.to_string()).collect();
+        return Err(Error::NotWholeObject {
+            id: choice.id,
+            reasons: reasons.join("; "),
+        });
+    }
+    let t3 = Instant::now();
+    Ok(Recovery {
+        fit: of.fit,
+        table,
+        object_points: object,
+        fitted_points: of.fitted_points,
+        symmetry_plane: of.symmetry_plane,
+        symmetry_score: of.symmetry_score,
+        object_id: choice.id,
+        near_distance: choice.distance,
+        other_clusters,
+        other_ids,
+        objects,
+        quality,
+        dropped_nonfinite: seg.dropped_nonfinite,
+        timings: Timings {
+            preprocess: t1 - t0,
+            symmetry: of.symmetry_time,
+            fit: (t3 - t1).saturating_sub(of.symmetry_time),
+            total: t3 - t0,
+        },
+    })
+}
+
+/// The fit of one object's points: [`fit_object`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectFit {
+    /// The superquadric and its statistics.
+    pub fit: Fit,
+    /// The points the fit saw: observed plus mirrored.
+    pub fitted_points: Vec<Point3<f64>>,
+    /// The symmetry plane, if mirroring was kept.
+    pub symmetry_plane: Option<Plane>,
+    /// Violation share of the best symmetry plane, if searched.
+    pub symmetry_score: Option<f64>,
+    /// Time of the view's range image and the symmetry completion.
+    pub symmetry_time: Duration,
+}
+
+/// Fits one object's points (a cluster of a survey) on `table`, as [`recover`]
+/// does: mirroring, view ranking, the table constraint. No quality gate.
+///
+/// # Errors
+/// Those of [`fit`]; without a table, [`Error::FlatCluster`] if the points lie
+/// flat on a plane.
+pub fn fit_object(
+    object: &[Point3<f64>],
+    table: Option<Plane>,
+    camera: Point3<f64>,
+    opts: &RecoverOptions,
+) -> Result<ObjectFit> {
+    let t1 = Instant::now();
+    let table = table.filter(|_| opts.use_table);
     if table.is_none() {
         // without a table to rest on, a flat cluster is no solid (a bare table)
-        if let Some(e) = flat_cluster(&object, opts.cloud.plane_distance)? {
+        if let Some(e) = flat_cluster(object, opts.cloud.plane_distance)? {
             return Err(e);
         }
     }
     let mirror = table.filter(|_| opts.mirror);
     // one range image of the object serves the symmetry search and the fit's ranking
     let view = (opts.visibility_ranking || mirror.is_some())
-        .then(|| ViewCheck::new(&object, camera, &opts.symmetry.view()));
+        .then(|| ViewCheck::new(object, camera, &opts.symmetry.view()));
     let (fitted, sym_plane, sym_score) = match (&mirror, &view) {
         (Some(tb), Some(v)) => {
-            let c = complete_in_view(&object, tb, v, &opts.symmetry);
+            let c = complete_in_view(object, tb, v, &opts.symmetry);
             (c.points, c.plane, Some(c.score))
         }
-        _ => (object.clone(), None, None),
+        _ => (object.to_vec(), None, None),
     };
     let t2 = Instant::now();
     let mut fopts = opts.fit.clone();
@@ -166,7 +306,7 @@ pub fn recover(
         // the completion is a guess: with a view check, the fit of the observed
         // points alone competes with it (from the same screened starts)
         if sym_plane.is_some() {
-            request = request.with_second(&object);
+            request = request.with_second(object);
         }
     }
     let fits = fit(&fitted, request)?;
@@ -175,28 +315,18 @@ pub fn recover(
     let mut sym_plane = sym_plane;
     if let (Some(plain), Some(v)) = (fits.second, &view) {
         // keep the completion only if it explains the view (the observed points) better
-        let rank = |sq: &Superquadric| view_rank(sq, &object, &fopts, v);
+        let rank = |sq: &Superquadric| view_rank(sq, object, &fopts, v);
         if rank(&plain.superquadric) < rank(&f.superquadric) {
             f = plain;
-            fitted = object.clone();
+            fitted = object.to_vec();
             sym_plane = None;
         }
     }
-    let t3 = Instant::now();
-    Ok(Recovery {
+    Ok(ObjectFit {
         fit: f,
-        table,
-        object_points: object,
         fitted_points: fitted,
         symmetry_plane: sym_plane,
         symmetry_score: sym_score,
-        other_clusters: seg.clusters,
-        dropped_nonfinite: seg.dropped_nonfinite,
-        timings: Timings {
-            preprocess: t1 - t0,
-            symmetry: t2 - t1,
-            fit: t3 - t2,
-            total: t3 - t0,
-        },
+        symmetry_time: t2 - t1,
     })
 }

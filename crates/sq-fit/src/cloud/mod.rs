@@ -109,6 +109,9 @@ pub struct Segmentation {
     pub outliers_removed: usize,
     /// Points on the table plane.
     pub table_inliers: usize,
+    /// The table's points (after downsampling; empty without a table): where
+    /// the table was seen, for what stands outside it.
+    pub table_points: Vec<Point3<f64>>,
 }
 
 /// Which cluster is the object.
@@ -119,6 +122,9 @@ pub enum Selector {
     Largest,
     /// The cluster whose centroid is nearest to this point.
     NearestTo(Point3<f64>),
+    /// The cluster with this id (its index in [`Segmentation::clusters`]:
+    /// largest first, ties by position in the cloud).
+    Id(usize),
 }
 
 impl Segmentation {
@@ -133,6 +139,7 @@ impl Segmentation {
                 .map(|(i, c)| ((centroid(c) - q).norm(), i))
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .map(|x| x.1),
+            Selector::Id(i) => (i < self.clusters.len()).then_some(i),
         }
     }
 }
@@ -301,6 +308,7 @@ pub fn segment(
     };
     let mut table = None;
     let mut table_inliers = 0;
+    let mut table_points = Vec::new();
     let mut result = None;
     if opts.find_table {
         let min_in = (opts.min_plane_share * down.len() as f64).ceil() as usize;
@@ -370,6 +378,11 @@ pub fn segment(
             if carries || opts.known_table.is_some() {
                 table = Some(pl);
                 table_inliers = cnt;
+                table_points = down
+                    .iter()
+                    .filter(|p| pl.signed_distance(p).abs() <= opts.plane_distance)
+                    .copied()
+                    .collect();
                 result = Some((standing, removed));
             }
         }
@@ -388,6 +401,7 @@ pub fn segment(
         downsampled,
         outliers_removed,
         table_inliers,
+        table_points,
     })
 }
 

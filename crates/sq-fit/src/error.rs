@@ -89,7 +89,9 @@ pub enum Error {
         max_range: f64,
     },
     /// The fit says the chosen cluster is not one whole object.
-    #[error("object {id} is not one whole object: {reasons} (allow_partial / --allow-partial to go on)")]
+    #[error(
+        "object {id} is not one whole object: {reasons} (allow_partial / --allow-partial to go on)"
+    )]
     NotWholeObject {
         /// The object's id.
         id: usize,

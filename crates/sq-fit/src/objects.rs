@@ -616,7 +616,10 @@ pub fn assess(
                 limit: limits.max_border_share,
             });
         } else if b > 0.0 {
-            q.warnings.push(Concern::BorderCut { value: b, limit: 0.0 });
+            q.warnings.push(Concern::BorderCut {
+                value: b,
+                limit: 0.0,
+            });
         }
     }
     if object.flags.outside_table {

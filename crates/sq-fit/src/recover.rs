@@ -6,10 +6,10 @@ use nalgebra::Point3;
 
 use crate::cloud::{CloudOptions, Selector};
 use crate::error::{Error, Result};
+use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
 use crate::objects::{
     assess, survey, ImageSize, Quality, QualityLimits, SceneObject, Survey, SurveyOptions,
 };
-use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
 use crate::plane::Plane;
 use crate::points::principal_axes;
 use crate::superquadric::Superquadric;

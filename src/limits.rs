@@ -20,6 +20,8 @@
 //! | `options.max_detour` | ≥ 1, or `inf` | a ratio of tool path to straight distance; `inf` turns the search for a straighter plan off |
 //! | `options.mu`, `options.density`, `options.mass` | finite, > 0 | the holding check's friction and load ([`grasp_gen::hold`]) |
 //! | `options.torsional_friction`, `options.min_holding_margin` | finite, ≥ 0 | a length (torque per newton) and a factor; a margin > 0 needs the hand's `max_grip_force` |
+//! | `options.max_range` | > 0 (may be `inf`) | a distance from the camera |
+//! | `object.id` with `object.near` | not both | two choices of the object |
 //! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
 //! | `robot.arms[i].touch_links`, `finger_links` | links of the robot | an unknown name was accepted and matched nothing |
 //! | `robot.srdf` | well-formed SRDF naming only links of the robot | another robot's SRDF loaded and then blamed a self-collision of the home pose |
@@ -256,6 +258,18 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         for (c, v) in ["x", "y", "z"].iter().zip(near) {
             finite(&format!("object.near.{c}"), v)?;
         }
+    }
+    if let Some(r) = o.max_range {
+        if r.is_nan() || r <= 0.0 {
+            return Err(out_of_range("options.max_range", r, "> 0 m (may be inf)"));
+        }
+    }
+    if let (Some(id), Some(_)) = (spec.object.id, spec.object.near) {
+        return Err(out_of_range(
+            "object.id",
+            id,
+            "not together with object.near (one choice of the object)",
+        ));
     }
     if let Some(t) = &spec.table {
         finite("table.yaw", t.yaw)?;

@@ -15,7 +15,13 @@ use crate::motion::{
     MotionError, PickPlace, PickPlaceProblem,
 };
 use crate::scene::{CloudFrame, Scene};
-use crate::sq_fit::{self, cloud::Selector, fit::FitStats, Superquadric};
+use crate::sq_fit::{
+    self,
+    cloud::Selector,
+    fit::FitStats,
+    objects::{ImageSize, Quality, SceneObject},
+    Superquadric,
+};
 use crate::strategy::{Strategy, Validation};
 use crate::Error;
 
@@ -122,6 +128,36 @@ pub struct FittedObject {
     pub cloud: Vec<Point3<f64>>,
     /// Clutter obstacles found on the table (convex hull points).
     pub clutter: Vec<Vec<Point3<f64>>>,
+    /// The object ids of `clutter` (each is obstacle [`object_name`]`(id)`).
+    pub clutter_ids: Vec<usize>,
+    /// The object's id among `objects`.
+    pub id: usize,
+    /// For a scene's `near`, the distance of the object's centre from the point (m).
+    pub near_distance: Option<f64>,
+    /// Every object the cloud holds, by id (world frame), with its flags.
+    pub objects: Vec<SceneObject>,
+    /// The quality gate's verdict on the fit (its warnings; with
+    /// `allow_partial`, its refusals too).
+    pub quality: Quality,
+}
+
+/// [`Pipeline::survey`]: what a cloud holds, in the world frame.
+#[derive(Clone, Debug)]
+pub struct SceneSurvey {
+    /// The table and the objects, by id.
+    pub survey: sq_fit::objects::Survey,
+    /// The cloud in the world frame (as read: non-finite points too).
+    pub world_points: Vec<Point3<f64>>,
+    /// The camera's position in the world.
+    pub camera: Point3<f64>,
+    /// The recovery options the scene gives (the choice of the object among them).
+    pub options: sq_fit::RecoverOptions,
+}
+
+/// The name of object `id` of a cloud when it is an obstacle (clutter): the
+/// same in rejections, JSON, MCAP and the picture as `goalgrasp objects` lists.
+pub fn object_name(id: usize) -> String {
+    format!("object{id}")
 }
 
 /// The result of [`Pipeline::plan`].
@@ -202,6 +238,9 @@ pub struct PlanOptions {
     pub seed: u64,
     /// The checks a grasp passes before ranking.
     pub validation: Validation,
+    /// The cloud's image size if it is organized (its points in row order):
+    /// the quality gate then knows which objects the image border cuts.
+    pub image: Option<ImageSize>,
 }
 
 /// A scene made ready to plan in: its collision world per arm.
@@ -229,15 +268,49 @@ impl Pipeline {
     /// The world of arm `k` with the plan's clutter added, as the planner saw it.
     pub fn world_with_clutter(&self, k: usize, plan: &Plan) -> Option<CollisionWorld> {
         let mut w = self.worlds.get(k)?.clone();
-        for (i, c) in plan.object.clutter.iter().enumerate() {
+        for (c, &id) in plan.object.clutter.iter().zip(&plan.object.clutter_ids) {
             w.add_obstacle(Obstacle {
-                name: format!("clutter{i}"),
+                name: object_name(id),
                 pose: Isometry3::identity(),
                 geometry: Geometry::Convex { points: c.clone() },
             })
             .ok()?;
         }
         Some(w)
+    }
+
+    /// What `cloud` holds, as [`Pipeline::plan`] sees it: the cloud in the
+    /// world frame, segmented with the scene's options into the table and the
+    /// objects on it, with the ids the plan names them by (the chosen object,
+    /// clutter `object3`). `image` is the cloud's size if it is organized.
+    ///
+    /// # Errors
+    /// [`Error::Fit`] as [`sq_fit::objects::survey`].
+    pub fn survey(
+        &self,
+        cloud: &[Point3<f64>],
+        image: Option<ImageSize>,
+    ) -> Result<SceneSurvey, Error> {
+        let spec = &self.scene.spec;
+        let cam = self.scene.camera_pose();
+        let world_points: Vec<Point3<f64>> = match spec.camera.cloud_frame {
+            CloudFrame::Camera => cloud.iter().map(|p| cam * p).collect(),
+            CloudFrame::World => cloud.to_vec(),
+        };
+        let select = match (spec.object.id, spec.object.near) {
+            (Some(id), _) => Selector::Id(id),
+            (None, Some(p)) => Selector::NearestTo(Point3::new(p[0], p[1], p[2])),
+            (None, None) => Selector::Largest,
+        };
+        let options = spec.options.recover_options(select, image);
+        let camera = Point3::from(cam.translation.vector);
+        let survey = sq_fit::objects::survey(&world_points, camera, &options.survey_options())?;
+        Ok(SceneSurvey {
+            survey,
+            world_points,
+            camera,
+            options,
+        })
     }
 
     /// The scene.
@@ -252,6 +325,7 @@ impl Pipeline {
             strategy: o.strategy,
             seed: o.seed,
             validation: o.validation,
+            image: None,
         }
     }
 
@@ -285,16 +359,9 @@ impl Pipeline {
     ) -> Result<Grasps, Error> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
-        let cam = self.scene.camera_pose();
-        let world_points: Vec<Point3<f64>> = match spec.camera.cloud_frame {
-            CloudFrame::Camera => cloud.iter().map(|p| cam * p).collect(),
-            CloudFrame::World => cloud.to_vec(),
-        };
-        let select = spec.object.near.map_or(Selector::Largest, |p| {
-            Selector::NearestTo(Point3::new(p[0], p[1], p[2]))
-        });
-        let ropts = spec.options.recover_options(select);
-        let rec = sq_fit::recover(&world_points, Point3::from(cam.translation.vector), &ropts)?;
+        let sv = self.survey(cloud, po.image)?;
+        let world_points = sv.world_points;
+        let rec = sq_fit::recover_in(sv.survey, sv.camera, &sv.options, t0)?;
         let fit_time = t0.elapsed();
         let sq = rec.fit.superquadric;
         let object_start = sq.pose;
@@ -322,13 +389,14 @@ impl Pipeline {
         }
         // Clutter: other clusters on the table, as convex hulls.
         let mut clutter = Vec::new();
+        let mut clutter_ids = Vec::new();
         let mut worlds = self.worlds.clone();
         let obstacles: Vec<Obstacle> = rec
             .other_clusters
             .iter()
-            .enumerate()
-            .map(|(i, c)| Obstacle {
-                name: format!("clutter{i}"),
+            .zip(&rec.other_ids)
+            .map(|(c, &id)| Obstacle {
+                name: object_name(id),
                 pose: Isometry3::identity(),
                 geometry: Geometry::Convex { points: c.clone() },
             })
@@ -340,15 +408,21 @@ impl Pipeline {
             .try_for_each(|w| w.add_obstacles(obstacles.iter().cloned()));
         if batch.is_ok() {
             clutter.extend(rec.other_clusters.iter().cloned());
+            clutter_ids.extend(rec.other_ids.iter().copied());
         } else {
             worlds = self.worlds.clone();
-            for (o, c) in obstacles.into_iter().zip(&rec.other_clusters) {
+            for ((o, c), &id) in obstacles
+                .into_iter()
+                .zip(&rec.other_clusters)
+                .zip(&rec.other_ids)
+            {
                 let mut ok = true;
                 for w in &mut worlds {
                     ok &= w.add_obstacle(o.clone()).is_ok();
                 }
                 if ok {
                     clutter.push(c.clone());
+                    clutter_ids.push(id);
                 }
             }
         }
@@ -411,6 +485,11 @@ impl Pipeline {
                     .filter(|p| p.coords.iter().all(|c| c.is_finite()))
                     .collect(),
                 clutter,
+                clutter_ids,
+                id: rec.object_id,
+                near_distance: rec.near_distance,
+                objects: rec.objects,
+                quality: rec.quality,
             },
             arms: self
                 .scene

@@ -190,9 +190,15 @@ pub struct GoalSpec {
 pub struct ObjectSpec {
     /// Goal.
     pub goal: GoalSpec,
-    /// Pick the cluster nearest to this world point (default: the largest).
+    /// Pick the object whose centre is nearest to this world point (default:
+    /// the largest within `max_range`); it must lie within 5 cm of the object's
+    /// bounding sphere.
     #[serde(default)]
     pub near: Option<[f64; 3]>,
+    /// Pick the object with this id (as `goalgrasp objects` lists them; not
+    /// with `near`).
+    #[serde(default)]
+    pub id: Option<usize>,
     /// The true start pose (for tests and studies; the pipeline never reads it).
     #[serde(default)]
     pub start: Option<PoseSpec>,
@@ -260,6 +266,14 @@ pub struct OptionsSpec {
     /// `cannot_hold`; 0 turns the check off (margins are still reported if the
     /// hand has a `max_grip_force`).
     pub min_holding_margin: f64,
+    /// Objects whose centre is farther from the camera than this (m) are
+    /// neither chosen by default nor clutter (a wall, a chair behind the
+    /// table); default: no limit.
+    pub max_range: Option<f64>,
+    /// Plan on a fit the quality gate refuses (a cluster that is not one whole
+    /// object: a large residual, few inliers, cut by the image border) instead
+    /// of stopping with an error.
+    pub allow_partial: bool,
 }
 
 impl Default for OptionsSpec {
@@ -289,6 +303,8 @@ impl Default for OptionsSpec {
             mass: None,
             density: hold::DEFAULT_DENSITY,
             min_holding_margin: hold::DEFAULT_MIN_HOLDING_MARGIN,
+            max_range: None,
+            allow_partial: false,
         }
     }
 }

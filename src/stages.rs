@@ -7,16 +7,20 @@ use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions, Hand};
 use crate::kinematics::Geometry;
 use crate::motion::{MotionOptions, TimingSpec};
 use crate::scene::{Arm, OptionsSpec, Scene};
-use crate::sq_fit::{cloud::Selector, RecoverOptions};
+use crate::sq_fit::{cloud::Selector, objects::ImageSize, RecoverOptions};
 use crate::strategy::Validation;
 use crate::trajectory::TimingOptions;
 
 impl OptionsSpec {
-    /// Superquadric recovery, picking the cluster `select` says.
-    pub fn recover_options(&self, select: Selector) -> RecoverOptions {
+    /// Superquadric recovery, picking the object `select` says, of a cloud of
+    /// `image` size if organized.
+    pub fn recover_options(&self, select: Selector, image: Option<ImageSize>) -> RecoverOptions {
         RecoverOptions {
             mirror: self.mirror,
             select,
+            max_range: self.max_range.unwrap_or(f64::INFINITY),
+            allow_partial: self.allow_partial,
+            image,
             ..RecoverOptions::default()
         }
     }

@@ -157,6 +157,7 @@ impl Pipeline {
                 strategy,
                 seed,
                 validation,
+                image: None,
             };
             let inner = or_raise_pipeline(py.detach(|| self.inner.plan_with(&pts, &po)))?;
             Ok(Plan { inner })

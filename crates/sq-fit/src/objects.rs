@@ -37,7 +37,8 @@ pub struct SurveyOptions {
     /// Preprocessing and segmentation.
     pub cloud: CloudOptions,
     /// Objects whose centroid is farther than this from the camera (m) are
-    /// `beyond_range`: listed, never chosen by default, not clutter.
+    /// `beyond_range`: listed, never chosen by default, not clutter; the table
+    /// is looked for within it.
     pub max_range: f64,
     /// The cloud's image size if it is organized (`width × height` points in row
     /// order), for [`ObjectFlags::cut_by_image_border`].
@@ -140,7 +141,10 @@ pub fn survey(points: &[Point3<f64>], camera: Point3<f64>, opts: &SurveyOptions)
             ));
         }
     }
-    let seg = segment(points, camera, &opts.cloud)?;
+    let mut copts = opts.cloud.clone();
+    // the table is where the objects are, not the floor behind them
+    copts.table_range = copts.table_range.min(opts.max_range);
+    let seg = segment(points, camera, &copts)?;
     let hull = seg.table.map(|t| TableHull::new(&t, &seg.table_points));
     let borders = opts
         .image

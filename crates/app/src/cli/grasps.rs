@@ -67,6 +67,7 @@ fn summary(g: &Grasps, top: usize) -> Value {
         "object_goal": rows(&g.object.goal),
         "candidates": g.arms.first().map_or(0, |(_, s)| s.candidates),
         "clutter": g.object.clutter.len(),
+        "object": crate::cli::plan::object_json(&g.object),
         "arms": arms,
         "timings_ms": {
             "fit": ms(g.fit_time),

@@ -11,6 +11,7 @@ mod fit;
 mod grasps;
 mod kin;
 pub(crate) mod motion;
+mod objects;
 pub(crate) mod plan;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
@@ -29,6 +30,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Fit a superquadric to the object in a cloud (PLY, PCD, NPY, MCAP).
     Fit(fit::FitArgs),
+    /// The table and every object on it, with ids, measures, flags and fits.
+    Objects(objects::ObjectsArgs),
     /// Ranked grasps of the object in a cloud, per arm, without motion planning.
     Grasps(grasps::GraspsArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
@@ -51,6 +54,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Plan(a) => a.json,
         Command::Fk(a) => a.json,
         Command::Fit(a) => a.json,
+        Command::Objects(a) => a.json,
         Command::Grasps(a) => a.json,
         Command::Ik(a) => a.json,
         Command::Motion(a) => a.json,
@@ -90,6 +94,7 @@ pub fn main() -> ExitCode {
         Command::Demo(a) => demo::demo(a),
         Command::Urdf(a) => kin::urdf(a),
         Command::Fit(a) => fit::fit(a),
+        Command::Objects(a) => objects::objects(a),
         Command::Grasps(a) => grasps::grasps(a),
         Command::Plan(a) => plan::plan(a),
         Command::Fk(a) => kin::fk(a),

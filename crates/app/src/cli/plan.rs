@@ -55,6 +55,7 @@ impl Input {
         if let Some(v) = self.validation {
             po.validation = v;
         }
+        po.image = crate::cli::fit::image_of(&cloud);
         Ok((pipeline, cloud, po))
     }
 }
@@ -146,6 +147,23 @@ pub fn superquadric_json(
     })
 }
 
+/// The `object` block of `plan --json` and `grasps --json`: which object of
+/// the cloud was taken (its id, as `goalgrasp objects` lists them), how near
+/// the scene's `near` it is, the quality gate's warnings, and the ids of the
+/// clutter (obstacles `object3`, …).
+pub fn object_json(o: &goalgrasp::pipeline::FittedObject) -> Value {
+    use crate::cli::fit::concerns_json;
+    json!({
+        "id": o.id,
+        "near_distance_m": o.near_distance,
+        "objects_found": o.objects.len(),
+        "warnings": concerns_json(&o.quality.warnings),
+        "refusals": concerns_json(&o.quality.refusals),
+        "clutter_ids": o.clutter_ids,
+        "beyond_range": o.objects.iter().filter(|x| x.flags.beyond_range).map(|x| x.id).collect::<Vec<_>>(),
+    })
+}
+
 /// Rejection counts by reason, as a JSON object.
 pub fn rejected_json(r: &goalgrasp::grasp_gen::Rejections) -> Value {
     Value::Object(
@@ -210,6 +228,7 @@ pub fn summary(plan: &Plan) -> Value {
         })),
         "path_steps": paths.map(|p| p.steps),
         "clutter": plan.object.clutter.len(),
+        "object": object_json(&plan.object),
         "timings_ms": {
             "fit": ms(plan.timings.fit),
             "grasps": ms(plan.timings.grasps),

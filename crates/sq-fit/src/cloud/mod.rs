@@ -36,6 +36,9 @@ pub struct CloudOptions {
     /// A point is an outlier if its mean neighbour distance exceeds the cloud's
     /// mean by this many standard deviations.
     pub outlier_std_ratio: f64,
+    /// The table is looked for only among points this close to the camera
+    /// (what lies beyond is still clustered: a survey flags it as beyond range).
+    pub table_range: f64,
     /// Look for a table plane at all.
     pub find_table: bool,
     /// A known table plane (normal up), e.g. from calibration: used instead of
@@ -73,6 +76,7 @@ impl Default for CloudOptions {
         Self {
             voxel_size: 0.004,
             max_distance: f64::INFINITY,
+            table_range: f64::INFINITY,
             outlier_neighbors: 8,
             outlier_std_ratio: 2.0,
             find_table: true,
@@ -243,6 +247,9 @@ fn check(opts: &CloudOptions) -> Result<()> {
     if opts.max_distance.is_nan() || opts.max_distance <= 0.0 {
         return Err(invalid("max_distance", "must be > 0"));
     }
+    if opts.table_range.is_nan() || opts.table_range <= 0.0 {
+        return Err(invalid("table_range", "must be > 0"));
+    }
     if !pos(opts.cluster_tolerance) {
         return Err(invalid("cluster_tolerance", "must be finite and > 0"));
     }
@@ -319,6 +326,16 @@ pub fn segment(
                     .filter(|p| pl.signed_distance(p).abs() <= opts.plane_distance)
                     .count();
                 Some((pl, cnt))
+            }
+            None if opts.table_range.is_finite() => {
+                let r2 = opts.table_range * opts.table_range;
+                let near: Vec<Point3<f64>> = down
+                    .iter()
+                    .filter(|p| (*p - camera).norm_squared() <= r2)
+                    .copied()
+                    .collect();
+                let min_near = (opts.min_plane_share * near.len() as f64).ceil() as usize;
+                ransac_plane(&near, &camera, opts, min_near)
             }
             None => ransac_plane(&down, &camera, opts, min_in),
         };

@@ -173,6 +173,13 @@ fn one_line(e: &toml::de::Error) -> String {
     e.to_string().trim().replace('\n', " ")
 }
 
+/// How far (deg) the table plane found in the cloud may tilt from the
+/// scene's table (level in the world) and still be it.
+pub const TABLE_TILT_DEG: f64 = 10.0;
+/// How far (m) the plane found may lie above or below the scene table's top
+/// over its centre and still be it.
+pub const TABLE_HEIGHT_TOLERANCE: f64 = 0.03;
+
 /// Why a task cannot be planned.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -184,6 +191,20 @@ pub enum PlanningError {
         goal: [f64; 3],
         /// What it would be inside of.
         blocker: GoalBlocker,
+    },
+    /// The scene's table is not the plane the cloud shows (or the cloud shows none).
+    #[error("the scene's table `{name}` (top at z = {top:.3} m) is not in the cloud: {}", match found {
+        None => "no table plane was found in it (is the camera pose right? is the table in view?)".to_string(),
+        Some((tilt, z)) => format!("the plane found is tilted {tilt:.1}° from the world's z and at z = {z:.3} m over the table's centre (accepted: within {TABLE_TILT_DEG}° and {TABLE_HEIGHT_TOLERANCE} m); check the camera pose and the table's height"),
+    })]
+    TableNotInCloud {
+        /// The table's name.
+        name: String,
+        /// Its top's height (m).
+        top: f64,
+        /// The plane found: its tilt from the world's z (deg) and its height
+        /// over the table's centre (m).
+        found: Option<(f64, f64)>,
     },
     /// No grasp of any arm planned.
     #[error("no grasp could be planned for the fitted superquadric (scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}]): {}", scale[0], scale[1], scale[2], epsilon[0], epsilon[1], arms_text(.arms))]

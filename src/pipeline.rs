@@ -141,6 +141,60 @@ pub struct FittedObject {
     pub quality: Quality,
 }
 
+/// [`PlanningError::TableNotInCloud`] unless `found` (the plane the cloud
+/// shows, in the world) is the scene's table `t`: level within
+/// [`crate::error::TABLE_TILT_DEG`] and within
+/// [`crate::error::TABLE_HEIGHT_TOLERANCE`] of its top over its centre.
+fn check_table(t: &crate::scene::BoxSpec, found: Option<&sq_fit::Plane>) -> Result<(), Error> {
+    let err = |found| PlanningError::TableNotInCloud {
+        name: t.name.clone(),
+        top: t.top(),
+        found,
+    };
+    let Some(p) = found else {
+        return Err(err(None).into());
+    };
+    let n = p.normal;
+    let tilt = n.z.clamp(-1.0, 1.0).acos().to_degrees();
+    // the plane's height over the table's centre
+    let z = if n.z.abs() > 1e-9 {
+        (p.offset - n.x * t.center[0] - n.y * t.center[1]) / n.z
+    } else {
+        f64::NAN
+    };
+    if tilt <= crate::error::TABLE_TILT_DEG
+        && (z - t.top()).abs() <= crate::error::TABLE_HEIGHT_TOLERANCE
+    {
+        return Ok(());
+    }
+    Err(err(Some((tilt, z))).into())
+}
+
+/// A plan that failed, with what was seen and done up to the failure (for a
+/// picture or a recording of why: [`Pipeline::plan_or_failure`]).
+#[derive(Debug)]
+pub struct PlanFailure {
+    /// Why it failed.
+    pub error: Error,
+    /// What the cloud holds, if it was segmented.
+    pub survey: Option<sq_fit::objects::Survey>,
+    /// The fitted object, if the fit was made and accepted.
+    pub object: Option<FittedObject>,
+    /// Every arm's outcome, if the planner ran (the grasps tried and why each failed).
+    pub arms: Vec<ArmOutcome>,
+}
+
+impl PlanFailure {
+    fn bare(error: Error) -> Box<Self> {
+        Box::new(Self {
+            error,
+            survey: None,
+            object: None,
+            arms: Vec::new(),
+        })
+    }
+}
+
 /// [`Pipeline::survey`]: what a cloud holds, in the world frame.
 #[derive(Clone, Debug)]
 pub struct SceneSurvey {
@@ -204,6 +258,8 @@ pub struct Grasps {
     /// The candidates the sets' grasps were chosen from (their contacts, for
     /// the holding check of the grasps the planner tries).
     candidates: Vec<grasp_gen::Candidate>,
+    /// What the cloud holds (world frame), the object among them.
+    pub survey: sq_fit::objects::Survey,
     /// Every arm's name and ranked grasps.
     pub arms: Vec<(String, GraspSet)>,
     /// The arms' collision worlds with the clutter, as the grasps were checked in.
@@ -293,10 +349,7 @@ impl Pipeline {
     ) -> Result<SceneSurvey, Error> {
         let spec = &self.scene.spec;
         let cam = self.scene.camera_pose();
-        let world_points: Vec<Point3<f64>> = match spec.camera.cloud_frame {
-            CloudFrame::Camera => cloud.iter().map(|p| cam * p).collect(),
-            CloudFrame::World => cloud.to_vec(),
-        };
+        let world_points = self.world_points(cloud);
         let select = match (spec.object.id, spec.object.near) {
             (Some(id), _) => Selector::Id(id),
             (None, Some(p)) => Selector::NearestTo(Point3::new(p[0], p[1], p[2])),
@@ -311,6 +364,15 @@ impl Pipeline {
             camera,
             options,
         })
+    }
+
+    /// The points of `cloud` (in the scene's cloud frame) in the world frame.
+    pub fn world_points(&self, cloud: &[Point3<f64>]) -> Vec<Point3<f64>> {
+        let cam = self.scene.camera_pose();
+        match self.scene.spec.camera.cloud_frame {
+            CloudFrame::Camera => cloud.iter().map(|p| cam * p).collect(),
+            CloudFrame::World => cloud.to_vec(),
+        }
     }
 
     /// The scene.
@@ -347,6 +409,7 @@ impl Pipeline {
     /// ([`Scene::goal_collision`], checked before any grasp is generated).
     pub fn grasps_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Grasps, Error> {
         self.grasps_checked(cloud, po, HoldStage::Every)
+            .map_err(|f| f.error)
     }
 
     /// [`Pipeline::grasps_with`], with the holding check on every kept grasp
@@ -356,12 +419,28 @@ impl Pipeline {
         cloud: &[Point3<f64>],
         po: &PlanOptions,
         hold: HoldStage,
-    ) -> Result<Grasps, Error> {
+    ) -> Result<Grasps, Box<PlanFailure>> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
-        let sv = self.survey(cloud, po.image)?;
-        let world_points = sv.world_points;
-        let rec = sq_fit::recover_in(sv.survey, sv.camera, &sv.options, t0)?;
+        let sv = self.survey(cloud, po.image).map_err(PlanFailure::bare)?;
+        let seen = |e: Error, survey: &SceneSurvey| {
+            Box::new(PlanFailure {
+                error: e,
+                survey: Some(survey.survey.clone()),
+                object: None,
+                arms: Vec::new(),
+            })
+        };
+        if let Some(t) = &spec.table {
+            check_table(t, sv.survey.segmentation.table.as_ref()).map_err(|e| seen(e, &sv))?;
+        }
+        let rec = sq_fit::recover_in(&sv.survey, sv.camera, &sv.options, t0)
+            .map_err(|e| seen(e.into(), &sv))?;
+        let SceneSurvey {
+            survey,
+            world_points,
+            ..
+        } = sv;
         let fit_time = t0.elapsed();
         let sq = rec.fit.superquadric;
         let object_start = sq.pose;
@@ -374,19 +453,17 @@ impl Pipeline {
             ),
             UnitQuaternion::from_euler_angles(0.0, 0.0, goal.yaw) * object_start.rotation,
         );
-        let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)?;
+        let bare = |e: Error| {
+            Box::new(PlanFailure {
+                error: e,
+                survey: Some(survey.clone()),
+                object: None,
+                arms: Vec::new(),
+            })
+        };
+        let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
+            .map_err(|e| bare(e.into()))?;
         let geometry = object_geometry(&local);
-        // The object must fit at its goal: say so before any grasp is generated.
-        if let Some(w) = self.worlds.first() {
-            if let Some(blocker) = self.scene.goal_collision(w, &geometry, &object_goal)? {
-                let t = object_goal.translation.vector;
-                return Err(PlanningError::GoalBlocked {
-                    goal: [t.x, t.y, t.z],
-                    blocker,
-                }
-                .into());
-            }
-        }
         // Clutter: other clusters on the table, as convex hulls.
         let mut clutter = Vec::new();
         let mut clutter_ids = Vec::new();
@@ -426,17 +503,61 @@ impl Pipeline {
                 }
             }
         }
+        let object = FittedObject {
+            superquadric: sq,
+            fit: rec.fit.stats,
+            start: object_start,
+            goal: object_goal,
+            geometry: geometry.clone(),
+            clearance: clearance_of_fit(rec.fit.stats.residual),
+            cloud: world_points
+                .into_iter()
+                .filter(|p| p.coords.iter().all(|c| c.is_finite()))
+                .collect(),
+            clutter,
+            clutter_ids,
+            id: rec.object_id,
+            near_distance: rec.near_distance,
+            objects: rec.objects,
+            quality: rec.quality,
+        };
+        // what fails from here on is shown with the fitted object
+        let fail = |e: Error| {
+            Box::new(PlanFailure {
+                error: e,
+                survey: Some(survey.clone()),
+                object: Some(object.clone()),
+                arms: Vec::new(),
+            })
+        };
+        // The object must fit at its goal: say so before any grasp is generated.
+        if let Some(w) = self.worlds.first() {
+            let blocked = self
+                .scene
+                .goal_collision(w, &geometry, &object_goal)
+                .map_err(|e| fail(e.into()))?;
+            if let Some(blocker) = blocked {
+                let t = object_goal.translation.vector;
+                return Err(fail(
+                    PlanningError::GoalBlocked {
+                        goal: [t.x, t.y, t.z],
+                        blocker,
+                    }
+                    .into(),
+                ));
+            }
+        }
         let t1 = Instant::now();
         let hand = &self.scene.hand;
-        let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())?;
+        let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())
+            .map_err(|e| fail(e.into()))?;
         crate::limits::check_ik_work(
             candidates.len(),
             spec.options.grasp_spacing,
             spec.options.ik_solutions,
         )
-        .map_err(SceneError::Limit)?;
-        let clearance = clearance_of_fit(rec.fit.stats.residual);
-        let shapes = object_shapes(&local, clearance)?;
+        .map_err(|e| fail(SceneError::Limit(e).into()))?;
+        let shapes = object_shapes(&local, object.clearance).map_err(|e| fail(e.into()))?;
         let tasks: Vec<Task> = self
             .scene
             .arms
@@ -469,28 +590,13 @@ impl Pipeline {
                     &eopts,
                 )
             })
-            .collect::<Result<_, _>>()?;
+            .collect::<Result<_, _>>()
+            .map_err(|e| fail(e.into()))?;
         let grasp_time = t1.elapsed();
         Ok(Grasps {
             candidates,
-            object: FittedObject {
-                superquadric: sq,
-                fit: rec.fit.stats,
-                start: object_start,
-                goal: object_goal,
-                geometry,
-                clearance,
-                cloud: world_points
-                    .into_iter()
-                    .filter(|p| p.coords.iter().all(|c| c.is_finite()))
-                    .collect(),
-                clutter,
-                clutter_ids,
-                id: rec.object_id,
-                near_distance: rec.near_distance,
-                objects: rec.objects,
-                quality: rec.quality,
-            },
+            object,
+            survey,
             arms: self
                 .scene
                 .arms
@@ -556,12 +662,26 @@ impl Pipeline {
     /// As [`Pipeline::grasps_with`], and [`Error::Planning`] if no grasp of any arm
     /// plans (the message has the rejection counts and the planner's reasons).
     pub fn plan_with(&self, cloud: &[Point3<f64>], po: &PlanOptions) -> Result<Plan, Error> {
+        self.plan_or_failure(cloud, po).map_err(|f| f.error)
+    }
+
+    /// [`Pipeline::plan_with`], returning on failure what was seen and tried
+    /// besides the error.
+    ///
+    /// # Errors
+    /// As [`Pipeline::plan_with`], in a [`PlanFailure`].
+    pub fn plan_or_failure(
+        &self,
+        cloud: &[Point3<f64>],
+        po: &PlanOptions,
+    ) -> Result<Plan, Box<PlanFailure>> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let g = self.grasps_checked(cloud, po, HoldStage::Tried)?;
         let Grasps {
             candidates,
             object,
+            survey,
             arms: sets,
             worlds,
             tasks,
@@ -634,7 +754,7 @@ impl Pipeline {
         let plan_time = t2.elapsed();
         let max_detour = spec.options.max_detour;
         let Some(chosen) = choose_arm(&arms, max_detour) else {
-            return Err(PlanningError::NoGrasp {
+            let error = PlanningError::NoGrasp {
                 scale: sq.scale.into(),
                 epsilon: sq.epsilon,
                 arms: arms
@@ -642,7 +762,13 @@ impl Pipeline {
                     .map(|a| ArmFailure::new(&a.arm, &a.grasps, &a.failures))
                     .collect(),
             }
-            .into());
+            .into();
+            return Err(Box::new(PlanFailure {
+                error,
+                survey: Some(survey),
+                object: Some(object),
+                arms,
+            }));
         };
         Ok(Plan {
             object,

@@ -81,6 +81,17 @@ pub enum Primitive {
         /// Arrow length.
         length: f64,
     },
+    /// A label at the pose's origin, facing the viewer (a billboard).
+    Text {
+        /// Where.
+        pose: Isometry3<f64>,
+        /// What it says.
+        text: String,
+        /// Font size in pixels (drawn the same size at any distance).
+        font_size: f64,
+        /// The colour.
+        color: Rgba,
+    },
 }
 
 /// A named group of primitives in one frame (a `foxglove.SceneEntity`).
@@ -529,7 +540,7 @@ fn arrow(pose_: &Isometry3<f64>, length: f64, diameter: f64, c: &Rgba) -> Value 
 
 fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
     let (mut arrows, mut cubes, mut triangles) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut spheres, mut lines) = (Vec::new(), Vec::new());
+    let (mut spheres, mut lines, mut texts) = (Vec::new(), Vec::new(), Vec::new());
     for p in &e.primitives {
         match p {
             Primitive::Mesh {
@@ -596,6 +607,19 @@ fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
                     "indices": [],
                 }))
             }
+            Primitive::Text {
+                pose: pz,
+                text,
+                font_size,
+                color: c,
+            } => texts.push(json!({
+                "pose": pose(pz),
+                "billboard": true,
+                "font_size": font_size,
+                "scale_invariant": true,
+                "color": color(c),
+                "text": text,
+            })),
             Primitive::Axes { pose: pz, length } => {
                 // x as is; y and z by turning the arrow's x axis onto them.
                 let turn_y = nalgebra::UnitQuaternion::from_axis_angle(
@@ -636,7 +660,7 @@ fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
         "cylinders": [],
         "lines": lines,
         "triangles": triangles,
-        "texts": [],
+        "texts": texts,
         "models": [],
     })
 }

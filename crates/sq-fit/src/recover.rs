@@ -173,7 +173,7 @@ pub fn recover(
 ) -> Result<Recovery> {
     let t0 = Instant::now();
     let sv = survey(points, camera, &opts.survey_options())?;
-    recover_in(sv, camera, opts, t0)
+    recover_in(&sv, camera, opts, t0)
 }
 
 /// [`recover`] on a survey already made (with [`RecoverOptions::survey_options`]);
@@ -182,26 +182,20 @@ pub fn recover(
 /// # Errors
 /// As [`recover`].
 pub fn recover_in(
-    sv: Survey,
+    sv: &Survey,
     camera: Point3<f64>,
     opts: &RecoverOptions,
     t0: Instant,
 ) -> Result<Recovery> {
     let choice = sv.choose(opts.select)?;
-    let Survey {
-        segmentation: seg,
-        objects,
-        ..
-    } = sv;
+    let (seg, objects) = (&sv.segmentation, &sv.objects);
     let table = seg.table.filter(|_| opts.use_table);
-    let mut object = Vec::new();
+    let object = seg.clusters[choice.id].clone();
     let mut other_clusters = Vec::new();
     let mut other_ids = Vec::new();
-    for (id, c) in seg.clusters.into_iter().enumerate() {
-        if id == choice.id {
-            object = c;
-        } else if !objects[id].flags.beyond_range {
-            other_clusters.push(c);
+    for (id, c) in seg.clusters.iter().enumerate() {
+        if id != choice.id && !objects[id].flags.beyond_range {
+            other_clusters.push(c.clone());
             other_ids.push(id);
         }
     }
@@ -232,7 +226,7 @@ pub fn recover_in(
         near_distance: choice.distance,
         other_clusters,
         other_ids,
-        objects,
+        objects: objects.clone(),
         quality,
         dropped_nonfinite: seg.dropped_nonfinite,
         timings: Timings {

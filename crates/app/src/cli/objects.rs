@@ -246,24 +246,6 @@ fn fit_one(
     }
 }
 
-/// Colour of object `id` (a qualitative palette, repeating).
-fn colour(id: usize) -> plotters::style::RGBColor {
-    const P: [(u8, u8, u8); 10] = [
-        (31, 119, 180),
-        (255, 127, 14),
-        (44, 160, 44),
-        (214, 39, 40),
-        (148, 103, 189),
-        (140, 86, 75),
-        (227, 119, 194),
-        (127, 127, 127),
-        (188, 189, 34),
-        (23, 190, 207),
-    ];
-    let (r, g, b) = P[id % P.len()];
-    plotters::style::RGBColor(r, g, b)
-}
-
 /// The objects seen from above the table (or along the first two principal
 /// axes of the cloud without one): the table's points grey, each object's
 /// points in its colour with its id, its fitted superquadric's outline dark.
@@ -331,7 +313,7 @@ fn draw_objects(
             )
             .map_err(e)?;
         for (o, pts) in sv.objects.iter().zip(&sv.segmentation.clusters) {
-            let col = colour(o.id);
+            let col = crate::report::object_colour(o.id);
             chart
                 .draw_series(pts.iter().map(|p| Circle::new(flat(p), 2, col.filled())))
                 .map_err(e)?;

@@ -299,7 +299,26 @@ pub fn run(
     }
     let (pipeline, cloud, po) = input.load()?;
     input.record_inputs(&mut outputs, Some(pipeline.scene()));
-    let plan = pipeline.plan_with(&cloud.points, &po)?;
+    let plan = match pipeline.plan_or_failure(&cloud.points, &po) {
+        Ok(p) => p,
+        Err(f) => {
+            // what was seen and tried, so the user can look at why
+            let mut world = pipeline.world_points(&cloud.points);
+            world.retain(|p| p.coords.iter().all(|c| c.is_finite()));
+            if let Some(path) = mcap {
+                let staged = outputs.stage(path)?;
+                crate::report::write_failure_mcap(&staged, &pipeline, &world, &f)
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
+            if let Some(path) = png {
+                let staged = outputs.stage(path)?;
+                crate::report::write_failure_png(&staged, &world, &f)
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
+            outputs.commit()?;
+            return Err(f.error.into());
+        }
+    };
     let out = summary(&plan);
     if let Some(path) = mcap {
         let staged = outputs.stage(path)?;

@@ -535,7 +535,7 @@ impl Pipeline {
             let blocked = self
                 .scene
                 .goal_collision(w, &geometry, &object_goal)
-                .map_err(|e| fail(e.into()))?;
+                .map_err(fail)?;
             if let Some(blocker) = blocked {
                 let t = object_goal.translation.vector;
                 return Err(fail(

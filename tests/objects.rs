@@ -240,7 +240,7 @@ fn a_fit_of_the_background_is_refused_unless_allowed() {
     // within range only the mug
     let o = json_of(&["objects", &mug_scan(), "--json"]);
     assert!(
-        o["objects"][0]["refusals"].as_array().unwrap().len() > 0,
+        !o["objects"][0]["refusals"].as_array().unwrap().is_empty(),
         "{o}"
     );
     assert_eq!(o["organized"], serde_json::json!([640, 480]));

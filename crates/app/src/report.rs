@@ -557,14 +557,16 @@ pub fn write_failure_png(
             }
         }
     }
-    let objects: Vec<(usize, &Vec<Point3<f64>>, Point3<f64>)> = f
+    // (id, points, centroid) of every object of the cloud
+    type Seen<'a> = (usize, &'a [Point3<f64>], Point3<f64>);
+    let objects: Vec<Seen<'_>> = f
         .survey
         .iter()
         .flat_map(|sv| {
             sv.objects
                 .iter()
                 .zip(&sv.segmentation.clusters)
-                .map(|(o, c)| (o.id, c, o.centroid))
+                .map(|(o, c)| (o.id, c.as_slice(), o.centroid))
         })
         .collect();
     // Region of interest: the objects and the fit, else the whole cloud.

@@ -418,7 +418,7 @@ fn border_shares(
     let label: Vec<u32> = points
         .iter()
         .map(|p| {
-            if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) || !above(p) {
+            if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite() && above(p)) {
                 return NONE;
             }
             let (x, y, z) = key(p);

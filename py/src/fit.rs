@@ -4,7 +4,7 @@ use nalgebra::Point3;
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use goalgrasp::sq_fit::{self, RecoverOptions, Recovery};
+use goalgrasp::sq_fit::{self, cloud::Selector, RecoverOptions, Recovery};
 
 use crate::arrays::{self, NonFinite};
 use crate::errors::{guard, Kind, OrRaise};
@@ -76,6 +76,38 @@ impl Fit {
         self.rec.fit.stats.iterations
     }
 
+    /// The fitted object's id among the cloud's objects (largest first, as
+    /// ``goalgrasp objects`` lists them).
+    #[getter]
+    fn object_id(&self) -> usize {
+        self.rec.object_id
+    }
+
+    /// Number of objects the cloud holds.
+    #[getter]
+    fn objects_found(&self) -> usize {
+        self.rec.objects.len()
+    }
+
+    /// With ``near``: the distance (m) of the object's centre from the point.
+    #[getter]
+    fn near_distance(&self) -> Option<f64> {
+        self.rec.near_distance
+    }
+
+    /// The quality gate's doubts about the fit, ``(measure, message)`` each
+    /// (with ``allow_partial``, its refusals too).
+    #[getter]
+    fn warnings(&self) -> Vec<(&'static str, String)> {
+        self.rec
+            .quality
+            .refusals
+            .iter()
+            .chain(&self.rec.quality.warnings)
+            .map(|c| (c.name(), c.to_string()))
+            .collect()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Fit({}, residual={:.2e}, points_used={}, inlier_share={:.3}, time_ms={:.2})",
@@ -90,13 +122,18 @@ impl Fit {
 
 /// Recovers the superquadric of the object in one depth view.
 #[pyfunction]
-#[pyo3(signature = (points, camera=None, *, mirror=true, table=true))]
+#[pyo3(signature = (points, camera=None, *, mirror=true, table=true, object=None, near=None, max_range=None, allow_partial=false))]
+#[allow(clippy::too_many_arguments)]
 pub fn fit_superquadric(
     py: Python<'_>,
     points: &Bound<'_, PyAny>,
     camera: Option<&Bound<'_, PyAny>>,
     mirror: bool,
     table: bool,
+    object: Option<usize>,
+    near: Option<&Bound<'_, PyAny>>,
+    max_range: Option<f64>,
+    allow_partial: bool,
 ) -> PyResult<Fit> {
     guard(|| {
         let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
@@ -104,9 +141,22 @@ pub fn fit_superquadric(
             Some(c) => Point3::from(arrays::vec3(c, "camera", Kind::Fit)?),
             None => Point3::origin(),
         };
+        let select = match (object, near) {
+            (Some(_), Some(_)) => {
+                return Err(Kind::Fit.err("give object or near, not both"));
+            }
+            (Some(id), None) => Selector::Id(id),
+            (None, Some(p)) => {
+                Selector::NearestTo(Point3::from(arrays::vec3(p, "near", Kind::Fit)?))
+            }
+            (None, None) => Selector::Largest,
+        };
         let opts = RecoverOptions {
             mirror,
             use_table: table,
+            select,
+            max_range: max_range.unwrap_or(f64::INFINITY),
+            allow_partial,
             ..RecoverOptions::default()
         };
         let rec = py

@@ -89,7 +89,10 @@ def test_real_kinect_milk_carton_holds_the_whole_view() -> None:
 
 def test_real_cloud_with_table() -> None:
     cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
-    fit = goalgrasp.fit_superquadric(cloud)
+    # the table within 1.5 m of the camera, not the floor behind it
+    fit = goalgrasp.fit_superquadric(cloud, max_range=1.5)
+    assert fit.object_id == 0 and fit.objects_found == 1
+    assert fit.warnings == []
     assert fit.table is not None
     normal, offset = fit.table
     assert normal.shape == (3,) and np.linalg.norm(normal) == pytest.approx(1.0)
@@ -103,6 +106,32 @@ def test_real_cloud_with_table() -> None:
     # the superquadric rests on the table: its lowest point is on the plane
     pts, _ = fit.superquadric.sample(0.003)
     assert abs((pts @ normal - offset).min()) < 3e-3
+
+
+def test_a_fit_that_is_not_one_object_is_refused_unless_allowed() -> None:
+    cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
+    # without a range the floor 2 m away is the largest plane, and what stands
+    # on it is fitted as one shape: the gate refuses it, naming the measure
+    with pytest.raises(goalgrasp.FitError, match="not one whole object: residual"):
+        goalgrasp.fit_superquadric(cloud)
+    fit = goalgrasp.fit_superquadric(cloud, allow_partial=True)
+    assert "residual" in [m for m, _ in fit.warnings]
+    assert fit.residual > 0.02
+
+
+def test_the_object_is_chosen_by_id_or_near_a_point() -> None:
+    cloud = goalgrasp.read_cloud(data_file("clouds/pcd/table_scene_mug_stereo_textured.pcd"))
+    mug = goalgrasp.fit_superquadric(cloud, max_range=1.5)
+    centre = mug.object_points.mean(axis=0)
+    near = goalgrasp.fit_superquadric(cloud, max_range=1.5, near=centre + [0.01, 0.0, 0.0])
+    assert near.object_id == 0
+    assert near.near_distance is not None and near.near_distance < 0.02
+    with pytest.raises(goalgrasp.FitError, match="there is no object 4"):
+        goalgrasp.fit_superquadric(cloud, max_range=1.5, object=4)
+    with pytest.raises(goalgrasp.FitError, match="no object near"):
+        goalgrasp.fit_superquadric(cloud, max_range=1.5, near=centre + [0.5, 0.0, 0.0])
+    with pytest.raises(goalgrasp.FitError, match="not both"):
+        goalgrasp.fit_superquadric(cloud, object=0, near=centre)
 
 
 @pytest.mark.parametrize(

@@ -19,7 +19,7 @@ def test_a_long_fit_lets_other_threads_run() -> None:
 
     def work() -> None:
         span["start"] = time.perf_counter()
-        goalgrasp.fit_superquadric(cloud)
+        goalgrasp.fit_superquadric(cloud, max_range=1.5)
         span["end"] = time.perf_counter()
 
     ticks: list[float] = []

@@ -173,6 +173,20 @@ class Fit:
     @property
     def iterations(self) -> int:
         """Levenberg–Marquardt iterations summed over all starts."""
+    @property
+    def object_id(self) -> int:
+        """The fitted object's id among the cloud's objects (largest first, as
+        ``goalgrasp objects`` lists them)."""
+    @property
+    def objects_found(self) -> int:
+        """Number of objects the cloud holds."""
+    @property
+    def near_distance(self) -> float | None:
+        """With ``near``: the distance (m) of the object's centre from the point."""
+    @property
+    def warnings(self) -> list[tuple[str, str]]:
+        """The quality gate's doubts about the fit, ``(measure, message)`` each
+        (with ``allow_partial``, its refusals too)."""
 
 def fit_superquadric(
     points: npt.ArrayLike,
@@ -180,6 +194,10 @@ def fit_superquadric(
     *,
     mirror: bool = True,
     table: bool = True,
+    object: int | None = None,
+    near: npt.ArrayLike | None = None,
+    max_range: float | None = None,
+    allow_partial: bool = False,
 ) -> Fit:
     """Recovers the superquadric of the object in one depth view.
 
@@ -195,10 +213,20 @@ def fit_superquadric(
             None, right for clouds in the camera frame.
         mirror: mirror the view about a symmetry plane.
         table: look for a table and use it.
+        object: fit the object with this id (largest first, as ``goalgrasp
+            objects`` lists them) instead of the largest.
+        near: fit the object whose centre is nearest this point (3,), which
+            must lie within 5 cm of the object's bounding sphere.
+        max_range: objects whose centre is farther from the camera (m) are not
+            chosen by default; the table is looked for within it.
+        allow_partial: go on with a fit the quality gate refuses (a residual,
+            inlier share or border cut that says it is not one whole object).
 
     Raises:
         FitError: points not (N, 3); empty, all-NaN or degenerate cloud; no
-            table or no object cluster found.
+            table or no object cluster found; no object with that id or near
+            that point; a fit that is not one whole object (without
+            ``allow_partial``).
     """
 
 @final

@@ -57,6 +57,8 @@ pub use error::{Error, Result};
 pub use knn::chamfer_distance;
 pub use mesh::TriMesh;
 pub use plane::Plane;
-pub use recover::{fit_object, recover, recover_in, ObjectFit, RecoverOptions, Recovery, Timings};
+pub use recover::{
+    fit_object, fit_objects, recover, recover_in, ObjectFit, RecoverOptions, Recovery, Timings,
+};
 pub use sample::{superellipse_quadrant, superellipse_ring, SurfaceSample};
 pub use superquadric::{Superquadric, EPS_MAX, EPS_MAX_VALID, EPS_MIN};

@@ -238,6 +238,28 @@ pub fn recover_in(
     })
 }
 
+/// Fits every object of a survey ([`fit_object`] each, in parallel), on the
+/// survey's table, with the quality gate's verdict on each (never an error:
+/// the verdict says what is doubtful). `opts.select` is not used.
+pub fn fit_objects(
+    sv: &Survey,
+    camera: Point3<f64>,
+    opts: &RecoverOptions,
+) -> Vec<Result<(ObjectFit, Quality)>> {
+    use rayon::prelude::*;
+    let table = sv.segmentation.table.filter(|_| opts.use_table);
+    sv.segmentation
+        .clusters
+        .par_iter()
+        .zip(&sv.objects)
+        .map(|(points, o)| {
+            let f = fit_object(points, table, camera, opts)?;
+            let q = assess(&f.fit.stats, o, opts.min_points, &opts.quality);
+            Ok((f, q))
+        })
+        .collect()
+}
+
 /// The fit of one object's points: [`fit_object`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObjectFit {

@@ -206,3 +206,56 @@ fn choices_by_id_and_point_say_what_there_is() {
         "{e:?}"
     );
 }
+
+mod ycb_scene;
+
+/// Ten YCB objects on a table, one organized Kinect view: every object is
+/// found once, with its own id, and its measured size is the mesh's.
+#[test]
+fn ten_objects_on_a_table_are_each_found_and_measured() {
+    let s = ycb_scene::ten_objects(&common::data, 3);
+    let o = RecoverOptions {
+        image: Some(s.image),
+        ..RecoverOptions::default()
+    };
+    let sv = survey(&s.points, s.camera, &o.survey_options()).unwrap();
+    let t = sv.segmentation.table.unwrap();
+    assert!(t.normal.z > 0.999 && t.offset.abs() < 0.003, "{t:?}");
+    println!(
+        "{:?}",
+        sv.objects
+            .iter()
+            .map(|o| (o.id, o.points, o.size, o.flags))
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(sv.objects.len(), 10, "one object per mesh");
+    for placed in &s.objects {
+        let (lo, hi) = placed.mesh.bounds().unwrap();
+        let centre = Point3::from((lo.coords + hi.coords) * 0.5);
+        // the object nearest the mesh's centre is it, and no other object is
+        let near: Vec<_> = sv
+            .objects
+            .iter()
+            .filter(|o| (o.centroid.xy() - centre.xy()).norm() < 0.06)
+            .collect();
+        assert_eq!(near.len(), 1, "{}: {near:?}", placed.name);
+        let o = near[0];
+        assert!(!o.flags.cut_by_image_border && !o.flags.outside_table && !o.flags.beyond_range);
+        // seen from one side: its height is the mesh's within a centimetre
+        assert!(
+            (o.size.z - (hi.z - lo.z)).abs() < 0.012,
+            "{}: height {} vs {}",
+            placed.name,
+            o.size.z,
+            hi.z - lo.z
+        );
+    }
+    // every object fits and none is refused (the bananas, no superquadric,
+    // draw warnings)
+    let fits = sq_fit::fit_objects(&sv, s.camera, &o);
+    for (obj, f) in sv.objects.iter().zip(&fits) {
+        let (f, q) = f.as_ref().unwrap();
+        println!("object{} {:?} {q:?}", obj.id, f.fit.superquadric.scale);
+        assert!(q.refusals.is_empty(), "object{}: {q:?}", obj.id);
+    }
+}

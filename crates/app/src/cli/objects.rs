@@ -7,11 +7,10 @@ use std::time::Instant;
 use anyhow::{bail, Result};
 use clap::Args;
 use nalgebra::{Isometry3, Point3};
-use rayon::prelude::*;
 use serde_json::{json, Value};
 
-use goalgrasp::sq_fit::objects::{assess, Quality, SceneObject, Survey};
-use goalgrasp::sq_fit::{fit_object, Plane, RecoverOptions, Superquadric};
+use goalgrasp::sq_fit::objects::{Quality, Survey};
+use goalgrasp::sq_fit::{fit_objects, Plane, RecoverOptions, Superquadric};
 use goalgrasp::{Pipeline, Scene};
 
 use crate::cli::fit::{cloud_options, concerns_json, image_of, parse_xyz, FitSetup};
@@ -96,12 +95,18 @@ pub fn objects(a: &ObjectsArgs) -> Result<()> {
         }
     };
     let table = sv.segmentation.table.filter(|_| opts.use_table);
-    let fits: Vec<ObjectFitResult> = sv
-        .segmentation
-        .clusters
-        .par_iter()
-        .zip(&sv.objects)
-        .map(|(points, o)| fit_one(points, o, table, camera, &opts))
+    let fits: Vec<ObjectFitResult> = fit_objects(&sv, camera, &opts)
+        .into_iter()
+        .map(|r| match r {
+            Ok((f, quality)) => ObjectFitResult {
+                fit: Ok((f.fit.superquadric, f.fit.stats)),
+                quality,
+            },
+            Err(e) => ObjectFitResult {
+                fit: Err(e.to_string()),
+                quality: Quality::default(),
+            },
+        })
         .collect();
     let elapsed = t0.elapsed();
     if let Some(png) = &a.png {
@@ -225,25 +230,6 @@ pub fn objects(a: &ObjectsArgs) -> Result<()> {
 
 fn plane_json(p: &Plane) -> Value {
     json!({"normal": [p.normal.x, p.normal.y, p.normal.z], "offset": p.offset})
-}
-
-fn fit_one(
-    points: &[Point3<f64>],
-    o: &SceneObject,
-    table: Option<Plane>,
-    camera: Point3<f64>,
-    opts: &RecoverOptions,
-) -> ObjectFitResult {
-    match fit_object(points, table, camera, opts) {
-        Ok(f) => ObjectFitResult {
-            quality: assess(&f.fit.stats, o, opts.min_points, &opts.quality),
-            fit: Ok((f.fit.superquadric, f.fit.stats)),
-        },
-        Err(e) => ObjectFitResult {
-            fit: Err(e.to_string()),
-            quality: Quality::default(),
-        },
-    }
 }
 
 /// The objects seen from above the table (or along the first two principal

@@ -110,6 +110,9 @@ pub enum SceneError {
     /// A box has a non-finite centre or a size that is not positive.
     #[error("box `{0}` needs a finite centre and positive sizes")]
     BadBox(String),
+    /// `[table] auto` given wrongly.
+    #[error("{0}")]
+    AutoTable(String),
     /// An unknown strategy name.
     #[error("{0}")]
     Strategy(#[from] UnknownStrategy),
@@ -205,6 +208,14 @@ pub enum PlanningError {
         /// The plane found: its tilt from the world's z (deg) and its height
         /// over the table's centre (m).
         found: Option<(f64, f64)>,
+    },
+    /// `[table] auto = true`, and the cloud shows no table to take.
+    #[error("the table `{name}` is to be taken from the cloud (table.auto = true), but {why}: give the table's center and size in the scene, or check the camera pose")]
+    NoTableInCloud {
+        /// The table's name.
+        name: String,
+        /// Why no table could be taken.
+        why: String,
     },
     /// No grasp of any arm planned.
     #[error("no grasp could be planned for the fitted superquadric (scale [{:.3}, {:.3}, {:.3}] m, epsilon [{:.2}, {:.2}]): {}", scale[0], scale[1], scale[2], epsilon[0], epsilon[1], arms_text(.arms))]

@@ -126,6 +126,9 @@ pub struct FittedObject {
     pub clearance: f64,
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
+    /// The table planned with: the scene's, or the one taken from the cloud
+    /// (`[table] auto = true`).
+    pub table: Option<crate::scene::BoxSpec>,
     /// Clutter obstacles found on the table (convex hull points).
     pub clutter: Vec<Vec<Point3<f64>>>,
     /// The object ids of `clutter` (each is obstacle [`object_name`]`(id)`).
@@ -431,9 +434,40 @@ impl Pipeline {
                 arms: Vec::new(),
             })
         };
+        if let Some(name) = &spec.table_from_cloud {
+            // the table the cloud shows, in a pipeline of its own for this cloud
+            let seg = &sv.survey.segmentation;
+            let table = crate::scene::table_from_cloud(name, seg.table.as_ref(), &seg.table_points)
+                .map_err(|e| seen(e.into(), &sv))?;
+            let mut scene = self.scene.clone();
+            scene.spec.table = Some(table);
+            scene.spec.table_from_cloud = None;
+            let with_table = Pipeline::new(scene).map_err(|e| seen(e, &sv))?;
+            return with_table.grasps_surveyed(sv, po, hold, t0);
+        }
         if let Some(t) = &spec.table {
             check_table(t, sv.survey.segmentation.table.as_ref()).map_err(|e| seen(e, &sv))?;
         }
+        self.grasps_surveyed(sv, po, hold, t0)
+    }
+
+    /// [`Pipeline::grasps_checked`] once the cloud is surveyed (at `t0`).
+    fn grasps_surveyed(
+        &self,
+        sv: SceneSurvey,
+        po: &PlanOptions,
+        hold: HoldStage,
+        t0: Instant,
+    ) -> Result<Grasps, Box<PlanFailure>> {
+        let spec = &self.scene.spec;
+        let seen = |e: Error, survey: &SceneSurvey| {
+            Box::new(PlanFailure {
+                error: e,
+                survey: Some(survey.survey.clone()),
+                object: None,
+                arms: Vec::new(),
+            })
+        };
         let rec = sq_fit::recover_in(&sv.survey, sv.camera, &sv.options, t0)
             .map_err(|e| seen(e.into(), &sv))?;
         let SceneSurvey {
@@ -514,6 +548,7 @@ impl Pipeline {
                 .into_iter()
                 .filter(|p| p.coords.iter().all(|c| c.is_finite()))
                 .collect(),
+            table: spec.table.clone(),
             clutter,
             clutter_ids,
             id: rec.object_id,

@@ -7,7 +7,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{GoalBlocker, SceneError};
@@ -318,8 +318,13 @@ pub struct SceneSpec {
     /// Hand description file (TOML) or `embedded:franka_hand`.
     #[serde(default = "default_hand")]
     pub hand: String,
-    /// The table.
+    /// The table. `[table] auto = true` (with at most a `name`) takes it from
+    /// the cloud instead: the plane found, its seen extent, 5 cm thick
+    /// ([`SceneSpec::table_from_cloud`]); this field is then `None`.
     pub table: Option<BoxSpec>,
+    /// `[table] auto = true`: the name of the table to take from the cloud.
+    #[serde(skip)]
+    pub table_from_cloud: Option<String>,
     /// Other obstacles (boxes).
     #[serde(default)]
     pub obstacles: Vec<BoxSpec>,
@@ -330,6 +335,114 @@ pub struct SceneSpec {
     /// Stage options.
     #[serde(default)]
     pub options: OptionsSpec,
+}
+
+/// The scene file's spec; `[table] auto = true` is taken out of the TOML
+/// before the rest is read (into [`SceneSpec::table_from_cloud`]).
+fn parse_spec(text: &str) -> Result<SceneSpec, Error> {
+    let value: toml::Table = toml::from_str(text).map_err(SceneError::Toml)?;
+    let auto = value
+        .get("table")
+        .and_then(|t| t.as_table())
+        .and_then(|t| t.get("auto"));
+    let Some(auto) = auto else {
+        // read from the text, so that errors point at lines
+        return Ok(toml::from_str(text).map_err(SceneError::Toml)?);
+    };
+    let bad = |why: String| Error::from(SceneError::AutoTable(why));
+    if auto.as_bool() != Some(true) {
+        return Err(bad(format!(
+            "table.auto = {auto}: set it to true to take the table from the cloud, or leave it out and give center and size"
+        )));
+    }
+    let mut value = value;
+    let table = value
+        .remove("table")
+        .and_then(|t| t.as_table().cloned())
+        .unwrap_or_default();
+    if let Some(k) = table.keys().find(|k| *k != "auto" && *k != "name") {
+        return Err(bad(format!(
+            "table.auto = true takes the table from the cloud: `{k}` cannot be given with it (only `name`)"
+        )));
+    }
+    let name = match table.get("name") {
+        Some(n) => n
+            .as_str()
+            .ok_or_else(|| bad("table.name must be a string".into()))?
+            .to_string(),
+        None => table_name(),
+    };
+    let mut spec: SceneSpec = value.try_into().map_err(SceneError::Toml)?;
+    spec.table_from_cloud = Some(name);
+    Ok(spec)
+}
+
+/// Thickness (m) of a table taken from the cloud: a slab under the plane found,
+/// enough to keep the arm above it.
+pub const AUTO_TABLE_THICKNESS: f64 = 0.05;
+
+/// The table box of the plane `plane` (world frame, normal up) seen at
+/// `points`: level within [`crate::error::TABLE_TILT_DEG`], its footprint the
+/// seen points' extent along their principal axes (1st to 99th percentile),
+/// [`AUTO_TABLE_THICKNESS`] thick under the plane.
+///
+/// # Errors
+/// [`PlanningError::NoTableInCloud`] if there is no plane, too few points, or
+/// the plane is tilted.
+pub fn table_from_cloud(
+    name: &str,
+    plane: Option<&sq_fit::Plane>,
+    points: &[Point3<f64>],
+) -> Result<BoxSpec, crate::error::PlanningError> {
+    use crate::error::PlanningError;
+    let none = |why: String| PlanningError::NoTableInCloud {
+        name: name.to_string(),
+        why,
+    };
+    let Some(p) = plane else {
+        return Err(none("no table plane was found".into()));
+    };
+    let tilt = p.normal.z.clamp(-1.0, 1.0).acos().to_degrees();
+    if tilt > crate::error::TABLE_TILT_DEG {
+        return Err(none(format!(
+            "the plane found is tilted {tilt:.1}° from the world's z (at most {}° for a table)",
+            crate::error::TABLE_TILT_DEG
+        )));
+    }
+    if points.len() < 10 {
+        return Err(none(format!("only {} points lie on it", points.len())));
+    }
+    let n = points.len() as f64;
+    let c = points.iter().fold(Vector3::zeros(), |a, q| a + q.coords) / n;
+    let (mut sxx, mut sxy, mut syy) = (0.0f64, 0.0f64, 0.0f64);
+    for q in points {
+        let d = q.coords - c;
+        sxx += d.x * d.x;
+        sxy += d.x * d.y;
+        syy += d.y * d.y;
+    }
+    let yaw = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (u, v) = (
+        Vector3::new(yaw.cos(), yaw.sin(), 0.0),
+        Vector3::new(-yaw.sin(), yaw.cos(), 0.0),
+    );
+    let span = |axis: &Vector3<f64>| {
+        let mut t: Vec<f64> = points.iter().map(|q| (q.coords - c).dot(axis)).collect();
+        t.sort_by(f64::total_cmp);
+        let k = |f: f64| t[((t.len() - 1) as f64 * f).round() as usize];
+        (k(0.01), k(0.99))
+    };
+    let (u0, u1) = span(&u);
+    let (v0, v1) = span(&v);
+    let mid = c + u * (0.5 * (u0 + u1)) + v * (0.5 * (v0 + v1));
+    // the plane's height over the footprint's centre
+    let top = (p.offset - p.normal.x * mid.x - p.normal.y * mid.y) / p.normal.z;
+    Ok(BoxSpec {
+        name: name.to_string(),
+        center: [mid.x, mid.y, top - 0.5 * AUTO_TABLE_THICKNESS],
+        size: [u1 - u0, v1 - v0, AUTO_TABLE_THICKNESS],
+        yaw,
+    })
 }
 
 fn default_hand() -> String {
@@ -410,7 +523,7 @@ impl Scene {
     /// # Errors
     /// As [`Scene::from_file`].
     pub fn from_toml_str(text: &str, base_dir: &Path) -> Result<Self, Error> {
-        let spec: SceneSpec = toml::from_str(text).map_err(SceneError::Toml)?;
+        let spec = parse_spec(text)?;
         let urdf = read_text(base_dir, &spec.robot.urdf, crate::assets::URDFS)?;
         let srdf = spec
             .robot

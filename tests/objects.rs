@@ -301,3 +301,79 @@ fn a_failed_plan_still_writes_what_it_saw() {
     assert_eq!(&std::fs::read(&opng).unwrap()[..4], b"\x89PNG");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn the_table_can_be_taken_from_the_cloud() {
+    let dir = scratch("auto");
+    let fixed = "[table]\nname = \"table\"\ncenter = [0.7, 0.0, 0.725]\nsize = [0.8, 1.2, 0.05]\n";
+    let scene = demo_with(&dir, |t| {
+        assert!(t.contains(fixed), "the demo's table section");
+        t.replace(fixed, "[table]\nauto = true\n")
+    });
+    let p = json_of(&[
+        "plan",
+        "--scene",
+        &scene,
+        "--cloud",
+        &demo_cloud(),
+        "--json",
+    ]);
+    let t = &p["object"]["table"];
+    println!("{t}");
+    // the recorded table's top is 0.75 m; its footprint is the part in view
+    assert!((t["top"].as_f64().unwrap() - 0.75).abs() < 0.003, "{t}");
+    let size: Vec<f64> = serde_json::from_value(t["size"].clone()).unwrap();
+    assert!(size[0] > 0.3 && size[1] > 0.3 && size[2] == 0.05, "{t}");
+    assert!(
+        p["grasp"].is_object(),
+        "a plan on the table taken from the cloud"
+    );
+    // the same plan as on the scene's own table: the same object, fit and arm
+    let q = json_of(&[
+        "plan",
+        "--scene",
+        &demo_scene(),
+        "--cloud",
+        &demo_cloud(),
+        "--json",
+    ]);
+    assert_eq!(p["superquadric"]["scale"], q["superquadric"]["scale"]);
+    assert_eq!(p["arm"], q["arm"]);
+    // auto with a size, or auto = false, is an error that says what to do
+    let scene = demo_with(&dir, |t| {
+        t.replace(fixed, "[table]\nauto = true\nsize = [1.0, 1.0, 0.05]\n")
+    });
+    let (code, _, err) = run(&["grasps", "--scene", &scene, "--cloud", &demo_cloud()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("`size` cannot be given with it"), "{err}");
+    let scene = demo_with(&dir, |t| t.replace(fixed, "[table]\nauto = false\n"));
+    let (code, _, err) = run(&["grasps", "--scene", &scene, "--cloud", &demo_cloud()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("set it to true"), "{err}");
+    // a cloud without a table: the demo object's points alone (world frame)
+    let g = json_of(&["objects", &demo_cloud(), "--scene", &demo_scene(), "--json"]);
+    let top = g["table"]["offset"].as_f64().unwrap();
+    let cloud = goalgrasp::io::read_cloud(Path::new(&demo_cloud()), &Default::default()).unwrap();
+    let scene_obj = goalgrasp::Scene::from_file(Path::new(&demo_scene())).unwrap();
+    let cam = scene_obj.camera_pose();
+    let above: Vec<_> = cloud
+        .points
+        .iter()
+        .map(|p| cam * p)
+        .filter(|p| p.z > top + 0.01)
+        .map(|p| cam.inverse() * p)
+        .collect();
+    let bare = dir.join("above.pcd");
+    goalgrasp::io::write_pcd(&bare, &above, Default::default()).unwrap();
+    let scene = demo_with(&dir, |t| t.replace(fixed, "[table]\nauto = true\n"));
+    let (code, _, err) = run(&[
+        "grasps",
+        "--scene",
+        &scene,
+        "--cloud",
+        bare.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0);
+    assert!(err.contains("is to be taken from the cloud"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

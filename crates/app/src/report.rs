@@ -64,9 +64,8 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             color: [0.2, 1.0, 0.4, 0.4],
         },
     ];
-    for o in pipeline
-        .scene()
-        .spec
+    for o in plan
+        .object
         .table
         .iter()
         .chain(&pipeline.scene().spec.obstacles)
@@ -435,15 +434,19 @@ pub fn write_failure_mcap(
     rec.point_cloud("/cloud", 0, "world", cloud)
         .map_err(out_err)?;
     let spec = &pipeline.scene().spec;
+    let table = f
+        .object
+        .as_ref()
+        .map_or(spec.table.as_ref(), |o| o.table.as_ref());
     let mut prims = Vec::new();
-    for o in spec.table.iter().chain(&spec.obstacles) {
+    for o in table.iter().copied().chain(&spec.obstacles) {
         prims.push(Primitive::Cube {
             pose: o.obstacle().pose,
             size: Vector3::new(o.size[0], o.size[1], o.size[2]),
             color: [0.6, 0.45, 0.3, 0.9],
         });
     }
-    let mut at = Point3::new(0.0, 0.0, spec.table.as_ref().map_or(1.0, |t| t.top() + 0.4));
+    let mut at = Point3::new(0.0, 0.0, table.map_or(1.0, |t| t.top() + 0.4));
     if let Some(obj) = &f.object {
         for (pose, color) in [
             (obj.start, [0.2, 0.5, 1.0, 0.8]),

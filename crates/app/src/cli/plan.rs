@@ -160,6 +160,7 @@ pub fn object_json(o: &goalgrasp::pipeline::FittedObject) -> Value {
         "warnings": concerns_json(&o.quality.warnings),
         "refusals": concerns_json(&o.quality.refusals),
         "clutter_ids": o.clutter_ids,
+        "table": o.table.as_ref().map(|t| json!({"name": t.name, "center": t.center, "size": t.size, "yaw": t.yaw, "top": t.top()})),
         "beyond_range": o.objects.iter().filter(|x| x.flags.beyond_range).map(|x| x.id).collect::<Vec<_>>(),
     })
 }

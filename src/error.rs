@@ -195,11 +195,8 @@ pub enum PlanningError {
         /// What it would be inside of.
         blocker: GoalBlocker,
     },
-    /// The scene's table is not the plane the cloud shows (or the cloud shows none).
-    #[error("the scene's table `{name}` (top at z = {top:.3} m) is not in the cloud: {}", match found {
-        None => "no table plane was found in it (is the camera pose right? is the table in view?)".to_string(),
-        Some((tilt, z)) => format!("the plane found is tilted {tilt:.1}° from the world's z and at z = {z:.3} m over the table's centre (accepted: within {TABLE_TILT_DEG}° and {TABLE_HEIGHT_TOLERANCE} m); check the camera pose and the table's height"),
-    })]
+    /// The scene's table is not the plane the cloud shows.
+    #[error("the scene's table `{name}` (top at z = {top:.3} m) is not in the cloud: the plane found is tilted {:.1}° from the world's z and at z = {:.3} m over the table's centre (accepted: within {TABLE_TILT_DEG}° and {TABLE_HEIGHT_TOLERANCE} m); check the camera pose and the table's height", found.0, found.1)]
     TableNotInCloud {
         /// The table's name.
         name: String,
@@ -207,7 +204,7 @@ pub enum PlanningError {
         top: f64,
         /// The plane found: its tilt from the world's z (deg) and its height
         /// over the table's centre (m).
-        found: Option<(f64, f64)>,
+        found: (f64, f64),
     },
     /// `[table] auto = true`, and the cloud shows no table to take.
     #[error("the table `{name}` is to be taken from the cloud (table.auto = true), but {why}: give the table's center and size in the scene, or check the camera pose")]

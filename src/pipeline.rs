@@ -145,7 +145,7 @@ pub struct FittedObject {
 }
 
 /// [`PlanningError::TableNotInCloud`] unless `found` (the plane the cloud
-/// shows, in the world) is the scene's table `t`: level within
+/// shows, in the world), if any, is the scene's table `t`: level within
 /// [`crate::error::TABLE_TILT_DEG`] and within
 /// [`crate::error::TABLE_HEIGHT_TOLERANCE`] of its top over its centre.
 fn check_table(t: &crate::scene::BoxSpec, found: Option<&sq_fit::Plane>) -> Result<(), Error> {
@@ -154,8 +154,9 @@ fn check_table(t: &crate::scene::BoxSpec, found: Option<&sq_fit::Plane>) -> Resu
         top: t.top(),
         found,
     };
+    // a cloud segmented elsewhere has no table to check: a warning (below)
     let Some(p) = found else {
-        return Err(err(None).into());
+        return Ok(());
     };
     let n = p.normal;
     let tilt = n.z.clamp(-1.0, 1.0).acos().to_degrees();
@@ -170,7 +171,7 @@ fn check_table(t: &crate::scene::BoxSpec, found: Option<&sq_fit::Plane>) -> Resu
     {
         return Ok(());
     }
-    Err(err(Some((tilt, z))).into())
+    Err(err((tilt, z)).into())
 }
 
 /// A plan that failed, with what was seen and done up to the failure (for a
@@ -468,8 +469,13 @@ impl Pipeline {
                 arms: Vec::new(),
             })
         };
-        let rec = sq_fit::recover_in(&sv.survey, sv.camera, &sv.options, t0)
+        let mut rec = sq_fit::recover_in(&sv.survey, sv.camera, &sv.options, t0)
             .map_err(|e| seen(e.into(), &sv))?;
+        if spec.table.is_some() && sv.survey.segmentation.table.is_none() {
+            rec.quality
+                .warnings
+                .push(sq_fit::objects::Concern::NoTableSeen);
+        }
         let SceneSurvey {
             survey,
             world_points,

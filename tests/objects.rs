@@ -377,3 +377,16 @@ fn the_table_can_be_taken_from_the_cloud() {
     assert!(err.contains("is to be taken from the cloud"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A cloud segmented elsewhere (PCL's milk scan, no table in it) in a scene
+/// with a table: fitted without resting on it, and said so.
+#[test]
+fn a_cloud_without_its_table_is_fitted_with_a_warning() {
+    let scene = format!("{ROOT}/tests/fixtures/milk_scene.toml");
+    let cloud = format!("{DATA}/clouds/mcap/milk_pointcloud2.mcap");
+    let g = json_of(&[
+        "grasps", "--scene", &scene, "--cloud", &cloud, "--top", "1", "--json",
+    ]);
+    let w = g["object"]["warnings"].as_array().unwrap();
+    assert!(w.iter().any(|c| c["measure"] == "no_table_seen"), "{w:?}");
+}

@@ -607,7 +607,7 @@ fn cli_demo_writes_json_mcap_png() {
 }
 
 #[test]
-fn bad_input_end_to_end_is_a_clear_error_and_leaves_no_output() {
+fn bad_input_end_to_end_is_a_clear_error_and_a_failed_plan_says_why() {
     let d = tmpdir("bad");
     let scene = repo("assets/scenes/demo.toml");
     let cloud = repo("assets/scenes/demo.mcap");
@@ -669,7 +669,7 @@ fn bad_input_end_to_end_is_a_clear_error_and_leaves_no_output() {
     );
     let far = d.join("far.toml");
     std::fs::write(&far, text).unwrap();
-    let png_out = d.join("never.png");
+    let png_out = d.join("failed.png");
     let (code, out, err) = cli(&[
         "plan",
         "--scene",
@@ -687,7 +687,9 @@ fn bad_input_end_to_end_is_a_clear_error_and_leaves_no_output() {
         "{v}"
     );
     assert!(err.starts_with("error: "));
-    assert!(!png_out.exists());
+    // a plan that fails still draws what it saw and tried, whole
+    let png = std::fs::read(&png_out).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
 }
 
 #[test]

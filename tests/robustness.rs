@@ -806,7 +806,8 @@ fn plan_cli_goal_in_collision_or_out_of_reach_is_a_clear_error() {
 }
 
 /// The goal inside an obstacle or inside the table is refused before grasp
-/// generation, naming what it hits; nothing is written. A goal beside the
+/// generation, naming what it hits; the picture and the recording asked for
+/// are still written, whole, to show it (what was seen and fitted, the reason). A goal beside the
 /// obstacle, or resting on the table, still plans.
 #[test]
 fn plan_cli_refuses_a_goal_inside_an_obstacle_or_the_table_up_front() {
@@ -829,7 +830,7 @@ fn plan_cli_refuses_a_goal_inside_an_obstacle_or_the_table_up_front() {
             png.to_str().unwrap(),
             "--json",
         ]);
-        (r, mcap.exists() || png.exists())
+        (r, mcap.exists() && png.exists())
     };
     let goal = "goal = { xy = [0.6, -0.1], yaw = 0.6 }";
     // a thin post through the goal (a small obstacle: only the object hits it)
@@ -848,7 +849,7 @@ fn plan_cli_refuses_a_goal_inside_an_obstacle_or_the_table_up_front() {
             "inside obstacle `post`",
         ],
     );
-    assert!(!written, "output files left behind");
+    assert!(written, "a failed plan's picture and recording");
     // the goal sunk into the table
     let sunk = demo_scene_text().replace(goal, "goal = { xy = [0.6, -0.1], z = 0.7, yaw = 0.6 }");
     assert_ne!(sunk, demo_scene_text());
@@ -858,7 +859,7 @@ fn plan_cli_refuses_a_goal_inside_an_obstacle_or_the_table_up_front() {
         "goal inside the table",
         &["the object at its goal", "inside the table `table`"],
     );
-    assert!(!written, "output files left behind");
+    assert!(written, "a failed plan's picture and recording");
     // the post 20 cm away from the goal: no complaint about the goal
     let beside = with_obstacle(
         &demo_scene_text(),

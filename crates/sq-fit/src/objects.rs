@@ -528,6 +528,9 @@ pub enum Concern {
     },
     /// The object lies beyond the seen table.
     OutsideTable,
+    /// A table was expected (the scene has one) but the cloud shows none: the
+    /// object was fitted without resting on it.
+    NoTableSeen,
     /// The object has few points.
     FewPoints {
         /// Its points.
@@ -545,6 +548,7 @@ impl Concern {
             Concern::InlierShare { .. } => "inlier_share",
             Concern::BorderCut { .. } => "cut_by_image_border",
             Concern::OutsideTable => "outside_table",
+            Concern::NoTableSeen => "no_table_seen",
             Concern::FewPoints { .. } => "few_points",
         }
     }
@@ -569,6 +573,10 @@ impl fmt::Display for Concern {
                 limit * 1e2
             ),
             Concern::OutsideTable => write!(f, "its centre lies outside the seen table"),
+            Concern::NoTableSeen => write!(
+                f,
+                "the cloud shows no table plane (a cloud segmented elsewhere?): the object was fitted without resting on the scene's table"
+            ),
             Concern::FewPoints { points, min } => {
                 write!(f, "it has {points} points, fewer than {min}")
             }

@@ -109,6 +109,9 @@ fn objects_lists_what_the_plan_names() {
     ]);
     assert_eq!(g["object"]["id"], 1);
     assert_eq!(g["object"]["clutter_ids"], serde_json::json!([0]));
+    // what the text's "hand hit table 79" says, the JSON says too
+    let hits = &g["arms"][0]["rejected_detail"]["obstacles_hit"];
+    assert!(hits["table"].as_u64().unwrap() > 0, "{hits}");
     let fitted: Vec<f64> = serde_json::from_value(g["superquadric"]["scale"].clone()).unwrap();
     let listed: Vec<f64> =
         serde_json::from_value(objs[1]["superquadric"]["scale"].clone()).unwrap();

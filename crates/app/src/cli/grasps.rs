@@ -6,7 +6,7 @@ use serde_json::{json, Value};
 
 use goalgrasp::pipeline::Grasps;
 
-use crate::cli::plan::{rejected_json, rows, superquadric_json, Input};
+use crate::cli::plan::{rejected_detail_json, rejected_json, rows, superquadric_json, Input};
 
 #[derive(Args, Debug)]
 pub struct GraspsArgs {
@@ -59,7 +59,8 @@ fn summary(g: &Grasps, top: usize) -> Value {
                 })
                 .collect();
             json!({ "arm": name, "candidates": set.candidates, "kept": set.len(),
-                    "rejected": rejected, "grasps": grasps })
+                    "rejected": rejected, "rejected_detail": rejected_detail_json(&set.rejected),
+                    "grasps": grasps })
         })
         .collect();
     json!({

@@ -165,6 +165,16 @@ pub fn object_json(o: &goalgrasp::pipeline::FittedObject) -> Value {
     })
 }
 
+/// What the rejection counts do not say, as the text form says it: the
+/// obstacles the closed hand hit and how often (clutter by its object name,
+/// `object3`), and the narrowest closing that was too wide (m).
+pub fn rejected_detail_json(r: &goalgrasp::grasp_gen::Rejections) -> Value {
+    json!({
+        "obstacles_hit": r.obstacles_hit,
+        "narrowest_too_wide_m": r.narrowest_too_wide,
+    })
+}
+
 /// Rejection counts by reason, as a JSON object.
 pub fn rejected_json(r: &goalgrasp::grasp_gen::Rejections) -> Value {
     Value::Object(
@@ -212,6 +222,7 @@ pub fn summary(plan: &Plan) -> Value {
                 "holding_margin": g.holding.map(|h| h.margin),
             })).collect::<Vec<_>>(),
             "rejected": rejected_json(&a.grasps.rejected),
+            "rejected_detail": rejected_detail_json(&a.grasps.rejected),
             "failures": a.failures.iter().map(ToString::to_string).collect::<Vec<_>>(),
         })).collect::<Vec<_>>(),
         "validation": plan.validation.name(),

@@ -96,6 +96,108 @@ impl Scene {
                 .map_err(|e| Kind::Kinematics.err(crate::errors::message(&e)))
         })
     }
+
+    /// The robot's URDF text (an embedded robot's too): what a simulator builds
+    /// the robot from (``goalgrasp.sim``).
+    #[getter]
+    fn urdf(&self) -> PyResult<String> {
+        guard(|| {
+            let spec = &self.inner.spec.robot.urdf;
+            match assets::embedded(spec, assets::URDFS) {
+                Some(Ok(text)) => Ok(text.to_string()),
+                Some(Err(have)) => {
+                    Err(Kind::Scene.err(format!("no embedded robot `{spec}` (have: {have})")))
+                }
+                None => {
+                    let path = self.inner.base_dir.join(spec);
+                    std::fs::read_to_string(&path)
+                        .map_err(|e| Kind::Scene.err(format!("reading {}: {e}", path.display())))
+                }
+            }
+        })
+    }
+
+    /// The folder a file URDF's relative mesh paths resolve against; None for an embedded robot.
+    #[getter]
+    fn urdf_dir(&self) -> Option<String> {
+        let spec = &self.inner.spec.robot.urdf;
+        if spec.starts_with("embedded:") {
+            return None;
+        }
+        let path = self.inner.base_dir.join(spec);
+        let dir = path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Some(dir.to_string_lossy().into_owned())
+    }
+
+    /// The table and the obstacles, table first: per box a dict ``name``,
+    /// ``center`` (3,), ``size`` (3,, full sizes), ``yaw`` (rad about z).
+    #[getter]
+    fn boxes<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        guard(|| {
+            let spec = &self.inner.spec;
+            spec.table
+                .iter()
+                .chain(&spec.obstacles)
+                .map(|b| {
+                    let d = PyDict::new(py);
+                    d.set_item("name", &b.name)?;
+                    d.set_item("center", b.center.to_vec())?;
+                    d.set_item("size", b.size.to_vec())?;
+                    d.set_item("yaw", b.yaw)?;
+                    Ok(d)
+                })
+                .collect()
+        })
+    }
+
+    /// The hand: ``name``, ``tip_link``, ``fingers``, ``min_aperture`` and
+    /// ``max_aperture`` (m), ``max_grip_force`` (N per finger, None if the file has none).
+    #[getter]
+    fn hand<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let h = &self.inner.hand;
+            let d = PyDict::new(py);
+            d.set_item("name", &h.name)?;
+            d.set_item("tip_link", &h.tip_link)?;
+            d.set_item("fingers", h.fingers)?;
+            d.set_item("min_aperture", h.min_aperture)?;
+            d.set_item("max_aperture", h.max_aperture)?;
+            d.set_item("max_grip_force", h.max_grip_force)?;
+            Ok(d)
+        })
+    }
+
+    /// The holding check's options: ``mu``, ``torsional_friction`` (m), ``mass``
+    /// (kg, None: the fit's volume × ``density``), ``density`` (kg/m³), ``min_holding_margin``.
+    #[getter]
+    fn holding<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let o = &self.inner.spec.options;
+            let d = PyDict::new(py);
+            d.set_item("mu", o.mu)?;
+            d.set_item("torsional_friction", o.torsional_friction)?;
+            d.set_item("mass", o.mass)?;
+            d.set_item("density", o.density)?;
+            d.set_item("min_holding_margin", o.min_holding_margin)?;
+            Ok(d)
+        })
+    }
+
+    /// The object's true start pose if the scene file gives one (``[object] start``), (4, 4).
+    #[getter]
+    fn object_start<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        guard(|| {
+            self.inner
+                .spec
+                .object
+                .start
+                .as_ref()
+                .map(|p| arrays::pose_array(py, &p.isometry()))
+                .transpose()
+        })
+    }
 }
 
 impl Scene {

@@ -451,6 +451,31 @@ class Scene:
         Raises:
             SceneError: no such arm.
         """
+    @property
+    def urdf(self) -> str:
+        """The robot's URDF text (an embedded robot's too), for a simulator (``goalgrasp.sim``).
+
+        Raises:
+            SceneError: the URDF file is no longer readable.
+        """
+    @property
+    def urdf_dir(self) -> str | None:
+        """The folder a file URDF's relative mesh paths resolve against; None for an embedded robot."""
+    @property
+    def boxes(self) -> list[BoxInfo]:
+        """The table and the obstacles, table first: ``name``, ``center`` (3,),
+        ``size`` (3, full sizes, m), ``yaw`` (rad about z)."""
+    @property
+    def hand(self) -> HandInfo:
+        """The hand: ``name``, ``tip_link``, ``fingers``, ``min_aperture`` and
+        ``max_aperture`` (m), ``max_grip_force`` (N per finger, None if the file has none)."""
+    @property
+    def holding(self) -> HoldingInfo:
+        """The holding check's options: ``mu``, ``torsional_friction`` (m), ``mass``
+        (kg; None: the fit's volume × ``density``), ``density`` (kg/m³), ``min_holding_margin``."""
+    @property
+    def object_start(self) -> _F64 | None:
+        """The object's true start pose if the scene file gives one (``[object] start``), (4, 4)."""
 
 @final
 class Pipeline:
@@ -618,6 +643,30 @@ class Plan:
     @property
     def arms(self) -> list[ArmOutcome]:
         """Every arm's outcome."""
+
+@type_check_only
+class BoxInfo(TypedDict):
+    name: str
+    center: list[float]
+    size: list[float]
+    yaw: float
+
+@type_check_only
+class HandInfo(TypedDict):
+    name: str
+    tip_link: str
+    fingers: int
+    min_aperture: float
+    max_aperture: float
+    max_grip_force: float | None
+
+@type_check_only
+class HoldingInfo(TypedDict):
+    mu: float
+    torsional_friction: float
+    mass: float | None
+    density: float
+    min_holding_margin: float
 
 @type_check_only
 class ArmOutcome(TypedDict):

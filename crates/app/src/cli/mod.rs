@@ -12,6 +12,7 @@ mod grasps;
 mod kin;
 pub(crate) mod motion;
 pub(crate) mod plan;
+mod sim;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
 #[derive(Parser, Debug)]
@@ -41,6 +42,8 @@ enum Command {
     Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
     Experiment(experiment::ExperimentArgs),
+    /// Replay a plan in MuJoCo (needs the Python package `goalgrasp[sim]`).
+    Sim(sim::SimArgs),
 }
 
 /// Whether the failing command asked for JSON (then the error goes to stdout as JSON too).
@@ -55,6 +58,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Ik(a) => a.json,
         Command::Motion(a) => a.json,
         Command::Experiment(a) => a.json(),
+        Command::Sim(a) => a.json,
     }
 }
 
@@ -96,6 +100,7 @@ pub fn main() -> ExitCode {
         Command::Ik(a) => kin::ik(a),
         Command::Motion(a) => motion::motion(a),
         Command::Experiment(a) => experiment::experiment(a),
+        Command::Sim(a) => sim::sim(a),
     });
     // A command that printed its own per-item errors in its JSON gets no second JSON document.
     let reported = matches!(&result, Ok(Err(e)) if e.downcast_ref::<motion::Reported>().is_some());

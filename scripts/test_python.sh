@@ -21,8 +21,9 @@ rm -rf "$VENV"
 "$PYTHON" -m venv "$VENV"
 VPY="$VENV/bin/python"
 "$VPY" -m pip install --quiet --upgrade pip
-# mcap + mcap-ros2-support: the ROS 2 reader the MCAP test reads our file back with.
-"$VPY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy "mcap==1.6.0" "mcap-ros2-support==0.6.0"
+# mcap + mcap-ros2-support: the ROS 2 reader the MCAP test reads our file back with;
+# mujoco: the physics replay (goalgrasp.sim, the wheel's `sim` extra), pinned.
+"$VPY" -m pip install --quiet "maturin>=1.9.4,<2" numpy pytest mypy "mcap==1.6.0" "mcap-ros2-support==0.6.0" "mujoco==4.2.0"
 
 echo "== maturin build ($PROFILE)"
 rm -f "$WHEELS"/goalgrasp-*.whl
@@ -65,6 +66,11 @@ if [ "$status" -eq 5 ]; then
 elif [ "$status" -ne 0 ]; then
   exit "$status"
 fi
+
+# `goalgrasp sim` runs the replay in Python: its test needs the wheel installed, so it
+# runs here with this venv's interpreter (under `cargo test` alone it skips).
+echo "== goalgrasp sim (the CLI) on the installed wheel"
+(cd "$ROOT" && GOALGRASP_PYTHON="$VPY" cargo test -p goalgrasp-app --test sim_cli)
 
 echo "== stubtest"
 "$VPY" -m mypy.stubtest goalgrasp --mypy-config-file "$ROOT/py/stubtest.ini"

@@ -138,7 +138,8 @@ class ReplayResult:
     lifted: bool
     """The hand had the object off the table after the lift."""
     slipped: bool
-    """The object moved in the hand by more than 1 cm or 5° between the grasp and the release."""
+    """The object moved in the hand by more than 1 cm or 5° between the grasp and the
+    release, or was never lifted (the hand went up without it)."""
     slip_distance: float
     """The object's motion (m) in the hand frame from the grasp (the hand closed and
     settled) to the end of the lowering."""

@@ -27,6 +27,7 @@ import json
 import math
 import pathlib
 import sys
+import tempfile
 import time
 from typing import Any
 
@@ -82,8 +83,11 @@ def resting_pose(vertices: np.ndarray, xy: tuple[float, float], yaw: float) -> l
     return [xy[0] - (cy * c[0] - sy * c[1]), xy[1] - (sy * c[0] + cy * c[1]), TABLE_TOP - float(lo[2])]
 
 
-def scene_text(xyz: list[float], yaw: float, cam: np.ndarray, options: str) -> str:
-    text = DEMO_TOML.replace(
+HAND = 'hand = "embedded:franka_hand"'
+
+
+def scene_text(xyz: list[float], yaw: float, cam: np.ndarray, options: str, hand: str = HAND) -> str:
+    text = DEMO_TOML.replace(HAND, hand).replace(
         "start = { xyz = [0.55, -0.3, 0.83], rpy = [0.0, 0.0, 0.4] }",
         f"start = {{ xyz = [{xyz[0]}, {xyz[1]}, {xyz[2]}], rpy = [0.0, 0.0, {yaw}] }}",
     )
@@ -105,14 +109,16 @@ def held(r: sim.ReplayResult) -> bool:
     return r.lifted and not r.slipped and not r.dropped
 
 
-def run_case(stl: pathlib.Path, xy: tuple[float, float], yaw: float, turn: float, mass: float, seed: int) -> dict[str, Any]:
+def run_case(
+    stl: pathlib.Path, xy: tuple[float, float], yaw: float, turn: float, mass: float, seed: int, hand: str
+) -> dict[str, Any]:
     cam = camera_pose(turn)
     row: dict[str, Any] = {"object": stl.stem, "start_xy": list(xy), "yaw": yaw, "view": turn, "mass": mass, "seed": seed}
     cloud = None
     xyz = resting_pose(sim.read_stl(stl)[0], xy, yaw)
     for label, margin in (("check", 1.5), ("nocheck", 0.0)):
         scene = goalgrasp.Scene.from_toml_string(
-            scene_text(xyz, yaw, cam, f"mass = {mass}\nmin_holding_margin = {margin}"), REPO / "assets" / "scenes"
+            scene_text(xyz, yaw, cam, f"mass = {mass}\nmin_holding_margin = {margin}", hand), REPO / "assets" / "scenes"
         )
         start = scene.object_start
         assert start is not None
@@ -184,7 +190,22 @@ def main() -> int:
     ap.add_argument("--heavy", type=float, default=8.0, help="mass factor of the heavy runs (default 8)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the clouds' noise and of the planner")
     ap.add_argument("--quick", action="store_true", help="one start, one yaw, one view (a smoke run)")
+    ap.add_argument(
+        "--grip-force",
+        type=float,
+        help="the Franka hand rated at this force per finger (N) for both the check and the replay (default: its 70)",
+    )
     a = ap.parse_args()
+    hand = HAND
+    if a.grip_force is not None:
+        # A copy of the hand file with another rating, so the check and the replay share it.
+        text = (REPO / "assets" / "hands" / "franka_hand.toml").read_text()
+        rated = "\n".join(
+            f"max_grip_force = {a.grip_force}" if ln.startswith("max_grip_force") else ln for ln in text.splitlines()
+        )
+        path = pathlib.Path(tempfile.mkdtemp()) / "franka_hand.toml"
+        path.write_text(rated + "\n")
+        hand = f'hand = "{path}"'
     hand_aperture = goalgrasp.Scene.demo().hand["max_aperture"]
     objects = [p for p in sorted(MESHES.glob("*.stl")) if fits_hand(p, hand_aperture)]
     skipped = [p.stem for p in sorted(MESHES.glob("*.stl")) if p not in objects]
@@ -194,7 +215,7 @@ def main() -> int:
     t0 = time.time()
     for stl, xy, yaw, turn in itertools.product(objects, starts, yaws, views):
         for mass_label, factor in (("real", 1.0), ("heavy", a.heavy)):
-            row = run_case(stl, xy, yaw, turn, YCB_MASS[stl.stem] * factor, a.seed)
+            row = run_case(stl, xy, yaw, turn, YCB_MASS[stl.stem] * factor, a.seed, hand)
             row["mass_label"] = mass_label
             rows.append(row)
             if a.out:

@@ -13,6 +13,7 @@ mod kin;
 pub(crate) mod motion;
 mod objects;
 pub(crate) mod plan;
+mod sim;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.
 #[derive(Parser, Debug)]
@@ -44,6 +45,8 @@ enum Command {
     Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
     Experiment(experiment::ExperimentArgs),
+    /// Replay a plan in MuJoCo (needs the Python package `goalgrasp[sim]`).
+    Sim(sim::SimArgs),
 }
 
 /// Whether the failing command asked for JSON (then the error goes to stdout as JSON too).
@@ -59,6 +62,7 @@ fn wants_json(cmd: &Command) -> bool {
         Command::Ik(a) => a.json,
         Command::Motion(a) => a.json,
         Command::Experiment(a) => a.json(),
+        Command::Sim(a) => a.json,
     }
 }
 
@@ -101,6 +105,7 @@ pub fn main() -> ExitCode {
         Command::Ik(a) => kin::ik(a),
         Command::Motion(a) => motion::motion(a),
         Command::Experiment(a) => experiment::experiment(a),
+        Command::Sim(a) => sim::sim(a),
     });
     // A command that printed its own per-item errors in its JSON gets no second JSON document.
     let reported = matches!(&result, Ok(Err(e)) if e.downcast_ref::<motion::Reported>().is_some());

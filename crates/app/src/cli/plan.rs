@@ -313,8 +313,10 @@ pub fn run(
     input.record_inputs(&mut outputs, Some(pipeline.scene()));
     let plan = match pipeline.plan_or_failure(&cloud.points, &po) {
         Ok(p) => p,
+        Err(f) if f.survey.is_none() => return Err(f.error.into()),
         Err(f) => {
-            // what was seen and tried, so the user can look at why
+            // what was seen and tried, so the user can look at why (a cloud
+            // with nothing in it to segment has nothing to show)
             let mut world = pipeline.world_points(&cloud.points);
             world.retain(|p| p.coords.iter().all(|c| c.is_finite()));
             if let Some(path) = mcap {

@@ -14,8 +14,8 @@ fn mug() -> (Vec<Point3<f64>>, ImageSize) {
     ))
     .unwrap();
     let im = ImageSize {
-        width: pcd.width as usize,
-        height: pcd.height as usize,
+        width: pcd.width,
+        height: pcd.height,
     };
     (pcd.points, im)
 }

@@ -22,6 +22,51 @@ pub(crate) fn floor_i64(v: f64) -> i64 {
     t.saturating_sub(i64::from((t as f64) > v))
 }
 
+/// A frame seen from `eye` that moves with the points: columns `x, y, z`
+/// (right-handed), `z` from `eye` toward the points' centroid, `x` their principal
+/// direction across it (signed by the third moment of the points along it), for
+/// the grids and range images built on the points: cells aligned with the input's
+/// axes would change with the input's frame, and so would everything fitted to
+/// them. `None` for no points or the eye at their centroid. A round spread across
+/// the view leaves `x` to the rounding of the input.
+pub(crate) fn view_frame<'a, I>(points: I, eye: &Point3<f64>) -> Option<Matrix3<f64>>
+where
+    I: Iterator<Item = &'a Point3<f64>> + Clone,
+{
+    let (sum, n) = points
+        .clone()
+        .fold((Vector3::zeros(), 0usize), |(s, n), p| {
+            (s + (p - eye), n + 1)
+        });
+    if n == 0 {
+        return None;
+    }
+    let mean = sum / n as f64;
+    let z = nalgebra::Unit::try_new(mean, 1e-12)?.into_inner();
+    let helper = if z.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let e = z.cross(&helper).normalize();
+    let f = z.cross(&e);
+    let (mut suu, mut suv, mut svv) = (0.0, 0.0, 0.0);
+    for p in points.clone() {
+        let d = (p - eye) - mean;
+        let (u, v) = (d.dot(&e), d.dot(&f));
+        suu += u * u;
+        suv += u * v;
+        svv += v * v;
+    }
+    let ang = 0.5 * (2.0 * suv).atan2(suu - svv);
+    let mut x = e * ang.cos() + f * ang.sin();
+    let skew: f64 = points.map(|p| ((p - eye) - mean).dot(&x).powi(3)).sum();
+    if skew < 0.0 {
+        x = -x;
+    }
+    Some(Matrix3::from_columns(&[x, z.cross(&x), z]))
+}
+
 /// Centroid, and principal axes as columns sorted by descending spread; errors on
 /// rank < 3.
 pub(crate) fn principal_axes(

@@ -125,15 +125,23 @@ pub fn complete_in_view(
         return none(1.0, 0);
     };
     let up = table.normal.into_inner();
-    let helper = if up.x.abs() < 0.9 {
-        Vector3::x()
-    } else {
-        Vector3::y()
-    };
-    let e1 = up.cross(&helper).normalize();
-    let e2 = up.cross(&e1);
     let c0 = table.project(&centroid(points));
     let dir = table.project(&c0) - table.project(&camera);
+    // the candidate planes' angles counted from the horizontal view direction, not
+    // from an axis of the input's frame: a rigid motion of the input then moves the
+    // candidates with it (a camera right above the object leaves only an input axis)
+    let e1 = Unit::try_new(dir, 1e-9).map_or_else(
+        || {
+            let helper = if up.x.abs() < 0.9 {
+                Vector3::x()
+            } else {
+                Vector3::y()
+            };
+            up.cross(&helper).normalize()
+        },
+        Unit::into_inner,
+    );
+    let e2 = up.cross(&e1);
     // horizontal extent
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for p in points {

@@ -6,7 +6,7 @@
 use nalgebra::{Point3, Unit, Vector3};
 
 use crate::knn::PointIndex;
-use crate::points::{centroid, floor_i64};
+use crate::points::{centroid, floor_i64, view_frame};
 use crate::superquadric::Superquadric;
 
 /// How the range image of a [`ViewCheck`] is built.
@@ -102,14 +102,15 @@ fn distance_transform(depth: &[f64], w: usize, h: usize) -> Vec<f64> {
 impl RangeImage {
     fn new(points: &[Point3<f64>], cam: Point3<f64>, opts: &ViewOptions) -> Option<Self> {
         let c = centroid(points);
-        let z = Unit::try_new(c - cam, 1e-9)?.into_inner();
-        let helper = if z.x.abs() < 0.9 {
-            Vector3::x()
-        } else {
-            Vector3::y()
-        };
-        let x = z.cross(&helper).normalize();
-        let y = z.cross(&x);
+        Unit::try_new(c - cam, 1e-9)?;
+        // image axes that move with the points, so that a rigid motion of the
+        // input moves the pixels with it (and the silhouette the fit answers to)
+        let frame = view_frame(points.iter(), &cam)?;
+        let (x, y, z) = (
+            frame.column(0).into_owned(),
+            frame.column(1).into_owned(),
+            frame.column(2).into_owned(),
+        );
         // typical spacing: median nearest-neighbour distance of a few points
         let idx = PointIndex::new(points);
         let mut nn = Vec::new();

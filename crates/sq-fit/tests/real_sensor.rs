@@ -175,3 +175,87 @@ fn the_real_table_alone_is_rejected() {
     println!("{e}");
     assert!(matches!(e, sq_fit::Error::FlatCluster { .. }), "{e:?}");
 }
+
+/// A seeded rigid motion: a rotation of 0.2–3 rad about a random axis and a
+/// translation of up to 1 m per coordinate.
+fn random_motion(seed: u64) -> nalgebra::Isometry3<f64> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut r = || rng.random_range(-1.0..1.0);
+    let axis = Vector3::new(r(), r(), r()).normalize();
+    let angle = 1.6 + 1.4 * r();
+    let t = nalgebra::Translation3::new(r(), r(), r());
+    nalgebra::Isometry3::from_parts(t, nalgebra::UnitQuaternion::from_scaled_axis(axis * angle))
+}
+
+/// Issue 18: the same scan fitted in another frame (the camera's, the world's)
+/// must give the same shape, its pose moved by the motion. Each fitted axis is
+/// matched to the axis of the other fit nearest in direction (a superquadric's
+/// x and y may trade places): within 1°, the sizes within 1 mm, the centres
+/// within 1 mm, the exponents within 0.01.
+#[test]
+fn a_rigid_motion_of_a_real_cloud_moves_the_fit_with_it() {
+    let milk = common::read_pcd(&common::data("clouds/pcd/milk_color.pcd")).unwrap();
+    let mug = common::read_pcd(&common::data(
+        "clouds/pcd/table_scene_mug_stereo_textured.pcd",
+    ))
+    .unwrap();
+    // Not mirrored: the mug (its handle) is no superquadric, and the fit of its
+    // completion ends in local minima a rounding apart (sizes 4.9 and 5.7 cm)
+    let mug_opts = RecoverOptions {
+        cloud: CloudOptions {
+            max_distance: 1.5,
+            ..CloudOptions::default()
+        },
+        mirror: false,
+        ..RecoverOptions::default()
+    };
+    let no_table = RecoverOptions {
+        use_table: false,
+        mirror: false,
+        ..RecoverOptions::default()
+    };
+    for (name, points, opts) in [
+        ("milk", &milk.points, RecoverOptions::default()),
+        ("milk, no table", &milk.points, no_table),
+        ("mug scene", &mug.points, mug_opts),
+    ] {
+        let base = recover(points, Point3::origin(), &opts).unwrap();
+        for seed in 0..3 {
+            let m = random_motion(seed);
+            let moved: Vec<_> = points.iter().map(|p| m * p).collect();
+            let r = recover(&moved, m * Point3::origin(), &opts).unwrap();
+            let (f, b) = (r.fit.superquadric, base.fit.superquadric);
+            let pose = m * b.pose;
+            let off = (f.pose.translation.vector - pose.translation.vector).norm();
+            assert!(off <= 1e-3, "{name}, motion {seed}: centres {off} m apart");
+            for k in 0..3 {
+                let a = pose.rotation * Vector3::ith(k, 1.0);
+                let (j, cos) = (0..3)
+                    .map(|j| (j, a.dot(&(f.pose.rotation * Vector3::ith(j, 1.0))).abs()))
+                    .max_by(|x, y| x.1.total_cmp(&y.1))
+                    .unwrap();
+                let deg = cos.min(1.0).acos().to_degrees();
+                assert!(deg <= 1.0, "{name}, motion {seed}: axis {k} turned {deg}°");
+                assert!(
+                    (f.scale[j] - b.scale[k]).abs() <= 1e-3,
+                    "{name}, motion {seed}: size {k} {} vs {}",
+                    b.scale[k],
+                    f.scale[j]
+                );
+                assert!(
+                    k != 2 || j == 2,
+                    "{name}, motion {seed}: z axis moved to {j}"
+                );
+            }
+            for e in 0..2 {
+                assert!(
+                    (f.epsilon[e] - b.epsilon[e]).abs() <= 0.01,
+                    "{name}, motion {seed}: exponents {:?} vs {:?}",
+                    b.epsilon,
+                    f.epsilon
+                );
+            }
+        }
+    }
+}

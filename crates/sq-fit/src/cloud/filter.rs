@@ -1,11 +1,11 @@
 //! Point filters: non-finite removal and voxel-grid downsampling, statistical
 //! outlier removal.
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use super::FxMap;
 use crate::knn::mean_knn_distances;
-use crate::points::floor_i64;
+use crate::points::{floor_i64, view_frame};
 
 #[inline]
 pub(super) fn finite(p: &Point3<f64>) -> bool {
@@ -27,6 +27,38 @@ pub fn voxel_downsample_where(
     size: f64,
     keep: impl Fn(&Point3<f64>) -> bool,
 ) -> (Vec<Point3<f64>>, usize) {
+    grid_downsample(points, size, &keep, None)
+}
+
+/// [`voxel_downsample_where`] on a grid that moves with the points: cornered at
+/// `eye` and aligned with [`view_frame`] of the kept points. A grid aligned with
+/// the input's axes keeps other points once the input is rotated, and every stage
+/// after it (outliers, table, clusters, the fit) sees a different cloud; on this one
+/// a rigid motion of the points and the eye moves the output with them (up to
+/// rounding at cell walls).
+pub(crate) fn voxel_downsample_seen_from(
+    points: &[Point3<f64>],
+    size: f64,
+    eye: &Point3<f64>,
+    keep: impl Fn(&Point3<f64>) -> bool,
+) -> (Vec<Point3<f64>>, usize) {
+    let kept = points.iter().filter(|p| finite(p) && keep(p));
+    let frame = if size.is_nan() || size <= 0.0 {
+        None
+    } else {
+        view_frame(kept, eye).map(|m| (*eye, m.transpose()))
+    };
+    grid_downsample(points, size, &keep, frame)
+}
+
+/// The voxel grid, in the input's axes or (`frame`: origin and rotation into the
+/// grid's axes) in a frame of its own.
+fn grid_downsample(
+    points: &[Point3<f64>],
+    size: f64,
+    keep: &impl Fn(&Point3<f64>) -> bool,
+    frame: Option<(Point3<f64>, Matrix3<f64>)>,
+) -> (Vec<Point3<f64>>, usize) {
     let mut dropped = 0;
     if size.is_nan() || size <= 0.0 {
         let dropped = points.iter().filter(|p| !finite(p)).count();
@@ -38,6 +70,8 @@ pub fn voxel_downsample_where(
         return (out, dropped);
     }
     let inv = 1.0 / size;
+    let (origin, rot) = frame.unwrap_or((Point3::origin(), Matrix3::identity()));
+    let rot = rot * inv;
     // cell → its slot in `sums`, which keeps the cells in first-seen order (the
     // output order, deterministic) without sorting them afterwards
     let mut slot: FxMap<[i64; 3], u32> = FxMap::default();
@@ -50,11 +84,12 @@ pub fn voxel_downsample_where(
         if !keep(p) {
             continue;
         }
-        let k = [
-            floor_i64(p.x * inv),
-            floor_i64(p.y * inv),
-            floor_i64(p.z * inv),
-        ];
+        let g = if frame.is_some() {
+            rot * (p - origin)
+        } else {
+            p.coords * inv
+        };
+        let k = [floor_i64(g.x), floor_i64(g.y), floor_i64(g.z)];
         let i = *slot.entry(k).or_insert_with(|| {
             sums.push((Vector3::zeros(), 0));
             (sums.len() - 1) as u32

@@ -276,9 +276,10 @@ pub fn segment(
         return Err(Error::EmptyCloud);
     }
     let maxd2 = opts.max_distance * opts.max_distance;
-    let (down, dropped) = voxel_downsample_where(points, opts.voxel_size, |p| {
-        (p - camera).norm_squared() <= maxd2
-    });
+    let (down, dropped) =
+        filter::voxel_downsample_seen_from(points, opts.voxel_size, &camera, |p| {
+            (p - camera).norm_squared() <= maxd2
+        });
     if dropped == points.len() {
         return Err(Error::AllNonFinite {
             count: points.len(),

@@ -72,6 +72,30 @@ fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<Matri
     // rotated by 45° within each such pair.
     let n = points.len() as f64;
     let mean = points.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n;
+    // Which diagonal `x + y` is depends on the axes' signs, which the eigen
+    // decomposition (or the table's helper axis) leaves to the input's frame: sign
+    // them by the points' third moment, so that a rigid motion of the input moves
+    // the starts with it.
+    let skewed = |v: Vector3<f64>| {
+        let m3: f64 = points
+            .iter()
+            .map(|p| (p.coords - mean).dot(&v).powi(3))
+            .sum();
+        if m3 < 0.0 {
+            -v
+        } else {
+            v
+        }
+    };
+    let x = skewed(base.column(0).into_owned());
+    let y = skewed(base.column(1).into_owned());
+    let base = if opts.table.is_some() {
+        // z is the table's normal: keep it, and the frame right-handed
+        let z = base.column(2).into_owned();
+        Matrix3::from_columns(&[x, z.cross(&x), z])
+    } else {
+        Matrix3::from_columns(&[x, y, x.cross(&y)])
+    };
     let spread = |v: &Vector3<f64>| {
         points
             .iter()
@@ -170,11 +194,11 @@ struct Prepared {
 fn prepare(points: &[Point3<f64>], opts: &FitOptions) -> Result<Prepared> {
     check_points(points)?;
     let used = subsample(points, opts.max_points, opts.seed);
-    let (lo, hi) = used.iter().fold(
-        (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN)),
-        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
-    );
-    let diameter = (hi - lo).norm().max(opts.min_size);
+    // twice the farthest point from the centroid bounds the diameter, and unlike
+    // the box of the input's axes it does not change with the input's frame
+    let c = crate::points::centroid(&used);
+    let radius = used.iter().map(|p| (p - c).norm()).fold(0.0, f64::max);
+    let diameter = (2.0 * radius).max(opts.min_size);
     Ok(Prepared {
         used,
         ln_min: opts.min_size.ln(),

@@ -88,3 +88,126 @@ fn ycb_objects_from_eight_views() {
         }
     }
 }
+
+/// `n` points drawn uniformly over the mesh's area (seeded).
+fn whole_surface(mesh: &TriMesh, n: usize, seed: u64) -> Vec<Point3<f64>> {
+    use rand::{Rng, SeedableRng};
+    let tris: Vec<[Point3<f64>; 3]> = (0..mesh.triangles.len())
+        .map(|i| mesh.triangle(i))
+        .collect();
+    let mut cum = Vec::with_capacity(tris.len());
+    let mut acc = 0.0;
+    for t in &tris {
+        acc += 0.5 * (t[1] - t[0]).cross(&(t[2] - t[0])).norm();
+        cum.push(acc);
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let u = rng.random_range(0.0..acc);
+            let i = cum.partition_point(|c| *c < u).min(tris.len() - 1);
+            let (mut s, mut t): (f64, f64) = (rng.random(), rng.random());
+            if s + t > 1.0 {
+                (s, t) = (1.0 - s, 1.0 - t);
+            }
+            let [a, b, c] = tris[i];
+            a + (b - a) * s + (c - a) * t
+        })
+        .collect()
+}
+
+/// The mesh's oriented bounding box, upright (the YCB meshes stand on z): the
+/// turn about z of least footprint, in 0.1° steps. Its axes and half extents.
+fn upright_box(mesh: &TriMesh) -> ([Vector3<f64>; 3], Vector3<f64>) {
+    let mut best = (f64::MAX, 0.0, Vector3::zeros());
+    for k in 0..900 {
+        let a = (k as f64 * 0.1).to_radians();
+        let (c, s) = (a.cos(), a.sin());
+        let (mut lo, mut hi) = (Vector3::repeat(f64::MAX), Vector3::repeat(f64::MIN));
+        for v in &mesh.vertices {
+            let l = Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z);
+            lo = lo.inf(&l);
+            hi = hi.sup(&l);
+        }
+        let half = (hi - lo) * 0.5;
+        if half.x * half.y < best.0 {
+            best = (half.x * half.y, a, half);
+        }
+    }
+    let (c, s) = (best.1.cos(), best.1.sin());
+    (
+        [
+            Vector3::new(c, s, 0.0),
+            Vector3::new(-s, c, 0.0),
+            Vector3::z(),
+        ],
+        best.2,
+    )
+}
+
+/// Issue 18: fitted on the complete noise-free surface (4,000 points over the
+/// whole mesh, as `fit --no-mirror --no-table` sees it), the box and the can
+/// fill their meshes' boxes: every semi-axis within 2 mm of the box's. A robust
+/// fit alone settles on the majority of the points: the can's lids are recessed
+/// 5–6 mm below its rims, the box's faces bulge (it came out 9 and 6 mm short).
+#[test]
+fn whole_surfaces_fill_their_boxes() {
+    for name in ["003_cracker_box", "005_tomato_soup_can"] {
+        let mesh = TriMesh::load_stl(common::data(&format!("meshes/ycb/{name}.stl"))).unwrap();
+        let points = whole_surface(&mesh, 4000, 18);
+        let opts = RecoverOptions {
+            mirror: false,
+            use_table: false,
+            ..RecoverOptions::default()
+        };
+        let sq = recover(&points, Point3::origin(), &opts)
+            .unwrap()
+            .fit
+            .superquadric;
+        let (axes, half) = upright_box(&mesh);
+        println!(
+            "{name}: fitted {:.4?} eps {:.2?}, box {:.4?}",
+            sq.scale.as_slice(),
+            sq.epsilon,
+            half.as_slice()
+        );
+        // the fitted axis along the box's z (the can's axis, the box's height)
+        let axis = |j: usize| sq.pose.rotation * Vector3::ith(j, 1.0);
+        let along = |a: &Vector3<f64>| {
+            (0..3)
+                .map(|j| (j, a.dot(&axis(j)).abs()))
+                .max_by(|x, y| x.1.total_cmp(&y.1))
+                .unwrap()
+        };
+        let (jz, cos) = along(&axes[2]);
+        let deg = cos.min(1.0).acos().to_degrees();
+        assert!(
+            deg < 3.0,
+            "{name}: the box's z is {deg}° off the fit's axis"
+        );
+        // across it: a round footprint (the can's) leaves the turn free, so the
+        // two sizes are compared in order, and a long one by direction too
+        let mut across: Vec<usize> = (0..3).filter(|&j| j != jz).collect();
+        if (half.x - half.y).abs() > 0.005 {
+            let (jx, cos) = along(&axes[0]);
+            let deg = cos.min(1.0).acos().to_degrees();
+            assert!(
+                deg < 3.0 && jx != jz,
+                "{name}: the box's x is {deg}° off the fit's"
+            );
+            across = vec![jx, 3 - jx - jz];
+        } else if (sq.scale[across[0]] - sq.scale[across[1]]) * (half.x - half.y) < 0.0 {
+            across.swap(0, 1);
+        }
+        for (k, j) in [(0, across[0]), (1, across[1]), (2, jz)] {
+            let d = sq.scale[j] - half[k];
+            assert!(
+                d.abs() <= 0.002,
+                "{name}: semi-axis {k} fitted {} vs the box's {} ({:+.1} mm)",
+                sq.scale[j],
+                half[k],
+                d * 1e3
+            );
+        }
+    }
+}

@@ -30,25 +30,83 @@ pub fn voxel_downsample_where(
     grid_downsample(points, size, &keep, None)
 }
 
-/// [`voxel_downsample_where`] on a grid that moves with the points: cornered at
-/// `eye` and aligned with [`view_frame`] of the kept points. A grid aligned with
-/// the input's axes keeps other points once the input is rotated, and every stage
-/// after it (outliers, table, clusters, the fit) sees a different cloud; on this one
-/// a rigid motion of the points and the eye moves the output with them (up to
-/// rounding at cell walls).
+/// [`voxel_downsample_where`] on a grid that moves with the points, cornered at
+/// `eye`. A grid aligned with the input's axes keeps other points once the input
+/// is rotated, and every stage after it (outliers, table, clusters, the fit) sees
+/// a different cloud; on this one a rigid motion of the points and the eye moves
+/// the output with them (up to rounding at cell walls). With a known table (`up`,
+/// its normal, in the same frame) the cells lie flat on it, across the points'
+/// principal axes: they cut an object's bottom as the table's band does (cells
+/// turned to the view raised the study's p90 from 1.5 to 1.8 %, the study's
+/// world axes having been the table's). Else they are turned to the view
+/// ([`view_frame`]).
 pub(crate) fn voxel_downsample_seen_from(
     points: &[Point3<f64>],
     size: f64,
     eye: &Point3<f64>,
+    up: Option<Vector3<f64>>,
     keep: impl Fn(&Point3<f64>) -> bool,
 ) -> (Vec<Point3<f64>>, usize) {
-    let kept = points.iter().filter(|p| finite(p) && keep(p));
     let frame = if size.is_nan() || size <= 0.0 {
         None
     } else {
-        view_frame(kept, eye).map(|m| (*eye, m.transpose()))
+        let kept = points.iter().filter(|p| finite(p) && keep(p));
+        match up {
+            Some(u) => principal_frame(kept, Some(u)),
+            None => view_frame(kept, eye),
+        }
+        .map(|m| (*eye, m.transpose()))
     };
     grid_downsample(points, size, &keep, frame)
+}
+
+/// The points' principal axes as the columns of a rotation, each signed by the
+/// points' third moment along it (the last one completing a right-handed frame);
+/// with `up`, the principal axes across it and `up` last. `None` for no points.
+fn principal_frame<'a, I>(points: I, up: Option<Vector3<f64>>) -> Option<Matrix3<f64>>
+where
+    I: Iterator<Item = &'a Point3<f64>> + Clone,
+{
+    let (sum, n) = points
+        .clone()
+        .fold((Vector3::zeros(), 0usize), |(s, n), p| {
+            (s + p.coords, n + 1)
+        });
+    if n == 0 {
+        return None;
+    }
+    let mean = sum / n as f64;
+    let mut cov = Matrix3::zeros();
+    for p in points.clone() {
+        let d = p.coords - mean;
+        cov += d * d.transpose();
+    }
+    if let Some(u) = up {
+        // the covariance across `up` only: its largest axis lies across it
+        let p = Matrix3::identity() - u * u.transpose();
+        cov = p * cov * p;
+    }
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let axis = |k: usize| eig.eigenvectors.column(idx[k]).into_owned();
+    let (mut x, mut y) = (axis(0), axis(1));
+    let (mut mx, mut my) = (0.0, 0.0);
+    for p in points {
+        let d = p.coords - mean;
+        mx += d.dot(&x).powi(3);
+        my += d.dot(&y).powi(3);
+    }
+    if mx < 0.0 {
+        x = -x;
+    }
+    if my < 0.0 {
+        y = -y;
+    }
+    if let Some(u) = up {
+        y = u.cross(&x);
+    }
+    Some(Matrix3::from_columns(&[x, y, x.cross(&y)]))
 }
 
 /// The voxel grid, in the input's axes or (`frame`: origin and rotation into the

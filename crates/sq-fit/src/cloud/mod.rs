@@ -276,8 +276,13 @@ pub fn segment(
         return Err(Error::EmptyCloud);
     }
     let maxd2 = opts.max_distance * opts.max_distance;
+    // a known table is in the same frame: the grid lies flat on it
+    let up = opts
+        .known_table
+        .filter(|_| opts.find_table)
+        .map(|t| t.normal.into_inner());
     let (down, dropped) =
-        filter::voxel_downsample_seen_from(points, opts.voxel_size, &camera, |p| {
+        filter::voxel_downsample_seen_from(points, opts.voxel_size, &camera, up, |p| {
             (p - camera).norm_squared() <= maxd2
         });
     if dropped == points.len() {

@@ -5,7 +5,7 @@ use nalgebra::Point3;
 
 use super::loss::CostSum;
 use super::model::{Eval, Mat11, State, Vec11};
-use super::terms::{self, hidden_excess, table_gap, table_gap_grad, ProbeGrid};
+use super::terms::{self, hidden_excess, support_deficit, table_gap, table_gap_grad, ProbeGrid};
 use super::{Cost, FitOptions};
 use crate::view::ViewCheck;
 
@@ -18,6 +18,11 @@ pub(super) struct Problem<'a> {
     pub(super) view: Option<&'a ViewCheck>,
     pub(super) ln_min: f64,
     pub(super) ln_max: f64,
+    /// Whether the support term ([`FitOptions::support_weight`]) applies: not
+    /// in screening, where a start's axes are still off and the spread along
+    /// them overstates the sizes (a diamond's start at 45° would be stretched
+    /// into a box).
+    pub(super) support: bool,
 }
 
 /// Where one LM run ended, and after how many iterations.
@@ -64,6 +69,16 @@ impl Problem<'_> {
             0.0
         } else {
             self.opts.hidden_weight
+        }
+    }
+
+    /// The support weight in effect: as [`Problem::hidden_weight`], none with a
+    /// table (whose occluded bottom and mirrored points it would stretch to).
+    fn support_weight(&self) -> f64 {
+        if self.opts.table.is_some() || !self.support {
+            0.0
+        } else {
+            self.opts.support_weight
         }
     }
 
@@ -115,6 +130,10 @@ impl Problem<'_> {
         if self.hidden_weight() > 0.0 {
             let w = self.hidden_weight() * self.points.len() as f64;
             extra += 0.5 * w * hidden_excess(self.points, s).norm_squared();
+        }
+        if self.support_weight() > 0.0 {
+            let w = self.support_weight() * self.points.len() as f64;
+            extra += 0.5 * w * support_deficit(self.points, s).norm_squared();
         }
         out.sil.clear();
         let ws = self.silhouette_weight();
@@ -169,6 +188,19 @@ impl Problem<'_> {
                     }
                 }
             }
+            if self.support_weight() > 0.0 {
+                // the same, from below: the deficit falls as the size grows
+                let w = self.support_weight() * self.points.len() as f64;
+                let df = support_deficit(self.points, &s);
+                for k in 0..3 {
+                    if df[k] > 0.0 {
+                        let dk = 2.0 * s.ln_s[k].exp();
+                        c0 += 0.5 * w * df[k] * df[k];
+                        h[(6 + k, 6 + k)] += w * dk * dk;
+                        g[6 + k] -= w * df[k] * dk;
+                    }
+                }
+            }
             let ws = self.silhouette_weight();
             for (r, j) in &cur.sil {
                 c0 += 0.5 * ws * r * r;
@@ -220,6 +252,9 @@ impl Problem<'_> {
         }
         if self.hidden_weight() > 0.0 {
             c += self.hidden_weight() * hidden_excess(self.points, s).norm_squared();
+        }
+        if self.support_weight() > 0.0 {
+            c += self.support_weight() * support_deficit(self.points, s).norm_squared();
         }
         if self.view.is_some() && self.opts.silhouette_weight > 0.0 {
             // the silhouette energy per point, as the data term counts it

@@ -110,7 +110,9 @@ impl Default for Starts {
     fn default() -> Self {
         Self {
             axis_orders: true,
-            epsilon: vec![[1.0, 1.0], [0.3, 0.3]],
+            // the third: a diamond cross-section, which the first two leave to
+            // a box turned by 45° (and shrunk by √2) on views of one side
+            epsilon: vec![[1.0, 1.0], [0.3, 0.3], [0.3, 1.7]],
             screen_points: 100,
             screen_iters: 25,
             refine: 2,
@@ -142,6 +144,14 @@ pub struct FitOptions {
     /// and LM drifts; this picks the smallest shape that explains the points.
     /// Used only without `table` (see the fit of a segmented cloud); 0 turns it off.
     pub hidden_weight: f64,
+    /// Weight (per point, 1/m² of deficit) of the penalty on extent of the points
+    /// the shape does not reach: along each axis, `(spread − 2·size)₊²`, the
+    /// spread taken between the 1 % quantiles of the points at each end. A convex
+    /// shape spans its points, so the true one pays nothing; without it a robust
+    /// loss settles on the majority of the points and leaves rims outside (a
+    /// soup can's recessed lids made it 9 mm short). Used only without `table`, as
+    /// `hidden_weight`; 0 turns it off.
+    pub support_weight: f64,
     /// Weight of the silhouette term, relative to the whole data term (used when the
     /// fit is given a view, see [`FitRequest::view`]): probes spread over the surface,
     /// hidden side included, are pulled back inside the observed silhouette, in
@@ -179,6 +189,7 @@ impl Default for FitOptions {
             table: None,
             table_weight: 1.0,
             hidden_weight: HIDDEN_WEIGHT,
+            support_weight: SUPPORT_WEIGHT,
             silhouette_weight: 1.0,
             silhouette_band: 0.012,
             max_points: 350,
@@ -192,11 +203,17 @@ impl Default for FitOptions {
 }
 
 /// Default [`FitOptions::hidden_weight`]: 2 cm of unsupported extent cost as much as
-/// every point lying 0.3 mm off the surface. Weak on purpose: on the synthetic study
-/// (with tables, here switched on for every fit) 2e-4 cut the worst shape error from 45 % to 8 %
-/// and the p90 from 1.7 % to 1.4 % of the longest semi-axis, while 2e-3 flattened
-/// curved backs (median 0.6 % → 1.3 %).
-pub const HIDDEN_WEIGHT: f64 = 2e-4;
+/// every point lying 0.2 mm off the surface. Weak on purpose: on one-sided views
+/// of curved shapes the data fix the hidden depth, and a stronger prior pulls it
+/// to the visible spread. On the study's 200 views without a table (seed 2026,
+/// silhouette and support terms on) 2e-4 gave a median Chamfer / longest
+/// semi-axis of 1.2 % and a p90 of 3.5 %, 1e-4 0.95 % and 2.9 %, 5e-5 0.9 % and
+/// 3.6 % (face-on boxes drift).
+pub const HIDDEN_WEIGHT: f64 = 1e-4;
+
+/// Default [`FitOptions::support_weight`]: 1 mm of deficit costs as much as every
+/// point lying 1 mm off the surface (as the squared loss counts it).
+pub const SUPPORT_WEIGHT: f64 = 1.0;
 
 /// Statistics of a fit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -334,6 +351,7 @@ pub(crate) fn view_rank(
         view: Some(view),
         ln_min: f64::MIN,
         ln_max: f64::MAX,
+        support: true,
     };
     pr.score(&State::of(sq)) / opts.inlier_distance.powi(2).max(1e-300) + view.violation(sq)
 }

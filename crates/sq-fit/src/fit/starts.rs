@@ -228,6 +228,7 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
         view,
         ln_min: main.ln_min,
         ln_max: main.ln_max,
+        support: false,
     };
     let mut starts = Vec::new();
     for f in &frames {
@@ -260,6 +261,7 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
             view,
             ln_min: set.ln_min,
             ln_max: set.ln_max,
+            support: true,
         };
         let run_full = |s: &(f64, LmOut)| {
             let n = full.points.len();

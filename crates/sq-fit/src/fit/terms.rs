@@ -5,6 +5,7 @@ use nalgebra::{Point3, Vector3};
 
 use super::model::{State, Vec11};
 use super::FitOptions;
+
 use crate::plane::Plane;
 use crate::view::ViewCheck;
 
@@ -78,6 +79,36 @@ fn spreads(points: &[Point3<f64>], s: &State) -> Vector3<f64> {
 pub(super) fn hidden_excess(points: &[Point3<f64>], s: &State) -> Vector3<f64> {
     let sp = spreads(points, s);
     Vector3::from_fn(|k, _| (2.0 * s.ln_s[k].exp() - sp[k]).max(0.0))
+}
+
+/// Share of the points left off each end of an axis before their spread bounds
+/// the shape's size there from below ([`support_deficit`]): a few points past
+/// the rest (an outlier the filters kept, a flying pixel) must not stretch it.
+pub(super) const SUPPORT_TRIM: f64 = 0.01;
+
+/// Extent of the points the shape does not reach, per axis: `(spread − 2·size)₊`
+/// with the spread between the [`SUPPORT_TRIM`] quantiles of the points along
+/// the state's axes. A convex shape spans at least the spread of any of its
+/// surface's points, seen or not, so this never argues against the true shape;
+/// it stops a robust loss from settling on the majority of the points (a can's
+/// recessed lid, a bulging face) and leaving the rims beyond it outside.
+pub(super) fn support_deficit(points: &[Point3<f64>], s: &State) -> Vector3<f64> {
+    let n = points.len();
+    if n == 0 {
+        return Vector3::zeros();
+    }
+    let rt = s.rot.to_rotation_matrix().into_inner().transpose();
+    let cut = ((n as f64 * SUPPORT_TRIM).floor() as usize).min((n - 1) / 2);
+    let mut proj: Vec<f64> = Vec::with_capacity(n);
+    Vector3::from_fn(|k, _| {
+        proj.clear();
+        let row = rt.row(k);
+        proj.extend(points.iter().map(|p| row.dot(&p.coords.transpose())));
+        let (_, lo, _) = proj.select_nth_unstable_by(cut, f64::total_cmp);
+        let lo = *lo;
+        let (_, hi, _) = proj.select_nth_unstable_by(n - 1 - cut, f64::total_cmp);
+        (*hi - lo - 2.0 * s.ln_s[k].exp()).max(0.0)
+    })
 }
 
 /// Table contact residual: height of the lowest point above the plane.

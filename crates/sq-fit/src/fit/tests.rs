@@ -83,6 +83,7 @@ fn silhouette_gradient_matches_finite_differences() {
         view: Some(&view),
         ln_min: f64::MIN,
         ln_max: f64::MAX,
+        support: true,
     };
     for e in [[0.3, 0.3], [1.0, 0.6]] {
         let s = State {

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{segment, CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
+use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest, DIAMOND_START};
 use crate::plane::Plane;
 use crate::points::principal_axes;
 use crate::superquadric::Superquadric;
@@ -160,6 +160,9 @@ pub fn recover(
     fopts.silhouette_band = fopts.silhouette_band.max(2.0 * opts.cloud.plane_distance);
     if table.is_none() && !opts.silhouette_without_table {
         fopts.silhouette_weight = 0.0;
+    }
+    if table.is_none() && !fopts.starts.epsilon.contains(&DIAMOND_START) {
+        fopts.starts.epsilon.push(DIAMOND_START);
     }
     let view = view.filter(|_| opts.visibility_ranking);
     let mut request = FitRequest::new(&fopts);

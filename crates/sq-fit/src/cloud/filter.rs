@@ -53,7 +53,9 @@ pub(crate) fn voxel_downsample_seen_from(
         let kept = points.iter().filter(|p| finite(p) && keep(p));
         match up {
             Some(u) => principal_frame(kept, Some(u)),
-            None => view_frame(kept, eye),
+            // every 16th kept point (an order, so the frame still moves with the
+            // points): a full scene's axes at a sixteenth of the passes
+            None => view_frame(kept.step_by(16), eye),
         }
         .map(|m| (*eye, m.transpose()))
     };

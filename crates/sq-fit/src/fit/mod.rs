@@ -110,9 +110,7 @@ impl Default for Starts {
     fn default() -> Self {
         Self {
             axis_orders: true,
-            // the third: a diamond cross-section, which the first two leave to
-            // a box turned by 45° (and shrunk by √2) on views of one side
-            epsilon: vec![[1.0, 1.0], [0.3, 0.3], [0.3, 1.7]],
+            epsilon: vec![[1.0, 1.0], [0.3, 0.3]],
             screen_points: 100,
             screen_iters: 25,
             refine: 2,
@@ -210,6 +208,13 @@ impl Default for FitOptions {
 /// semi-axis of 1.2 % and a p90 of 3.5 %, 1e-4 0.95 % and 2.9 %, 5e-5 0.9 % and
 /// 3.6 % (face-on boxes drift).
 pub const HIDDEN_WEIGHT: f64 = 1e-4;
+
+/// The exponent start [`crate::recover`] adds without a table: a diamond cross-section,
+/// which the default starts leave to a box turned by 45° (and shrunk by √2) on
+/// one-sided views; with a table, the contact and the silhouette already rank
+/// them apart (the study's p90 is the same with it), and it costs a third more
+/// screening.
+pub const DIAMOND_START: [f64; 2] = [0.3, 1.7];
 
 /// Default [`FitOptions::support_weight`]: 1 mm of deficit costs as much as every
 /// point lying 1 mm off the surface (as the squared loss counts it).

@@ -6,7 +6,7 @@ use nalgebra::Point3;
 
 use crate::cloud::{CloudOptions, Selector};
 use crate::error::{Error, Result};
-use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest};
+use crate::fit::{fit, view_rank, Fit, FitOptions, FitRequest, DIAMOND_START};
 use crate::objects::{
     assess, survey, ImageSize, Quality, QualityLimits, SceneObject, Survey, SurveyOptions,
 };
@@ -35,11 +35,13 @@ pub struct RecoverOptions {
     /// and the fit of the completed ones.
     pub visibility_ranking: bool,
     /// Keep the fit inside the object's silhouette ([`FitOptions::silhouette_weight`])
-    /// also when no table was found. Off by default: a cloud without a table was
-    /// segmented by someone else, and its outline may be their cut (a trimmed
-    /// bottom, a clipped gable) rather than where the camera saw past the object.
-    /// With a table, recover segments the object itself and exempts the band it
-    /// cuts at the table ([`FitOptions::silhouette_band`]).
+    /// also when no table was found. On by default: on one-sided views without a
+    /// table it is what bounds the hidden side (on the study's 200 such views, seed
+    /// 2026, it took the p90 Chamfer / longest semi-axis from 8 % to 3.5 %). Turn it
+    /// off for a cloud segmented by someone else whose outline is their cut (a
+    /// trimmed bottom, a clipped gable) rather than where the camera saw past the
+    /// object. With a table, recover segments the object itself and exempts the
+    /// band it cuts at the table ([`FitOptions::silhouette_band`]).
     pub silhouette_without_table: bool,
     /// The fit; its `table` is overwritten by the detected table when `use_table`.
     pub fit: FitOptions,
@@ -80,7 +82,7 @@ impl Default for RecoverOptions {
             symmetry: SymmetryOptions::default(),
             use_table: true,
             visibility_ranking: true,
-            silhouette_without_table: false,
+            silhouette_without_table: true,
             fit: FitOptions::default(),
             max_range: f64::INFINITY,
             image: None,
@@ -314,6 +316,9 @@ pub fn fit_object(
     fopts.silhouette_band = fopts.silhouette_band.max(2.0 * opts.cloud.plane_distance);
     if table.is_none() && !opts.silhouette_without_table {
         fopts.silhouette_weight = 0.0;
+    }
+    if table.is_none() && !fopts.starts.epsilon.contains(&DIAMOND_START) {
+        fopts.starts.epsilon.push(DIAMOND_START);
     }
     let view = view.filter(|_| opts.visibility_ranking);
     let mut request = FitRequest::new(&fopts);

@@ -469,9 +469,15 @@ impl Pipeline {
                 arms: Vec::new(),
             })
         };
-        let mut rec = sq_fit::recover_in(&sv.survey, sv.camera, &sv.options, t0)
+        // A scene with a table and a cloud without one: the object was segmented
+        // elsewhere, and its outline is their cut, not where the camera saw
+        // past it (RecoverOptions::silhouette_without_table).
+        let segmented_elsewhere = spec.table.is_some() && sv.survey.segmentation.table.is_none();
+        let mut options = sv.options.clone();
+        options.silhouette_without_table &= !segmented_elsewhere;
+        let mut rec = sq_fit::recover_in(&sv.survey, sv.camera, &options, t0)
             .map_err(|e| seen(e.into(), &sv))?;
-        if spec.table.is_some() && sv.survey.segmentation.table.is_none() {
+        if segmented_elsewhere {
             rec.quality
                 .warnings
                 .push(sq_fit::objects::Concern::NoTableSeen);

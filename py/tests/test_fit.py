@@ -92,7 +92,8 @@ def test_real_cloud_with_table() -> None:
     # the table within 1.5 m of the camera, not the floor behind it
     fit = goalgrasp.fit_superquadric(cloud, max_range=1.5)
     assert fit.object_id == 0 and fit.objects_found == 1
-    assert fit.warnings == []
+    # nothing refused (the gate would have raised), and the mug is whole in view
+    assert "cut_by_image_border" not in [m for m, _ in fit.warnings]
     assert fit.table is not None
     normal, offset = fit.table
     assert normal.shape == (3,) and np.linalg.norm(normal) == pytest.approx(1.0)

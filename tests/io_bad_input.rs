@@ -350,3 +350,20 @@ fn corrupted_bytes_never_panic() {
         }
     }
 }
+
+/// Found by the `cloud_pcd` fuzz target: an ascii PCD whose COUNT gives three
+/// billion values per point was an allocation of 48 GB (an abort) before the
+/// first line was read.
+#[test]
+fn an_ascii_count_the_data_cannot_hold_is_refused_before_allocating() {
+    let bytes = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/fuzz/regressions/cloud_pcd/ascii-count-of-three-billion.pcd"
+    ))
+    .unwrap();
+    let e = read(&bytes, CloudFormat::Pcd).unwrap_err().to_string();
+    assert!(
+        e.contains("values per point, more than its") && e.contains("bytes hold"),
+        "{e}"
+    );
+}

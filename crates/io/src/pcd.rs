@@ -363,7 +363,15 @@ fn read_ascii(
         .lines()
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty());
-    let mut tok: Vec<&str> = Vec::with_capacity(per_line);
+    // every value takes at least two bytes ("0 "): a COUNT the data cannot hold
+    // is refused before anything is sized by it
+    if n > 0 && per_line > data.len() / 2 + 1 {
+        return Err(bad(format!(
+            "ascii data: FIELDS/COUNT give {per_line} values per point, more than its {} bytes hold",
+            data.len()
+        )));
+    }
+    let mut tok: Vec<&str> = Vec::with_capacity(per_line.min(1024));
     for k in 0..n {
         let (ln, line) = lines
             .next()

@@ -190,10 +190,19 @@ pub struct PlanFailure {
 
 impl PlanFailure {
     fn bare(error: Error) -> Box<Self> {
+        Self::seen(error, None, None)
+    }
+
+    /// A failure once `survey` (and `object`, if fitted) were made.
+    fn seen(
+        error: Error,
+        survey: Option<&sq_fit::objects::Survey>,
+        object: Option<&FittedObject>,
+    ) -> Box<Self> {
         Box::new(Self {
             error,
-            survey: None,
-            object: None,
+            survey: survey.cloned(),
+            object: object.cloned(),
             arms: Vec::new(),
         })
     }
@@ -354,11 +363,7 @@ impl Pipeline {
         let spec = &self.scene.spec;
         let cam = self.scene.camera_pose();
         let world_points = self.world_points(cloud);
-        let select = match (spec.object.id, spec.object.near) {
-            (Some(id), _) => Selector::Id(id),
-            (None, Some(p)) => Selector::NearestTo(Point3::new(p[0], p[1], p[2])),
-            (None, None) => Selector::Largest,
-        };
+        let select = Selector::of(spec.object.id, spec.object.near);
         let options = spec.options.recover_options(select, image);
         let camera = Point3::from(cam.translation.vector);
         let survey = sq_fit::objects::survey(&world_points, camera, &options.survey_options())?;
@@ -427,14 +432,7 @@ impl Pipeline {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let sv = self.survey(cloud, po.image).map_err(PlanFailure::bare)?;
-        let seen = |e: Error, survey: &SceneSurvey| {
-            Box::new(PlanFailure {
-                error: e,
-                survey: Some(survey.survey.clone()),
-                object: None,
-                arms: Vec::new(),
-            })
-        };
+        let seen = |e: Error, sv: &SceneSurvey| PlanFailure::seen(e, Some(&sv.survey), None);
         if let Some(name) = &spec.table_from_cloud {
             // the table the cloud shows, in a pipeline of its own for this cloud
             let seg = &sv.survey.segmentation;
@@ -461,14 +459,7 @@ impl Pipeline {
         t0: Instant,
     ) -> Result<Grasps, Box<PlanFailure>> {
         let spec = &self.scene.spec;
-        let seen = |e: Error, survey: &SceneSurvey| {
-            Box::new(PlanFailure {
-                error: e,
-                survey: Some(survey.survey.clone()),
-                object: None,
-                arms: Vec::new(),
-            })
-        };
+        let seen = |e: Error, sv: &SceneSurvey| PlanFailure::seen(e, Some(&sv.survey), None);
         // A scene with a table and a cloud without one: the object was segmented
         // elsewhere, and its outline is their cut, not where the camera saw
         // past it (RecoverOptions::silhouette_without_table).
@@ -499,14 +490,7 @@ impl Pipeline {
             ),
             UnitQuaternion::from_euler_angles(0.0, 0.0, goal.yaw) * object_start.rotation,
         );
-        let bare = |e: Error| {
-            Box::new(PlanFailure {
-                error: e,
-                survey: Some(survey.clone()),
-                object: None,
-                arms: Vec::new(),
-            })
-        };
+        let bare = |e: Error| PlanFailure::seen(e, Some(&survey), None);
         let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
             .map_err(|e| bare(e.into()))?;
         let geometry = object_geometry(&local);
@@ -569,14 +553,7 @@ impl Pipeline {
             quality: rec.quality,
         };
         // what fails from here on is shown with the fitted object
-        let fail = |e: Error| {
-            Box::new(PlanFailure {
-                error: e,
-                survey: Some(survey.clone()),
-                object: Some(object.clone()),
-                arms: Vec::new(),
-            })
-        };
+        let fail = |e: Error| PlanFailure::seen(e, Some(&survey), Some(&object));
         // The object must fit at its goal: say so before any grasp is generated.
         if let Some(w) = self.worlds.first() {
             let blocked = self

@@ -414,17 +414,15 @@ pub fn table_from_cloud(
     }
     let n = points.len() as f64;
     let c = points.iter().fold(Vector3::zeros(), |a, q| a + q.coords) / n;
-    let (mut sxx, mut sxy, mut syy) = (0.0f64, 0.0f64, 0.0f64);
-    for q in points {
-        let d = q.coords - c;
-        sxx += d.x * d.x;
-        sxy += d.x * d.y;
-        syy += d.y * d.y;
-    }
-    let yaw = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let flat: Vec<nalgebra::Point2<f64>> = points
+        .iter()
+        .map(|q| nalgebra::Point2::new(q.x, q.y))
+        .collect();
+    let (major, minor) = sq_fit::objects::principal_2d(&flat);
+    let yaw = major.y.atan2(major.x);
     let (u, v) = (
-        Vector3::new(yaw.cos(), yaw.sin(), 0.0),
-        Vector3::new(-yaw.sin(), yaw.cos(), 0.0),
+        Vector3::new(major.x, major.y, 0.0),
+        Vector3::new(minor.x, minor.y, 0.0),
     );
     let span = |axis: &Vector3<f64>| {
         let mut t: Vec<f64> = points.iter().map(|q| (q.coords - c).dot(axis)).collect();

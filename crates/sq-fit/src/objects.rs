@@ -299,7 +299,7 @@ fn in_plane_basis(t: &Plane) -> (Vector3<f64>, Vector3<f64>) {
 }
 
 /// Principal directions of 2-D points (unit vectors, the major first).
-fn principal_2d(points: &[Point2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+pub fn principal_2d(points: &[Point2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
     let n = points.len().max(1) as f64;
     let c = points.iter().fold(Vector2::zeros(), |a, p| a + p.coords) / n;
     let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);

@@ -114,11 +114,7 @@ pub fn fit(a: &FitArgs) -> Result<()> {
         }
     }
     let mut opts = cloud_options(&a.setup, image_of(&cloud));
-    opts.select = match (a.object, a.near) {
-        (Some(id), _) => Selector::Id(id),
-        (None, Some(p)) => Selector::NearestTo(Point3::new(p[0], p[1], p[2])),
-        (None, None) => Selector::Largest,
-    };
+    opts.select = Selector::of(a.object, a.near);
     let r = recover(&cloud.points, camera, &opts)?;
     let sq = &r.fit.superquadric;
     let pose = goalgrasp::kinematics::Frame::from_isometry(&sq.pose).to_rows();

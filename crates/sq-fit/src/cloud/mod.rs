@@ -131,6 +131,18 @@ pub enum Selector {
     Id(usize),
 }
 
+impl Selector {
+    /// The choice an `id` or a `near` point makes (the id first: callers
+    /// refuse both together), else the largest.
+    pub fn of(id: Option<usize>, near: Option<[f64; 3]>) -> Self {
+        match (id, near) {
+            (Some(id), _) => Selector::Id(id),
+            (None, Some(p)) => Selector::NearestTo(Point3::new(p[0], p[1], p[2])),
+            (None, None) => Selector::Largest,
+        }
+    }
+}
+
 impl Segmentation {
     /// Index of the selected cluster, `None` if there is none.
     pub fn select(&self, sel: Selector) -> Option<usize> {

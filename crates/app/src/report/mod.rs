@@ -1,0 +1,106 @@
+//! What a plan looks like: a Foxglove MCAP of the scene and the motion
+//! ([`mcap`]), and a PNG picture from three viewpoints ([`png`]).
+
+mod mcap;
+mod png;
+
+use std::path::Path;
+
+use nalgebra::Point3;
+use plotters::prelude::*;
+
+use anyhow::Result;
+
+use goalgrasp::kinematics::{Data, Model};
+
+pub use mcap::{write_failure_mcap, write_mcap};
+pub use png::{write_failure_png, write_png};
+
+/// An output file that cannot be drawn or written, named as the CLI reports it.
+pub(crate) fn out_err(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("output: {e}")
+}
+
+/// Tool-frame positions along a joint path.
+pub(crate) fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>> {
+    path.iter()
+        .filter_map(|q| model.fk(d, q).ok())
+        .map(|p| Point3::from(p.translation.vector))
+        .collect()
+}
+
+/// The font every picture's text is drawn in (DejaVu Sans Mono, compiled in:
+/// a machine without fonts draws the same picture), registered once as
+/// `sans-serif`.
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../../../assets/fonts/DejaVuSansMono.ttf");
+        // a font that does not parse is a build defect: tests draw text
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+/// Draws a `size` (width, height) picture with `draw` and writes it to `path` as
+/// PNG, whatever the path's extension (plotters' own file backend picks the
+/// format by extension and fails on names without one).
+///
+/// # Errors
+/// If drawing, encoding or writing fails.
+pub fn draw_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> Result<()>,
+) -> Result<()> {
+    use image::ImageEncoder as _;
+    register_font();
+    let mut rgb = vec![0u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(out_err)?;
+    }
+    let file = std::fs::File::create(path).map_err(out_err)?;
+    let mut w = std::io::BufWriter::new(file);
+    image::codecs::png::PngEncoder::new(&mut w)
+        .write_image(&rgb, size.0, size.1, image::ColorType::Rgb8)
+        .map_err(out_err)?;
+    std::io::Write::flush(&mut w).map_err(out_err)?;
+    Ok(())
+}
+
+/// Colour of object `id` of a cloud (a qualitative palette, repeating): the
+/// same in every picture and recording.
+pub fn object_colour(id: usize) -> RGBColor {
+    const P: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    let (r, g, b) = P[id % P.len()];
+    RGBColor(r, g, b)
+}
+
+/// Lines of at most `width` characters, broken at spaces.
+pub(crate) fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let last = lines.last_mut().expect("one line at least");
+        if !last.is_empty() && last.len() + 1 + word.len() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
+}

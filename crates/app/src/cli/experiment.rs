@@ -24,6 +24,7 @@ pub struct ExperimentArgs {
 #[derive(Subcommand, Debug)]
 pub enum Which {
     /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
+    #[command(after_help = crate::cli::help::EXPERIMENT)]
     Paper(PaperArgs),
 }
 
@@ -77,9 +78,25 @@ pub struct PaperArgs {
     /// Print the scenarios (index, object, cell, yaw step, start x, y) as JSON and stop.
     #[arg(long)]
     pub list: bool,
-    /// Print the per-strategy summary as JSON (and no progress bar).
+    /// Print the per-strategy summary as JSON (and no progress bar unless --progress).
     #[arg(long)]
     pub json: bool,
+    /// Show a progress bar on stderr (scenarios done, elapsed, eta), also with
+    /// --json; it is shown by default without --json. Never drawn when stderr
+    /// is not a terminal (a log or a pipe gets no bar).
+    #[arg(long, conflicts_with = "no_progress")]
+    pub progress: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub no_progress: bool,
+}
+
+impl PaperArgs {
+    /// Whether the progress bar is drawn: asked for (or not refused, without
+    /// --json) and stderr a terminal.
+    fn progress_bar(&self, stderr_is_terminal: bool) -> bool {
+        stderr_is_terminal && !self.no_progress && (self.progress || !self.json)
+    }
 }
 
 pub fn experiment(a: &ExperimentArgs) -> Result<()> {
@@ -213,10 +230,13 @@ fn paper(a: &PaperArgs) -> Result<()> {
         .num_threads(workers)
         .build()
         .context("building the worker pool")?;
-    let bar = if a.json || !std::io::stderr().is_terminal() {
+    let bar = if !a.progress_bar(std::io::stderr().is_terminal()) {
         indicatif::ProgressBar::hidden()
     } else {
-        let b = indicatif::ProgressBar::new(scenarios.len() as u64);
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(scenarios.len() as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
         b.set_style(
             indicatif::ProgressStyle::with_template(
                 "{elapsed_precise} [{bar:40}] {pos}/{len} scenarios, eta {eta}",

@@ -3,12 +3,13 @@
 use std::io::{Read, Write as _};
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory as _, FromArgMatches as _, Parser, Subcommand};
 
 mod demo;
 mod experiment;
 mod fit;
 mod grasps;
+pub(crate) mod help;
 mod kin;
 pub(crate) mod motion;
 mod objects;
@@ -26,26 +27,37 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Run the main job on the embedded default (robot + demo scene).
+    #[command(after_help = help::DEMO)]
     Demo(demo::DemoArgs),
     /// Plan a pick-and-place: cloud + scene → grasp, reach and transport.
+    #[command(after_help = help::PLAN)]
     Plan(plan::PlanArgs),
     /// Fit a superquadric to the object in a cloud (PLY, PCD, NPY, MCAP).
+    #[command(after_help = help::FIT)]
     Fit(fit::FitArgs),
     /// The table and every object on it, with ids, measures, flags and fits.
+    #[command(after_help = help::OBJECTS)]
     Objects(objects::ObjectsArgs),
     /// Ranked grasps of the object in a cloud, per arm, without motion planning.
+    #[command(after_help = help::GRASPS)]
     Grasps(grasps::GraspsArgs),
     /// Print a URDF's link/joint tree and its movable chains (like check_urdf).
+    #[command(after_help = help::URDF)]
     Urdf(kin::UrdfArgs),
     /// Forward kinematics: JSON array of joint vectors on stdin (at most 64 MiB) → poses, Jacobians, manipulability.
+    #[command(after_help = help::FK)]
     Fk(kin::FkArgs),
     /// Inverse kinematics: JSON array of 4×4 poses on stdin (at most 64 MiB) → joint vectors.
+    #[command(after_help = help::IK)]
     Ik(kin::IkArgs),
     /// Collision-free timed joint paths: JSON {"start", "goal"} objects on stdin (at most 64 MiB) → paths and trajectories.
+    #[command(after_help = help::MOTION)]
     Motion(motion::MotionArgs),
     /// Studies: `experiment paper` reproduces the paper's simulation tables.
+    #[command(after_help = help::EXPERIMENT)]
     Experiment(experiment::ExperimentArgs),
     /// Replay a plan in MuJoCo (needs the Python package `goalgrasp[sim]`).
+    #[command(after_help = help::SIM)]
     Sim(sim::SimArgs),
 }
 
@@ -69,7 +81,10 @@ fn wants_json(cmd: &Command) -> bool {
 /// Runs the command line: parses the arguments, runs the command, and reports
 /// an error as one `error:` line (and `{"error": ...}` with `--json`).
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match negative_numbers(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
@@ -160,6 +175,21 @@ pub fn main() -> ExitCode {
     }
     let _ = writeln!(std::io::stderr(), "error: {one_line}");
     ExitCode::FAILURE
+}
+
+/// Every option that takes a value, in every command, takes a negative number
+/// as given (`--max-range -1`, `--near -0.2,0.1,0.8` with its own flag): the
+/// value then meets its own check, which names the flag, instead of clap's
+/// "unexpected argument '-1'".
+fn negative_numbers(cmd: clap::Command) -> clap::Command {
+    cmd.mut_args(|a| {
+        if a.get_action().takes_values() {
+            a.allow_negative_numbers(true)
+        } else {
+            a
+        }
+    })
+    .mut_subcommands(negative_numbers)
 }
 
 /// The exit code when the reader closed stdout before the answer was written:

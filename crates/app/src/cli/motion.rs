@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use goalgrasp::kinematics::{CollisionOptions, CollisionWorld, Geometry, Obstacle};
 use goalgrasp::limits::MAX_PLANNER_ITERATIONS;
-use goalgrasp::motion::timing::{JointValues, TimingSpec, DEFAULT_MAX_ACCELERATION};
+use goalgrasp::motion::timing::{JointValues, TimingError, TimingSpec, DEFAULT_MAX_ACCELERATION};
 use goalgrasp::trajectory::TimingOptions;
 
 use super::kin::ChainArgs;
@@ -142,8 +142,18 @@ pub fn motion(a: &MotionArgs) -> Result<()> {
         },
         ..TimingSpec::default()
     };
-    // Bad limits are the command's error, before any request is read.
-    spec.limits(&model)?;
+    // Bad limits are the command's error, before any request is read, named by
+    // the flag they came from.
+    spec.limits(&model).map_err(|e| match &e {
+        TimingError::Count { name, .. } => anyhow::anyhow!(
+            "--{}: {e} (expected one value for all joints, or one per joint separated by commas)",
+            name.replace('_', "-")
+        ),
+        TimingError::NotPositive { name, .. } | TimingError::Option { name, .. } => {
+            anyhow::anyhow!("--{}: {e}", name.replace('_', "-"))
+        }
+        _ => e.into(),
+    })?;
     let text = crate::cli::read_stdin_text()?;
     let requests = crate::batch::parse_requests(&text)?;
     let (out, failed) =

@@ -60,6 +60,14 @@ fn child_error(stderr: &[u8]) -> String {
 }
 
 pub fn sim(a: &SimArgs) -> Result<()> {
+    // Checked here, so that a bad value is named as its flag even without Python.
+    for (flag, v) in [("--mass", a.mass), ("--grip-force", a.grip_force)] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("{flag} {v}: must be finite and > 0");
+            }
+        }
+    }
     let py = python();
     let shown = PathBuf::from(&py).display().to_string();
     // Probe first, so that a missing package is named as such and not as a

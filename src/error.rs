@@ -104,6 +104,16 @@ pub enum SceneError {
     /// The hand file does not describe a usable hand.
     #[error("hand: {0}")]
     Hand(#[source] grasp_gen::Error),
+    /// The hand's body, mounted on the arm, is inside the arm's own links.
+    #[error("hand `{hand}` does not fit arm `{arm}`'s flange: mounted, its body meets {links} at the home configuration (check the hand file's tip_link, tcp and body against the robot)")]
+    HandDoesNotFit {
+        /// The hand.
+        hand: String,
+        /// The arm.
+        arm: String,
+        /// The links it meets.
+        links: String,
+    },
     /// The camera pose or the object's goal has a non-finite number.
     #[error("camera pose and object goal must be finite")]
     NonFinite,

@@ -23,7 +23,7 @@
 //! | `options.max_range` | > 0 (may be `inf`) | a distance from the camera |
 //! | `object.id` with `object.near` | not both | two choices of the object |
 //! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
-//! | `robot.arms[i].touch_links`, `finger_links` | links of the robot | an unknown name was accepted and matched nothing |
+//! | `robot.arms[i].touch_links`, `finger_links`, `hand_links` | links of the robot | an unknown name was accepted and matched nothing |
 //! | `robot.srdf` | well-formed SRDF naming only links of the robot | another robot's SRDF loaded and then blamed a self-collision of the home pose |
 //!
 //! The timing options (`max_acceleration`, `velocity_scale`, …) are checked by
@@ -294,6 +294,9 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         }
         if let Some(f) = &a.finger_links {
             unknown(format!("robot.arms[{}].finger_links", a.name), f)?;
+        }
+        if let Some(h) = &a.hand_links {
+            unknown(format!("robot.arms[{}].hand_links", a.name), h)?;
         }
     }
     Ok(())

@@ -67,6 +67,15 @@ pub struct ArmSpec {
     /// carried by the last joint.
     #[serde(default)]
     pub finger_links: Option<Vec<String>>,
+    /// The robot's own hand links (besides the fingers), whose collision shapes
+    /// the hand file's body replaces, so that any hand collides as itself on
+    /// any robot; default: the links named `*hand*` or `*gripper*` with
+    /// collision shapes, carried by the last joint. `[]` replaces none (a robot
+    /// without a hand of its own, or one whose URDF already models this hand:
+    /// its shapes then stay, and the hand file's body is added on its
+    /// `tip_link`).
+    #[serde(default)]
+    pub hand_links: Option<Vec<String>>,
 }
 
 /// The robot.
@@ -443,6 +452,57 @@ pub fn table_from_cloud(
     })
 }
 
+/// A hand fits an arm's flange if its body, mounted, meets no link of the
+/// arm that moves against it (links on other joints than the last, SRDF or
+/// not) at the home configuration: a body inside the wrist would make every
+/// configuration near home a collision.
+fn check_hand_fits(
+    model: &Model,
+    home: &[f64],
+    hand_link: &str,
+    hand: &str,
+    arm: &str,
+) -> Result<(), Error> {
+    use crate::kinematics::{CollisionOptions, CollisionWorld};
+    let Some(host) = model.links.iter().position(|l| l.name == hand_link) else {
+        return Ok(());
+    };
+    let world = CollisionWorld::new(
+        Arc::new(model.clone()),
+        &CollisionOptions {
+            srdf: None,
+            sample_disabled_pairs: 0,
+            ..CollisionOptions::default()
+        },
+    )
+    .map_err(|source| SceneError::Arm {
+        arm: arm.to_string(),
+        source,
+    })?;
+    let last = model.dof();
+    let hit: Vec<&str> = world
+        .colliding_link_pairs(home)
+        .into_iter()
+        .filter_map(|(i, j)| match (i == host, j == host) {
+            (true, false) => Some(j),
+            (false, true) => Some(i),
+            _ => None,
+        })
+        .filter(|&k| model.links[k].frame != last)
+        .map(|k| model.links[k].name.as_str())
+        .collect();
+    if hit.is_empty() {
+        Ok(())
+    } else {
+        Err(SceneError::HandDoesNotFit {
+            hand: hand.to_string(),
+            arm: arm.to_string(),
+            links: hit.join(", "),
+        }
+        .into())
+    }
+}
+
 fn default_hand() -> String {
     "embedded:franka_hand".into()
 }
@@ -460,6 +520,9 @@ pub struct Arm {
     pub touch_links: Vec<String>,
     /// The robot's finger links (replaced by the hand's finger boxes in the moves).
     pub finger_links: Vec<String>,
+    /// The link that carries the hand's body (see [`ArmSpec::hand_links`]):
+    /// the first robot hand link it replaced, else the hand's `tip_link`.
+    pub hand_link: String,
 }
 
 /// A loaded, checked scene.
@@ -565,7 +628,18 @@ impl Scene {
                     .zip(a.home.iter().copied()),
             );
         }
-        let mut arms = Vec::new();
+        let hand_dir = crate::assets::embedded(&spec.hand, crate::assets::HANDS)
+            .is_none()
+            .then(|| base_dir.join(&spec.hand))
+            .and_then(|p| p.parent().map(Path::to_path_buf));
+        let hand = Hand::from_toml_str_in(
+            &read_text(base_dir, &spec.hand, crate::assets::HANDS)?,
+            hand_dir.as_deref(),
+        )
+        .map_err(SceneError::Hand)?;
+        let mut arms: Vec<Arm> = Vec::new();
+        // per arm: its hand's mount link, its hand links and finger links
+        let mut mounts: Vec<(String, Vec<String>, Vec<String>)> = Vec::new();
         for a in &spec.robot.arms {
             let model = robot
                 .chain_with_positions(&a.base, &a.tip, &homes)
@@ -591,16 +665,52 @@ impl Scene {
                 .finger_links
                 .clone()
                 .unwrap_or_else(|| carried(&|n: &str| n.contains("finger")));
+            let hand_links = a.hand_links.clone().unwrap_or_else(|| {
+                let shaped: Vec<&str> = model
+                    .links
+                    .iter()
+                    .filter(|l| !l.collisions.is_empty())
+                    .map(|l| l.name.as_str())
+                    .collect();
+                carried(&|n: &str| {
+                    (n.contains("hand") || n.contains("gripper"))
+                        && !n.contains("finger")
+                        && shaped.contains(&n)
+                })
+            });
+            let mount = hand.mount_link_name(&model).map_err(SceneError::Hand)?;
+            mounts.push((mount, hand_links, finger_links.clone()));
             arms.push(Arm {
                 name: a.name.clone(),
                 model: Arc::new(model),
                 home: a.home.clone(),
                 touch_links,
                 finger_links,
+                hand_link: String::new(),
             });
         }
-        let hand = Hand::from_toml_str(&read_text(base_dir, &spec.hand, crate::assets::HANDS)?)
-            .map_err(SceneError::Hand)?;
+        // Every arm's chain holds the others at home, with their hands: each
+        // hand, the arm's own and the others', becomes the hand file's.
+        for (k, arm) in arms.iter_mut().enumerate() {
+            let mut model = (*arm.model).clone();
+            for (j, (mount, hand_links, finger_links)) in mounts.iter().enumerate() {
+                if j != k && !model.links.iter().any(|l| &l.name == mount) {
+                    continue;
+                }
+                let (m, host) = hand
+                    .mount(&model, mount, hand_links, finger_links)
+                    .map_err(SceneError::Hand)?;
+                model = m;
+                if j == k {
+                    arm.hand_link = host;
+                }
+            }
+            check_hand_fits(&model, &arm.home, &arm.hand_link, &hand.name, &arm.name)?;
+            if !arm.touch_links.contains(&arm.hand_link) {
+                arm.touch_links.push(arm.hand_link.clone());
+            }
+            arm.model = Arc::new(model);
+        }
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !finite(&spec.camera.pose.xyz)
             || !finite(&spec.camera.pose.rpy)

@@ -158,25 +158,29 @@ fn recheck_timed(p: &Pipeline, plan: &Plan, tw: &TaskWorlds, hull: &Geometry) {
     let mut clear = tw.carry().clone();
     let touch: Vec<&str> = arm.touch_links.iter().map(String::as_str).collect();
     let grasp = plan.grasp().unwrap().1;
-    // the planner's shape contains the surface; 9.5 mm around a finer hull of it
-    clear
-        .attach(
-            "clearance",
-            &match hull {
-                Geometry::Convex { points } => Geometry::RoundConvex {
-                    points: points.clone(),
-                    radius: 0.0095,
-                },
-                _ => unreachable!(),
-            },
-            &(grasp.tool_start.inverse() * plan.object.start),
-            &touch,
-        )
-        .unwrap();
+    // the option's 1 cm, or 0 where the plan says it could not be kept
+    let kept = paths.carry_clearance;
     assert!(
-        (paths.carry_clearance - 0.01).abs() < 1e-12,
-        "the 1 cm clearance was kept"
+        (kept - 0.01).abs() < 1e-12 || kept == 0.0,
+        "carry clearance {kept}"
     );
+    if kept > 0.0 {
+        // the planner's shape contains the surface; 0.5 mm less around a finer hull of it
+        clear
+            .attach(
+                "clearance",
+                &match hull {
+                    Geometry::Convex { points } => Geometry::RoundConvex {
+                        points: points.clone(),
+                        radius: kept - 0.0005,
+                    },
+                    _ => unreachable!(),
+                },
+                &(grasp.tool_start.inverse() * plan.object.start),
+                &touch,
+            )
+            .unwrap();
+    }
     let mut prev: Option<(f64, Vec<f64>)> = None;
     for ph in &m.phases {
         let tr = &ph.trajectory;
@@ -296,6 +300,10 @@ fn demo_plans_and_paths_recheck_collision_free() {
     );
     let (_, g) = plan.grasp().unwrap();
     assert!(g.solutions_goal > 0 && g.solutions_start > 0);
+    assert!(
+        (plan.paths().unwrap().carry_clearance - 0.01).abs() < 1e-12,
+        "the demo's box is carried 1 cm off everything"
+    );
     // the first grasp each arm ranks plans (lift and lowering are checked before
     // the reach, so a grasp configuration that cannot lift is no goal); the kept
     // arm's first grasp is kept, its motion straight enough
@@ -770,6 +778,12 @@ fn real_kinect_milk_carton_scan_plans_and_paths_recheck_collision_free() {
     assert_eq!(cloud.points.len(), 13_704);
     let p = Pipeline::new(scene).unwrap();
     let plan = p.plan(&cloud.points).expect("the milk carton plans");
+    // the carton stands on the right of the table: the right arm takes it, at
+    // its first grasp, and carries it 1 cm off everything (with the SDH's own
+    // palm and reach; at the demo's home its open fingers stood in the carton)
+    assert_eq!(p.scene().arms[plan.chosen].name, "right");
+    assert_eq!(plan.grasp().unwrap().0, 0, "the first grasp");
+    assert!((plan.paths().unwrap().carry_clearance - 0.01).abs() < 1e-12);
     let sq = plan.object.superquadric;
     // a box, standing: its longest axis is vertical, its bottom on the table
     assert!(sq.epsilon[0] < 0.5 && sq.epsilon[1] < 0.5, "{sq:?}");

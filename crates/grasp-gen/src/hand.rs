@@ -19,7 +19,7 @@
 use std::path::Path;
 
 use kinematics::{Geometry, Model};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
@@ -53,6 +53,69 @@ pub struct Finger {
     pub spacing: f64,
 }
 
+/// One rigid part of the hand's body besides the fingers (its base, a camera
+/// mount, a cable guide): what the hand collides as, on any robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyPart {
+    /// A name for messages.
+    pub name: String,
+    /// Its pose in the TCP frame.
+    pub pose: Isometry3<f64>,
+    /// Its shape.
+    pub shape: PartShape,
+}
+
+/// The shape of a [`BodyPart`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum PartShape {
+    /// A box of this full size (m) along the part's x, y, z.
+    Box {
+        /// Full size, metres.
+        size: [f64; 3],
+    },
+    /// The convex hull of a mesh's vertices (an STL file, scaled).
+    Mesh {
+        /// The file as the hand file names it.
+        file: String,
+        /// Its vertices, scaled, in the part's frame.
+        vertices: Vec<Point3<f64>>,
+    },
+}
+
+impl BodyPart {
+    /// The part as a collision shape.
+    pub fn geometry(&self) -> Geometry {
+        match &self.shape {
+            PartShape::Box { size } => Geometry::Box {
+                half_extents: Vector3::from(*size) * 0.5,
+            },
+            PartShape::Mesh { vertices, .. } => Geometry::Convex {
+                points: vertices.clone(),
+            },
+        }
+    }
+}
+
+/// A `[[body]]` entry of a hand file: a box or an STL mesh, placed in the TCP frame.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BodyPartSpec {
+    name: String,
+    #[serde(rename = "box")]
+    size: Option<[f64; 3]>,
+    mesh: Option<String>,
+    #[serde(default = "unit_scale")]
+    scale: [f64; 3],
+    #[serde(default)]
+    xyz: [f64; 3],
+    #[serde(default)]
+    rpy: [f64; 3],
+}
+
+fn unit_scale() -> [f64; 3] {
+    [1.0; 3]
+}
+
 /// A pose written as `xyz` (metres) and URDF `rpy` (radians, fixed axes X then Y then Z).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,6 +137,8 @@ struct HandFile {
     finger: Finger,
     #[serde(default)]
     max_grip_force: Option<f64>,
+    #[serde(default)]
+    body: Vec<BodyPartSpec>,
 }
 
 /// A gripper: a palm box and two (parallel jaw) or three (a thumb on `−x`
@@ -106,6 +171,9 @@ pub struct Hand {
     /// use. The holding check ([`crate::hold`]) needs it; `None` if the file
     /// gives none.
     pub max_grip_force: Option<f64>,
+    /// The body's parts (`[[body]]` in the file): the hand's own shape behind
+    /// the fingers. Empty: the palm box is the body.
+    pub body: Vec<BodyPart>,
 }
 
 /// Where a finger stands: its side along `x` (`+1` or `−1`) and its centre `y`.
@@ -149,6 +217,30 @@ impl Hand {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_toml_str(text: &str) -> Result<Self> {
+        Self::from_toml_str_in(text, None)
+    }
+
+    /// As [`Hand::from_toml_str`], with the `[[body]]` meshes' relative paths
+    /// resolved against `dir` (the hand file's folder); without one a mesh
+    /// must be given by an absolute path.
+    ///
+    /// ```toml
+    /// [[body]]            # a box: full size along the part's x, y, z
+    /// name = "base"
+    /// box = [0.14, 0.10, 0.09]
+    /// xyz = [0.0, 0.0, -0.165]   # its pose in the TCP frame (default: the TCP)
+    /// rpy = [0.0, 0.0, 0.0]
+    ///
+    /// [[body]]            # a mesh: the convex hull of an STL's vertices
+    /// name = "camera"
+    /// mesh = "meshes/camera_mount.stl"
+    /// scale = [0.001, 0.001, 0.001]
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Hand::from_toml_str`]; [`Error::InvalidHand`] for a body part that
+    /// is neither one box nor one mesh, or whose mesh cannot be read.
+    pub fn from_toml_str_in(text: &str, dir: Option<&Path>) -> Result<Self> {
         let f: HandFile =
             toml::from_str(text).map_err(|e| Error::MalformedHand(e.message().to_string()))?;
         let [r, p, y] = f.tcp.rpy;
@@ -166,9 +258,15 @@ impl Hand {
             palm: f.palm,
             finger: f.finger,
             max_grip_force: f.max_grip_force,
+            body: Vec::new(),
         };
         if ![tx, ty, tz, r, p, y].iter().all(|v| v.is_finite()) {
             return Err(hand.bad("tcp xyz/rpy must be finite"));
+        }
+        let mut hand = hand;
+        for b in f.body {
+            let part = hand.body_part(b, dir)?;
+            hand.body.push(part);
         }
         hand.validate()?;
         Ok(hand)
@@ -184,7 +282,50 @@ impl Hand {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::from_toml_str(&text)
+        Self::from_toml_str_in(&text, path.parent())
+    }
+
+    fn body_part(&self, b: BodyPartSpec, dir: Option<&Path>) -> Result<BodyPart> {
+        let what = |r: String| self.bad(format!("body part `{}`: {r}", b.name));
+        if ![b.xyz, b.rpy, b.scale]
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite())
+        {
+            return Err(what("xyz, rpy and scale must be finite".into()));
+        }
+        let shape = match (b.size, b.mesh) {
+            (Some(size), None) => PartShape::Box { size },
+            (None, Some(file)) => {
+                let path = match dir {
+                    Some(d) => d.join(&file),
+                    None => std::path::PathBuf::from(&file),
+                };
+                if !path.is_absolute() && dir.is_none() {
+                    return Err(what(format!(
+                        "mesh `{file}` is a relative path, and this hand has no folder to resolve it in (an embedded or in-memory hand file): give an absolute path"
+                    )));
+                }
+                let scale = Vector3::from(b.scale);
+                let vertices = kinematics::read_stl_vertices(&path, &scale)
+                    .map_err(|e| what(format!("mesh `{}`: {e}", path.display())))?;
+                PartShape::Mesh { file, vertices }
+            }
+            _ => {
+                return Err(what(
+                    "give either `box = [x, y, z]` or `mesh = \"file.stl\"`".into(),
+                ))
+            }
+        };
+        let [r, p, y] = b.rpy;
+        Ok(BodyPart {
+            name: b.name,
+            pose: Isometry3::from_parts(
+                Translation3::from(Vector3::from(b.xyz)),
+                UnitQuaternion::from_euler_angles(r, p, y),
+            ),
+            shape,
+        })
     }
 
     /// The bundled Franka Emika hand (`assets/hands/franka_hand.toml`), mounted on
@@ -279,6 +420,25 @@ impl Hand {
                 )));
             }
         }
+        for b in &self.body {
+            match &b.shape {
+                PartShape::Box { size } if !size.iter().all(|v| pos(*v)) => {
+                    return Err(self.bad(format!(
+                        "body part `{}`: box must be positive and finite, got {size:?}",
+                        b.name
+                    )));
+                }
+                PartShape::Mesh { file, vertices } if vertices.len() < 4 => {
+                    return Err(self.bad(format!(
+                        "body part `{}`: mesh `{file}` has {} vertices, too few for a solid",
+                        b.name,
+                        vertices.len()
+                    )));
+                }
+                _ => {}
+            }
+            crate::error::check_pose("body part", &b.pose).map_err(|e| self.bad(e.to_string()))?;
+        }
         if !f.spacing.is_finite() || f.spacing < 0.0 {
             return Err(self.bad(format!(
                 "finger.spacing must be finite and >= 0, got {}",
@@ -326,7 +486,9 @@ impl Hand {
 
     /// The hand's collision shapes at an opening `aperture` (distance between the
     /// inner faces of opposing fingers, clamped at 0), each with its pose in the
-    /// TCP frame: the palm first, then the fingers in [`Hand::finger_places`] order.
+    /// TCP frame: the body first ([`Hand::body_geometry`]: the palm box unless
+    /// the file gives `[[body]]` parts), then the fingers in
+    /// [`Hand::finger_places`] order ([`Hand::finger_geometry`]).
     ///
     /// # Example
     /// ```
@@ -339,26 +501,49 @@ impl Hand {
     /// assert!((pose.translation.x - half_extents.x - 0.025).abs() < 1e-12);
     /// ```
     pub fn geometry(&self, aperture: f64) -> Vec<(Isometry3<f64>, Geometry)> {
-        let half = 0.5 * aperture.max(0.0);
+        let mut out = self.body_geometry();
+        out.extend(self.finger_geometry(aperture));
+        out
+    }
+
+    /// The body's collision shapes (the [`Hand::body`] parts, or the palm box
+    /// if the file gives none), each with its pose in the TCP frame: what the
+    /// hand is behind its fingers, on the robot ([`Hand::mount`]) and in the
+    /// grasp checks alike.
+    pub fn body_geometry(&self) -> Vec<(Isometry3<f64>, Geometry)> {
+        if !self.body.is_empty() {
+            return self.body.iter().map(|b| (b.pose, b.geometry())).collect();
+        }
         let [sx, sy, sz] = self.palm.size;
-        let f = &self.finger;
-        let mut out = Vec::with_capacity(1 + self.fingers as usize);
-        out.push((
+        vec![(
             Isometry3::translation(0.0, 0.0, -(self.palm.offset + 0.5 * sz)),
             Geometry::Box {
                 half_extents: Vector3::new(0.5 * sx, 0.5 * sy, 0.5 * sz),
             },
-        ));
+        )]
+    }
+
+    /// The fingers' collision shapes at an opening `aperture` (clamped at 0),
+    /// in [`Hand::finger_places`] order, with their poses in the TCP frame.
+    pub fn finger_geometry(&self, aperture: f64) -> Vec<(Isometry3<f64>, Geometry)> {
+        let half = 0.5 * aperture.max(0.0);
+        let f = &self.finger;
         let zc = 0.5 * f.length - self.palm.offset;
-        for p in self.finger_places() {
-            out.push((
-                Isometry3::translation(p.side * (half + 0.5 * f.thickness), p.y, zc),
-                Geometry::Box {
-                    half_extents: Vector3::new(0.5 * f.thickness, 0.5 * f.width, 0.5 * f.length),
-                },
-            ));
-        }
-        out
+        self.finger_places()
+            .into_iter()
+            .map(|p| {
+                (
+                    Isometry3::translation(p.side * (half + 0.5 * f.thickness), p.y, zc),
+                    Geometry::Box {
+                        half_extents: Vector3::new(
+                            0.5 * f.thickness,
+                            0.5 * f.width,
+                            0.5 * f.length,
+                        ),
+                    },
+                )
+            })
+            .collect()
     }
 
     /// Pose of the hand's TCP in the tool frame of `model` (the frame its IK
@@ -373,6 +558,120 @@ impl Hand {
     /// # Errors
     /// [`Error::TipLinkNotInChain`].
     pub fn tcp_in_tool(&self, model: &Model) -> Result<Isometry3<f64>> {
+        let link = self.mount_link(model)?;
+        // all three frames are given relative to the last movable joint's frame
+        let tool = model.tip_offset.mul(&model.tcp).to_isometry();
+        Ok(tool.inverse() * link.offset.to_isometry() * self.tcp)
+    }
+
+    /// `model` with this hand's geometry in place of the robot's own hand
+    /// mounted on the link named `mount` (the arm's own hand, carried by the
+    /// last joint, or another arm's, fixed at its home in this arm's chain):
+    /// the collision shapes of the links named in `hand_links` (the robot's
+    /// hand) and `finger_links` (its fingers) are removed, and the hand's body
+    /// ([`Hand::body_geometry`]) becomes the collision geometry of the first
+    /// hand link fixed to `mount` (so the SRDF's pairs of that link still
+    /// apply), else of `mount` itself. Returns the model and the name of the
+    /// link that carries the body. The fingers are not added: they move, and
+    /// the checks place them at each opening ([`Hand::finger_geometry`]).
+    /// [`Hand::mount_link_name`] names the `mount` of an arm's own chain.
+    ///
+    /// # Errors
+    /// [`Error::TipLinkNotInChain`] if `model` has no link `mount`.
+    pub fn mount(
+        &self,
+        model: &Model,
+        mount: &str,
+        hand_links: &[String],
+        finger_links: &[String],
+    ) -> Result<(Model, String)> {
+        use kinematics::{CollisionGeometry, Frame, Shape};
+        let Some(m) = model.links.iter().position(|l| l.name == mount) else {
+            return Err(Error::TipLinkNotInChain {
+                hand: self.name.clone(),
+                link: mount.to_string(),
+                base: model.base.clone(),
+                tip: model.tip.clone(),
+            });
+        };
+        let frame = model.links[m].frame;
+        let tcp_in_frame = model.links[m].offset.to_isometry() * self.tcp;
+        let host = hand_links
+            .iter()
+            .find_map(|n| {
+                model
+                    .links
+                    .iter()
+                    .position(|l| &l.name == n && l.frame == frame)
+            })
+            .unwrap_or(m);
+        let mut out = model.clone();
+        for l in out.links.iter_mut() {
+            if hand_links.contains(&l.name) || finger_links.contains(&l.name) {
+                l.collisions.clear();
+            }
+        }
+        let host_inv = out.links[host].offset.to_isometry().inverse();
+        out.links[host].collisions = self
+            .body_geometry()
+            .into_iter()
+            .zip(self.body_names())
+            .map(|((pose, g), name)| CollisionGeometry {
+                origin: Frame::from_isometry(&(host_inv * tcp_in_frame * pose)),
+                shape: match g {
+                    Geometry::Box { half_extents } => Shape::Box { half_extents },
+                    Geometry::Convex { points } | Geometry::RoundConvex { points, .. } => {
+                        Shape::Mesh {
+                            filename: name,
+                            path: None,
+                            scale: Vector3::repeat(1.0),
+                            vertices: Some(std::sync::Arc::new(points)),
+                            load_error: None,
+                        }
+                    }
+                    Geometry::Sphere { radius } => Shape::Sphere { radius },
+                    Geometry::Cylinder {
+                        radius,
+                        half_length,
+                    } => Shape::Cylinder {
+                        radius,
+                        length: 2.0 * half_length,
+                    },
+                    Geometry::Capsule {
+                        radius,
+                        half_length,
+                    } => Shape::Capsule {
+                        radius,
+                        length: 2.0 * half_length,
+                    },
+                },
+            })
+            .collect();
+        let name = out.links[host].name.clone();
+        Ok((out, name))
+    }
+
+    /// Names of the [`Hand::body_geometry`] parts, in order.
+    fn body_names(&self) -> Vec<String> {
+        if self.body.is_empty() {
+            vec![format!("{} palm", self.name)]
+        } else {
+            self.body.iter().map(|b| b.name.clone()).collect()
+        }
+    }
+
+    /// The name of the link of `model` (an arm's chain) the hand is mounted
+    /// on: its `tip_link`, or the one link carried by the last joint whose name
+    /// ends with `_` + `tip_link` (see [`Hand::tcp_in_tool`]).
+    ///
+    /// # Errors
+    /// [`Error::TipLinkNotInChain`].
+    pub fn mount_link_name(&self, model: &Model) -> Result<String> {
+        Ok(self.mount_link(model)?.name.clone())
+    }
+
+    /// The link of `model` the hand is mounted on (see [`Hand::tcp_in_tool`]).
+    fn mount_link<'m>(&self, model: &'m Model) -> Result<&'m kinematics::ChainLink> {
         let last = model.dof();
         let carried = |name: &str| {
             model
@@ -391,17 +690,12 @@ impl Hand {
                 _ => None,
             }
         });
-        let Some(link) = link else {
-            return Err(Error::TipLinkNotInChain {
-                hand: self.name.clone(),
-                link: self.tip_link.clone(),
-                base: model.base.clone(),
-                tip: model.tip.clone(),
-            });
-        };
-        // all three frames are given relative to the last movable joint's frame
-        let tool = model.tip_offset.mul(&model.tcp).to_isometry();
-        Ok(tool.inverse() * link.offset.to_isometry() * self.tcp)
+        link.ok_or_else(|| Error::TipLinkNotInChain {
+            hand: self.name.clone(),
+            link: self.tip_link.clone(),
+            base: model.base.clone(),
+            tip: model.tip.clone(),
+        })
     }
 }
 

@@ -321,17 +321,17 @@ impl TaskWorlds {
             .map(String::as_str)
             .filter(|l| !fingers.contains(l))
             .collect();
-        let parts = task.hand.geometry(task.hand.max_aperture);
+        let parts = task.hand.finger_geometry(task.hand.max_aperture);
         let with_hand = |world: &CollisionWorld| -> crate::Result<CollisionWorld> {
             let mut w = world.clone();
             w.remove_links(&fingers);
-            for (i, (pose, g)) in parts.iter().skip(1).enumerate() {
+            for (i, (pose, g)) in parts.iter().enumerate() {
                 w.attach(&finger_name(i), g, &(tcp_in_tool * pose), &wrist)?;
             }
             Ok(w)
         };
         let (base, base_goal) = (with_hand(start)?, with_hand(goal)?);
-        let n_fingers = parts.len() - 1;
+        let n_fingers = parts.len();
         let object_at = |w: &mut CollisionWorld, pose: &Isometry3<f64>| -> crate::Result<()> {
             w.add_obstacle(Obstacle {
                 name: "object".into(),
@@ -399,10 +399,9 @@ impl TaskWorlds {
     pub fn set_grasp(&mut self, tool_to_object: &Isometry3<f64>, width: f64) -> crate::Result<()> {
         let opening = (width + 2.0 * self.finger_clearance).min(self.hand.max_aperture);
         let fingers = |aperture: f64| -> Vec<Isometry3<f64>> {
-            let parts = self.hand.geometry(aperture);
-            parts
+            self.hand
+                .finger_geometry(aperture)
                 .iter()
-                .skip(1)
                 .map(|(p, _)| self.tcp_in_tool * p)
                 .collect()
         };

@@ -170,6 +170,26 @@ pub enum MotionError {
     Holding(String),
 }
 
+impl MotionError {
+    /// The short name reports give the failure (`reach`, `transport`,
+    /// `no_approach`, …): the picture of a failed plan colours the grasps the
+    /// planner tried by it.
+    pub fn key(&self) -> &'static str {
+        match self {
+            MotionError::Moves(MoveError::NoApproach { .. }) => "no_approach",
+            MotionError::Moves(MoveError::NoLift { .. }) => "no_lift",
+            MotionError::Moves(MoveError::NoLowering { .. }) => "no_lowering",
+            MotionError::Moves(MoveError::NoRetreat { .. }) => "no_retreat",
+            MotionError::Moves(_) => "moves",
+            MotionError::Reach(_) => "reach",
+            MotionError::Transport(_) => "transport",
+            MotionError::Timing(_) => "timing",
+            MotionError::CannotHold { .. } => "cannot_hold",
+            MotionError::Holding(_) => "holding",
+        }
+    }
+}
+
 /// The smallest clearance kept to an object (m), whatever its fit: a grazing
 /// contact moves a light object.
 pub const MIN_CLEARANCE: f64 = 0.002;

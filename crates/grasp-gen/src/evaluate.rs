@@ -358,6 +358,18 @@ impl fmt::Display for Rejections {
     }
 }
 
+/// One candidate that was dropped, where it was and the first check it
+/// failed: what a picture of a failed plan colours by reason.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rejected {
+    /// The candidate's index.
+    pub index: usize,
+    /// Its TCP pose in the object frame.
+    pub object_to_tcp: Isometry3<f64>,
+    /// The first check it failed.
+    pub reason: Reason,
+}
+
 /// The kept grasps in rank order, with the rejection counts.
 #[derive(Clone, Debug)]
 pub struct GraspSet {
@@ -365,6 +377,9 @@ pub struct GraspSet {
     pub grasps: Vec<RankedGrasp>,
     /// Why the others were dropped.
     pub rejected: Rejections,
+    /// The dropped candidates one by one, in candidate order (their counts by
+    /// reason are `rejected`'s).
+    pub rejects: Vec<Rejected>,
     /// Number of candidates evaluated.
     pub candidates: usize,
     /// The ranking used.
@@ -401,6 +416,25 @@ enum Verdict {
     NoIkGoal,
     NoIkStart,
     Move(Reason),
+}
+
+impl Verdict {
+    /// The counter of [`Rejections`] it adds to.
+    fn reason(&self) -> Reason {
+        match self {
+            Verdict::Aperture(CloseFailure::TooWide { .. }) => Reason::TooWide,
+            Verdict::Aperture(CloseFailure::TooNarrow { .. }) => Reason::TooNarrow,
+            Verdict::Aperture(CloseFailure::NoContact { .. }) => Reason::NoContact,
+            Verdict::Aperture(CloseFailure::Slip { .. }) => Reason::Slip,
+            Verdict::Aperture(CloseFailure::Palm) => Reason::Palm,
+            Verdict::HandGoal(_) => Reason::HandCollisionGoal,
+            Verdict::HandStart(_) => Reason::HandCollisionStart,
+            Verdict::CannotHold => Reason::CannotHold,
+            Verdict::NoIkGoal => Reason::NoIkGoal,
+            Verdict::NoIkStart => Reason::NoIkStart,
+            Verdict::Move(r) => *r,
+        }
+    }
 }
 
 /// First obstacle the closed hand at `tcp_in_base` touches.
@@ -633,8 +667,16 @@ pub fn evaluate(
         .collect::<Result<_>>()?;
 
     let mut rejected = Rejections::default();
+    let mut rejects = Vec::new();
     let mut grasps = Vec::new();
-    for r in results {
+    for (c, r) in candidates.iter().zip(results) {
+        if let Err(v) = &r {
+            rejects.push(Rejected {
+                index: c.index,
+                object_to_tcp: c.object_to_tcp,
+                reason: v.reason(),
+            });
+        }
         match r {
             Ok(g) => grasps.push(g),
             Err(Verdict::Aperture(e)) => match e {
@@ -671,6 +713,7 @@ pub fn evaluate(
     Ok(GraspSet {
         grasps,
         rejected,
+        rejects,
         candidates: candidates.len(),
         strategy: opts.strategy,
     })

@@ -449,6 +449,17 @@ fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
         full.rejected
     );
     assert_eq!(full.rejected.total() + full.len(), cands.len());
+    // one by one, the same reasons as the counts, none of them kept
+    for r in Reason::ALL {
+        let n = full.rejects.iter().filter(|x| x.reason == r).count();
+        assert_eq!(n, full.rejected.count(r), "{r:?}");
+    }
+    let kept_full: std::collections::BTreeSet<usize> =
+        full.grasps.iter().map(|g| g.index).collect();
+    assert!(full
+        .rejects
+        .iter()
+        .all(|x| !kept_full.contains(&x.index) && x.object_to_tcp == cands[x.index].object_to_tcp));
     let again = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()

@@ -101,6 +101,29 @@ fn assert_complete_png(path: &Path) {
     assert_eq!(&b[b.len() - 8..b.len() - 4], b"IEND", "{}", path.display());
 }
 
+/// The pictures are the same plan's: the same size and the same pixels below
+/// the title, whose second line holds the planning's wall-clock times.
+fn assert_same_picture_but_timings(a: &[u8], b: &[u8]) {
+    let a = image::load_from_memory(a).expect("a PNG").to_rgb8();
+    let b = image::load_from_memory(b).expect("a PNG").to_rgb8();
+    assert_eq!(
+        a.dimensions(),
+        b.dimensions(),
+        "PNG size differs from a single run's"
+    );
+    let differ: Vec<u32> = a
+        .enumerate_pixels()
+        .filter(|(x, y, p)| b.get_pixel(*x, *y) != *p)
+        .map(|(_, y, _)| y)
+        .collect();
+    assert!(
+        differ.iter().all(|&y| y < 100),
+        "PNG differs from a single run's in {} pixels, down to row {:?}",
+        differ.len(),
+        differ.iter().max()
+    );
+}
+
 /// No staged file is left beside the outputs.
 fn assert_no_temporaries(dir: &Path) {
     let left: Vec<String> = std::fs::read_dir(dir)
@@ -143,10 +166,7 @@ fn concurrent_plans_on_the_same_outputs_each_leave_a_complete_file() {
         std::fs::read(&mcap).unwrap() == ref_mcap,
         "MCAP differs from a single run's"
     );
-    assert!(
-        std::fs::read(&png).unwrap() == ref_png,
-        "PNG differs from a single run's"
-    );
+    assert_same_picture_but_timings(&std::fs::read(&png).unwrap(), &ref_png);
     assert_no_temporaries(&d);
 }
 

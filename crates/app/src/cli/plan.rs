@@ -326,7 +326,7 @@ pub fn run(
             }
             if let Some(path) = png {
                 let staged = outputs.stage(path)?;
-                crate::report::write_failure_png(&staged, &world, &f)
+                crate::report::write_failure_png(&staged, &pipeline, &world, &f)
                     .with_context(|| format!("writing {}", path.display()))?;
             }
             outputs.commit()?;

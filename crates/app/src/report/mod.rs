@@ -1,5 +1,6 @@
 //! What a plan looks like: a Foxglove MCAP of the scene and the motion
-//! ([`mcap`]), and a PNG picture from three viewpoints ([`png`]).
+//! ([`write_mcap`]), and a PNG picture of the robot, the object and the motion from
+//! three sides, with a title and a legend ([`write_png`], [`write_failure_png`]).
 
 mod mcap;
 mod png;
@@ -14,7 +15,7 @@ use anyhow::Result;
 use goalgrasp::kinematics::{Data, Model};
 
 pub use mcap::{write_failure_mcap, write_mcap};
-pub use png::{write_failure_png, write_png};
+pub use png::{hand_tcp, palette, write_failure_png, write_png, WIDTH as PNG_WIDTH};
 
 /// An output file that cannot be drawn or written, named as the CLI reports it.
 pub(crate) fn out_err(e: impl std::fmt::Display) -> anyhow::Error {

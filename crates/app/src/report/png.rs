@@ -1,294 +1,636 @@
-//! The plan and a failed plan as PNG pictures from three viewpoints.
+//! The plan and a failed plan as PNG pictures: a title line, the work cell
+//! and a close-up of the object each from above, the front and the side
+//! (orthographic, equal aspect, axes in metres), and a legend.
+//!
+//! A picture is built in the world first (`draw::Picture`: layers of bodies,
+//! points, paths and ticks, each with its style and legend entry), then drawn
+//! in every view (`draw::render`); the plan and the failure differ only in
+//! what they put in it, the bodies' points come from [`solids`].
 
+mod draw;
+mod solids;
+
+use std::collections::BTreeMap;
 use std::path::Path;
 
-use nalgebra::{Point3, Vector3};
+use nalgebra::{Isometry3, Point3, Vector3};
 use plotters::prelude::*;
 
 use anyhow::Result;
 
+use goalgrasp::grasp_gen::Reason;
+use goalgrasp::kinematics::{Data, Model};
+use goalgrasp::motion::MotionError;
+use goalgrasp::pipeline::{object_name, ArmOutcome, PlanFailure};
+use goalgrasp::scene::BoxSpec;
 use goalgrasp::sq_fit::Superquadric;
 use goalgrasp::{Pipeline, Plan};
 
-use super::{draw_png, object_colour, out_err, tool_path, wrap};
+use super::{object_colour, wrap};
+use draw::{bounds, render, Layer, Mark, Picture, Style, Swatch, Tick};
+use solids::{box_points, geometry_points, link_points, Links};
 
-/// Draws the plan from three viewpoints (top, side, front): cloud in grey, the
-/// superquadric at the start (blue) and goal (green), the top grasps' approach
-/// directions (red to yellow by rank), the tool path of reach, transport and
-/// retreat (red), the clutter in its objects' colours with their names.
+/// The picture's width (px): three views side by side, each wide enough for
+/// a robot's links and a 5 cm object to read.
+pub const WIDTH: u32 = 1600;
+
+/// Characters per line of the title before it wraps (at its largest font,
+/// 18 px, 1387 px).
+const TITLE_CHARS: usize = 128;
+
+/// Points of the superquadric's mesh per direction: a smooth outline.
+const SQ_MESH: usize = 24;
+
+/// How long a grasp's approach tick is (m): the hand's approach direction,
+/// ending at its TCP.
+const TICK: f64 = 0.05;
+
+/// The colours the legend names (the clutter's are [`object_colour`]'s):
+/// public so that a test can look for them in a picture.
+pub mod palette {
+    use plotters::style::RGBColor;
+    /// The cloud's points.
+    pub const CLOUD: RGBColor = RGBColor(185, 185, 185);
+    /// The table and the obstacles.
+    pub const TABLE: RGBColor = RGBColor(150, 110, 60);
+    /// The fitted object at the start.
+    pub const START: RGBColor = RGBColor(20, 90, 200);
+    /// The fitted object at the goal.
+    pub const GOAL: RGBColor = RGBColor(20, 150, 60);
+    /// The robot at home.
+    pub const HOME: RGBColor = RGBColor(110, 110, 110);
+    /// The chosen arm at the grasp.
+    pub const AT_GRASP: RGBColor = RGBColor(140, 70, 190);
+    /// The chosen arm at the goal.
+    pub const AT_GOAL: RGBColor = RGBColor(0, 140, 150);
+    /// The hand closed at the grasp.
+    pub const HAND: RGBColor = RGBColor(30, 30, 30);
+    /// The path of the hand's TCP.
+    pub const PATH: RGBColor = RGBColor(220, 20, 40);
+    /// Text.
+    pub const TEXT: RGBColor = RGBColor(20, 20, 20);
+    /// Secondary text.
+    pub const FAINT_TEXT: RGBColor = RGBColor(80, 80, 80);
+    /// The reason a plan failed.
+    pub const FAILURE: RGBColor = RGBColor(190, 0, 0);
+}
+use palette as colour;
+
+/// The table and the obstacles.
+fn boxes_layer<'a>(boxes: impl Iterator<Item = &'a BoxSpec>) -> Layer {
+    let marks: Vec<Mark> = boxes
+        .flat_map(|b| {
+            let o = b.obstacle();
+            let half = Vector3::new(b.size[0], b.size[1], b.size[2]) * 0.5;
+            [
+                Mark::Solid(box_points(&o.pose, &half)),
+                Mark::Label(
+                    Point3::from(o.pose.translation.vector)
+                        + Vector3::new(-half.x, -half.y, half.z) * 0.9,
+                    b.name.clone(),
+                ),
+            ]
+        })
+        .collect();
+    Layer::new(
+        Style::new(colour::TABLE, 0.12, 1),
+        marks,
+        Swatch::Body,
+        "table, obstacles (scene boxes)",
+    )
+}
+
+/// The cloud, every third point (enough to see the table and the objects,
+/// light enough to see through).
+fn cloud_layer(cloud: &[Point3<f64>]) -> Layer {
+    Layer {
+        frames: false,
+        ..Layer::new(
+            Style::new(colour::CLOUD, 0.5, 0),
+            vec![Mark::Dots(cloud.iter().step_by(3).copied().collect(), 1)],
+            Swatch::Dot,
+            "cloud",
+        )
+    }
+}
+
+/// An object of the cloud that is not the one grasped: its points (or hull)
+/// in its colour, with its name.
+fn clutter_layer(id: usize, points: &[Point3<f64>], solid: bool) -> Layer {
+    let c = object_colour(id);
+    let centre = goalgrasp::sq_fit::cloud::centroid(points);
+    let top = points.iter().map(|p| p.z).fold(centre.z, f64::max);
+    let body = if solid {
+        Mark::Solid(points.to_vec())
+    } else {
+        Mark::Dots(points.to_vec(), 1)
+    };
+    // a hull lightly filled, points opaque (they are one pixel each)
+    let fill = if solid { 0.35 } else { 1.0 };
+    Layer::new(
+        Style::new(c, fill, 1),
+        vec![
+            body,
+            Mark::Label(Point3::new(centre.x, centre.y, top), object_name(id)),
+        ],
+        if solid { Swatch::Body } else { Swatch::Dot },
+        object_name(id),
+    )
+}
+
+/// The fitted superquadric at `pose`, named.
+fn superquadric_layer(sq: &Superquadric, pose: Isometry3<f64>, style: Style, label: &str) -> Layer {
+    let pts = Superquadric { pose, ..*sq }.mesh(SQ_MESH).vertices;
+    let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+    let c = pose.translation.vector;
+    let name = label.split_whitespace().last().unwrap_or(label).to_string();
+    Layer::new(
+        style,
+        vec![
+            Mark::Solid(pts),
+            Mark::Label(Point3::new(c.x + 0.02, c.y + 0.02, top + 0.02), name),
+        ],
+        Swatch::Body,
+        label,
+    )
+}
+
+/// The arm's links at `q`, one body each.
+fn arm_marks(model: &Model, d: &mut Data, q: &[f64], which: Links) -> Vec<Mark> {
+    link_points(model, d, q, which)
+        .into_iter()
+        .map(Mark::Solid)
+        .collect()
+}
+
+/// The robot: its fixed links (the body and the other arms at their home)
+/// once, the chosen arm at each `(q, style, label)`. Outlines with a light
+/// fill, so that the object and the path stay visible through it.
+fn robot_layers(model: &Model, poses: &[(&[f64], Style, String)]) -> Vec<Layer> {
+    let mut d = model.data();
+    let mut out = Vec::new();
+    if let Some((q, _, _)) = poses.first() {
+        out.push(Layer::unlisted(
+            Style::new(colour::HOME, 0.08, 1),
+            arm_marks(model, &mut d, q, Links::Fixed),
+        ));
+    }
+    for (q, style, label) in poses {
+        out.push(Layer::new(
+            *style,
+            arm_marks(model, &mut d, q, Links::Moving),
+            Swatch::Body,
+            label.clone(),
+        ));
+    }
+    out
+}
+
+/// The position of the hand's TCP at each configuration of `qs` of arm
+/// `arm` of `pipeline`'s scene: the chain's tool frame carried to the hand's
+/// TCP ([`goalgrasp::grasp_gen::Hand::tcp_in_tool`]; the same point for a hand
+/// whose tip link is the chain's tip, 10.7 cm on for the three-finger hand
+/// on the Panda's flange). What the picture draws as the tool path.
+/// Configurations that are not the arm's are left out.
+pub fn hand_tcp(pipeline: &Pipeline, arm: usize, qs: &[&[f64]]) -> Vec<Point3<f64>> {
+    let scene = pipeline.scene();
+    let Some(arm) = scene.arms.get(arm) else {
+        return Vec::new();
+    };
+    // a scene whose hand does not fit the arm is refused on load
+    // (Scene::arm_worlds); the flange is the honest fallback
+    let tcp_in_tool = scene
+        .hand
+        .tcp_in_tool(&arm.model)
+        .unwrap_or_else(|_| Isometry3::identity());
+    let mut d = arm.model.data();
+    qs.iter()
+        .filter_map(|q| arm.model.fk(&mut d, q).ok())
+        .map(|p| Point3::from((p * tcp_in_tool).translation.vector))
+        .collect()
+}
+
+/// A grasp's approach tick at the TCP pose `tcp` (world): from [`TICK`] behind
+/// the TCP along its approach axis (z) to the TCP.
+fn tick(tcp: &Isometry3<f64>) -> Tick {
+    let tip = Point3::from(tcp.translation.vector);
+    (tip - tcp.rotation * Vector3::z() * TICK, tip)
+}
+
+/// Draws the plan: the title line (the arm, the grasp's rank and m_g, the
+/// motion's and the planning's times, the fit), then the work cell and a
+/// close-up of the object, each seen from the top, the front and the side on
+/// one scale with axes in metres, and a legend. The views hold the cloud
+/// (grey), the table and obstacles, the clutter in its objects' colours with
+/// their names, the robot's collision shapes (its body and the other arms at
+/// their home, the chosen arm at home, at the grasp and at the goal: outlined,
+/// lightly filled), the fitted superquadric at the start (blue) and the goal
+/// (green), the hand closed at the grasp (its palm and fingers), and the path
+/// of the hand's TCP over the whole timed motion (red; rings at the grasp and
+/// the goal). [`WIDTH`] px wide.
 ///
 /// # Errors
 /// If drawing or writing fails.
 pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
-    let arm = &pipeline.scene().arms[plan.chosen];
-    let mut d = arm.model.data();
-    let tool: Vec<Point3<f64>> = plan
-        .paths()
-        .map(|p| {
-            tool_path(
-                &arm.model,
-                &mut d,
-                &p.configurations().cloned().collect::<Vec<_>>(),
-            )
-        })
-        .unwrap_or_default();
-    let sq_start = plan.object.superquadric.mesh(16).vertices;
-    let sq_goal = Superquadric {
-        pose: plan.object.goal,
-        ..plan.object.superquadric
+    let scene = pipeline.scene();
+    let arm = &scene.arms[plan.chosen];
+    let hand = &scene.hand;
+    let o = &plan.object;
+    let mut layers = vec![boxes_layer(o.table.iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(&o.cloud));
+    for (c, &id) in o.clutter.iter().zip(&o.clutter_ids) {
+        layers.push(clutter_layer(id, c, true));
     }
-    .mesh(16)
-    .vertices;
-    let grasps: Vec<(Point3<f64>, Point3<f64>)> = plan
-        .outcome()
-        .grasps
-        .grasps
-        .iter()
-        .take(10)
-        .map(|g| {
-            let p = plan.object.start * g.object_to_tcp;
-            let tip = Point3::from(p.translation.vector);
-            (tip, tip - p.rotation * Vector3::z() * 0.06)
-        })
-        .collect();
-    // Region of interest: the object, the goal and the tool path.
-    let mut pts: Vec<Point3<f64>> = sq_start
-        .iter()
-        .chain(&sq_goal)
-        .chain(&tool)
-        .copied()
-        .collect();
-    pts.push(Point3::from(plan.object.start.translation.vector));
-    let lo = pts
-        .iter()
-        .fold(Vector3::repeat(f64::INFINITY), |a, p| a.inf(&p.coords))
-        - Vector3::repeat(0.1);
-    let hi = pts
-        .iter()
-        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, p| a.sup(&p.coords))
-        + Vector3::repeat(0.1);
-    draw_png(path, (1200, 420), |root| {
-        root.fill(&WHITE).map_err(out_err)?;
-        let panels = root.split_evenly((1, 3));
-        let views: [(usize, usize); 3] = [(0, 1), (0, 2), (1, 2)];
-        for (panel, (ax, ay)) in panels.iter().zip(views) {
-            let span = (hi[ax] - lo[ax]).max(hi[ay] - lo[ay]);
-            let (cx, cy) = ((hi[ax] + lo[ax]) * 0.5, (hi[ay] + lo[ay]) * 0.5);
-            let mut chart = ChartBuilder::on(panel)
-                .margin(8)
-                .build_cartesian_2d(
-                    cx - span * 0.5..cx + span * 0.5,
-                    cy - span * 0.5..cy + span * 0.5,
-                )
-                .map_err(out_err)?;
-            let inside = |p: &Point3<f64>| {
-                (p[ax] - cx).abs() < span * 0.5 && (p[ay] - cy).abs() < span * 0.5
-            };
-            let grey = RGBColor(150, 150, 150);
-            chart
-                .draw_series(
-                    plan.object
-                        .cloud
-                        .iter()
-                        .filter(|p| inside(p))
-                        .step_by(3)
-                        .map(|p| Circle::new((p[ax], p[ay]), 1, grey.filled())),
-                )
-                .map_err(out_err)?;
-            for (c, &id) in plan.object.clutter.iter().zip(&plan.object.clutter_ids) {
-                let col = object_colour(id);
-                chart
-                    .draw_series(
-                        c.iter()
-                            .filter(|p| inside(p))
-                            .map(|p| Circle::new((p[ax], p[ay]), 2, col.filled())),
-                    )
-                    .map_err(out_err)?;
-                let m = goalgrasp::sq_fit::cloud::centroid(c);
-                if inside(&m) {
-                    chart
-                        .draw_series(std::iter::once(Text::new(
-                            goalgrasp::pipeline::object_name(id),
-                            (m[ax], m[ay]),
-                            ("sans-serif", 13).into_font().color(&BLACK),
-                        )))
-                        .map_err(out_err)?;
-                }
-            }
-            chart
-                .draw_series(
-                    sq_start
-                        .iter()
-                        .map(|p| Circle::new((p[ax], p[ay]), 1, BLUE.filled())),
-                )
-                .map_err(out_err)?;
-            chart
-                .draw_series(
-                    sq_goal
-                        .iter()
-                        .map(|p| Circle::new((p[ax], p[ay]), 1, GREEN.filled())),
-                )
-                .map_err(out_err)?;
-            for (rank, (tip, tail)) in grasps.iter().enumerate() {
-                let c = RGBColor(255, (rank * 25).min(255) as u8, 0);
-                chart
-                    .draw_series(LineSeries::new(
-                        [(tail[ax], tail[ay]), (tip[ax], tip[ay])],
-                        c.stroke_width(2),
-                    ))
-                    .map_err(out_err)?;
-            }
-            chart
-                .draw_series(LineSeries::new(
-                    tool.iter().map(|p| (p[ax], p[ay])),
-                    RED.stroke_width(2),
-                ))
-                .map_err(out_err)?;
+    let grasp = plan.grasp();
+    let paths = plan.paths();
+    let samples = paths.map(|p| p.trajectory.samples());
+    let qs: Vec<&[f64]> = samples
+        .as_ref()
+        .map(|s| s.q.chunks(s.dof.max(1)).collect())
+        .unwrap_or_default();
+    let name = &arm.name;
+    let mut poses: Vec<(&[f64], Style, String)> = vec![(
+        &arm.home,
+        Style::new(colour::HOME, 0.08, 1),
+        format!("robot at home (arm `{name}` and the others)"),
+    )];
+    if let Some(p) = paths {
+        if let Some(q) = p.reach.last() {
+            poses.push((
+                q,
+                Style::new(colour::AT_GRASP, 0.08, 1),
+                format!("arm `{name}` at the grasp"),
+            ));
         }
-        Ok(())
-    })
+        if let Some(q) = p.transport.last() {
+            poses.push((
+                q,
+                Style::new(colour::AT_GOAL, 0.08, 1),
+                format!("arm `{name}` at the goal"),
+            ));
+        }
+    }
+    layers.extend(robot_layers(&arm.model, &poses));
+    let sq = &o.superquadric;
+    layers.push(superquadric_layer(
+        sq,
+        o.start,
+        Style::new(colour::START, 0.45, 2),
+        "object at the start",
+    ));
+    layers.push(superquadric_layer(
+        sq,
+        o.goal,
+        Style::new(colour::GOAL, 0.35, 2),
+        "object at the goal",
+    ));
+    let mut close: Vec<Point3<f64>> = Vec::new();
+    for l in &layers[layers.len() - 2..] {
+        close.extend(l.points().copied());
+    }
+    if let Some((_, g)) = grasp {
+        let tcp = o.start * g.object_to_tcp;
+        let parts: Vec<Mark> = hand
+            .geometry(g.width)
+            .iter()
+            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
+            .collect();
+        let hand_layer = Layer::new(
+            Style::new(colour::HAND, 0.22, 1),
+            parts,
+            Swatch::Body,
+            format!(
+                "hand `{}` closed at the grasp ({:.1} cm)",
+                hand.name,
+                g.width * 100.0
+            ),
+        );
+        close.extend(hand_layer.points().copied());
+        layers.push(hand_layer);
+    }
+    let mut path_marks = vec![Mark::Path(hand_tcp(pipeline, plan.chosen, &qs))];
+    if let Some(p) = paths {
+        let ends: Vec<&[f64]> = p
+            .reach
+            .last()
+            .iter()
+            .chain(&p.transport.last())
+            .map(|q| q.as_slice())
+            .collect();
+        path_marks.extend(
+            hand_tcp(pipeline, plan.chosen, &ends)
+                .into_iter()
+                .map(Mark::Ring),
+        );
+    }
+    layers.push(Layer::new(
+        Style::new(colour::PATH, 1.0, 2),
+        path_marks,
+        Swatch::Line,
+        "hand TCP over the whole motion (rings: grasp, goal)",
+    ));
+    let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
+        .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
+    let t = plan.timings;
+    let outcome = plan.outcome();
+    let mut title = vec![];
+    if let Some((rank, g)) = grasp {
+        title.push((
+            format!(
+                "plan: arm `{name}`, grasp rank {rank} of {} kept ({} candidates), m_g at the goal {:.4} (start {:.4})",
+                outcome.grasps.len(),
+                outcome.grasps.candidates,
+                g.m_g_goal,
+                g.m_g_start
+            ),
+            colour::TEXT,
+        ));
+    }
+    if let Some(p) = paths {
+        title.push((
+            format!(
+                "motion {:.2} s ({} phases, {} path steps); planning took {:.2} s (fit {:.2} s, grasps {:.2} s, search {:.2} s)",
+                p.trajectory.duration(),
+                p.trajectory.phases.len(),
+                p.steps,
+                t.total.as_secs_f64(),
+                t.fit.as_secs_f64(),
+                t.grasps.as_secs_f64(),
+                t.planning.as_secs_f64()
+            ),
+            colour::TEXT,
+        ));
+    }
+    title.push((
+        fit_line(sq, o.fit.residual, o.fit.points_used, &hand.name),
+        colour::FAINT_TEXT,
+    ));
+    render(
+        path,
+        &Picture {
+            title,
+            layers,
+            cell,
+            close: bounds(close.iter()),
+        },
+    )
 }
 
-/// Draws what a failed plan saw and tried from three viewpoints (top, side,
-/// front), under the reason: the cloud grey, every object of the cloud in its
-/// colour with its name, the fitted superquadric at the start (blue) and the
-/// goal (green) if the fit was made, the best grasps of each arm (orange).
+/// The fitted object and the hand in words.
+fn fit_line(sq: &Superquadric, residual: f64, points: usize, hand: &str) -> String {
+    format!(
+        "object: superquadric semi-axes {:.3} x {:.3} x {:.3} m, epsilon {:.2}, {:.2}, residual {:.1} mm over {points} points; hand `{hand}`",
+        sq.scale.x,
+        sq.scale.y,
+        sq.scale.z,
+        sq.epsilon[0],
+        sq.epsilon[1],
+        residual * 1e3,
+    )
+}
+
+/// What became of a candidate, as far as the arm that got furthest with it
+/// went: rejected by a check (in the order the checks run), kept and tried by
+/// the planner, or kept and not tried.
+#[derive(Clone, Copy, Debug)]
+enum Fate<'a> {
+    Rejected(Reason),
+    Failed(&'a MotionError),
+    Untried,
+}
+
+impl Fate<'_> {
+    /// Order of how far a candidate got.
+    fn depth(&self) -> usize {
+        match self {
+            Fate::Rejected(r) => Reason::ALL.iter().position(|x| x == r).unwrap_or(0),
+            Fate::Untried => Reason::ALL.len(),
+            Fate::Failed(_) => Reason::ALL.len() + 1,
+        }
+    }
+
+    /// Whether it failed at the goal (drawn there) rather than at the start.
+    fn at_goal(&self) -> bool {
+        match self {
+            Fate::Rejected(r) => matches!(
+                r,
+                Reason::HandCollisionGoal
+                    | Reason::NoIkGoal
+                    | Reason::NoLoweringGoal
+                    | Reason::NoRetreatGoal
+            ),
+            Fate::Failed(e) => matches!(
+                e,
+                MotionError::Transport(_)
+                    | MotionError::Moves(goalgrasp::grasp_gen::moves::MoveError::NoLowering { .. })
+                    | MotionError::Moves(goalgrasp::grasp_gen::moves::MoveError::NoRetreat { .. })
+            ),
+            Fate::Untried => false,
+        }
+    }
+
+    /// The name the legend gives it (the reason's or the failure's key).
+    fn key(&self) -> &'static str {
+        match self {
+            Fate::Rejected(r) => r.key(),
+            Fate::Failed(e) => e.key(),
+            Fate::Untried => "kept, not tried",
+        }
+    }
+
+    /// Its colour: the hand's own checks warm, the arm's at the goal blue to
+    /// violet, at the start green, the moves and the planner's dark.
+    fn colour(&self) -> RGBColor {
+        match self {
+            Fate::Rejected(r) => match r {
+                Reason::TooWide => RGBColor(255, 160, 0),
+                Reason::TooNarrow => RGBColor(255, 210, 0),
+                Reason::NoContact => RGBColor(240, 110, 60),
+                Reason::Slip => RGBColor(200, 160, 90),
+                Reason::Palm => RGBColor(170, 110, 40),
+                Reason::HandCollisionGoal => RGBColor(100, 60, 220),
+                Reason::HandCollisionStart => RGBColor(0, 150, 110),
+                Reason::NoIkGoal => RGBColor(230, 30, 140),
+                Reason::NoIkStart => RGBColor(0, 170, 220),
+                Reason::NoApproachStart => RGBColor(60, 130, 40),
+                Reason::NoLiftStart => RGBColor(120, 190, 40),
+                Reason::NoLoweringGoal => RGBColor(150, 40, 120),
+                Reason::NoRetreatGoal => RGBColor(90, 20, 160),
+                Reason::CannotHold => RGBColor(120, 120, 120),
+            },
+            Fate::Failed(e) => match e {
+                MotionError::Reach(_) => RGBColor(200, 0, 0),
+                MotionError::Transport(_) => RGBColor(130, 0, 0),
+                MotionError::Timing(_) => RGBColor(90, 90, 0),
+                _ => RGBColor(60, 60, 60),
+            },
+            Fate::Untried => RGBColor(0, 110, 0),
+        }
+    }
+}
+
+/// Every candidate the arms saw, by index: its TCP in the object frame and its
+/// fate with the arm that got furthest.
+fn fates<'a>(arms: &'a [ArmOutcome]) -> BTreeMap<usize, (Isometry3<f64>, Fate<'a>)> {
+    let mut out: BTreeMap<usize, (Isometry3<f64>, Fate<'a>)> = BTreeMap::new();
+    let mut put = |index: usize, pose: Isometry3<f64>, fate: Fate<'a>| {
+        let e = out.entry(index).or_insert((pose, fate));
+        if fate.depth() > e.1.depth() {
+            e.1 = fate;
+        }
+    };
+    for a in arms {
+        for r in &a.grasps.rejects {
+            put(r.index, r.object_to_tcp, Fate::Rejected(r.reason));
+        }
+        for (rank, g) in a.grasps.grasps.iter().enumerate() {
+            let fate = a
+                .failures
+                .iter()
+                .find(|f| f.rank == rank)
+                .map_or(Fate::Untried, |f| Fate::Failed(&f.error));
+            put(g.index, g.object_to_tcp, fate);
+        }
+    }
+    out
+}
+
+/// Draws what a failed plan saw and tried, under the reason: the work cell and
+/// a close-up of what the cloud holds, seen from the top, the front and the
+/// side on one scale with axes in metres, and a legend. The views hold the
+/// cloud (grey), every object of the cloud in its colour with its name, the
+/// table and obstacles, the robot's collision shapes at home, the fitted
+/// superquadric at the start (blue) and the goal (green) if the fit was made,
+/// and every grasp candidate as its approach tick coloured by its fate with
+/// the arm that got furthest: the first check it failed ([`Reason`]'s keys;
+/// those of the goal drawn at the goal), the planner's failure
+/// ([`MotionError::key`]), or kept and not tried. [`WIDTH`] px wide.
 ///
 /// # Errors
 /// If drawing or writing fails.
 pub fn write_failure_png(
     path: &Path,
+    pipeline: &Pipeline,
     cloud: &[Point3<f64>],
-    f: &goalgrasp::pipeline::PlanFailure,
+    f: &PlanFailure,
 ) -> Result<()> {
-    let mut sq_pts: Vec<(Point3<f64>, RGBColor)> = Vec::new();
-    let mut grasps: Vec<(Point3<f64>, Point3<f64>)> = Vec::new();
-    if let Some(obj) = &f.object {
-        for (pose, c) in [(obj.start, BLUE), (obj.goal, GREEN)] {
-            let m = Superquadric {
-                pose,
-                ..obj.superquadric
-            }
-            .mesh(16);
-            sq_pts.extend(m.vertices.into_iter().map(|p| (p, c)));
-        }
-        for a in &f.arms {
-            for g in a.grasps.grasps.iter().take(10) {
-                let p = obj.start * g.object_to_tcp;
-                let tip = Point3::from(p.translation.vector);
-                grasps.push((tip, tip - p.rotation * Vector3::z() * 0.06));
-            }
-        }
-    }
-    // (id, points, centroid) of every object of the cloud
-    type Seen<'a> = (usize, &'a [Point3<f64>], Point3<f64>);
-    let objects: Vec<Seen<'_>> = f
+    let scene = pipeline.scene();
+    let table = f
+        .object
+        .as_ref()
+        .and_then(|o| o.table.as_ref())
+        .or(scene.spec.table.as_ref());
+    let mut layers = vec![boxes_layer(table.into_iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(cloud));
+    // (id, points) of every object of the cloud
+    let objects: Vec<(usize, &[Point3<f64>])> = f
         .survey
         .iter()
         .flat_map(|sv| {
             sv.objects
                 .iter()
                 .zip(&sv.segmentation.clusters)
-                .map(|(o, c)| (o.id, c.as_slice(), o.centroid))
+                .map(|(o, c)| (o.id, c.as_slice()))
         })
         .collect();
-    // Region of interest: the objects and the fit, else the whole cloud.
-    let mut roi: Vec<Point3<f64>> = objects.iter().flat_map(|o| o.1.iter().copied()).collect();
-    roi.extend(sq_pts.iter().map(|p| p.0));
-    if roi.is_empty() {
-        roi = cloud.to_vec();
+    for (id, pts) in &objects {
+        layers.push(clutter_layer(*id, pts, false));
     }
-    let (mut lo, mut hi) = roi.iter().fold(
-        (
-            Vector3::repeat(f64::INFINITY),
-            Vector3::repeat(f64::NEG_INFINITY),
-        ),
-        |(l, h), p| (l.inf(&p.coords), h.sup(&p.coords)),
-    );
-    if !lo.x.is_finite() {
-        lo = Vector3::repeat(-0.5);
-        hi = Vector3::repeat(0.5);
-    }
-    lo -= Vector3::repeat(0.1);
-    hi += Vector3::repeat(0.1);
-    let reason = wrap(&format!("no plan: {}", f.error), 150);
-    let head = 24 + 20 * reason.len() as u32;
-    draw_png(path, (1600, 560 + head), |root| {
-        root.fill(&WHITE).map_err(out_err)?;
-        let (top, body) = root.split_vertically(head);
-        for (i, line) in reason.iter().enumerate() {
-            top.draw(&Text::new(
-                line.as_str(),
-                (12, 8 + 20 * i as i32),
-                ("sans-serif", 17).into_font().color(&RED),
-            ))
-            .map_err(out_err)?;
+    if let Some(arm) = scene.arms.first() {
+        let home = Style::new(colour::HOME, 0.08, 1);
+        let mut robot = robot_layers(
+            &arm.model,
+            &[(&arm.home, home, "robot at home".to_string())],
+        );
+        // a failed plan moves no arm: all of it is at home, in one entry
+        for l in &mut robot {
+            l.legend = None;
         }
-        let panels = body.split_evenly((1, 3));
-        let views: [(usize, usize, &str); 3] = [
-            (0, 1, "top (x, y)"),
-            (0, 2, "side (x, z)"),
-            (1, 2, "front (y, z)"),
-        ];
-        for (panel, (ax, ay, name)) in panels.iter().zip(views) {
-            let span = (hi[ax] - lo[ax]).max(hi[ay] - lo[ay]);
-            let (cx, cy) = ((hi[ax] + lo[ax]) * 0.5, (hi[ay] + lo[ay]) * 0.5);
-            let mut chart = ChartBuilder::on(panel)
-                .margin(8)
-                .caption(name, ("sans-serif", 16))
-                .x_label_area_size(24)
-                .y_label_area_size(36)
-                .build_cartesian_2d(
-                    cx - span * 0.5..cx + span * 0.5,
-                    cy - span * 0.5..cy + span * 0.5,
-                )
-                .map_err(out_err)?;
-            chart.configure_mesh().draw().map_err(out_err)?;
-            let inside = |p: &Point3<f64>| {
-                (p[ax] - cx).abs() < span * 0.5 && (p[ay] - cy).abs() < span * 0.5
+        if let Some(first) = robot.first_mut() {
+            first.legend = Some((Swatch::Body, "robot at home (every arm)".to_string()));
+        }
+        layers.extend(robot);
+    }
+    let mut close: Vec<Point3<f64>> = objects
+        .iter()
+        .flat_map(|(_, p)| p.iter().copied())
+        .collect();
+    let mut title: Vec<(String, RGBColor)> = wrap(&format!("no plan: {}", f.error), TITLE_CHARS)
+        .into_iter()
+        .map(|l| (l, colour::FAILURE))
+        .collect();
+    if let Some(o) = &f.object {
+        let sq = &o.superquadric;
+        layers.push(superquadric_layer(
+            sq,
+            o.start,
+            Style::new(colour::START, 0.45, 2),
+            "object at the start",
+        ));
+        layers.push(superquadric_layer(
+            sq,
+            o.goal,
+            Style::new(colour::GOAL, 0.35, 2),
+            "object at the goal",
+        ));
+        for l in &layers[layers.len() - 2..] {
+            close.extend(l.points().copied());
+        }
+        let fates = fates(&f.arms);
+        // one layer per fate, the commonest first so the rare ones show on top
+        let mut groups: BTreeMap<(usize, &'static str), (Fate<'_>, Vec<Tick>)> = BTreeMap::new();
+        for (pose, fate) in fates.values() {
+            let object = if fate.at_goal() { o.goal } else { o.start };
+            groups
+                .entry((fate.depth(), fate.key()))
+                .or_insert((*fate, Vec::new()))
+                .1
+                .push(tick(&(object * pose)));
+        }
+        let mut groups: Vec<_> = groups.into_values().collect();
+        groups.sort_by_key(|(_, t)| std::cmp::Reverse(t.len()));
+        for (fate, ticks) in groups {
+            let place = if fate.at_goal() {
+                "at the goal"
+            } else {
+                "at the start"
             };
-            let grey = RGBColor(180, 180, 180);
-            chart
-                .draw_series(
-                    cloud
-                        .iter()
-                        .filter(|p| inside(p))
-                        .step_by(3)
-                        .map(|p| Circle::new((p[ax], p[ay]), 1, grey.filled())),
-                )
-                .map_err(out_err)?;
-            for (id, pts, c) in &objects {
-                let col = object_colour(*id);
-                chart
-                    .draw_series(
-                        pts.iter()
-                            .map(|p| Circle::new((p[ax], p[ay]), 1, col.filled())),
-                    )
-                    .map_err(out_err)?;
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        goalgrasp::pipeline::object_name(*id),
-                        (c[ax], c[ay]),
-                        ("sans-serif", 14).into_font().color(&BLACK),
-                    )))
-                    .map_err(out_err)?;
-            }
-            chart
-                .draw_series(
-                    sq_pts
-                        .iter()
-                        .map(|(p, c)| Circle::new((p[ax], p[ay]), 1, c.filled())),
-                )
-                .map_err(out_err)?;
-            for (tip, tail) in &grasps {
-                chart
-                    .draw_series(LineSeries::new(
-                        [(tail[ax], tail[ay]), (tip[ax], tip[ay])],
-                        RGBColor(255, 140, 0).stroke_width(2),
-                    ))
-                    .map_err(out_err)?;
-            }
+            let label = format!("{} {} ({place})", fate.key(), ticks.len());
+            close.extend(ticks.iter().flat_map(|(a, b)| [*a, *b]));
+            layers.push(Layer::new(
+                Style::new(fate.colour(), 1.0, 1),
+                vec![Mark::Ticks(ticks)],
+                Swatch::Line,
+                label,
+            ));
         }
-        Ok(())
-    })
+        title.push((
+            format!(
+                "candidates: each grasp's approach tick, coloured by the first check it failed with the arm that got furthest ({} arms)",
+                f.arms.len()
+            ),
+            colour::TEXT,
+        ));
+        title.push((
+            fit_line(sq, o.fit.residual, o.fit.points_used, &scene.hand.name),
+            colour::FAINT_TEXT,
+        ));
+    } else {
+        title.push((
+            "no object was fitted: the cloud's objects by id, the robot at home".to_string(),
+            colour::TEXT,
+        ));
+    }
+    let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
+        .or_else(|| bounds(cloud.iter()))
+        .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
+    render(
+        path,
+        &Picture {
+            title,
+            layers,
+            cell,
+            close: bounds(close.iter()),
+        },
+    )
 }

@@ -20,7 +20,7 @@ use anyhow::Result;
 
 use goalgrasp::grasp_gen::Reason;
 use goalgrasp::kinematics::{Data, Model};
-use goalgrasp::motion::MotionError;
+use goalgrasp::motion::{MotionError, Phase};
 use goalgrasp::pipeline::{object_name, ArmOutcome, PlanFailure};
 use goalgrasp::scene::BoxSpec;
 use goalgrasp::sq_fit::Superquadric;
@@ -258,14 +258,14 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
         if let Some(q) = p.reach.last() {
             poses.push((
                 q,
-                Style::new(colour::AT_GRASP, 0.08, 1),
+                Style::new(colour::AT_GRASP, 0.06, 1),
                 format!("arm `{name}` at the grasp"),
             ));
         }
         if let Some(q) = p.transport.last() {
             poses.push((
                 q,
-                Style::new(colour::AT_GOAL, 0.08, 1),
+                Style::new(colour::AT_GOAL, 0.06, 1),
                 format!("arm `{name}` at the goal"),
             ));
         }
@@ -308,7 +308,32 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
         close.extend(hand_layer.points().copied());
         layers.push(hand_layer);
     }
-    let mut path_marks = vec![Mark::Path(hand_tcp(pipeline, plan.chosen, &qs))];
+    // the TCP path in runs: the hand empty (thin) and carrying the object (thick)
+    let tcp = hand_tcp(pipeline, plan.chosen, &qs);
+    let carrying: Vec<bool> = match (paths, &samples) {
+        (Some(p), Some(s)) if tcp.len() == s.phase.len() => s
+            .phase
+            .iter()
+            .map(|&i| {
+                p.trajectory.phases.get(i).is_some_and(|ph| {
+                    matches!(ph.phase, Phase::Lift | Phase::Transport | Phase::Lower)
+                })
+            })
+            .collect(),
+        _ => vec![false; tcp.len()],
+    };
+    let (mut empty, mut held) = (Vec::new(), Vec::new());
+    let mut k = 0;
+    while k < tcp.len() {
+        let mut end = k;
+        while end + 1 < tcp.len() && carrying[end + 1] == carrying[k] {
+            end += 1;
+        }
+        // each run ends where the next begins
+        let run = tcp[k..(end + 2).min(tcp.len())].to_vec();
+        if carrying[k] { &mut held } else { &mut empty }.push(Mark::Path(run));
+        k = end + 1;
+    }
     if let Some(p) = paths {
         let ends: Vec<&[f64]> = p
             .reach
@@ -317,7 +342,7 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             .chain(&p.transport.last())
             .map(|q| q.as_slice())
             .collect();
-        path_marks.extend(
+        empty.extend(
             hand_tcp(pipeline, plan.chosen, &ends)
                 .into_iter()
                 .map(Mark::Ring),
@@ -325,9 +350,15 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     }
     layers.push(Layer::new(
         Style::new(colour::PATH, 1.0, 2),
-        path_marks,
+        empty,
         Swatch::Line,
-        "hand TCP over the whole motion (rings: grasp, goal)",
+        "hand TCP, hand empty: reach, approach, retreat (rings: grasp, goal)",
+    ));
+    layers.push(Layer::new(
+        Style::new(colour::PATH, 1.0, 4),
+        held,
+        Swatch::Line,
+        "hand TCP carrying the object: lift, transport, lower",
     ));
     let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
         .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));

@@ -117,11 +117,15 @@ fn the_plan_and_a_failed_plan_draw_the_robot_the_object_the_path_and_say_what_th
         dark_in(&plan, 0..90)
     );
     let h = plan.height();
-    assert!(
-        dark_in(&plan, h - 70..h) > 3000,
-        "legend: {}",
-        dark_in(&plan, h - 70..h)
-    );
+    // the legend's last rows, under the panels' axes, and its swatch of the object
+    let legend = dark_in(&plan, h - 70..h);
+    assert!(legend > 1500, "legend: {legend}");
+    let start = [palette::START.0, palette::START.1, palette::START.2];
+    let swatch = (h - 110..h)
+        .flat_map(|y| (0..plan.width()).map(move |x| (x, y)))
+        .filter(|&(x, y)| plan.get_pixel(x, y).0 == start)
+        .count();
+    assert!(swatch >= 60, "the legend's object swatch: {swatch} pixels");
     // nothing but the failure's reason is red text
     assert_eq!(count(&plan, palette::FAILURE), 0);
 

@@ -138,21 +138,29 @@ fn clutter_layer(id: usize, points: &[Point3<f64>], solid: bool) -> Layer {
     )
 }
 
-/// The fitted superquadric at `pose`, named.
-fn superquadric_layer(sq: &Superquadric, pose: Isometry3<f64>, style: Style, label: &str) -> Layer {
-    let pts = Superquadric { pose, ..*sq }.mesh(SQ_MESH).vertices;
-    let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-    let c = pose.translation.vector;
-    let name = label.split_whitespace().last().unwrap_or(label).to_string();
-    Layer::new(
-        style,
-        vec![
-            Mark::Solid(pts),
-            Mark::Label(Point3::new(c.x + 0.02, c.y + 0.02, top + 0.02), name),
-        ],
-        Swatch::Body,
-        label,
-    )
+/// The object's fitted superquadric at its start and at its goal.
+fn object_layers(sq: &Superquadric, start: Isometry3<f64>, goal: Isometry3<f64>) -> [Layer; 2] {
+    let at = |pose: Isometry3<f64>, style: Style, end: &str| {
+        let pts = Superquadric { pose, ..*sq }.mesh(SQ_MESH).vertices;
+        let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+        let c = pose.translation.vector;
+        Layer::new(
+            style,
+            vec![
+                Mark::Solid(pts),
+                Mark::Label(
+                    Point3::new(c.x + 0.02, c.y + 0.02, top + 0.02),
+                    end.to_string(),
+                ),
+            ],
+            Swatch::Body,
+            format!("object at the {end}"),
+        )
+    };
+    [
+        at(start, Style::new(colour::START, 0.45, 2), "start"),
+        at(goal, Style::new(colour::GOAL, 0.35, 2), "goal"),
+    ]
 }
 
 /// The arm's links at `q`, one body each.
@@ -217,98 +225,16 @@ fn tick(tcp: &Isometry3<f64>) -> Tick {
     (tip - tcp.rotation * Vector3::z() * TICK, tip)
 }
 
-/// Draws the plan: the title line (the arm, the grasp's rank and m_g, the
-/// motion's and the planning's times, the fit), then the work cell and a
-/// close-up of the object, each seen from the top, the front and the side on
-/// one scale with axes in metres, and a legend. The views hold the cloud
-/// (grey), the table and obstacles, the clutter in its objects' colours with
-/// their names, the robot's collision shapes (its body and the other arms at
-/// their home, the chosen arm at home, at the grasp and at the goal: outlined,
-/// lightly filled), the fitted superquadric at the start (blue) and the goal
-/// (green), the hand closed at the grasp (its palm and fingers), and the path
-/// of the hand's TCP over the whole timed motion (red; rings at the grasp and
-/// the goal). [`WIDTH`] px wide.
-///
-/// # Errors
-/// If drawing or writing fails.
-pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
-    let scene = pipeline.scene();
-    let arm = &scene.arms[plan.chosen];
-    let hand = &scene.hand;
-    let o = &plan.object;
-    let mut layers = vec![boxes_layer(o.table.iter().chain(&scene.spec.obstacles))];
-    layers.push(cloud_layer(&o.cloud));
-    for (c, &id) in o.clutter.iter().zip(&o.clutter_ids) {
-        layers.push(clutter_layer(id, c, true));
-    }
-    let grasp = plan.grasp();
+/// The path of the hand's TCP over the plan's whole timed motion (its
+/// trajectory's samples), in runs: the hand empty (thin, with rings where it
+/// grasps and where it lets go) and carrying the object (thick).
+fn tcp_layers(pipeline: &Pipeline, plan: &Plan) -> [Layer; 2] {
     let paths = plan.paths();
     let samples = paths.map(|p| p.trajectory.samples());
     let qs: Vec<&[f64]> = samples
         .as_ref()
         .map(|s| s.q.chunks(s.dof.max(1)).collect())
         .unwrap_or_default();
-    let name = &arm.name;
-    let mut poses: Vec<(&[f64], Style, String)> = vec![(
-        &arm.home,
-        Style::new(colour::HOME, 0.08, 1),
-        format!("robot at home (arm `{name}` and the others)"),
-    )];
-    if let Some(p) = paths {
-        if let Some(q) = p.reach.last() {
-            poses.push((
-                q,
-                Style::new(colour::AT_GRASP, 0.06, 1),
-                format!("arm `{name}` at the grasp"),
-            ));
-        }
-        if let Some(q) = p.transport.last() {
-            poses.push((
-                q,
-                Style::new(colour::AT_GOAL, 0.06, 1),
-                format!("arm `{name}` at the goal"),
-            ));
-        }
-    }
-    layers.extend(robot_layers(&arm.model, &poses));
-    let sq = &o.superquadric;
-    layers.push(superquadric_layer(
-        sq,
-        o.start,
-        Style::new(colour::START, 0.45, 2),
-        "object at the start",
-    ));
-    layers.push(superquadric_layer(
-        sq,
-        o.goal,
-        Style::new(colour::GOAL, 0.35, 2),
-        "object at the goal",
-    ));
-    let mut close: Vec<Point3<f64>> = Vec::new();
-    for l in &layers[layers.len() - 2..] {
-        close.extend(l.points().copied());
-    }
-    if let Some((_, g)) = grasp {
-        let tcp = o.start * g.object_to_tcp;
-        let parts: Vec<Mark> = hand
-            .geometry(g.width)
-            .iter()
-            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
-            .collect();
-        let hand_layer = Layer::new(
-            Style::new(colour::HAND, 0.22, 1),
-            parts,
-            Swatch::Body,
-            format!(
-                "hand `{}` closed at the grasp ({:.1} cm)",
-                hand.name,
-                g.width * 100.0
-            ),
-        );
-        close.extend(hand_layer.points().copied());
-        layers.push(hand_layer);
-    }
-    // the TCP path in runs: the hand empty (thin) and carrying the object (thick)
     let tcp = hand_tcp(pipeline, plan.chosen, &qs);
     let carrying: Vec<bool> = match (paths, &samples) {
         (Some(p), Some(s)) if tcp.len() == s.phase.len() => s
@@ -348,18 +274,99 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
                 .map(Mark::Ring),
         );
     }
-    layers.push(Layer::new(
-        Style::new(colour::PATH, 1.0, 2),
-        empty,
-        Swatch::Line,
-        "hand TCP, hand empty: reach, approach, retreat (rings: grasp, goal)",
-    ));
-    layers.push(Layer::new(
-        Style::new(colour::PATH, 1.0, 4),
-        held,
-        Swatch::Line,
-        "hand TCP carrying the object: lift, transport, lower",
-    ));
+    [
+        Layer::new(
+            Style::new(colour::PATH, 1.0, 2),
+            empty,
+            Swatch::Line,
+            "hand TCP, hand empty: reach, approach, retreat (rings: grasp, goal)",
+        ),
+        Layer::new(
+            Style::new(colour::PATH, 1.0, 4),
+            held,
+            Swatch::Line,
+            "hand TCP carrying the object: lift, transport, lower",
+        ),
+    ]
+}
+
+/// Draws the plan: the title line (the arm, the grasp's rank and m_g, the
+/// motion's and the planning's times, the fit), then the work cell and a
+/// close-up of the object, each seen from the top, the front and the side on
+/// one scale with axes in metres, and a legend. The views hold the cloud
+/// (grey), the table and obstacles, the clutter in its objects' colours with
+/// their names, the robot's collision shapes (its body and the other arms at
+/// their home, the chosen arm at home, at the grasp and at the goal: outlined,
+/// lightly filled), the fitted superquadric at the start (blue) and the goal
+/// (green), the hand closed at the grasp (its palm and fingers), and the path
+/// of the hand's TCP over the whole timed motion (red: thin with the hand
+/// empty, thick carrying the object; rings at the grasp and the goal).
+/// [`WIDTH`] px wide.
+///
+/// # Errors
+/// If drawing or writing fails.
+pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
+    let scene = pipeline.scene();
+    let arm = &scene.arms[plan.chosen];
+    let hand = &scene.hand;
+    let o = &plan.object;
+    let mut layers = vec![boxes_layer(o.table.iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(&o.cloud));
+    for (c, &id) in o.clutter.iter().zip(&o.clutter_ids) {
+        layers.push(clutter_layer(id, c, true));
+    }
+    let grasp = plan.grasp();
+    let paths = plan.paths();
+    let name = &arm.name;
+    let mut poses: Vec<(&[f64], Style, String)> = vec![(
+        &arm.home,
+        Style::new(colour::HOME, 0.08, 1),
+        format!("robot at home (arm `{name}` and the others)"),
+    )];
+    if let Some(p) = paths {
+        if let Some(q) = p.reach.last() {
+            poses.push((
+                q,
+                Style::new(colour::AT_GRASP, 0.06, 1),
+                format!("arm `{name}` at the grasp"),
+            ));
+        }
+        if let Some(q) = p.transport.last() {
+            poses.push((
+                q,
+                Style::new(colour::AT_GOAL, 0.06, 1),
+                format!("arm `{name}` at the goal"),
+            ));
+        }
+    }
+    layers.extend(robot_layers(&arm.model, &poses));
+    let sq = &o.superquadric;
+    layers.extend(object_layers(sq, o.start, o.goal));
+    let mut close: Vec<Point3<f64>> = Vec::new();
+    for l in &layers[layers.len() - 2..] {
+        close.extend(l.points().copied());
+    }
+    if let Some((_, g)) = grasp {
+        let tcp = o.start * g.object_to_tcp;
+        let parts: Vec<Mark> = hand
+            .geometry(g.width)
+            .iter()
+            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
+            .collect();
+        let hand_layer = Layer::new(
+            Style::new(colour::HAND, 0.22, 1),
+            parts,
+            Swatch::Body,
+            format!(
+                "hand `{}` closed at the grasp ({:.1} cm)",
+                hand.name,
+                g.width * 100.0
+            ),
+        );
+        close.extend(hand_layer.points().copied());
+        layers.push(hand_layer);
+    }
+    layers.extend(tcp_layers(pipeline, plan));
     let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
         .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
     let t = plan.timings;
@@ -592,18 +599,7 @@ pub fn write_failure_png(
         .collect();
     if let Some(o) = &f.object {
         let sq = &o.superquadric;
-        layers.push(superquadric_layer(
-            sq,
-            o.start,
-            Style::new(colour::START, 0.45, 2),
-            "object at the start",
-        ));
-        layers.push(superquadric_layer(
-            sq,
-            o.goal,
-            Style::new(colour::GOAL, 0.35, 2),
-            "object at the goal",
-        ));
+        layers.extend(object_layers(sq, o.start, o.goal));
         for l in &layers[layers.len() - 2..] {
             close.extend(l.points().copied());
         }

@@ -631,13 +631,15 @@ pub fn write_failure_png(
                 label,
             ));
         }
-        title.push((
+        let what = if f.arms.is_empty() {
+            "no grasp candidates were evaluated: the plan failed before".to_string()
+        } else {
             format!(
                 "candidates: each grasp's approach tick, coloured by the first check it failed with the arm that got furthest ({} arms)",
                 f.arms.len()
-            ),
-            colour::TEXT,
-        ));
+            )
+        };
+        title.push((what, colour::TEXT));
         title.push((
             fit_line(sq, o.fit.residual, o.fit.points_used, &scene.hand.name),
             colour::FAINT_TEXT,

@@ -268,6 +268,17 @@ impl Reason {
         }
     }
 
+    /// The reason a closing failure is counted under.
+    pub fn of_closing(e: &CloseFailure) -> Reason {
+        match e {
+            CloseFailure::TooWide { .. } => Reason::TooWide,
+            CloseFailure::TooNarrow { .. } => Reason::TooNarrow,
+            CloseFailure::NoContact { .. } => Reason::NoContact,
+            CloseFailure::Slip { .. } => Reason::Slip,
+            CloseFailure::Palm => Reason::Palm,
+        }
+    }
+
     /// Whether the hand itself does not close on the object (no arm involved).
     pub fn is_aperture(self) -> bool {
         matches!(
@@ -358,6 +369,18 @@ impl fmt::Display for Rejections {
     }
 }
 
+/// A candidate [`evaluate`] dropped, with the first check it failed: what a
+/// picture or a recording of the candidates draws beside the kept ones.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RejectedCandidate {
+    /// The candidate's index.
+    pub index: usize,
+    /// Its TCP pose in the object frame.
+    pub object_to_tcp: Isometry3<f64>,
+    /// The first check it failed.
+    pub reason: Reason,
+}
+
 /// The kept grasps in rank order, with the rejection counts.
 #[derive(Clone, Debug)]
 pub struct GraspSet {
@@ -365,6 +388,9 @@ pub struct GraspSet {
     pub grasps: Vec<RankedGrasp>,
     /// Why the others were dropped.
     pub rejected: Rejections,
+    /// Every dropped candidate in candidate order, with its reason (one per
+    /// count of [`GraspSet::rejected`]).
+    pub rejected_candidates: Vec<RejectedCandidate>,
     /// Number of candidates evaluated.
     pub candidates: usize,
     /// The ranking used.
@@ -634,7 +660,25 @@ pub fn evaluate(
 
     let mut rejected = Rejections::default();
     let mut grasps = Vec::new();
-    for r in results {
+    let mut rejected_candidates = Vec::new();
+    for (c, r) in candidates.iter().zip(results) {
+        let reason = match &r {
+            Ok(_) => None,
+            Err(Verdict::Aperture(e)) => Some(Reason::of_closing(e)),
+            Err(Verdict::HandGoal(_)) => Some(Reason::HandCollisionGoal),
+            Err(Verdict::HandStart(_)) => Some(Reason::HandCollisionStart),
+            Err(Verdict::CannotHold) => Some(Reason::CannotHold),
+            Err(Verdict::NoIkGoal) => Some(Reason::NoIkGoal),
+            Err(Verdict::NoIkStart) => Some(Reason::NoIkStart),
+            Err(Verdict::Move(m)) => Some(*m),
+        };
+        if let Some(reason) = reason {
+            rejected_candidates.push(RejectedCandidate {
+                index: c.index,
+                object_to_tcp: c.object_to_tcp,
+                reason,
+            });
+        }
         match r {
             Ok(g) => grasps.push(g),
             Err(Verdict::Aperture(e)) => match e {
@@ -671,6 +715,7 @@ pub fn evaluate(
     Ok(GraspSet {
         grasps,
         rejected,
+        rejected_candidates,
         candidates: candidates.len(),
         strategy: opts.strategy,
     })

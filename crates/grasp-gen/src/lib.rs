@@ -46,8 +46,8 @@ pub use closing::{
 };
 pub use error::{Error, Result};
 pub use evaluate::{
-    evaluate, rank, Checks, Context, EvalOptions, GraspSet, RankedGrasp, Reason, Rejections,
-    Strategy,
+    evaluate, rank, Checks, Context, EvalOptions, GraspSet, RankedGrasp, Reason, RejectedCandidate,
+    Rejections, Strategy,
 };
 pub use generate::{approach_rotation, generate, Candidate, GenerateOptions, PARALLEL_COS};
 pub use hand::{Finger, FingerPlace, Hand, Palm};

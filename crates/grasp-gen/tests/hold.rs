@@ -401,6 +401,21 @@ fn evaluation_rejects_what_cannot_hold_and_keeps_the_ranking_of_the_rest() {
         set.rejected.count(grasp_gen::Reason::CannotHold),
         set.rejected.cannot_hold
     );
+    // each dropped candidate once, with its pose and the reason it is counted under
+    let mut seen: Vec<usize> = set.rejected_candidates.iter().map(|r| r.index).collect();
+    seen.extend(set.grasps.iter().map(|g| g.index));
+    seen.sort_unstable();
+    assert_eq!(seen, (0..c.len()).collect::<Vec<_>>());
+    for (reason, n) in set.rejected.counts() {
+        let listed = set
+            .rejected_candidates
+            .iter()
+            .filter(|r| r.reason == reason);
+        assert_eq!(listed.clone().count(), n, "{reason:?}");
+        for r in listed {
+            assert_eq!(r.object_to_tcp, c[r.index].object_to_tcp);
+        }
+    }
     // the kept grasps hold with the margin and keep their order from the light run
     let kept: Vec<usize> = set.grasps.iter().map(|g| g.index).collect();
     let light_order: Vec<usize> = light

@@ -30,6 +30,8 @@
 //! - `srdf`: the SRDF's disabled collision pairs ([`parse_disabled_collisions`]).
 //! - `data`: [`Data`], the per-thread scratch of a model (IK's buffers included).
 //! - `model`: [`Model`], cut from a description; FK, Jacobian, manipulability into a [`Data`].
+//! - `tree`: the whole tree for a viewer: [`RobotDescription::joint_transforms`] and
+//!   [`absolute_mesh_uris`] (uses urdf).
 //! - `ik`: [`Model::ik`], damped least squares with restarts, on a [`Data`].
 //! - [`collision`]: [`CollisionWorld`] (uses model, data, urdf shapes, srdf).
 //! - `sampler`: [`CollisionWorld::ik_solutions`], the parallel IK sampler (uses collision, ik).
@@ -43,6 +45,7 @@ mod ik;
 mod model;
 mod sampler;
 mod srdf;
+mod tree;
 mod urdf;
 
 pub use collision::{
@@ -55,6 +58,7 @@ pub use ik::{IkOptions, IkSolution, IkStats};
 pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Model};
 pub use sampler::{pose_seed, IkSet, SamplerOptions, Situated};
 pub use srdf::{parse_disabled_collisions, srdf_disabled_pairs, DisabledCollision};
+pub use tree::{absolute_mesh_uris, AbsoluteUrdf, JointTransform};
 pub use urdf::{
     read_stl_vertices, CollisionGeometry, JointInfo, JointKind, LinkInfo, PackageRoots,
     RobotDescription, Shape, MAX_MESH_BYTES, MAX_MESH_TRIANGLES, MAX_XML_DEPTH, TREE_MAX_INDENT,

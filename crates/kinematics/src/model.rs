@@ -196,17 +196,11 @@ impl RobotDescription {
                 if index_of[j.child] != usize::MAX {
                     continue;
                 }
-                let motion = match j.kind {
-                    JointKind::Revolute | JointKind::Continuous => Frame {
-                        r: Frame::rotation(&j.axis, held(&j.name, j.lower, j.upper)),
-                        p: Vector3::zeros(),
-                    },
-                    JointKind::Prismatic => Frame {
-                        r: nalgebra::Matrix3::identity(),
-                        p: j.axis.into_inner() * held(&j.name, j.lower, j.upper),
-                    },
-                    _ => Frame::identity(),
-                };
+                let motion = j.motion(if j.kind.is_movable() {
+                    held(&j.name, j.lower, j.upper)
+                } else {
+                    0.0
+                });
                 index_of[j.child] = links.len();
                 links.push(ChainLink {
                     name: self.links[j.child].name.clone(),

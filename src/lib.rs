@@ -16,6 +16,7 @@
 //!   ([`motion::timing`], the [`trajectory`] crate).
 //! - [`pipeline`]: cloud → fit → grasps → ranked → plan, for every arm.
 //! - [`study`]: the paper's simulation study on the same stages and loop.
+//! - [`viewer`]: the scene's robot as a viewer draws it (mesh URIs made absolute).
 //! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
 //! - [`assets`]: the embedded default robots, hands and demo scene.
 
@@ -35,6 +36,7 @@ pub mod scene;
 mod stages;
 pub mod strategy;
 pub mod study;
+pub mod viewer;
 
 pub use error::{ArmFailure, Error, GoalBlocker, PlanningError, SceneError, StudySetupError};
 pub use pipeline::{Pipeline, Plan, PlanOptions};

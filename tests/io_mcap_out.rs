@@ -51,6 +51,7 @@ fn record<W: std::io::Write + std::io::Seek>(
                         color: [1.0, 0.0, 0.0, 1.0],
                     },
                 ],
+                metadata: vec![("reason".into(), "no_ik_goal".into())],
             },
             SceneEntity {
                 id: "grasp0".into(),
@@ -78,6 +79,7 @@ fn record<W: std::io::Write + std::io::Seek>(
                         color: [1.0, 1.0, 1.0, 1.0],
                     },
                 ],
+                metadata: vec![],
             },
         ],
     )?;
@@ -171,6 +173,8 @@ fn recording_reads_back() {
     assert_eq!(tri["indices"].as_array().unwrap().len(), 12);
     assert_eq!(tri["pose"]["position"]["z"], 0.6);
     assert_eq!(ents[0]["cubes"][0]["size"]["y"], 0.2);
+    assert_eq!(ents[0]["metadata"][0]["key"], "reason");
+    assert_eq!(ents[0]["metadata"][0]["value"], "no_ik_goal");
     // one arrow + three for the axes; the y axis arrow points along world y
     let arrows = ents[1]["arrows"].as_array().unwrap();
     assert_eq!(arrows.len(), 4);
@@ -231,4 +235,68 @@ fn recording_to_a_file() {
     let mut rec = SceneRecorder::new(std::io::Cursor::new(Vec::new())).unwrap();
     assert!(rec.joint_state("/j", 0, &["a"], &[1.0, 2.0]).is_err());
     assert!(SceneRecorder::create(std::path::Path::new("/nonexistent/dir/x.mcap")).is_err());
+}
+
+#[test]
+fn transforms_in_one_message_and_a_ros2_string_read_back() {
+    let mut rec = SceneRecorder::new(std::io::Cursor::new(Vec::new())).unwrap();
+    let urdf = "<robot name=\"r\"><link name=\"base\"/></robot>";
+    rec.ros2_string("/robot_description", 0, urdf).unwrap();
+    let pose = Isometry3::translation(0.1, 0.2, 0.3);
+    for k in 0..3u64 {
+        rec.frame_transforms(
+            "/tf",
+            k * 10_000_000,
+            &[
+                ("world", "base", pose),
+                ("base", "l1", Isometry3::identity()),
+            ],
+        )
+        .unwrap();
+    }
+    assert_eq!(
+        rec.topics(),
+        [
+            (
+                "/robot_description".to_string(),
+                "std_msgs/msg/String".to_string()
+            ),
+            ("/tf".to_string(), "foxglove.FrameTransforms".to_string()),
+        ]
+    );
+    assert!(rec.ros2_string("/x", 0, "a\0b").is_err());
+    let bytes = rec.finish().unwrap().into_inner();
+    let mut tf = 0;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let schema = m.channel.schema.as_ref().unwrap();
+        match m.channel.topic.as_str() {
+            "/robot_description" => {
+                assert_eq!(m.channel.message_encoding, "cdr");
+                assert_eq!(schema.encoding, "ros2msg");
+                assert_eq!(std::str::from_utf8(&schema.data).unwrap(), "string data\n");
+                // CDR: encapsulation header, then the length with its NUL, the bytes, the NUL
+                assert_eq!(&m.data[..4], &[0, 1, 0, 0]);
+                let n = u32::from_le_bytes(m.data[4..8].try_into().unwrap()) as usize;
+                assert_eq!(n, urdf.len() + 1);
+                assert_eq!(&m.data[8..8 + urdf.len()], urdf.as_bytes());
+                assert_eq!(m.data[8 + urdf.len()], 0);
+            }
+            "/tf" => {
+                let v: Value = serde_json::from_slice(&m.data).unwrap();
+                let t = v["transforms"].as_array().unwrap();
+                assert_eq!(t.len(), 2);
+                assert_eq!(t[0]["child_frame_id"], "base");
+                assert_eq!(t[0]["translation"]["z"], 0.3);
+                assert_eq!(t[1]["parent_frame_id"], "base");
+                assert_eq!(
+                    t[1]["timestamp"]["nsec"].as_u64().unwrap(),
+                    m.log_time % 1_000_000_000
+                );
+                tf += 1;
+            }
+            t => panic!("unexpected topic {t}"),
+        }
+    }
+    assert_eq!(tf, 3);
 }

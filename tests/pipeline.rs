@@ -588,7 +588,7 @@ fn cli_plan_json_has_the_kept_stable_fields_and_writes_mcap_and_png() {
     }
     assert!(counts
         .keys()
-        .any(|(t, s)| t == "/tf" && s == "foxglove.FrameTransform"));
+        .any(|(t, s)| t == "/tf" && s == "foxglove.FrameTransforms"));
     // the PNG exists and is not blank
     let img = std::fs::read(&png).unwrap();
     assert!(img.starts_with(b"\x89PNG"));

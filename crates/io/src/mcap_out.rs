@@ -1,8 +1,10 @@
 //! [`SceneRecorder`]: writes what the pipeline saw and planned as an MCAP file
 //! that Foxglove opens: `foxglove.PointCloud`, `foxglove.SceneUpdate` (meshes as
-//! triangle lists, cubes, arrows, axes), `foxglove.FrameTransform`, and a
-//! `sensor_msgs/msg/JointState`-shaped message, all JSON with `jsonschema`
-//! schemas.
+//! triangle lists, cubes, arrows, axes, texts), `foxglove.FrameTransform` and
+//! `foxglove.FrameTransforms`, and a `sensor_msgs/msg/JointState`-shaped
+//! message, all JSON with `jsonschema` schemas; and the ROS 2 messages
+//! `sensor_msgs/msg/JointState`, `trajectory_msgs/msg/JointTrajectory` and
+//! `std_msgs/msg/String` (a robot description), CDR with `ros2msg` schemas.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -103,6 +105,9 @@ pub struct SceneEntity {
     pub frame_id: String,
     /// What to draw.
     pub primitives: Vec<Primitive>,
+    /// Key-value pairs Foxglove shows when the entity is selected (what it
+    /// stands for: a rejection reason, a count).
+    pub metadata: Vec<(String, String)>,
 }
 
 /// Writes an MCAP recording of clouds, scenes, transforms and joint states.
@@ -119,6 +124,7 @@ pub struct SceneEntity {
 ///     id: "grasp0".into(),
 ///     frame_id: "world".into(),
 ///     primitives: vec![Primitive::Axes { pose: Isometry3::identity(), length: 0.1 }],
+///     metadata: vec![("rank".into(), "0".into())],
 /// }])?;
 /// let bytes = rec.finish()?.into_inner();
 /// assert!(bytes.starts_with(b"\x89MCAP0\r\n"));
@@ -290,6 +296,64 @@ impl<W: Write + Seek> SceneRecorder<W> {
             "rotation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
         });
         self.write(topic, "foxglove.FrameTransform", stamp_ns, &msg)
+    }
+
+    /// Logs a `foxglove.FrameTransforms`: several transforms of one instant in
+    /// one message, each `(parent, child, pose)` placing `child` in `parent`.
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails.
+    pub fn frame_transforms<S: AsRef<str>>(
+        &mut self,
+        topic: &str,
+        stamp_ns: u64,
+        transforms: &[(S, S, Isometry3<f64>)],
+    ) -> Result<(), IoError> {
+        let transforms: Vec<Value> = transforms
+            .iter()
+            .map(|(parent, child, pose)| {
+                let q = pose.rotation.quaternion();
+                let t = pose.translation.vector;
+                json!({
+                    "timestamp": stamp(stamp_ns),
+                    "parent_frame_id": parent.as_ref(),
+                    "child_frame_id": child.as_ref(),
+                    "translation": {"x": t.x, "y": t.y, "z": t.z},
+                    "rotation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+                })
+            })
+            .collect();
+        let msg = json!({ "transforms": transforms });
+        self.write(topic, "foxglove.FrameTransforms", stamp_ns, &msg)
+    }
+
+    /// Logs a ROS 2 `std_msgs/msg/String` (CDR, `ros2msg` schema), as ROS 2
+    /// publishes a robot's URDF on `/robot_description` (latched: one message).
+    ///
+    /// # Errors
+    /// [`IoError::Write`] if writing fails or the text holds a NUL (a CDR string ends at one).
+    pub fn ros2_string(&mut self, topic: &str, stamp_ns: u64, data: &str) -> Result<(), IoError> {
+        if data.contains('\0') {
+            return Err(IoError::Write {
+                reason: "a ROS 2 string cannot hold a NUL character".into(),
+            });
+        }
+        let mut w = CdrWriter::new();
+        w.string(data).map_err(|reason| IoError::Write { reason })?;
+        self.write_encoded(
+            topic,
+            Encoding::Ros2("std_msgs/msg/String"),
+            stamp_ns,
+            &w.finish(),
+        )
+    }
+
+    /// The channels written so far: `(topic, schema name)`, by topic.
+    pub fn topics(&self) -> Vec<(String, String)> {
+        self.channels
+            .keys()
+            .map(|(t, s)| (t.clone(), s.to_string()))
+            .collect()
     }
 
     /// Logs a `foxglove.SceneUpdate` with the given entities.
@@ -485,6 +549,7 @@ fn ros2_definition(name: &str) -> String {
             "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n",
             &[ROS2_HEADER, ROS2_TIME],
         ),
+        "std_msgs/msg/String" => ("string data\n", &[]),
         "trajectory_msgs/msg/JointTrajectory" => (
             "std_msgs/Header header\nstring[] joint_names\nJointTrajectoryPoint[] points\n",
             &[
@@ -653,7 +718,7 @@ fn entity(e: &SceneEntity, stamp_ns: u64) -> Value {
         "id": e.id,
         "lifetime": {"sec": 0, "nsec": 0},
         "frame_locked": false,
-        "metadata": [],
+        "metadata": e.metadata.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
         "arrows": arrows,
         "cubes": cubes,
         "spheres": spheres,
@@ -692,6 +757,12 @@ fn schema_json(name: &str) -> Value {
             "timestamp": time, "parent_frame_id": {"type": "string"},
             "child_frame_id": {"type": "string"}, "translation": vec3, "rotation": quat,
         })),
+        "foxglove.FrameTransforms" => obj(json!({
+            "transforms": {"type": "array", "items": {"type": "object", "properties": {
+                "timestamp": time, "parent_frame_id": {"type": "string"},
+                "child_frame_id": {"type": "string"}, "translation": vec3, "rotation": quat,
+            }}},
+        })),
         "foxglove.SceneUpdate" => {
             let arr = |items: Value| json!({"type": "array", "items": items});
             let prim = |extra: Value| {
@@ -707,7 +778,8 @@ fn schema_json(name: &str) -> Value {
                 "entities": arr(json!({"type": "object", "properties": {
                     "timestamp": time, "frame_id": {"type": "string"}, "id": {"type": "string"},
                     "lifetime": time, "frame_locked": {"type": "boolean"},
-                    "metadata": arr(json!({"type": "object"})),
+                    "metadata": arr(json!({"type": "object", "properties": {
+                        "key": {"type": "string"}, "value": {"type": "string"}}})),
                     "arrows": arr(prim(json!({"shaft_length": {"type": "number"},
                         "shaft_diameter": {"type": "number"}, "head_length": {"type": "number"},
                         "head_diameter": {"type": "number"}}))),
@@ -722,7 +794,9 @@ fn schema_json(name: &str) -> Value {
                     "triangles": arr(prim(json!({"points": arr(vec3.clone()),
                         "colors": arr(color.clone()),
                         "indices": arr(json!({"type": "integer", "minimum": 0}))}))),
-                    "texts": arr(json!({"type": "object"})),
+                    "texts": arr(prim(json!({"billboard": {"type": "boolean"},
+                        "font_size": {"type": "number"}, "scale_invariant": {"type": "boolean"},
+                        "text": {"type": "string"}}))),
                     "models": arr(json!({"type": "object"})),
                 }})),
             }))

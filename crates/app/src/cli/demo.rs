@@ -20,7 +20,12 @@ pub struct DemoArgs {
 }
 
 pub fn demo(a: &DemoArgs) -> Result<()> {
-    let names = ["plan.json", "plan.mcap", "plan.png"];
+    let names = [
+        "plan.json",
+        "plan.mcap",
+        "plan.png",
+        "plan.foxglove-layout.json",
+    ];
     let mut outputs = crate::output::Outputs::new();
     // Up front where the directory exists; one that does not is created after planning.
     if a.out.is_dir() {
@@ -41,13 +46,19 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
     let plan = pipeline.plan(&cloud.points)?;
     outputs.create_dir(&a.out)?;
     let summary = crate::cli::plan::summary(&plan);
+    let mut recording = None;
     for (kind, name) in names.into_iter().enumerate() {
         let target = a.out.join(name);
         let tmp = outputs.stage(&target)?;
         let written = match kind {
             0 => std::fs::write(&tmp, serde_json::to_string_pretty(&summary)?).map_err(Into::into),
-            1 => crate::report::write_mcap(&tmp, &pipeline, &plan),
-            _ => crate::report::write_png(&tmp, &pipeline, &plan),
+            1 => crate::report::write_mcap(&tmp, &pipeline, &plan).map(|r| recording = Some(r)),
+            2 => crate::report::write_png(&tmp, &pipeline, &plan),
+            // the layout shows what the recording (written before it) holds
+            _ => recording
+                .take()
+                .context("the recording is written before its layout")
+                .and_then(|r| crate::foxglove::write_layout(&tmp, &r)),
         };
         written.with_context(|| format!("writing {}", target.display()))?;
     }
@@ -89,6 +100,9 @@ pub fn demo(a: &DemoArgs) -> Result<()> {
         ms(t.planning),
         ms(t.total)
     );
-    println!("wrote {}/plan.json, plan.mcap, plan.png", a.out.display());
+    println!(
+        "wrote {}/plan.json, plan.mcap, plan.png, plan.foxglove-layout.json",
+        a.out.display()
+    );
     Ok(())
 }

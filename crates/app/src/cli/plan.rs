@@ -306,7 +306,8 @@ pub fn run(
 ) -> Result<Value> {
     let mut outputs = crate::output::Outputs::new();
     input.record_inputs(&mut outputs, None);
-    for path in mcap.iter().chain(&png) {
+    let layout = mcap.map(crate::foxglove::layout_path);
+    for path in mcap.into_iter().chain(png).chain(layout.as_deref()) {
         outputs.check(path)?;
     }
     let (pipeline, cloud, po) = input.load()?;
@@ -321,8 +322,9 @@ pub fn run(
             world.retain(|p| p.coords.iter().all(|c| c.is_finite()));
             if let Some(path) = mcap {
                 let staged = outputs.stage(path)?;
-                crate::report::write_failure_mcap(&staged, &pipeline, &world, &f)
+                let rec = crate::report::write_failure_mcap(&staged, &pipeline, &world, &f)
                     .with_context(|| format!("writing {}", path.display()))?;
+                crate::foxglove::stage_layout(&mut outputs, path, &rec)?;
             }
             if let Some(path) = png {
                 let staged = outputs.stage(path)?;
@@ -336,8 +338,9 @@ pub fn run(
     let out = summary(&plan);
     if let Some(path) = mcap {
         let staged = outputs.stage(path)?;
-        crate::report::write_mcap(&staged, &pipeline, &plan)
+        let rec = crate::report::write_mcap(&staged, &pipeline, &plan)
             .with_context(|| format!("writing {}", path.display()))?;
+        crate::foxglove::stage_layout(&mut outputs, path, &rec)?;
     }
     if let Some(path) = png {
         let staged = outputs.stage(path)?;

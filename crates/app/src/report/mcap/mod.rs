@@ -1,4 +1,10 @@
-//! The plan and a failed plan as Foxglove MCAP recordings.
+//! The plan and a failed plan as Foxglove MCAP recordings: the scene, the
+//! cloud, the robot ([`robot`]: URDF and frames), every evaluated grasp
+//! candidate ([`candidates`]) and the timed motion; [`crate::foxglove`] writes
+//! the layout that shows them.
+
+mod candidates;
+mod robot;
 
 use std::path::Path;
 
@@ -7,29 +13,54 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use anyhow::Result;
 
 use goalgrasp::io::{Primitive, SceneEntity, SceneRecorder};
+use goalgrasp::pipeline::ArmOutcome;
 use goalgrasp::sq_fit::Superquadric;
 use goalgrasp::{Pipeline, Plan};
 
 use super::{object_colour, out_err, tool_path};
+use crate::foxglove::Recording;
+use robot::{Posture, WORLD};
 
-/// Writes the plan as an MCAP that Foxglove opens: `/cloud` (the input cloud in
-/// the world frame), `/scene` (table and obstacles, the superquadric as a
-/// triangle list at the start and at the goal, the top grasp frames coloured by
-/// rank, the tool path), `/objects` (the clutter, one `object<id>` entity each,
-/// named as the rejections and `goalgrasp objects` name it), and the timed motion: `/joint_trajectory` (one ROS 2
+/// The log time of the recording's start (ns): what is at the motion's start
+/// is stamped here, the rest `t` later. Not 0: Foxglove's URDF layer puts
+/// each joint's zero-position transform at time 0 when it loads the URDF,
+/// replacing whatever `/tf` had at 0, so a recording starting at 0 would
+/// open on the robot at its zero position instead of at home.
+pub(super) const START_NS: u64 = 1;
+
+/// The log time of `t` s into the motion.
+fn stamp(t: f64) -> u64 {
+    START_NS + (t * 1e9).round() as u64
+}
+
+/// Writes the plan as an MCAP that Foxglove opens, and returns what it holds
+/// (for its layout, [`crate::foxglove::write_layout`]): `/cloud` (the input
+/// cloud in the world frame), `/scene` (table and obstacles, the superquadric
+/// as a triangle list at the start and at the goal, the top grasp frames
+/// coloured by rank, the tool path), `/objects` (the clutter, one
+/// `object<id>` entity each, named as the rejections and `goalgrasp objects`
+/// name it), `/candidates/<arm>/kept` and `/candidates/<arm>/rejected` for
+/// every arm (every evaluated candidate at the object's start: the kept ones
+/// coloured by m_g at the goal, the rejected ones by the first check they
+/// failed, each with a legend), the robot (`/robot_description`: its URDF as a
+/// ROS 2 `std_msgs/msg/String` at the start; `/tf_static` and `/tf`:
+/// `foxglove.FrameTransforms` named as its links, every arm and finger, at
+/// every sample), and the timed motion: `/joint_trajectory` (one ROS 2
 /// `trajectory_msgs/msg/JointTrajectory`, CDR, every sample), `/joint_states`
 /// (ROS 2 `sensor_msgs/msg/JointState`, CDR, positions and velocities),
-/// `/gripper` (the gripper's commanded opening as a one-joint JointState, m)
-/// and `/tf` (a transform per link), all at the trajectory's samples, 100 per
-/// second, stamped from 0 at the motion's start.
+/// `/gripper` (the gripper's commanded opening as a one-joint JointState, m),
+/// all at the trajectory's samples, 100 per second, stamped from the motion's
+/// start at [`START_NS`] (1 ns).
 ///
 /// # Errors
-/// If the file cannot be written.
-pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
+/// If the file cannot be written, or the scene's URDF cannot be read again.
+pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<Recording> {
     let mut rec = SceneRecorder::create(path).map_err(out_err)?;
-    rec.point_cloud("/cloud", 0, "world", &plan.object.cloud)
+    rec.point_cloud("/cloud", START_NS, WORLD, &plan.object.cloud)
         .map_err(out_err)?;
-    let arm = &pipeline.scene().arms[plan.chosen];
+    let scene = pipeline.scene();
+    let links = robot::write_description(&mut rec, scene, plan.chosen, START_NS)?;
+    let arm = &scene.arms[plan.chosen];
     let mesh = plan.object.superquadric.mesh(24);
     let local = |pose: &Isometry3<f64>| Superquadric {
         pose: *pose,
@@ -92,14 +123,16 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     }
     rec.scene(
         "/scene",
-        0,
+        START_NS,
         &[SceneEntity {
             id: "plan".into(),
-            frame_id: "world".into(),
+            frame_id: WORLD.into(),
             primitives: prims,
+            metadata: Vec::new(),
         }],
     )
     .map_err(out_err)?;
+    let hidden = write_candidates(&mut rec, &plan.arms, &plan.object.start, Some(plan.chosen))?;
     // the clutter, named as the rejections name it
     let clutter = object_entities(
         plan.object
@@ -108,15 +141,14 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             .zip(&plan.object.clutter_ids)
             .map(|(c, &id)| (id, c.as_slice(), false)),
     );
-    rec.scene("/objects", 0, &clutter).map_err(out_err)?;
+    rec.scene("/objects", START_NS, &clutter).map_err(out_err)?;
     if let Some(p) = plan.paths() {
         let m = &p.trajectory;
         let s = m.samples();
-        let ns = |t: f64| (t * 1e9).round() as u64;
         rec.ros2_joint_trajectory(
             "/joint_trajectory",
-            0,
-            "world",
+            START_NS,
+            WORLD,
             &m.joint_names,
             &s.t,
             &s.q,
@@ -124,9 +156,10 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             &s.qdd,
         )
         .map_err(out_err)?;
-        let gripper = [format!("{}_opening", pipeline.scene().hand.name)];
+        let gripper = [format!("{}_opening", scene.hand.name)];
+        let mut posture = Posture::home(scene);
         for k in 0..s.t.len() {
-            let t = ns(s.t[k]);
+            let t = stamp(s.t[k]);
             let row = k * s.dof..(k + 1) * s.dof;
             rec.ros2_joint_state(
                 "/joint_states",
@@ -139,20 +172,69 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
             .map_err(out_err)?;
             rec.ros2_joint_state("/gripper", t, &gripper, &[s.gripper[k]], &[], &[])
                 .map_err(out_err)?;
-            if let Ok(links) = arm.model.link_poses(&mut d, &s.q[row]) {
-                for (name, pose) in links {
-                    rec.frame_transform("/tf", t, "world", &name, &pose)
-                        .map_err(out_err)?;
-                }
-            }
+            posture.set_arm(plan.chosen, &m.joint_names, &s.q[row], s.gripper[k]);
+            robot::write_posture(&mut rec, &scene.robot, t, &posture)?;
         }
+    } else {
+        robot::write_posture(&mut rec, &scene.robot, START_NS, &Posture::home(scene))?;
     }
+    let joint_names = plan
+        .paths()
+        .map_or_else(Vec::new, |p| p.trajectory.joint_names.clone());
+    finish(rec, hidden, joint_names, links, &plan.object.start)
+}
+
+/// Closes the recording and says what it holds.
+fn finish(
+    rec: SceneRecorder<std::io::BufWriter<std::fs::File>>,
+    hidden: Vec<String>,
+    joint_names: Vec<String>,
+    links: Vec<String>,
+    focus: &Isometry3<f64>,
+) -> Result<Recording> {
+    let topics = rec.topics();
     // into_inner flushes the buffer and reports what drop would swallow.
     rec.finish()
         .map_err(out_err)?
         .into_inner()
         .map_err(|e| out_err(e.error()))?;
-    Ok(())
+    let f = focus.translation.vector;
+    Ok(Recording {
+        topics,
+        hidden,
+        joint_names,
+        links,
+        focus: [f.x, f.y, f.z],
+    })
+}
+
+/// Writes every arm's evaluated candidates, at the object's start pose
+/// `object`, on `/candidates/<arm>/kept` and `/candidates/<arm>/rejected`;
+/// returns the topics of the arms other than `shown` (all but the first arm's
+/// if `None`), which a layout hides at first.
+fn write_candidates<W: std::io::Write + std::io::Seek>(
+    rec: &mut SceneRecorder<W>,
+    arms: &[ArmOutcome],
+    object: &Isometry3<f64>,
+    shown: Option<usize>,
+) -> Result<Vec<String>> {
+    let mut hidden = Vec::new();
+    for (i, a) in arms.iter().enumerate() {
+        for (what, entities) in [
+            ("kept", candidates::kept(&a.grasps, object)),
+            ("rejected", candidates::rejected(&a.grasps, object)),
+        ] {
+            if entities.is_empty() {
+                continue;
+            }
+            let topic = format!("/candidates/{}/{what}", a.arm);
+            rec.scene(&topic, START_NS, &entities).map_err(out_err)?;
+            if i != shown.unwrap_or(0) {
+                hidden.push(topic);
+            }
+        }
+    }
+    Ok(hidden)
 }
 
 /// The labelled objects of a survey as MCAP entities: one `object<id>` entity
@@ -180,7 +262,7 @@ fn object_entities<'a>(
             let name = goalgrasp::pipeline::object_name(id);
             SceneEntity {
                 id: name.clone(),
-                frame_id: "world".into(),
+                frame_id: WORLD.into(),
                 primitives: vec![
                     Primitive::Cube {
                         pose: centre,
@@ -202,28 +284,36 @@ fn object_entities<'a>(
                         color: [rgba[0], rgba[1], rgba[2], 1.0],
                     },
                 ],
+                metadata: vec![("object".into(), id.to_string())],
             }
         })
         .collect()
 }
 
-/// Writes what a failed plan saw and tried as an MCAP: `/cloud` (world frame),
-/// `/scene` (table, obstacles, the fitted superquadric at the start and the
-/// goal if the fit was made, the grasps tried, a `failure` entity whose text
-/// is the reason), `/objects` (every object of the cloud, `object<id>`).
+/// Writes what a failed plan saw and tried as an MCAP, and returns what it
+/// holds: `/cloud` (world frame), `/scene` (table, obstacles, the fitted
+/// superquadric at the start and the goal if the fit was made, the grasps
+/// tried, a `failure` entity whose text is the reason), `/objects` (every
+/// object of the cloud, `object<id>`), every arm's candidates by rejection
+/// reason (and the kept ones by m_g) as [`write_mcap`] writes them if the
+/// grasps were evaluated, and the robot at home (`/robot_description`,
+/// `/tf_static`, one `/tf`), everything at [`START_NS`].
 ///
 /// # Errors
-/// If the file cannot be written.
+/// If the file cannot be written, or the scene's URDF cannot be read again.
 pub fn write_failure_mcap(
     path: &Path,
     pipeline: &Pipeline,
     cloud: &[Point3<f64>],
     f: &goalgrasp::pipeline::PlanFailure,
-) -> Result<()> {
+) -> Result<Recording> {
     let mut rec = SceneRecorder::create(path).map_err(out_err)?;
-    rec.point_cloud("/cloud", 0, "world", cloud)
+    rec.point_cloud("/cloud", START_NS, WORLD, cloud)
         .map_err(out_err)?;
-    let spec = &pipeline.scene().spec;
+    let scene = pipeline.scene();
+    let links = robot::write_description(&mut rec, scene, 0, START_NS)?;
+    robot::write_posture(&mut rec, &scene.robot, START_NS, &Posture::home(scene))?;
+    let spec = &scene.spec;
     let table = f
         .object
         .as_ref()
@@ -271,12 +361,14 @@ pub fn write_failure_mcap(
     let mut entities = vec![
         SceneEntity {
             id: "plan".into(),
-            frame_id: "world".into(),
+            frame_id: WORLD.into(),
             primitives: prims,
+            metadata: Vec::new(),
         },
         SceneEntity {
             id: "failure".into(),
-            frame_id: "world".into(),
+            frame_id: WORLD.into(),
+            metadata: vec![("error".into(), f.error.to_string())],
             primitives: vec![Primitive::Text {
                 pose: Isometry3::from_parts(at.coords.into(), UnitQuaternion::identity()),
                 text: format!("no plan: {}", f.error),
@@ -285,7 +377,7 @@ pub fn write_failure_mcap(
             }],
         },
     ];
-    rec.scene("/scene", 0, &entities).map_err(out_err)?;
+    rec.scene("/scene", START_NS, &entities).map_err(out_err)?;
     if let Some(sv) = &f.survey {
         entities = object_entities(
             sv.objects
@@ -293,11 +385,18 @@ pub fn write_failure_mcap(
                 .zip(&sv.segmentation.clusters)
                 .map(|(o, c)| (o.id, c.as_slice(), o.flags.beyond_range)),
         );
-        rec.scene("/objects", 0, &entities).map_err(out_err)?;
+        rec.scene("/objects", START_NS, &entities)
+            .map_err(out_err)?;
     }
-    rec.finish()
-        .map_err(out_err)?
-        .into_inner()
-        .map_err(|e| out_err(e.error()))?;
-    Ok(())
+    let (hidden, focus) = match &f.object {
+        Some(obj) => (
+            write_candidates(&mut rec, &f.arms, &obj.start, None)?,
+            obj.start,
+        ),
+        None => (
+            Vec::new(),
+            Isometry3::from_parts(at.coords.into(), UnitQuaternion::identity()),
+        ),
+    };
+    finish(rec, hidden, Vec::new(), links, &focus)
 }

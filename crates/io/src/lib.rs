@@ -8,7 +8,9 @@
 //! - [`write_ply`], [`write_pcd`], [`write_npy`] (and their `*_to_bytes` twins)
 //!   write clouds back.
 //! - [`SceneRecorder`] writes an MCAP recording for Foxglove: clouds, scene
-//!   entities (meshes, cubes, arrows, axes), frame transforms, joint states.
+//!   entities (meshes, cubes, arrows, axes, texts, with metadata), frame
+//!   transforms (one or several a message), joint states, and the ROS 2
+//!   JointState, JointTrajectory and String (a robot description) in CDR.
 //!
 //! Supported:
 //! - PLY: `ascii`, `binary_little_endian`, `binary_big_endian`; the `x y z`

@@ -70,6 +70,29 @@ pub fn draw_png(
     Ok(())
 }
 
+/// The colour of a rejection reason, the same in the picture and the
+/// recording: the hand's own checks warm, the arm's at the goal blue to violet,
+/// at the start green, the moves dark.
+pub fn reason_colour(reason: goalgrasp::grasp_gen::Reason) -> RGBColor {
+    use goalgrasp::grasp_gen::Reason;
+    match reason {
+        Reason::TooWide => RGBColor(255, 160, 0),
+        Reason::TooNarrow => RGBColor(255, 210, 0),
+        Reason::NoContact => RGBColor(240, 110, 60),
+        Reason::Slip => RGBColor(200, 160, 90),
+        Reason::Palm => RGBColor(170, 110, 40),
+        Reason::HandCollisionGoal => RGBColor(100, 60, 220),
+        Reason::HandCollisionStart => RGBColor(0, 150, 110),
+        Reason::NoIkGoal => RGBColor(230, 30, 140),
+        Reason::NoIkStart => RGBColor(0, 170, 220),
+        Reason::NoApproachStart => RGBColor(60, 130, 40),
+        Reason::NoLiftStart => RGBColor(120, 190, 40),
+        Reason::NoLoweringGoal => RGBColor(150, 40, 120),
+        Reason::NoRetreatGoal => RGBColor(90, 20, 160),
+        Reason::CannotHold => RGBColor(120, 120, 120),
+    }
+}
+
 /// Colour of object `id` of a cloud (a qualitative palette, repeating): the
 /// same in every picture and recording.
 pub fn object_colour(id: usize) -> RGBColor {

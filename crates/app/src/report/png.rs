@@ -480,22 +480,7 @@ impl Fate<'_> {
     /// violet, at the start green, the moves and the planner's dark.
     fn colour(&self) -> RGBColor {
         match self {
-            Fate::Rejected(r) => match r {
-                Reason::TooWide => RGBColor(255, 160, 0),
-                Reason::TooNarrow => RGBColor(255, 210, 0),
-                Reason::NoContact => RGBColor(240, 110, 60),
-                Reason::Slip => RGBColor(200, 160, 90),
-                Reason::Palm => RGBColor(170, 110, 40),
-                Reason::HandCollisionGoal => RGBColor(100, 60, 220),
-                Reason::HandCollisionStart => RGBColor(0, 150, 110),
-                Reason::NoIkGoal => RGBColor(230, 30, 140),
-                Reason::NoIkStart => RGBColor(0, 170, 220),
-                Reason::NoApproachStart => RGBColor(60, 130, 40),
-                Reason::NoLiftStart => RGBColor(120, 190, 40),
-                Reason::NoLoweringGoal => RGBColor(150, 40, 120),
-                Reason::NoRetreatGoal => RGBColor(90, 20, 160),
-                Reason::CannotHold => RGBColor(120, 120, 120),
-            },
+            Fate::Rejected(r) => super::reason_colour(*r),
             Fate::Failed(e) => match e {
                 MotionError::Reach(_) => RGBColor(200, 0, 0),
                 MotionError::Transport(_) => RGBColor(130, 0, 0),

@@ -7,26 +7,40 @@ mod png;
 
 use std::path::Path;
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Point3};
 use plotters::prelude::*;
 
 use anyhow::Result;
 
-use goalgrasp::kinematics::{Data, Model};
-
 pub use mcap::{write_failure_mcap, write_mcap};
-pub use png::{hand_tcp, palette, write_failure_png, write_png, WIDTH as PNG_WIDTH};
+pub use png::{palette, write_failure_png, write_png, WIDTH as PNG_WIDTH};
 
 /// An output file that cannot be drawn or written, named as the CLI reports it.
 pub(crate) fn out_err(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow::anyhow!("output: {e}")
 }
 
-/// Tool-frame positions along a joint path.
-pub(crate) fn tool_path(model: &Model, d: &mut Data, path: &[Vec<f64>]) -> Vec<Point3<f64>> {
-    path.iter()
-        .filter_map(|q| model.fk(d, q).ok())
-        .map(|p| Point3::from(p.translation.vector))
+/// The position of the hand's TCP at each configuration of `qs` of arm
+/// `arm` of `pipeline`'s scene: the chain's tool frame carried to the hand's
+/// TCP ([`goalgrasp::grasp_gen::Hand::tcp_in_tool`]; the same point for a hand
+/// whose tip link is the chain's tip, 10.7 cm on for the three-finger hand
+/// on the Panda's flange). What the picture and the recording draw as the tool path.
+/// Configurations that are not the arm's are left out.
+pub fn hand_tcp(pipeline: &goalgrasp::Pipeline, arm: usize, qs: &[&[f64]]) -> Vec<Point3<f64>> {
+    let scene = pipeline.scene();
+    let Some(arm) = scene.arms.get(arm) else {
+        return Vec::new();
+    };
+    // a scene whose hand does not fit the arm is refused on load
+    // (Scene::arm_worlds); the flange is the honest fallback
+    let tcp_in_tool = scene
+        .hand
+        .tcp_in_tool(&arm.model)
+        .unwrap_or_else(|_| Isometry3::identity());
+    let mut d = arm.model.data();
+    qs.iter()
+        .filter_map(|q| arm.model.fk(&mut d, q).ok())
+        .map(|p| Point3::from((p * tcp_in_tool).translation.vector))
         .collect()
 }
 

@@ -26,7 +26,7 @@ use goalgrasp::scene::BoxSpec;
 use goalgrasp::sq_fit::Superquadric;
 use goalgrasp::{Pipeline, Plan};
 
-use super::{object_colour, wrap};
+use super::{hand_tcp, object_colour, wrap};
 use draw::{bounds, render, Layer, Mark, Picture, Style, Swatch, Tick};
 use solids::{box_points, geometry_points, link_points, Links};
 
@@ -192,30 +192,6 @@ fn robot_layers(model: &Model, poses: &[(&[f64], Style, String)]) -> Vec<Layer> 
         ));
     }
     out
-}
-
-/// The position of the hand's TCP at each configuration of `qs` of arm
-/// `arm` of `pipeline`'s scene: the chain's tool frame carried to the hand's
-/// TCP ([`goalgrasp::grasp_gen::Hand::tcp_in_tool`]; the same point for a hand
-/// whose tip link is the chain's tip, 10.7 cm on for the three-finger hand
-/// on the Panda's flange). What the picture draws as the tool path.
-/// Configurations that are not the arm's are left out.
-pub fn hand_tcp(pipeline: &Pipeline, arm: usize, qs: &[&[f64]]) -> Vec<Point3<f64>> {
-    let scene = pipeline.scene();
-    let Some(arm) = scene.arms.get(arm) else {
-        return Vec::new();
-    };
-    // a scene whose hand does not fit the arm is refused on load
-    // (Scene::arm_worlds); the flange is the honest fallback
-    let tcp_in_tool = scene
-        .hand
-        .tcp_in_tool(&arm.model)
-        .unwrap_or_else(|_| Isometry3::identity());
-    let mut d = arm.model.data();
-    qs.iter()
-        .filter_map(|q| arm.model.fk(&mut d, q).ok())
-        .map(|p| Point3::from((p * tcp_in_tool).translation.vector))
-        .collect()
 }
 
 /// A grasp's approach tick at the TCP pose `tcp` (world): from [`TICK`] behind

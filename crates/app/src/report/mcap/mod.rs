@@ -17,7 +17,7 @@ use goalgrasp::pipeline::ArmOutcome;
 use goalgrasp::sq_fit::Superquadric;
 use goalgrasp::{Pipeline, Plan};
 
-use super::{object_colour, out_err, tool_path};
+use super::{hand_tcp, object_colour, out_err};
 use crate::foxglove::Recording;
 use robot::{Posture, WORLD};
 
@@ -60,7 +60,6 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<Recor
         .map_err(out_err)?;
     let scene = pipeline.scene();
     let links = robot::write_description(&mut rec, scene, plan.chosen, START_NS)?;
-    let arm = &scene.arms[plan.chosen];
     let mesh = plan.object.superquadric.mesh(24);
     let local = |pose: &Isometry3<f64>| Superquadric {
         pose: *pose,
@@ -111,12 +110,11 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<Recor
             prims.push(Primitive::Axes { pose, length: 0.05 });
         }
     }
-    let mut d = arm.model.data();
     if let Some(p) = plan.paths() {
-        let all: Vec<Vec<f64>> = p.configurations().cloned().collect();
+        let all: Vec<&[f64]> = p.configurations().map(Vec::as_slice).collect();
         prims.push(Primitive::LineStrip {
             pose: Isometry3::identity(),
-            points: tool_path(&arm.model, &mut d, &all),
+            points: hand_tcp(pipeline, plan.chosen, &all),
             thickness: 0.004,
             color: [1.0, 0.2, 0.2, 1.0],
         });

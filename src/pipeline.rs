@@ -389,6 +389,25 @@ impl Pipeline {
         &self.scene
     }
 
+    /// This pipeline choosing the object by `id` or the world point `near`
+    /// instead of the scene's `[object] id` / `near` (both `None`: the
+    /// largest). The collision worlds are cloned, not rebuilt, so a per-call
+    /// choice (Python's `object=` / `near=`) costs no set-up.
+    ///
+    /// # Errors
+    /// As a scene file with them ([`crate::limits::check_scene`]): both `id`
+    /// and `near` (two choices of the object), a `near` not finite.
+    pub fn choosing(&self, id: Option<usize>, near: Option<[f64; 3]>) -> Result<Self, Error> {
+        let mut scene = self.scene.clone();
+        scene.spec.object.id = id;
+        scene.spec.object.near = near;
+        crate::limits::check_scene(&scene)?;
+        Ok(Self {
+            scene,
+            worlds: self.worlds.clone(),
+        })
+    }
+
     /// The scene's default per-call options.
     pub fn default_options(&self) -> PlanOptions {
         let o = &self.scene.spec.options;

@@ -6,7 +6,10 @@
 //!   ([`fit`]), `Superquadric` ([`superquadric`]).
 //! - `Robot` ([`robot`]): URDF chains, FK, Jacobian, manipulability, IK, the IK
 //!   sampler and situated manipulability, box obstacles and collision checks.
-//! - `Scene`, `Pipeline`, `Plan` ([`pipeline`]): the whole method, cloud → plan.
+//! - `Scene`, `Pipeline`, `Plan` ([`pipeline`]): the whole method, cloud → plan;
+//!   `Grasps`, `ArmGrasps`, `Grasp` ([`grasps`]): up to the ranked grasps.
+//! - `embedded_robots`, `embedded_hands`, `rejection_reasons`,
+//!   `aperture_reasons` ([`catalog`]): the names the library knows.
 //! - `read_cloud`, `read_cloud_info`, `demo_cloud` ([`cloud`]).
 //! - `GoalgraspError` and its subclasses ([`errors`]).
 //!
@@ -17,9 +20,11 @@
 #![warn(missing_docs)]
 
 mod arrays;
+mod catalog;
 mod cloud;
 mod errors;
 mod fit;
+mod grasps;
 mod pipeline;
 mod robot;
 mod superquadric;
@@ -51,6 +56,13 @@ fn _goalgrasp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pipeline::Scene>()?;
     m.add_class::<pipeline::Pipeline>()?;
     m.add_class::<pipeline::Plan>()?;
+    m.add_class::<grasps::Grasps>()?;
+    m.add_class::<grasps::ArmGrasps>()?;
+    m.add_class::<grasps::Grasp>()?;
+    m.add_function(wrap_pyfunction!(catalog::embedded_robots, m)?)?;
+    m.add_function(wrap_pyfunction!(catalog::embedded_hands, m)?)?;
+    m.add_function(wrap_pyfunction!(catalog::rejection_reasons, m)?)?;
+    m.add_function(wrap_pyfunction!(catalog::aperture_reasons, m)?)?;
     m.add_function(wrap_pyfunction!(fit::fit_superquadric, m)?)?;
     m.add_function(wrap_pyfunction!(cloud::read_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(cloud::read_cloud_info, m)?)?;

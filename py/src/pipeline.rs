@@ -8,11 +8,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use goalgrasp::assets;
-use goalgrasp::pipeline::{rejection_counts, PlanOptions};
+use goalgrasp::pipeline::PlanOptions;
+use goalgrasp::sq_fit::objects::ImageSize;
 use goalgrasp::{Strategy, Validation};
 
 use crate::arrays::{self, NonFinite};
 use crate::errors::{guard, or_raise_pipeline, Kind};
+use crate::grasps::{object_dict, rejected_detail_dict, rejected_dict, Grasps};
 use crate::robot::Robot;
 use crate::superquadric::Superquadric;
 
@@ -84,17 +86,10 @@ impl Scene {
     }
 
     /// The arm as a :class:`Robot` whose collision world holds the scene's
-    /// table and obstacles (the other arms held at their homes).
+    /// table and obstacles (the other arms held at their homes): the same as
+    /// :meth:`Robot.from_scene`.
     fn robot(&self, py: Python<'_>, arm: &str) -> PyResult<Robot> {
-        guard(|| {
-            let a = self.arm(arm)?;
-            let model: Arc<_> = a.model.clone();
-            let srdf = self.inner.srdf.clone();
-            let margin = self.inner.spec.options.margin;
-            let obstacles = self.inner.obstacles();
-            py.detach(|| Robot::with_obstacles(model, srdf, margin, obstacles))
-                .map_err(|e| Kind::Kinematics.err(crate::errors::message(&e)))
-        })
+        guard(|| self.arm_robot(py, arm))
     }
 
     /// The robot's URDF text (an embedded robot's too): what a simulator builds
@@ -201,6 +196,20 @@ impl Scene {
 }
 
 impl Scene {
+    /// The chain the planner uses for arm `name` (the other arms held at their
+    /// homes), in a collision world with the scene's SRDF, margin, table and
+    /// obstacles: what every arm's world in `goalgrasp::Pipeline` holds
+    /// before a cloud adds its clutter.
+    pub(crate) fn arm_robot(&self, py: Python<'_>, name: &str) -> PyResult<Robot> {
+        let a = self.arm(name)?;
+        let model: Arc<_> = a.model.clone();
+        let srdf = self.inner.srdf.clone();
+        let margin = self.inner.spec.options.margin;
+        let obstacles = self.inner.obstacles();
+        py.detach(|| Robot::with_obstacles(model, srdf, margin, obstacles))
+            .map_err(|e| Kind::Kinematics.err(crate::errors::message(&e)))
+    }
+
     fn arm(&self, name: &str) -> PyResult<&goalgrasp::scene::Arm> {
         self.inner
             .arms
@@ -234,7 +243,8 @@ impl Pipeline {
 
     /// Runs the whole method on a cloud (N, 3) in the scene's cloud frame.
     /// ``validation`` is ``"full"`` (the scene's default) or ``"paper"``.
-    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None))]
+    #[allow(clippy::too_many_arguments)] // the keyword arguments Python sees
+    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None, object=None, near=None, image=None))]
     fn plan(
         &self,
         py: Python<'_>,
@@ -242,27 +252,107 @@ impl Pipeline {
         strategy: Option<String>,
         seed: Option<u64>,
         validation: Option<String>,
+        object: Option<usize>,
+        near: Option<&Bound<'_, PyAny>>,
+        image: Option<(usize, usize)>,
     ) -> PyResult<Plan> {
         guard(|| {
-            let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
-            let defaults = &self.inner.scene().spec.options;
-            let seed = seed.unwrap_or(defaults.seed);
-            let strategy = match strategy {
-                Some(name) => or_raise_pipeline(name.parse::<Strategy>().map_err(Into::into))?,
-                None => defaults.strategy,
-            };
-            let validation = match validation {
-                Some(name) => or_raise_pipeline(name.parse::<Validation>().map_err(Into::into))?,
-                None => defaults.validation,
-            };
-            let po = PlanOptions {
-                strategy,
-                seed,
-                validation,
-                image: None,
-            };
-            let inner = or_raise_pipeline(py.detach(|| self.inner.plan_with(&pts, &po)))?;
+            let call = self.call(points, strategy, seed, validation, object, near, image)?;
+            let pipeline = call.pipeline.as_ref().unwrap_or(&self.inner);
+            let inner =
+                or_raise_pipeline(py.detach(|| pipeline.plan_with(&call.points, &call.options)))?;
             Ok(Plan { inner })
+        })
+    }
+
+    /// The method up to the ranked grasps, without motion planning (what
+    /// ``goalgrasp grasps`` prints): the same options as :meth:`plan`.
+    #[allow(clippy::too_many_arguments)] // the keyword arguments Python sees
+    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None, object=None, near=None, image=None))]
+    fn grasps(
+        &self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        strategy: Option<String>,
+        seed: Option<u64>,
+        validation: Option<String>,
+        object: Option<usize>,
+        near: Option<&Bound<'_, PyAny>>,
+        image: Option<(usize, usize)>,
+    ) -> PyResult<Grasps> {
+        guard(|| {
+            let call = self.call(points, strategy, seed, validation, object, near, image)?;
+            let pipeline = call.pipeline.as_ref().unwrap_or(&self.inner);
+            let po = call.options;
+            let inner = or_raise_pipeline(py.detach(|| pipeline.grasps_with(&call.points, &po)))?;
+            Ok(Grasps::new(inner, po.strategy, po.seed, po.validation))
+        })
+    }
+}
+
+/// The arguments of one :meth:`Pipeline.plan` or :meth:`Pipeline.grasps`
+/// call, checked.
+struct Call {
+    /// The cloud.
+    points: Vec<nalgebra::Point3<f64>>,
+    /// Strategy, seed, validation and image size, the scene's where not given.
+    options: PlanOptions,
+    /// The pipeline choosing another object than the scene's, if `object`
+    /// or `near` was given.
+    pipeline: Option<goalgrasp::Pipeline>,
+}
+
+impl Pipeline {
+    /// Checks a call's arguments against the scene's defaults.
+    #[allow(clippy::too_many_arguments)]
+    fn call(
+        &self,
+        points: &Bound<'_, PyAny>,
+        strategy: Option<String>,
+        seed: Option<u64>,
+        validation: Option<String>,
+        object: Option<usize>,
+        near: Option<&Bound<'_, PyAny>>,
+        image: Option<(usize, usize)>,
+    ) -> PyResult<Call> {
+        let pts = arrays::points(points, "points", Kind::Fit, NonFinite::Keep)?;
+        let mut options = self.inner.default_options();
+        if let Some(s) = seed {
+            options.seed = s;
+        }
+        if let Some(name) = strategy {
+            options.strategy = or_raise_pipeline(name.parse::<Strategy>().map_err(Into::into))?;
+        }
+        if let Some(name) = validation {
+            options.validation = or_raise_pipeline(name.parse::<Validation>().map_err(Into::into))?;
+        }
+        if let Some((width, height)) = image {
+            // the quality gate reads the points as the image's rows: a wrong
+            // size would blame the border for the wrong objects
+            if width.checked_mul(height) != Some(pts.len()) {
+                return Err(Kind::Fit.err(format!(
+                    "`image` (width, height) = ({width}, {height}) does not fit the {} points (width × height must equal the number of points)",
+                    pts.len()
+                )));
+            }
+            // one row is an unorganized cloud, as the CLI reads a file's size
+            options.image = (height > 1).then_some(ImageSize { width, height });
+        }
+        let near = near
+            .map(|p| arrays::vec3(p, "near", Kind::Scene))
+            .transpose()?;
+        let pipeline = if object.is_some() || near.is_some() {
+            if object.is_some() && near.is_some() {
+                return Err(Kind::Scene.err("give `object` or `near`, not both"));
+            }
+            Some(or_raise_pipeline(self.inner.choosing(object, near))?)
+        } else {
+            None
+        };
+        Ok(Call {
+            points: pts,
+            options,
+            pipeline,
         })
     }
 }
@@ -309,16 +399,57 @@ impl Plan {
         self.inner.object.fit.residual
     }
 
-    /// The object's frame at the start (the superquadric's pose), 4x4.
+    /// ``T_world_object`` at the start: the object's frame (the
+    /// superquadric's pose) in the world frame, 4x4.
     #[getter]
     fn object_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.inner.object.start))
     }
 
-    /// The object's frame at the goal, 4x4.
+    /// ``T_world_object`` at the goal, 4x4.
     #[getter]
     fn object_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.inner.object.goal))
+    }
+
+    /// :attr:`object_start` by its frames.
+    #[getter(T_world_object_start)]
+    fn t_world_object_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.object_start(py)
+    }
+
+    /// :attr:`object_goal` by its frames.
+    #[getter(T_world_object_goal)]
+    fn t_world_object_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.object_goal(py)
+    }
+
+    /// :attr:`grasp_pose` by its frames: the hand's TCP in the object frame, 4x4.
+    #[getter(T_object_tcp)]
+    fn t_object_tcp<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.grasp_pose(py)
+    }
+
+    /// ``T_object_tool``: the arm's tool frame (its tip link) in the object
+    /// frame, 4x4; the same at the start and the goal (the grasp is rigid).
+    #[getter(T_object_tool)]
+    fn t_object_tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard(|| {
+            let t = self.inner.object.start.inverse() * self.grasp()?.1.tool_start;
+            arrays::pose_array(py, &t)
+        })
+    }
+
+    /// :attr:`tool_start` by its frames.
+    #[getter(T_world_tool_start)]
+    fn t_world_tool_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.tool_start(py)
+    }
+
+    /// :attr:`tool_goal` by its frames.
+    #[getter(T_world_tool_goal)]
+    fn t_world_tool_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.tool_goal(py)
     }
 
     /// The arm that executes the plan.
@@ -333,19 +464,21 @@ impl Plan {
         guard(|| Ok(self.grasp()?.0))
     }
 
-    /// The grasp: the hand's TCP in the object frame, 4x4.
+    /// The grasp, ``T_object_tcp``: the hand's TCP in the object frame, 4x4.
     #[getter]
     fn grasp_pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.grasp()?.1.object_to_tcp))
     }
 
-    /// The arm's tool pose (base frame) grasping the object at the start, 4x4.
+    /// ``T_world_tool`` grasping the object at the start: the arm's tool frame
+    /// (its tip link, what IK solves for) in the world frame, which is the
+    /// arm's base frame (the robot's root, as :meth:`Robot.fk` gives it), 4x4.
     #[getter]
     fn tool_start<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.grasp()?.1.tool_start))
     }
 
-    /// The arm's tool pose (base frame) with the object at the goal, 4x4.
+    /// ``T_world_tool`` with the object at the goal, 4x4.
     #[getter]
     fn tool_goal<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.grasp()?.1.tool_goal))
@@ -518,13 +651,21 @@ impl Plan {
     /// a plan checks the grasps it tries, so those are among the failures here).
     #[getter]
     fn rejected<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        guard(|| {
-            let d = PyDict::new(py);
-            for (k, v) in rejection_counts(&self.inner.outcome().grasps.rejected) {
-                d.set_item(k, v)?;
-            }
-            Ok(d)
-        })
+        guard(|| rejected_dict(py, &self.inner.outcome().grasps.rejected))
+    }
+
+    /// What the counts do not say (as :attr:`ArmGrasps.rejected_detail`):
+    /// ``obstacles_hit`` (obstacle name → candidates whose closed hand hit
+    /// it) and ``narrowest_too_wide_m`` (m, or None), for the kept arm.
+    #[getter]
+    fn rejected_detail<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| rejected_detail_dict(py, &self.inner.outcome().grasps.rejected))
+    }
+
+    /// The object block of ``plan --json`` (as :attr:`Grasps.object`).
+    #[getter]
+    fn object<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| object_dict(py, &self.inner.object))
     }
 
     /// Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``.

@@ -237,6 +237,15 @@ impl Robot {
         })
     }
 
+    /// The chain the planner uses for arm ``arm`` of ``scene`` (the other
+    /// arms held at their homes; tool = the arm's tip link, base = the world
+    /// frame of the scene), its collision world holding the scene's SRDF,
+    /// margin, table and obstacles: FK, IK and m_g on exactly the planner's arm.
+    #[staticmethod]
+    fn from_scene(py: Python<'_>, scene: &crate::pipeline::Scene, arm: &str) -> PyResult<Self> {
+        guard(|| scene.arm_robot(py, arm))
+    }
+
     /// An embedded robot: ``"panda"`` (one Franka Panda, ``panda_link0 →
     /// panda_hand_tcp``), ``"bimanual_left"`` / ``"bimanual_right"`` (one arm of
     /// the two-arm torso, ``torso → left_/right_panda_hand_tcp``).

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import pathlib
+import shutil
 
 import numpy as np
 import pytest
@@ -43,3 +45,26 @@ def transform(r: np.ndarray, t: np.ndarray | list[float]) -> np.ndarray:
     m[:3, :3] = r
     m[:3, 3] = t
     return m
+
+
+@pytest.fixture(scope="session")
+def demo_grasps() -> tuple[goalgrasp.Scene, goalgrasp.Grasps]:
+    """The demo scene file and its recording through :meth:`Pipeline.grasps`
+    (read from disk, as the CLI reads them)."""
+    scene = goalgrasp.Scene.from_toml(REPO / "assets" / "scenes" / "demo.toml")
+    cloud = goalgrasp.read_cloud(REPO / "assets" / "scenes" / "demo.mcap")
+    return scene, goalgrasp.Pipeline(scene).grasps(cloud)
+
+
+def goalgrasp_cli() -> str:
+    """The `goalgrasp` binary: $GOALGRASP_BIN, else on PATH, else the workspace's build."""
+    exe = os.environ.get("GOALGRASP_BIN") or shutil.which("goalgrasp")
+    if exe is None:
+        for profile in ("debug", "release"):
+            p = REPO / "target" / profile / "goalgrasp"
+            if p.exists():
+                exe = str(p)
+                break
+    if exe is None:
+        pytest.fail("no goalgrasp binary: set GOALGRASP_BIN or build crates/app")
+    return exe

@@ -71,6 +71,9 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
         "cannot_hold",
     ]
     assert list(plan.rejected) == ["aperture", *closing, *arm]
+    # the same as the library's list (read from the Rust enum)
+    assert list(plan.rejected) == ["aperture", *goalgrasp.rejection_reasons()]
+    assert goalgrasp.aperture_reasons() == closing
     assert plan.rejected["aperture"] == sum(plan.rejected[k] for k in closing)
     assert plan.kept + plan.rejected["aperture"] + sum(plan.rejected[k] for k in arm) == plan.candidates
     assert set(plan.timings) == {"fit", "grasps", "planning", "total"}
@@ -87,6 +90,39 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     back = np.linalg.inv(robot.fk(plan.retreat[0])) @ robot.fk(plan.retreat[-1])
     np.testing.assert_allclose(back[:3, 3], [0, 0, -0.06], atol=1e-3)
     assert "Plan(arm=" in repr(plan)
+
+
+def test_plan_frames_and_the_grasps_listing(
+    demo: tuple[goalgrasp.Scene, goalgrasp.Plan], demo_grasps: tuple[goalgrasp.Scene, goalgrasp.Grasps]
+) -> None:
+    scene, plan = demo
+    # the clearly named poses are the old ones
+    np.testing.assert_array_equal(plan.T_world_object_start, plan.object_start)
+    np.testing.assert_array_equal(plan.T_world_object_goal, plan.object_goal)
+    np.testing.assert_array_equal(plan.T_object_tcp, plan.grasp_pose)
+    np.testing.assert_array_equal(plan.T_world_tool_start, plan.tool_start)
+    np.testing.assert_array_equal(plan.T_world_tool_goal, plan.tool_goal)
+    np.testing.assert_allclose(plan.object_start @ plan.T_object_tool, plan.tool_start, atol=1e-9)
+    np.testing.assert_allclose(plan.object_goal @ plan.T_object_tool, plan.tool_goal, atol=1e-9)
+    # the planner's arm: FK of the reach's end is the tool at the start
+    robot = goalgrasp.Robot.from_scene(scene, plan.arm)
+    np.testing.assert_allclose(robot.fk(plan.reach[-1]), plan.T_world_tool_start, atol=1e-3)
+    assert plan.object["id"] == 0 and plan.object["clutter_ids"] == [1]
+    d = plan.rejected_detail
+    assert sum(d["obstacles_hit"].values()) == plan.rejected["hand_collision_goal"] + plan.rejected["hand_collision_start"]
+    # the listing has the same object and, as no demo grasp fails to hold, the same
+    # ranked grasps as the plan tried: the planned one at its rank
+    _, g = demo_grasps
+    np.testing.assert_allclose(g.object_start, plan.object_start, atol=1e-12)
+    arm = g.arm(plan.arm)
+    assert arm.rejected["cannot_hold"] == 0 and arm.kept == plan.kept
+    assert {k: v for k, v in arm.rejected.items() if k != "cannot_hold"} == {
+        k: v for k, v in plan.rejected.items() if k != "cannot_hold"
+    }
+    chosen = arm.grasps[plan.grasp_rank]
+    np.testing.assert_allclose(chosen.T_object_tcp, plan.T_object_tcp, atol=1e-12)
+    np.testing.assert_allclose(chosen.T_world_tool_goal, plan.tool_goal, atol=1e-12)
+    assert chosen.m_g_goal == plan.m_g_goal and chosen.holding_margin == pytest.approx(plan.holding_margin)
 
 
 def test_demo_object_goes_to_the_goal(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -> None:

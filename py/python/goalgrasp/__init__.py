@@ -11,12 +11,26 @@ Entry points:
 - :func:`fit_superquadric` (points → :class:`Fit`), :class:`Superquadric`
 - :class:`Robot`: URDF chains, FK, Jacobian, manipulability, IK, IK sampling,
   situated manipulability, box obstacles, collision checks
-- :class:`Scene`, :class:`Pipeline`, :class:`Plan`: the whole method, cloud → plan
+- :class:`Scene`, :class:`Pipeline`, :class:`Plan`: the whole method, cloud → plan;
+  :meth:`Pipeline.grasps` (→ :class:`Grasps`, :class:`ArmGrasps`, :class:`Grasp`):
+  up to the ranked grasps, without motion planning; :meth:`Robot.from_scene`:
+  the planner's arm for FK, IK and m_g
+- :func:`embedded_robots`, :func:`embedded_hands`: the ``embedded:NAME`` robots
+  and hands scene files may name; :func:`rejection_reasons`,
+  :func:`aperture_reasons`: the keys of the rejection counts
 - :func:`read_cloud`, :func:`read_cloud_info`: PLY, PCD, NPY and MCAP clouds;
   :func:`demo_cloud`: the embedded demo recording
 - :class:`GoalgraspError` (a ``ValueError``) and its subclasses
   :class:`SceneError`, :class:`CloudError`, :class:`FitError`,
   :class:`KinematicsError`, :class:`PlanningError`
+
+Frames: a pose ``T_a_b`` is a 4x4 rigid transform mapping coordinates in
+frame ``b`` to frame ``a`` (the pose of ``b`` in ``a``). ``world`` is the
+scene's frame, the arms' base link (the robot's root): the table, obstacles,
+camera pose and goal are given in it, and :meth:`Robot.fk` of a
+:meth:`Robot.from_scene` robot is ``T_world_tool``. ``tool`` is the arm's tip
+link (what IK solves for), ``tcp`` the hand's tool centre point, ``object`` the
+fitted superquadric's frame.
 
 Example::
 
@@ -26,10 +40,13 @@ Example::
 """
 
 from ._goalgrasp import (
+    ArmGrasps,
     CloudError,
     Fit,
     FitError,
     GoalgraspError,
+    Grasp,
+    Grasps,
     KinematicsError,
     Pipeline,
     Plan,
@@ -39,17 +56,24 @@ from ._goalgrasp import (
     SceneError,
     Superquadric,
     __version__,
+    aperture_reasons,
     demo_cloud,
+    embedded_hands,
+    embedded_robots,
     fit_superquadric,
     read_cloud,
     read_cloud_info,
+    rejection_reasons,
 )
 
 __all__ = [
+    "ArmGrasps",
     "CloudError",
     "Fit",
     "FitError",
     "GoalgraspError",
+    "Grasp",
+    "Grasps",
     "KinematicsError",
     "Pipeline",
     "Plan",
@@ -59,8 +83,12 @@ __all__ = [
     "SceneError",
     "Superquadric",
     "__version__",
+    "aperture_reasons",
     "demo_cloud",
+    "embedded_hands",
+    "embedded_robots",
     "fit_superquadric",
     "read_cloud",
     "read_cloud_info",
+    "rejection_reasons",
 ]

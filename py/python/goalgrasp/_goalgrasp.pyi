@@ -1,4 +1,12 @@
-"""The Rust extension module of goalgrasp (import from ``goalgrasp`` instead)."""
+"""The Rust extension module of goalgrasp (import from ``goalgrasp`` instead).
+
+Frames: a pose ``T_a_b`` is a 4x4 rigid transform that maps coordinates in
+frame ``b`` to frame ``a`` (the pose of ``b`` in ``a``). ``world`` is the
+scene's frame: the arms' base link (the robot's root), in which the table, the
+obstacles, the camera pose and the object's goal are given. ``tool`` is an
+arm's tip link (what IK solves for, what :meth:`Robot.fk` returns); ``tcp`` is
+the hand's tool centre point; ``object`` is the fitted superquadric's frame.
+"""
 
 import os
 from collections.abc import Sequence
@@ -16,10 +24,13 @@ _Validation = Literal["full", "paper"]
 """The frame a scene's cloud is recorded in."""
 
 __all__ = [
+    "ArmGrasps",
     "CloudError",
     "Fit",
     "FitError",
     "GoalgraspError",
+    "Grasp",
+    "Grasps",
     "KinematicsError",
     "Pipeline",
     "Plan",
@@ -28,10 +39,14 @@ __all__ = [
     "Scene",
     "SceneError",
     "Superquadric",
+    "aperture_reasons",
     "demo_cloud",
+    "embedded_hands",
+    "embedded_robots",
     "fit_superquadric",
     "read_cloud",
     "read_cloud_info",
+    "rejection_reasons",
 ]
 
 __version__: str
@@ -95,7 +110,7 @@ class Superquadric:
         """Shape exponents ``[e1, e2]``, shape (2,): e1 shapes the z profile, e2 the xy one."""
     @property
     def pose(self) -> _F64:
-        """Object frame → world frame, shape (4, 4)."""
+        """``T_world_object``: object frame → world frame, shape (4, 4)."""
     @property
     def volume(self) -> float:
         """Enclosed volume (m³)."""
@@ -234,7 +249,10 @@ class Robot:
     """A kinematic chain ``base → tip`` of a URDF robot.
 
     Joint vectors are (dof,) arrays in radians (metres for prismatic joints);
-    poses are 4x4 rigid transforms of the tool (tip) frame in the base frame.
+    poses are ``T_base_tool``, 4x4 rigid transforms of the tool (tip) frame in
+    the base frame. For a robot from :meth:`from_scene` the base frame is the
+    scene's world frame, so poses are ``T_world_tool`` as :class:`Grasp` and
+    :class:`Plan` give them.
     A collision world (the chain's link shapes, self-collision pairs from the
     SRDF or sampled without one, and box obstacles) is built on first use.
     """
@@ -274,10 +292,28 @@ class Robot:
             KinematicsError: malformed URDF, unknown link, tip not below base.
         """
     @staticmethod
+    def from_scene(scene: Scene, arm: str) -> Robot:
+        """The chain the planner uses for the arm named ``arm`` of ``scene``.
+
+        The other arms are held at their homes, the tip is the arm's tool frame
+        and the base the scene's world frame; the collision world holds the
+        scene's SRDF pairs, margin, table and obstacles (not the clutter a
+        cloud adds). So :meth:`fk` of a joint vector of :attr:`Grasp.ik_goal`
+        is :attr:`Grasp.T_world_tool_goal`, and the mean :meth:`manipulability`
+        over those solutions is :attr:`Grasp.m_g_goal`. The same as
+        :meth:`Scene.robot`.
+
+        Raises:
+            SceneError: no arm of that name (the message lists the arms).
+            KinematicsError: robot collision geometry that does not load.
+        """
+    @staticmethod
     def embedded(arm: str = "panda") -> Robot:
         """An embedded robot: ``"panda"`` (a Franka Panda, ``panda_link0 →
         panda_hand_tcp``), ``"bimanual_left"`` or ``"bimanual_right"`` (one arm
-        of the two-arm torso, ``torso → left_/right_panda_hand_tcp``).
+        of the two-arm torso, ``torso → left_/right_panda_hand_tcp``). The robots a scene file may
+        name are :func:`embedded_robots`; for a scene's arm as the planner
+        has it use :meth:`from_scene`.
 
         Raises:
             KinematicsError: an unknown name.
@@ -307,7 +343,7 @@ class Robot:
     def obstacle_names(self) -> list[str]:
         """Names of the obstacles added with :meth:`add_box`."""
     def fk(self, q: npt.ArrayLike) -> _F64:
-        """Tool pose at ``q``, (4, 4).
+        """Tool pose at ``q``, ``T_base_tool``, (4, 4).
 
         Raises:
             KinematicsError: ``q`` of the wrong length or not finite.
@@ -326,7 +362,7 @@ class Robot:
             KinematicsError: ``q`` of the wrong length or not finite.
         """
     def ik(self, pose: npt.ArrayLike, q0: npt.ArrayLike | None = None, seed: int = 0) -> _F64 | None:
-        """IK of the tool at ``pose`` (joint limits respected, collisions not checked).
+        """IK of the tool at ``pose`` (``T_base_tool``; joint limits respected, collisions not checked).
 
         Starts from ``q0`` (the middle of the joint ranges if None), then from
         seeded random configurations until the pose is reached within 1e-5 m and
@@ -465,7 +501,7 @@ class Scene:
         """Frame of the clouds given to :meth:`Pipeline.plan`: ``"camera"`` or ``"world"``."""
     @property
     def camera_pose(self) -> _F64:
-        """The camera's optical frame (z forward, y down) in the world frame, (4, 4)."""
+        """``T_world_camera``: the camera's optical frame (z forward, y down) in the world frame, (4, 4)."""
     def home(self, arm: str) -> _F64:
         """The arm's home configuration, (dof,).
 
@@ -474,10 +510,11 @@ class Scene:
         """
     def robot(self, arm: str) -> Robot:
         """The arm as a :class:`Robot` whose collision world holds the scene's
-        table and obstacles (the other arms held at their homes).
+        table and obstacles (the other arms held at their homes): the same as
+        :meth:`Robot.from_scene`.
 
         Raises:
-            SceneError: no such arm.
+            SceneError: no such arm (the message lists the arms).
         """
     @property
     def urdf(self) -> str:
@@ -503,7 +540,7 @@ class Scene:
         (kg; None: the fit's volume × ``density``), ``density`` (kg/m³), ``min_holding_margin``."""
     @property
     def object_start(self) -> _F64 | None:
-        """The object's true start pose if the scene file gives one (``[object] start``), (4, 4)."""
+        """The object's true start pose ``T_world_object`` if the scene file gives one (``[object] start``), (4, 4)."""
 
 @final
 class Pipeline:
@@ -523,6 +560,9 @@ class Pipeline:
         strategy: _Strategy | None = None,
         seed: int | None = None,
         validation: _Validation | None = None,
+        object: int | None = None,
+        near: npt.ArrayLike | None = None,
+        image: tuple[int, int] | None = None,
     ) -> Plan:
         """Runs the whole method on a cloud (N, 3) in the scene's cloud frame:
         fit the object's superquadric, generate grasps, keep those executable at
@@ -539,11 +579,50 @@ class Pipeline:
             validation: ``"full"`` (the scene's default: the straight approach,
                 lift, lowering and retreat are checked before ranking) or
                 ``"paper"`` (the paper's Algorithms 1 and 2 only).
+            object: take the object with this id (largest first, as
+                ``goalgrasp objects`` lists them) instead of the scene's choice
+                (``[object] id`` / ``near``, else the largest).
+            near: take the object whose centre is nearest this world point (3,)
+                instead of the scene's choice; not with ``object``.
+            image: ``(width, height)`` of an organized cloud (its points row by
+                row; :func:`read_cloud_info` gives both), so that the quality
+                gate knows which objects the image border cuts, as the CLI
+                does for organized files.
+
+        Raises:
+            FitError: no object could be recovered (or points not (N, 3), or an
+                ``image`` whose width × height is not the number of points).
+            PlanningError: no grasp of any arm could be planned.
+            SceneError: an unknown strategy or validation, both ``object`` and
+                ``near``, a ``near`` not of 3 finite numbers.
+        """
+    def grasps(
+        self,
+        points: npt.ArrayLike,
+        *,
+        strategy: _Strategy | None = None,
+        seed: int | None = None,
+        validation: _Validation | None = None,
+        object: int | None = None,
+        near: npt.ArrayLike | None = None,
+        image: tuple[int, int] | None = None,
+    ) -> Grasps:
+        """The method up to the ranked grasps, without motion planning (what
+        ``goalgrasp grasps`` prints; :class:`Grasps` holds what its ``--json``
+        holds): fit the object, generate grasps, keep every arm's grasps that
+        are executable at the start and at the goal and hold the object, and
+        rank them. The options are those of :meth:`plan`, and the same options
+        give the same grasps in the same order as the plan tries them.
+
+        Unlike :meth:`plan`, which checks holding only on the grasps it tries,
+        every kept grasp here has passed the holding check (``cannot_hold``
+        counts the rest).
 
         Raises:
             FitError: no object could be recovered (or points not (N, 3)).
-            PlanningError: no grasp of any arm could be planned.
-            SceneError: an unknown strategy or validation.
+            PlanningError: the object at its goal would be inside an obstacle
+                or the table; grasp generation failed.
+            SceneError: as :meth:`plan`.
         """
 
 @final
@@ -558,10 +637,20 @@ class Plan:
         """RMS radial distance (m) of the fit."""
     @property
     def object_start(self) -> _F64:
-        """The object's frame at the start (the superquadric's pose), (4, 4)."""
+        """``T_world_object`` at the start: the object's frame (the superquadric's pose) in the world, (4, 4)."""
     @property
     def object_goal(self) -> _F64:
-        """The object's frame at the goal, (4, 4)."""
+        """``T_world_object`` at the goal, (4, 4)."""
+    @property
+    def T_world_object_start(self) -> _F64:
+        """:attr:`object_start` by its frames, (4, 4)."""
+    @property
+    def T_world_object_goal(self) -> _F64:
+        """:attr:`object_goal` by its frames, (4, 4)."""
+    @property
+    def object(self) -> ObjectInfo:
+        """Which object of the cloud was planned for and what else was seen
+        (the ``object`` block of ``plan --json``)."""
     @property
     def arm(self) -> str:
         """The arm that executes the plan."""
@@ -570,13 +659,29 @@ class Plan:
         """Rank of the planned grasp among the arm's ranked grasps (0 = first)."""
     @property
     def grasp_pose(self) -> _F64:
-        """The grasp: the hand's TCP in the object frame, (4, 4)."""
+        """The grasp, ``T_object_tcp``: the hand's TCP in the object frame, (4, 4)."""
+    @property
+    def T_object_tcp(self) -> _F64:
+        """:attr:`grasp_pose` by its frames, (4, 4)."""
+    @property
+    def T_object_tool(self) -> _F64:
+        """The arm's tool frame (tip link) in the object frame, (4, 4); the same
+        at the start and the goal (the grasp is rigid):
+        ``tool_start = object_start @ T_object_tool``."""
     @property
     def tool_start(self) -> _F64:
-        """The arm's tool pose (base frame) grasping the object at the start, (4, 4)."""
+        """``T_world_tool`` grasping the object at the start: the arm's tool
+        frame (its tip link, what IK solves for) in the world frame, which is
+        the arm's base frame, so ``scene.robot(arm).fk(reach[-1])`` is it, (4, 4)."""
     @property
     def tool_goal(self) -> _F64:
-        """The arm's tool pose (base frame) with the object at the goal, (4, 4)."""
+        """``T_world_tool`` with the object at the goal, (4, 4)."""
+    @property
+    def T_world_tool_start(self) -> _F64:
+        """:attr:`tool_start` by its frames, (4, 4)."""
+    @property
+    def T_world_tool_goal(self) -> _F64:
+        """:attr:`tool_goal` by its frames, (4, 4)."""
     @property
     def m_g_goal(self) -> float:
         """Situated grasp manipulability of the grasp at the goal."""
@@ -661,7 +766,16 @@ class Plan:
         forces do not hold the object with the scene's ``min_holding_margin``). A plan
         checks holding on the grasps it tries, in rank order, so here ``cannot_hold``
         is 0 and those grasps are among the arm's failures (``cannot hold: …``);
-        the CLI's ``goalgrasp grasps`` listing counts every one."""
+        the CLI's ``goalgrasp grasps`` listing and :meth:`Pipeline.grasps` count
+        every one. The keys after ``aperture`` are :func:`rejection_reasons`,
+        those ``aperture`` sums :func:`aperture_reasons`, both read from the
+        Rust side."""
+    @property
+    def rejected_detail(self) -> RejectedDetail:
+        """What the counts do not say, for the kept arm: ``obstacles_hit``
+        (obstacle name → candidates whose closed hand hit it, goal and start
+        together; clutter as ``object3``) and ``narrowest_too_wide_m`` (the
+        narrowest closing too wide for the hand, m, or None)."""
     @property
     def timings(self) -> dict[str, float]:
         """Wall-clock times (ms): ``fit``, ``grasps``, ``planning``, ``total``."""
@@ -671,6 +785,197 @@ class Plan:
     @property
     def arms(self) -> list[ArmOutcome]:
         """Every arm's outcome."""
+
+@final
+class Grasps:
+    """The result of :meth:`Pipeline.grasps`: the fitted object and every arm's
+    ranked grasps and rejections (what ``goalgrasp grasps --json`` prints)."""
+
+    @property
+    def superquadric(self) -> Superquadric:
+        """The fitted superquadric (world frame)."""
+    @property
+    def residual(self) -> float:
+        """RMS radial distance (m) of the fit."""
+    @property
+    def points_used(self) -> int:
+        """Number of points the fit used."""
+    @property
+    def object_start(self) -> _F64:
+        """``T_world_object`` at the start (the superquadric's pose), (4, 4)."""
+    @property
+    def object_goal(self) -> _F64:
+        """``T_world_object`` at the goal, (4, 4)."""
+    @property
+    def T_world_object_start(self) -> _F64:
+        """:attr:`object_start` by its frames, (4, 4)."""
+    @property
+    def T_world_object_goal(self) -> _F64:
+        """:attr:`object_goal` by its frames, (4, 4)."""
+    @property
+    def candidates(self) -> int:
+        """Grasp candidates generated on the object (the same for every arm)."""
+    @property
+    def object(self) -> ObjectInfo:
+        """Which object of the cloud was taken and what else was seen."""
+    @property
+    def arms(self) -> list[ArmGrasps]:
+        """Every arm's grasps, in the scene's order of the arms."""
+    def arm(self, name: str) -> ArmGrasps:
+        """The grasps of the arm named ``name``.
+
+        Raises:
+            SceneError: no arm of that name (the message lists the arms).
+        """
+    @property
+    def strategy(self) -> _Strategy:
+        """The ranking the grasps are in."""
+    @property
+    def seed(self) -> int:
+        """The seed of the IK sampler and of the random ranking."""
+    @property
+    def validation(self) -> _Validation:
+        """The checks the grasps passed."""
+    @property
+    def timings(self) -> dict[str, float]:
+        """Wall-clock times (ms): ``fit``, ``grasps``, ``total``."""
+    @property
+    def cloud(self) -> _F64:
+        """The cloud's finite points in the world frame, (N, 3)."""
+
+@final
+class ArmGrasps:
+    """One arm's ranked grasps and rejections (:attr:`Grasps.arms`)."""
+
+    @property
+    def arm(self) -> str:
+        """The arm's name."""
+    @property
+    def candidates(self) -> int:
+        """Grasp candidates generated on the object."""
+    @property
+    def kept(self) -> int:
+        """Grasps kept (executable at the start and at the goal, holding the object)."""
+    @property
+    def grasps(self) -> list[Grasp]:
+        """The kept grasps in rank order (rank 0 first)."""
+    @property
+    def rejected(self) -> dict[str, int]:
+        """Candidates rejected, by the first check they failed, as ``grasps
+        --json`` gives them: ``aperture`` (the hand does not close on the
+        object: the sum of :func:`aperture_reasons`), then every one of
+        :func:`rejection_reasons` (``cannot_hold`` among them: every grasp
+        that passed the other checks was checked)."""
+    @property
+    def rejected_detail(self) -> RejectedDetail:
+        """What the counts do not say: ``obstacles_hit`` (obstacle name →
+        candidates whose closed hand hit it, goal and start together; clutter
+        as ``object3``) and ``narrowest_too_wide_m`` (the narrowest closing
+        too wide for the hand, m, or None)."""
+    def __len__(self) -> int:
+        """:attr:`kept`."""
+
+@final
+class Grasp:
+    """One ranked grasp of one arm (:attr:`ArmGrasps.grasps`).
+
+    Poses are ``T_a_b``, 4x4 (see the module's frames): ``world`` the scene's
+    frame, ``tool`` the arm's tip link (what IK solves for), ``tcp`` the hand's
+    tool centre point, ``object`` the superquadric's frame. The grasp is rigid:
+    ``T_world_tool_start = object_start @ T_object_tool`` and
+    ``T_world_tool_goal = object_goal @ T_object_tool``.
+    """
+
+    @property
+    def arm(self) -> str:
+        """The arm's name."""
+    @property
+    def rank(self) -> int:
+        """The rank among the arm's kept grasps (0 = first, tried first)."""
+    @property
+    def index(self) -> int:
+        """The candidate's index among the generated candidates."""
+    @property
+    def tilt(self) -> float:
+        """The candidate's tilt about its approach (rad)."""
+    @property
+    def T_object_tcp(self) -> _F64:
+        """The hand's TCP in the object frame, (4, 4) (``pose`` in ``grasps --json``)."""
+    @property
+    def T_object_tool(self) -> _F64:
+        """The arm's tool frame in the object frame, (4, 4)."""
+    @property
+    def T_world_tool_start(self) -> _F64:
+        """The tool in the world with the object at the start: the pose IK solves for, (4, 4)."""
+    @property
+    def T_world_tool_goal(self) -> _F64:
+        """The tool in the world with the object at the goal, (4, 4)."""
+    @property
+    def m_g_start(self) -> float:
+        """Situated grasp manipulability at the start (``mg_start``)."""
+    @property
+    def m_g_goal(self) -> float:
+        """Situated grasp manipulability at the goal (``mg_goal``)."""
+    @property
+    def solutions_start(self) -> int:
+        """Collision-free IK solutions found at the start."""
+    @property
+    def solutions_goal(self) -> int:
+        """Collision-free IK solutions found at the goal."""
+    @property
+    def ik_start(self) -> _F64:
+        """The IK solutions at the start, (solutions_start, dof); ``m_g_start``
+        is the mean manipulability over them."""
+    @property
+    def ik_goal(self) -> _F64:
+        """The IK solutions at the goal, (solutions_goal, dof): the planner's
+        goal-tree roots; ``m_g_goal`` is the mean manipulability over them."""
+    @property
+    def width(self) -> float:
+        """The fingers' opening at contact (m)."""
+    @property
+    def approach_start(self) -> _F64:
+        """The approach axis at the start: the tool's z axis in the world, (3,)."""
+    @property
+    def approach_goal(self) -> _F64:
+        """The approach axis at the goal: the tool's z axis in the world, (3,)."""
+    @property
+    def holding_margin(self) -> float | None:
+        """How far the load (weight and acceleration envelope) may grow in its
+        worst direction before the object slips; None if the check did not run."""
+    @property
+    def grip_force(self) -> float | None:
+        """Normal force per finger (N) needed to hold the object's weight
+        (``grip_force_n``); None if the check did not run or no force holds it."""
+
+@type_check_only
+class ConcernInfo(TypedDict):
+    measure: str
+    message: str
+
+@type_check_only
+class TableInfo(TypedDict):
+    name: str
+    center: list[float]
+    size: list[float]
+    yaw: float
+    top: float
+
+@type_check_only
+class ObjectInfo(TypedDict):
+    id: int
+    near_distance_m: float | None
+    objects_found: int
+    warnings: list[ConcernInfo]
+    refusals: list[ConcernInfo]
+    clutter_ids: list[int]
+    table: TableInfo | None
+    beyond_range: list[int]
+
+@type_check_only
+class RejectedDetail(TypedDict):
+    obstacles_hit: dict[str, int]
+    narrowest_too_wide_m: float | None
 
 @type_check_only
 class BoxInfo(TypedDict):
@@ -758,6 +1063,24 @@ def read_cloud_info(path: _Path, topic: str | None = None) -> CloudInfo:
     Raises:
         CloudError: as :func:`read_cloud`.
     """
+
+def embedded_robots() -> list[str]:
+    """The robots compiled into the library, as a scene's ``urdf`` and
+    ``srdf`` (and every CLI flag that takes a URDF) name them:
+    ``embedded:panda_arm``, ``embedded:bimanual``, ... (``goalgrasp::assets::URDFS``)."""
+
+def embedded_hands() -> list[str]:
+    """The hands compiled into the library, as a scene's ``hand`` names them:
+    ``embedded:franka_hand``, ``embedded:schunk_sdh``, ... (``goalgrasp::assets::HANDS``)."""
+
+def rejection_reasons() -> list[str]:
+    """Every reason a grasp candidate is rejected for, by the key the reports
+    use, in the order the checks run (``grasp_gen::Reason::ALL``): the keys of
+    :attr:`Plan.rejected` and :attr:`ArmGrasps.rejected` after ``aperture``."""
+
+def aperture_reasons() -> list[str]:
+    """The reasons that the hand does not close on the object (no arm
+    involved), whose counts ``aperture`` sums; the first of :func:`rejection_reasons`."""
 
 def demo_cloud() -> _F64:
     """The embedded demo recording (camera frame), (N, 3): the demo scene

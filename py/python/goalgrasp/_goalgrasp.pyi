@@ -611,12 +611,14 @@ class Pipeline:
         ``goalgrasp grasps`` prints; :class:`Grasps` holds what its ``--json``
         holds): fit the object, generate grasps, keep every arm's grasps that
         are executable at the start and at the goal and hold the object, and
-        rank them. The options are those of :meth:`plan`, and the same options
-        give the same grasps in the same order as the plan tries them.
+        rank them. The options are those of :meth:`plan`; the same options
+        give the same object and the grasps in the order the plan tries them.
 
-        Unlike :meth:`plan`, which checks holding only on the grasps it tries,
-        every kept grasp here has passed the holding check (``cannot_hold``
-        counts the rest).
+        Unlike :meth:`plan`, which checks holding only on the grasps it tries
+        (a grasp that cannot hold is one of its failures, and keeps its rank),
+        every kept grasp here has passed the holding check and ``cannot_hold``
+        counts the rest: the ranks agree with :attr:`Plan.grasp_rank` when no
+        grasp fails to hold.
 
         Raises:
             FitError: no object could be recovered (or points not (N, 3)).

@@ -844,6 +844,29 @@ mod tests {
     use crate::grasp_gen::Reason;
 
     #[test]
+    fn choosing_another_object_is_checked_as_a_scene_file_is() {
+        let scene = Scene::from_toml_str(crate::assets::DEMO_SCENE_TOML, std::path::Path::new("."))
+            .expect("the demo scene loads");
+        let p = Pipeline::new(scene).expect("the demo pipeline builds");
+        let by_id = p.choosing(Some(1), None).expect("an id alone is a choice");
+        assert_eq!(by_id.scene().spec.object.id, Some(1));
+        assert_eq!(by_id.scene().spec.object.near, None);
+        // the scene's own choice is replaced, not added to
+        let back = by_id
+            .choosing(None, Some([0.5, -0.3, 0.8]))
+            .expect("a point alone");
+        assert_eq!(back.scene().spec.object.id, None);
+        assert_eq!(back.worlds.len(), p.worlds.len());
+        let both = p.choosing(Some(1), Some([0.5, -0.3, 0.8])).unwrap_err();
+        assert!(
+            both.to_string().contains("not together with object.near"),
+            "{both}"
+        );
+        let nan = p.choosing(None, Some([f64::NAN, 0.0, 0.0])).unwrap_err();
+        assert!(nan.to_string().contains("object.near.x"), "{nan}");
+    }
+
+    #[test]
     fn rejection_counts_name_every_reason_once_and_add_up() {
         let r = Rejections {
             too_wide: 1,

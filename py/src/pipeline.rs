@@ -691,7 +691,9 @@ impl Plan {
     /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None),
     /// ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``detour`` (the kept
     /// plan's tool path over the straight distance, or None), ``detours`` (the
-    /// ``(rank, detour)`` of the plans passed over for going round), ``failures``.
+    /// ``(rank, detour)`` of the plans passed over for going round), ``failures``,
+    /// ``rejected`` and ``rejected_detail`` (as :attr:`rejected` and
+    /// :attr:`rejected_detail`, for this arm).
     #[getter]
     fn arms<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         guard(|| {
@@ -712,6 +714,11 @@ impl Plan {
                     let failures: Vec<String> =
                         a.failures.iter().map(ToString::to_string).collect();
                     d.set_item("failures", failures)?;
+                    d.set_item("rejected", rejected_dict(py, &a.grasps.rejected)?)?;
+                    d.set_item(
+                        "rejected_detail",
+                        rejected_detail_dict(py, &a.grasps.rejected)?,
+                    )?;
                     Ok(d)
                 })
                 .collect()

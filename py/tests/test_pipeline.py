@@ -109,6 +109,8 @@ def test_plan_frames_and_the_grasps_listing(
     np.testing.assert_allclose(robot.fk(plan.reach[-1]), plan.T_world_tool_start, atol=1e-3)
     assert plan.object["id"] == 0 and plan.object["clutter_ids"] == [1]
     d = plan.rejected_detail
+    kept_arm = next(a for a in plan.arms if a["arm"] == plan.arm)
+    assert kept_arm["rejected"] == plan.rejected and kept_arm["rejected_detail"] == d
     assert sum(d["obstacles_hit"].values()) == plan.rejected["hand_collision_goal"] + plan.rejected["hand_collision_start"]
     # the listing has the same object and, as no demo grasp fails to hold, the same
     # ranked grasps as the plan tried: the planned one at its rank
@@ -119,6 +121,12 @@ def test_plan_frames_and_the_grasps_listing(
     assert {k: v for k, v in arm.rejected.items() if k != "cannot_hold"} == {
         k: v for k, v in plan.rejected.items() if k != "cannot_hold"
     }
+    for a in plan.arms:
+        listed = g.arm(a["arm"])
+        assert a["rejected_detail"] == listed.rejected_detail
+        assert {k: v for k, v in a["rejected"].items() if k != "cannot_hold"} == {
+            k: v for k, v in listed.rejected.items() if k != "cannot_hold"
+        }
     chosen = arm.grasps[plan.grasp_rank]
     np.testing.assert_allclose(chosen.T_object_tcp, plan.T_object_tcp, atol=1e-12)
     np.testing.assert_allclose(chosen.T_world_tool_goal, plan.tool_goal, atol=1e-12)

@@ -786,7 +786,10 @@ class Plan:
         """The cloud's finite points in the world frame, (N, 3)."""
     @property
     def arms(self) -> list[ArmOutcome]:
-        """Every arm's outcome."""
+        """Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None),
+        ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``detour``,
+        ``detours``, ``failures``, and the arm's ``rejected`` and
+        ``rejected_detail`` (as :attr:`rejected`, :attr:`rejected_detail`)."""
 
 @final
 class Grasps:
@@ -1014,6 +1017,8 @@ class ArmOutcome(TypedDict):
     detour: float | None
     detours: list[tuple[int, float]]
     failures: list[str]
+    rejected: dict[str, int]
+    rejected_detail: RejectedDetail
 
 @type_check_only
 class PhaseInfo(TypedDict):

@@ -311,9 +311,9 @@ class Robot:
     def embedded(arm: str = "panda") -> Robot:
         """An embedded robot: ``"panda"`` (a Franka Panda, ``panda_link0 →
         panda_hand_tcp``), ``"bimanual_left"`` or ``"bimanual_right"`` (one arm
-        of the two-arm torso, ``torso → left_/right_panda_hand_tcp``). The robots a scene file may
-        name are :func:`embedded_robots`; for a scene's arm as the planner
-        has it use :meth:`from_scene`.
+        of the two-arm torso, ``torso → left_/right_panda_hand_tcp``). The
+        robots a scene file may name are :func:`embedded_robots`; for a
+        scene's arm as the planner has it use :meth:`from_scene`.
 
         Raises:
             KinematicsError: an unknown name.

@@ -174,12 +174,14 @@ def test_robot_from_scene_is_the_scene_arm() -> None:
         q = right.lower + rng.random(7) * (right.upper - right.lower)
         np.testing.assert_allclose(right.fk(q), alone.fk(q), atol=1e-12)
     # its collision world holds the scene's table: the hand pushed down into it collides
+    # (its palm: the Franka hand file's palm face is 45 mm behind the TCP; the fingers
+    # move and are not in this world)
     home = scene.home("right")
     assert right.in_collision(home) is None
     table_top = scene.boxes[0]["center"][2] + 0.5 * scene.boxes[0]["size"][2]
     pose = right.fk(home)
     pose[:3, :3] = np.diag([1.0, -1.0, -1.0])  # pointing down
-    pose[:3, 3] = [0.6, -0.3, table_top - 0.02]
+    pose[:3, 3] = [0.6, -0.3, table_top - 0.06]
     down = right.ik(pose, q0=home)
     assert down is not None
     assert "table" in str(right.in_collision(down))

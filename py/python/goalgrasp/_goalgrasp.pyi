@@ -298,7 +298,10 @@ class Robot:
         The other arms are held at their homes, the tip is the arm's tool frame
         and the base the scene's world frame; the collision world holds the
         scene's SRDF pairs, margin, table and obstacles (not the clutter a
-        cloud adds). So :meth:`fk` of a joint vector of :attr:`Grasp.ik_goal`
+        cloud adds), and the hand as the scene's hand file gives its body (the
+        palm box or its ``[[body]]`` parts, on every arm); the fingers move, so
+        they are not in it: the planner places them at each opening, and a
+        query here does not see them. So :meth:`fk` of a joint vector of :attr:`Grasp.ik_goal`
         is :attr:`Grasp.T_world_tool_goal`, and the mean :meth:`manipulability`
         over those solutions is :attr:`Grasp.m_g_goal`. The same as
         :meth:`Scene.robot`.

@@ -532,6 +532,8 @@ pub struct Scene {
     pub spec: SceneSpec,
     /// The robot.
     pub robot: RobotDescription,
+    /// The URDF text the robot was loaded from (what a recording publishes).
+    pub urdf: String,
     /// SRDF text, if any.
     pub srdf: Option<String>,
     /// The arms.
@@ -540,6 +542,24 @@ pub struct Scene {
     pub hand: Hand,
     /// Folder relative paths resolve against.
     pub base_dir: PathBuf,
+}
+
+/// Where `package://` and relative mesh paths of a scene's URDF resolve: the
+/// scene's `robot.package_roots` (`DIR` or `NAME=DIR`, relative to the
+/// scene's folder), then the folder itself.
+pub(crate) fn package_roots(package_roots: &[String], base_dir: &Path) -> PackageRoots {
+    let mut roots = PackageRoots {
+        base_dir: Some(base_dir.to_path_buf()),
+        ..PackageRoots::default()
+    };
+    for r in package_roots {
+        let (name, dir) = r
+            .split_once('=')
+            .map_or((None, r.as_str()), |(n, d)| (Some(n), d));
+        let dir = base_dir.join(dir).display().to_string();
+        roots.push_arg(&name.map_or(dir.clone(), |n| format!("{n}={dir}")));
+    }
+    roots
 }
 
 fn read_text(base: &Path, spec: &str, embedded: &[(&str, &'static str)]) -> Result<String, Error> {
@@ -592,17 +612,7 @@ impl Scene {
             .as_deref()
             .map(|s| read_text(base_dir, s, crate::assets::SRDFS))
             .transpose()?;
-        let mut roots = PackageRoots {
-            base_dir: Some(base_dir.to_path_buf()),
-            ..PackageRoots::default()
-        };
-        for r in &spec.robot.package_roots {
-            let (name, dir) = r
-                .split_once('=')
-                .map_or((None, r.as_str()), |(n, d)| (Some(n), d));
-            let dir = base_dir.join(dir).display().to_string();
-            roots.push_arg(&name.map_or(dir.clone(), |n| format!("{n}={dir}")));
-        }
+        let roots = package_roots(&spec.robot.package_roots, base_dir);
         let robot = RobotDescription::from_urdf_str(&urdf, &roots).map_err(SceneError::Robot)?;
         if spec.robot.arms.is_empty() {
             return Err(SceneError::NoArms.into());
@@ -745,6 +755,7 @@ impl Scene {
         let scene = Self {
             spec,
             robot,
+            urdf,
             srdf,
             arms,
             hand,

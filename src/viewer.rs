@@ -2,8 +2,6 @@
 //! URDF text with its mesh URIs resolved as the scene resolved them
 //! ([`urdf_for_viewer`]), for a recording's `/robot_description`.
 
-use std::path::Path;
-
 use crate::error::SceneError;
 use crate::kinematics::{absolute_mesh_uris, AbsoluteUrdf, PackageRoots};
 use crate::scene::Scene;
@@ -14,52 +12,19 @@ use crate::Error;
 /// `NAME=DIR`) and, for relative paths, the scene's folder — the lookup
 /// [`Scene::from_toml_str`] loads the robot with.
 pub fn package_roots(scene: &Scene) -> PackageRoots {
-    roots_of(&scene.spec.robot.package_roots, &scene.base_dir)
+    crate::scene::package_roots(&scene.spec.robot.package_roots, &scene.base_dir)
 }
 
-fn roots_of(package_roots: &[String], base_dir: &Path) -> PackageRoots {
-    let mut roots = PackageRoots {
-        base_dir: Some(base_dir.to_path_buf()),
-        ..PackageRoots::default()
-    };
-    for r in package_roots {
-        let (name, dir) = r
-            .split_once('=')
-            .map_or((None, r.as_str()), |(n, d)| (Some(n), d));
-        let dir = base_dir.join(dir).display().to_string();
-        roots.push_arg(&name.map_or(dir.clone(), |n| format!("{n}={dir}")));
-    }
-    roots
-}
-
-/// The scene's URDF text (an embedded robot's, or the file the scene names,
-/// read again) with every mesh URI that resolves made an absolute `file://`
-/// URI ([`absolute_mesh_uris`]), so that a viewer on this machine draws the
-/// meshes; the rest of the text is as written. The embedded robots have no
-/// meshes (primitives only): their text comes back unchanged.
+/// The scene's URDF text (as the scene loaded it) with every mesh URI that
+/// resolves made an absolute `file://` URI ([`absolute_mesh_uris`]), so that
+/// a viewer on this machine draws the meshes; the rest of the text is as
+/// written. The embedded robots have no meshes (primitives only): their text
+/// comes back unchanged.
 ///
 /// # Errors
-/// [`SceneError::Read`] if the URDF file cannot be read again,
 /// [`SceneError::Robot`] if its text is not XML.
 pub fn urdf_for_viewer(scene: &Scene) -> Result<AbsoluteUrdf, Error> {
-    let spec = &scene.spec.robot.urdf;
-    let text = match crate::assets::embedded(spec, crate::assets::URDFS) {
-        Some(Ok(text)) => text.to_string(),
-        // the scene loaded, so an embedded name it gives exists; say so if not
-        Some(Err(have)) => {
-            return Err(SceneError::NoEmbedded {
-                name: spec.trim_start_matches("embedded:").to_string(),
-                have,
-            }
-            .into())
-        }
-        None => {
-            let path = scene.base_dir.join(spec);
-            crate::io::read_regular_text(&path, crate::io::MAX_TEXT_FILE_BYTES)
-                .map_err(|source| SceneError::Read { path, source })?
-        }
-    };
-    absolute_mesh_uris(&text, &package_roots(scene)).map_err(|e| SceneError::Robot(e).into())
+    absolute_mesh_uris(&scene.urdf, &package_roots(scene)).map_err(|e| SceneError::Robot(e).into())
 }
 
 #[cfg(test)]
@@ -124,7 +89,8 @@ mod tests {
 
     #[test]
     fn the_embedded_robot_comes_back_as_it_is() {
-        let scene = Scene::from_toml_str(crate::assets::DEMO_SCENE_TOML, Path::new(".")).unwrap();
+        let scene = Scene::from_toml_str(crate::assets::DEMO_SCENE_TOML, std::path::Path::new("."))
+            .unwrap();
         let v = urdf_for_viewer(&scene).unwrap();
         assert_eq!(v.text, crate::assets::BIMANUAL_URDF);
     }

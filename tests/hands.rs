@@ -39,19 +39,23 @@ fn right(scene: &Scene) -> &goalgrasp::scene::Arm {
     scene.arms.iter().find(|a| a.name == "right").unwrap()
 }
 
+/// The right arm's hand TCP in the world, the arm at home.
+fn tcp_at_home(scene: &Scene) -> Isometry3<f64> {
+    let arm = right(scene);
+    let mut d = arm.model.data();
+    arm.model.fk(&mut d, &arm.home).unwrap() * scene.hand.tcp_in_tool(&arm.model).unwrap()
+}
+
 /// Whether a 2 mm ball at `p_tcp` (in the hand's TCP frame, the arm at home)
 /// meets the arm.
 fn touches_at_home(scene: &Scene, p_tcp: Point3<f64>) -> bool {
     let arm = right(scene);
-    let model = arm.model.clone();
-    let mut d = model.data();
-    let tool = model.fk(&mut d, &arm.home).unwrap();
-    let tcp = tool * scene.hand.tcp_in_tool(&model).unwrap();
-    let mut world = CollisionWorld::new(model, &CollisionOptions::default()).unwrap();
+    let p = tcp_at_home(scene) * p_tcp;
+    let mut world = CollisionWorld::new(arm.model.clone(), &CollisionOptions::default()).unwrap();
     world
         .add_obstacle(Obstacle {
             name: "probe".into(),
-            pose: Isometry3::translation(0.0, 0.0, 0.0) * Isometry3::from(tcp * p_tcp),
+            pose: Isometry3::translation(p.x, p.y, p.z),
             geometry: Geometry::Sphere { radius: 0.002 },
         })
         .unwrap();
@@ -94,21 +98,10 @@ fn the_three_finger_hand_collides_as_itself_on_the_bimanual_robot() {
     // (0…58.4 mm) and its closed fingers.
     let probe_sdh = Point3::new(0.0, 0.045, 0.075 - 0.21);
     assert!(touches_at_home(&sdh, probe_sdh));
-    let world_point = {
-        let arm = right(&sdh);
-        let mut d = arm.model.data();
-        arm.model.fk(&mut d, &arm.home).unwrap()
-            * sdh.hand.tcp_in_tool(&arm.model).unwrap()
-            * probe_sdh
-    };
-    let franka_tcp = {
-        let arm = right(&franka);
-        let mut d = arm.model.data();
-        arm.model.fk(&mut d, &arm.home).unwrap() * franka.hand.tcp_in_tool(&arm.model).unwrap()
-    };
+    let world_point = tcp_at_home(&sdh) * probe_sdh;
     assert!(!touches_at_home(
         &franka,
-        franka_tcp.inverse() * world_point
+        tcp_at_home(&franka).inverse() * world_point
     ));
 }
 

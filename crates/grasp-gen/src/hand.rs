@@ -620,30 +620,15 @@ impl Hand {
                 origin: Frame::from_isometry(&(host_inv * tcp_in_frame * pose)),
                 shape: match g {
                     Geometry::Box { half_extents } => Shape::Box { half_extents },
-                    Geometry::Convex { points } | Geometry::RoundConvex { points, .. } => {
-                        Shape::Mesh {
-                            filename: name,
-                            path: None,
-                            scale: Vector3::repeat(1.0),
-                            vertices: Some(std::sync::Arc::new(points)),
-                            load_error: None,
-                        }
-                    }
-                    Geometry::Sphere { radius } => Shape::Sphere { radius },
-                    Geometry::Cylinder {
-                        radius,
-                        half_length,
-                    } => Shape::Cylinder {
-                        radius,
-                        length: 2.0 * half_length,
+                    Geometry::Convex { points } => Shape::Mesh {
+                        filename: name,
+                        path: None,
+                        scale: Vector3::repeat(1.0),
+                        vertices: Some(std::sync::Arc::new(points)),
+                        load_error: None,
                     },
-                    Geometry::Capsule {
-                        radius,
-                        half_length,
-                    } => Shape::Capsule {
-                        radius,
-                        length: 2.0 * half_length,
-                    },
+                    // body_geometry gives the palm box, [[body]] boxes and mesh hulls only
+                    other => unreachable!("a hand body part is a box or a hull, not {other:?}"),
                 },
             })
             .collect();

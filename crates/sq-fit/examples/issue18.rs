@@ -22,32 +22,6 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 use sq_fit::{recover, RecoverOptions, TriMesh};
 
-/// `n` points drawn uniformly over the mesh's area (seeded).
-fn area_sample(mesh: &TriMesh, n: usize, seed: u64) -> Vec<Point3<f64>> {
-    let tris: Vec<[Point3<f64>; 3]> = (0..mesh.triangles.len())
-        .map(|i| mesh.triangle(i))
-        .collect();
-    let mut cum = Vec::with_capacity(tris.len());
-    let mut acc = 0.0;
-    for t in &tris {
-        acc += 0.5 * (t[1] - t[0]).cross(&(t[2] - t[0])).norm();
-        cum.push(acc);
-    }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|_| {
-            let u = rng.random_range(0.0..acc);
-            let i = cum.partition_point(|c| *c < u).min(tris.len() - 1);
-            let (mut s, mut t): (f64, f64) = (rng.random(), rng.random());
-            if s + t > 1.0 {
-                (s, t) = (1.0 - s, 1.0 - t);
-            }
-            let [a, b, c] = tris[i];
-            a + (b - a) * s + (c - a) * t
-        })
-        .collect()
-}
-
 fn ycb() {
     for name in [
         "003_cracker_box",
@@ -57,7 +31,7 @@ fn ycb() {
         "011_banana",
     ] {
         let mesh = TriMesh::load_stl(common::data(&format!("meshes/ycb/{name}.stl"))).unwrap();
-        let pts = area_sample(&mesh, 4000, 18);
+        let pts = mesh.sample_surface(4000, 18);
         let mut opts = RecoverOptions {
             mirror: false,
             use_table: false,

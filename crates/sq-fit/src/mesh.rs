@@ -18,6 +18,40 @@ pub struct TriMesh {
 }
 
 impl TriMesh {
+    /// `n` points drawn uniformly over the mesh's area (seeded): the complete,
+    /// noise-free surface, as no single view sees it.
+    pub fn sample_surface(&self, n: usize, seed: u64) -> Vec<Point3<f64>> {
+        use rand::{Rng, SeedableRng};
+        let tris: Vec<[Point3<f64>; 3]> = (0..self.triangles.len())
+            .map(|i| self.triangle(i))
+            .collect();
+        if tris.is_empty() {
+            return Vec::new();
+        }
+        let mut cum = Vec::with_capacity(tris.len());
+        let mut acc = 0.0;
+        for t in &tris {
+            acc += 0.5 * (t[1] - t[0]).cross(&(t[2] - t[0])).norm();
+            cum.push(acc);
+        }
+        if acc <= 0.0 {
+            return Vec::new();
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| {
+                let u = rng.random_range(0.0..acc);
+                let i = cum.partition_point(|c| *c < u).min(tris.len() - 1);
+                let (mut s, mut t): (f64, f64) = (rng.random(), rng.random());
+                if s + t > 1.0 {
+                    (s, t) = (1.0 - s, 1.0 - t);
+                }
+                let [a, b, c] = tris[i];
+                a + (b - a) * s + (c - a) * t
+            })
+            .collect()
+    }
+
     /// Reads a binary or ASCII STL, merging duplicate vertices.
     ///
     /// # Errors

@@ -89,33 +89,6 @@ fn ycb_objects_from_eight_views() {
     }
 }
 
-/// `n` points drawn uniformly over the mesh's area (seeded).
-fn whole_surface(mesh: &TriMesh, n: usize, seed: u64) -> Vec<Point3<f64>> {
-    use rand::{Rng, SeedableRng};
-    let tris: Vec<[Point3<f64>; 3]> = (0..mesh.triangles.len())
-        .map(|i| mesh.triangle(i))
-        .collect();
-    let mut cum = Vec::with_capacity(tris.len());
-    let mut acc = 0.0;
-    for t in &tris {
-        acc += 0.5 * (t[1] - t[0]).cross(&(t[2] - t[0])).norm();
-        cum.push(acc);
-    }
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|_| {
-            let u = rng.random_range(0.0..acc);
-            let i = cum.partition_point(|c| *c < u).min(tris.len() - 1);
-            let (mut s, mut t): (f64, f64) = (rng.random(), rng.random());
-            if s + t > 1.0 {
-                (s, t) = (1.0 - s, 1.0 - t);
-            }
-            let [a, b, c] = tris[i];
-            a + (b - a) * s + (c - a) * t
-        })
-        .collect()
-}
-
 /// The mesh's oriented bounding box, upright (the YCB meshes stand on z): the
 /// turn about z of least footprint, in 0.1° steps. Its axes and half extents.
 fn upright_box(mesh: &TriMesh) -> ([Vector3<f64>; 3], Vector3<f64>) {
@@ -154,7 +127,7 @@ fn upright_box(mesh: &TriMesh) -> ([Vector3<f64>; 3], Vector3<f64>) {
 fn whole_surfaces_fill_their_boxes() {
     for name in ["003_cracker_box", "005_tomato_soup_can"] {
         let mesh = TriMesh::load_stl(common::data(&format!("meshes/ycb/{name}.stl"))).unwrap();
-        let points = whole_surface(&mesh, 4000, 18);
+        let points = mesh.sample_surface(4000, 18);
         let opts = RecoverOptions {
             mirror: false,
             use_table: false,

@@ -234,6 +234,9 @@ pub enum PlanningError {
         /// Each arm: its name, its ranked grasps' summary and its first failure.
         arms: Vec<ArmFailure>,
     },
+    /// No single arm planned and no handover between two arms was found.
+    #[error("{0}")]
+    NoHandover(crate::handover::HandoverFailure),
 }
 
 /// What the object at its goal would be inside of.

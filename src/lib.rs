@@ -15,6 +15,8 @@
 //!   the rank-order loop ([`motion::try_in_rank_order`]), timed phase by phase
 //!   ([`motion::timing`], the [`trajectory`] crate).
 //! - [`pipeline`]: cloud → fit → grasps → ranked → plan, for every arm.
+//! - [`handover`]: one arm hands the object to another where neither can do
+//!   both ends.
 //! - [`study`]: the paper's simulation study on the same stages and loop.
 //! - [`viewer`]: the scene's robot as a viewer draws it (mesh URIs made absolute).
 //! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
@@ -29,6 +31,7 @@ pub use trajectory;
 
 pub mod assets;
 mod error;
+pub mod handover;
 pub mod limits;
 pub mod motion;
 pub mod pipeline;

@@ -313,6 +313,10 @@ pub struct PickPlaceProblem<'a> {
     pub grasp: &'a RankedGrasp,
     /// The arm's configuration before the reach.
     pub home: &'a [f64],
+    /// The world of the reach, the approach and the closing of the fingers
+    /// where it is not `world`: another arm holds the object at its start
+    /// (a handover) and stands in it. `None`: `world`.
+    pub pick_world: Option<&'a CollisionWorld>,
 }
 
 impl<'a> PickPlaceProblem<'a> {
@@ -332,6 +336,7 @@ impl<'a> PickPlaceProblem<'a> {
             object_goal,
             grasp,
             home,
+            pick_world: None,
         }
     }
 }
@@ -348,8 +353,15 @@ pub fn plan_pick_place(
     let g = p.grasp;
     let model = p.world.model().as_ref();
     let space = Space::from_model(model).map_err(MotionError::Reach)?;
-    let mut tw = TaskWorlds::new(p.world, p.world, p.task, &p.object_start, &p.object_goal)
-        .map_err(MoveError::from)?;
+    let mut tw = TaskWorlds::handed_over(
+        p.pick_world.unwrap_or(p.world),
+        p.world,
+        p.world,
+        p.task,
+        &p.object_start,
+        &p.object_goal,
+    )
+    .map_err(MoveError::from)?;
     tw.set_grasp(&(g.tool_start.inverse() * p.object_start), g.width)
         .map_err(MoveError::from)?;
     let o = &p.task.moves;

@@ -45,10 +45,16 @@ pub enum Phase {
     Open,
     /// Straight back from the object along the tool's −z.
     Retreat,
+    /// The arm holds still while another arm moves (a handover).
+    Wait,
+    /// Back home after the retreat (planned): the arm that handed the
+    /// object over leaves the other's way.
+    Return,
 }
 
 impl Phase {
-    /// Every phase, in order.
+    /// Every phase of a pick-and-place, in order (a handover adds
+    /// [`Phase::Wait`] and [`Phase::Return`]).
     pub const ALL: [Phase; 8] = [
         Phase::Reach,
         Phase::Approach,
@@ -61,7 +67,7 @@ impl Phase {
     ];
 
     /// The name reports use (`reach`, `approach`, `close`, `lift`, `transport`,
-    /// `lower`, `open`, `retreat`).
+    /// `lower`, `open`, `retreat`, `wait`, `return`).
     pub fn name(self) -> &'static str {
         match self {
             Phase::Reach => "reach",
@@ -72,6 +78,8 @@ impl Phase {
             Phase::Lower => "lower",
             Phase::Open => "open",
             Phase::Retreat => "retreat",
+            Phase::Wait => "wait",
+            Phase::Return => "return",
         }
     }
 

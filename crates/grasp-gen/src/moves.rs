@@ -305,6 +305,24 @@ impl TaskWorlds {
         object_start: &Isometry3<f64>,
         object_goal: &Isometry3<f64>,
     ) -> crate::Result<Self> {
+        Self::handed_over(start, start, goal, task, object_start, object_goal)
+    }
+
+    /// As [`TaskWorlds::new`], the lift and the transport checked in `carry`
+    /// instead of `start`: where something else held the object at its start
+    /// (another arm handing it over) and is gone once this arm holds it. The
+    /// reach and the approach are in `start`, with that holder in it.
+    ///
+    /// # Errors
+    /// As [`TaskWorlds::new`].
+    pub fn handed_over(
+        start: &CollisionWorld,
+        carry: &CollisionWorld,
+        goal: &CollisionWorld,
+        task: &Task,
+        object_start: &Isometry3<f64>,
+        object_goal: &Isometry3<f64>,
+    ) -> crate::Result<Self> {
         let model = start.model().clone();
         let tcp_in_tool = task.hand.tcp_in_tool(&model)?;
         let last = model.dof();
@@ -331,6 +349,11 @@ impl TaskWorlds {
             Ok(w)
         };
         let (base, base_goal) = (with_hand(start)?, with_hand(goal)?);
+        let base_carry = if std::ptr::eq(carry, start) {
+            base.clone()
+        } else {
+            with_hand(carry)?
+        };
         let n_fingers = parts.len();
         let object_at = |w: &mut CollisionWorld, pose: &Isometry3<f64>| -> crate::Result<()> {
             w.add_obstacle(Obstacle {
@@ -348,7 +371,7 @@ impl TaskWorlds {
             }
             Ok(())
         };
-        let mut reach = base.clone();
+        let mut reach = base;
         object_at(&mut reach, object_start)?;
         let mut approach = reach.clone();
         let mut release = base_goal.clone();
@@ -371,7 +394,7 @@ impl TaskWorlds {
             }
             Ok([w, ends])
         };
-        let [carry, carry_ends] = carrying(base, start, object_start)?;
+        let [carry, carry_ends] = carrying(base_carry, carry, object_start)?;
         let [lower, lower_ends] = carrying(base_goal, goal, object_goal)?;
         Ok(Self {
             reach,

@@ -50,6 +50,7 @@ mod urdf;
 
 pub use collision::{
     hull_deficit, CollisionData, CollisionOptions, CollisionWorld, Contact, Geometry, Obstacle,
+    ShapeSet,
 };
 pub use data::Data;
 pub use error::{Error, Result};

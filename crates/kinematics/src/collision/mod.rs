@@ -28,6 +28,7 @@ mod world;
 
 pub use geometry::{hull_deficit, Geometry, Obstacle};
 pub use query::Contact;
+pub use setup::ShapeSet;
 pub use world::{CollisionData, CollisionOptions, CollisionWorld};
 
 /// Kept here for callers of `collision::srdf_disabled_pairs`, its old home.

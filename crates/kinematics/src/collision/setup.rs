@@ -165,3 +165,133 @@ impl CollisionWorld {
         self.rebuild_pairs();
     }
 }
+
+impl CollisionWorld {
+    /// Puts another arm of the same robot where it stands: `other` is that
+    /// arm's world (its chain, with whatever is attached to its tool), `q` its
+    /// configuration. This world's bodies of the links that move in `other`
+    /// (held still at their home in this chain) are removed, and `other`'s
+    /// moving bodies, placed at `q`, become obstacles: its links under their
+    /// own names, its attached bodies under `prefix` + their name. Attached
+    /// bodies `skip` names are left out (the object both arms hold, which
+    /// this world has on its own). Both chains must share the base frame.
+    /// Returns the obstacles added.
+    ///
+    /// # Errors
+    /// The errors of [`Model::check_q`] for a bad `q`; [`Error::InvalidArgument`]
+    /// for chains on different bases.
+    pub fn place_other_arm(
+        &mut self,
+        other: &CollisionWorld,
+        q: &[f64],
+        prefix: &str,
+        skip: &[&str],
+    ) -> Result<usize> {
+        other.model.check_q(q)?;
+        if other.model.base != self.model.base {
+            return Err(Error::InvalidArgument(format!(
+                "the other arm's chain starts at {}, this one's at {}",
+                other.model.base, self.model.base
+            )));
+        }
+        let mut d = other.data();
+        other.place(&mut d, q);
+        let moving: HashSet<&str> = other
+            .model
+            .links
+            .iter()
+            .filter(|l| l.frame > 0)
+            .map(|l| l.name.as_str())
+            .collect();
+        // a link that moves in this chain too is this arm's own (a shared torso joint)
+        self.robot
+            .retain(|b| b.frame > 0 || !moving.contains(b.name.as_str()));
+        let mut added = 0;
+        for (b, f) in other.robot.iter().zip(&d.robot) {
+            if b.frame == 0 {
+                continue;
+            }
+            self.env.push(Body {
+                frame: STATIC,
+                offset: *f,
+                link: usize::MAX,
+                ..b.clone()
+            });
+            added += 1;
+        }
+        for (b, f) in other.attached.iter().zip(&d.attached) {
+            if skip.contains(&b.name.as_str()) {
+                continue;
+            }
+            self.env.push(Body {
+                name: format!("{prefix}{}", b.name),
+                frame: STATIC,
+                offset: *f,
+                link: usize::MAX,
+                ..b.clone()
+            });
+            added += 1;
+        }
+        self.rebuild_pairs();
+        Ok(added)
+    }
+}
+
+/// Collision shapes placed in one frame, built once to be tested against
+/// another such set at many relative poses (two hands on one object).
+#[derive(Clone)]
+pub struct ShapeSet {
+    bodies: Vec<Body>,
+}
+
+impl std::fmt::Debug for ShapeSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShapeSet")
+            .field("shapes", &self.bodies.len())
+            .finish()
+    }
+}
+
+impl ShapeSet {
+    /// The shapes `parts`, each at its pose in the set's frame.
+    ///
+    /// # Errors
+    /// As [`CollisionWorld::add_obstacle`].
+    pub fn new(parts: &[(Isometry3<f64>, Geometry)]) -> Result<Self> {
+        let mut bodies = Vec::with_capacity(parts.len());
+        for (pose, g) in parts {
+            check_isometry(pose)?;
+            let (corr, prim, parry, radius) = build(g, "shape set")?;
+            bodies.push(Body {
+                name: String::new(),
+                frame: STATIC,
+                offset: Frame::from_isometry(pose).mul(&corr),
+                prim,
+                parry,
+                radius,
+                link: usize::MAX,
+                corr,
+            });
+        }
+        Ok(Self { bodies })
+    }
+
+    /// Whether this set at `pose` and `other` at `other_pose` come closer than
+    /// `margin` (m) anywhere.
+    pub fn collides(
+        &self,
+        pose: &Isometry3<f64>,
+        other: &ShapeSet,
+        other_pose: &Isometry3<f64>,
+        margin: f64,
+    ) -> bool {
+        let (fa, fb) = (Frame::from_isometry(pose), Frame::from_isometry(other_pose));
+        self.bodies.iter().any(|a| {
+            let pa = fa.mul(&a.offset);
+            other.bodies.iter().any(|b| {
+                let pb = fb.mul(&b.offset);
+                super::narrow::bodies_collide(a, &pa, b, &pb, margin)
+            })
+        })
+    }
+}

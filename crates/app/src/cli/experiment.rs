@@ -26,12 +26,17 @@ pub enum Which {
     /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
     #[command(after_help = crate::cli::help::EXPERIMENT)]
     Paper(PaperArgs),
+    /// Handing the object over between the two arms: starts at the far right
+    /// (the right arm's only), goals at the far left (the left arm's only).
+    #[command(after_help = crate::cli::help::EXPERIMENT_HANDOVER)]
+    Handover(crate::cli::handover::HandoverArgs),
 }
 
 impl ExperimentArgs {
     pub fn json(&self) -> bool {
         match &self.which {
             Which::Paper(a) => a.json,
+            Which::Handover(a) => a.json,
         }
     }
 }
@@ -102,6 +107,7 @@ impl PaperArgs {
 pub fn experiment(a: &ExperimentArgs) -> Result<()> {
     match &a.which {
         Which::Paper(p) => paper(p),
+        Which::Handover(h) => crate::cli::handover::handover(h),
     }
 }
 

@@ -9,6 +9,7 @@ mod demo;
 mod experiment;
 mod fit;
 mod grasps;
+mod handover;
 pub(crate) mod help;
 mod kin;
 pub(crate) mod motion;

@@ -27,6 +27,8 @@
 
 use std::time::{Duration, Instant};
 
+pub mod study;
+
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 

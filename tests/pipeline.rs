@@ -223,6 +223,7 @@ fn recheck_timed(p: &Pipeline, plan: &Plan, tw: &TaskWorlds, hull: &Geometry) {
                 Phase::Lift | Phase::Lower => &carry,
                 Phase::Transport => &clear,
                 Phase::Open | Phase::Retreat => tw.release().1,
+                other => panic!("a pick-and-place has no {other} phase"),
             };
             if let Some(c) = world.check(&mut world.data(), q) {
                 panic!("{} sample {k} of {n}: {c}", ph.phase);

@@ -42,6 +42,6 @@ pub mod study;
 pub mod viewer;
 
 pub use error::{ArmFailure, Error, GoalBlocker, PlanningError, SceneError, StudySetupError};
-pub use pipeline::{Pipeline, Plan, PlanOptions};
+pub use pipeline::{HandoverPlanned, Pipeline, Plan, PlanOptions, Planned};
 pub use scene::{CloudFrame, Scene};
 pub use strategy::{Strategy, Validation};

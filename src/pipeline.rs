@@ -718,6 +718,56 @@ impl Pipeline {
         cloud: &[Point3<f64>],
         po: &PlanOptions,
     ) -> Result<Plan, Box<PlanFailure>> {
+        match self.plan_inner(cloud, po, Handing::Never)? {
+            Planned::Arm(plan) => Ok(*plan),
+            Planned::Handover(_) => unreachable!("no handover was asked for"),
+        }
+    }
+
+    /// Plans with one arm and, where no arm plans and the scene's
+    /// [`HandoverMode`](crate::handover::HandoverMode) allows it (the
+    /// default, with two arms or more), hands the object over between two
+    /// ([`crate::handover`]): the plan `goalgrasp plan` prints.
+    ///
+    /// # Errors
+    /// As [`Pipeline::plan_or_failure`]; where the handover was tried too,
+    /// [`PlanningError::NoHandover`] saying which arm reaches which end.
+    pub fn plan_any(
+        &self,
+        cloud: &[Point3<f64>],
+        po: &PlanOptions,
+    ) -> Result<Planned, Box<PlanFailure>> {
+        let mode = self.scene.spec.options.handover;
+        let handing = if mode == crate::handover::HandoverMode::Never || self.scene.arms.len() < 2 {
+            Handing::Never
+        } else {
+            Handing::IfNoArm
+        };
+        self.plan_inner(cloud, po, handing)
+    }
+
+    /// Hands the object over between two arms whether or not one arm could
+    /// do it alone (the single-arm plans are not tried).
+    ///
+    /// # Errors
+    /// As [`Pipeline::grasps_with`]; [`PlanningError::NoHandover`].
+    pub fn plan_handover(
+        &self,
+        cloud: &[Point3<f64>],
+        po: &PlanOptions,
+    ) -> Result<HandoverPlanned, Box<PlanFailure>> {
+        match self.plan_inner(cloud, po, Handing::Only)? {
+            Planned::Handover(h) => Ok(*h),
+            Planned::Arm(_) => unreachable!("only a handover was asked for"),
+        }
+    }
+
+    fn plan_inner(
+        &self,
+        cloud: &[Point3<f64>],
+        po: &PlanOptions,
+        handing: Handing,
+    ) -> Result<Planned, Box<PlanFailure>> {
         let t0 = Instant::now();
         let spec = &self.scene.spec;
         let g = self.grasps_checked(cloud, po, HoldStage::Tried)?;
@@ -733,6 +783,56 @@ impl Pipeline {
         } = g;
         let sq = &object.superquadric;
         let t2 = Instant::now();
+        let hand_over = |arms: Vec<ArmOutcome>, single: Option<Error>| {
+            let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
+                .map_err(|e| PlanFailure::seen(e.into(), Some(&survey), Some(&object)))?;
+            let problem = crate::handover::HandoverProblem {
+                scene: &self.scene,
+                worlds: &worlds,
+                tasks: &tasks,
+                candidates: &candidates,
+                object: &local,
+                start: object.start,
+                goal: object.goal,
+                seed: po.seed,
+                validation: po.validation,
+            };
+            match crate::handover::plan_handover(
+                &problem,
+                &crate::handover::HandoverOptions::default(),
+            ) {
+                Ok(handover) => Ok(Planned::Handover(Box::new(HandoverPlanned {
+                    object: object.clone(),
+                    arms,
+                    handover,
+                    validation: po.validation,
+                    timings: Timings {
+                        fit: fit_time,
+                        grasps: grasp_time,
+                        planning: t2.elapsed(),
+                        total: t0.elapsed(),
+                    },
+                }))),
+                Err(e) => {
+                    let error = match (e, single) {
+                        (Error::Planning(PlanningError::NoHandover(mut f)), Some(s)) => {
+                            f.searched = format!("{}; and {s}", f.searched);
+                            PlanningError::NoHandover(f).into()
+                        }
+                        (e, _) => e,
+                    };
+                    Err(Box::new(PlanFailure {
+                        error,
+                        survey: Some(survey.clone()),
+                        object: Some(object.clone()),
+                        arms: Vec::new(),
+                    }))
+                }
+            }
+        };
+        if handing == Handing::Only {
+            return hand_over(Vec::new(), None);
+        }
         let arms: Vec<ArmOutcome> = sets
             .into_par_iter()
             .enumerate()
@@ -797,7 +897,7 @@ impl Pipeline {
         let plan_time = t2.elapsed();
         let max_detour = spec.options.max_detour;
         let Some(chosen) = choose_arm(&arms, max_detour) else {
-            let error = PlanningError::NoGrasp {
+            let error: Error = PlanningError::NoGrasp {
                 scale: sq.scale.into(),
                 epsilon: sq.epsilon,
                 arms: arms
@@ -806,6 +906,9 @@ impl Pipeline {
                     .collect(),
             }
             .into();
+            if handing == Handing::IfNoArm {
+                return hand_over(arms, Some(error));
+            }
             return Err(Box::new(PlanFailure {
                 error,
                 survey: Some(survey),
@@ -813,7 +916,7 @@ impl Pipeline {
                 arms,
             }));
         };
-        Ok(Plan {
+        Ok(Planned::Arm(Box::new(Plan {
             object,
             arms,
             chosen,
@@ -825,8 +928,44 @@ impl Pipeline {
                 planning: plan_time,
                 total: t0.elapsed(),
             },
-        })
+        })))
     }
+}
+
+/// Whether [`Pipeline::plan_inner`] hands the object over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Handing {
+    /// One arm only.
+    Never,
+    /// Where no arm plans alone.
+    IfNoArm,
+    /// Always (no single-arm plan).
+    Only,
+}
+
+/// What [`Pipeline::plan_any`] planned.
+#[derive(Clone, Debug)]
+pub enum Planned {
+    /// One arm does both ends.
+    Arm(Box<Plan>),
+    /// One arm hands the object to another.
+    Handover(Box<HandoverPlanned>),
+}
+
+/// A handover planned on a cloud.
+#[derive(Clone, Debug)]
+pub struct HandoverPlanned {
+    /// The recovered object.
+    pub object: FittedObject,
+    /// The single-arm attempts that failed before it (empty from
+    /// [`Pipeline::plan_handover`]).
+    pub arms: Vec<ArmOutcome>,
+    /// The handover.
+    pub handover: crate::handover::HandoverPlan,
+    /// The checks the grasps passed.
+    pub validation: Validation,
+    /// Timings (planning: the single-arm attempts and the handover).
+    pub timings: Timings,
 }
 
 /// Rejection counts by reason, as the CLI, the JSON summary and Python print

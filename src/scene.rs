@@ -283,6 +283,9 @@ pub struct OptionsSpec {
     /// object: a large residual, few inliers, cut by the image border) instead
     /// of stopping with an error.
     pub allow_partial: bool,
+    /// Whether `plan` hands the object over between two arms where no arm
+    /// can do both ends (`auto`, the default) or not (`never`).
+    pub handover: crate::handover::HandoverMode,
 }
 
 impl Default for OptionsSpec {
@@ -314,6 +317,7 @@ impl Default for OptionsSpec {
             min_holding_margin: hold::DEFAULT_MIN_HOLDING_MARGIN,
             max_range: None,
             allow_partial: false,
+            handover: crate::handover::HandoverMode::Auto,
         }
     }
 }

@@ -45,6 +45,17 @@ use crate::sq_fit::Superquadric;
 use crate::strategy::Validation;
 use crate::trajectory::Trajectory;
 
+/// Whether a plan may hand the object over (scene option `handover`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HandoverMode {
+    /// Where no single arm can do both ends, and the scene has two arms.
+    #[default]
+    Auto,
+    /// Never: one arm or nothing.
+    Never,
+}
+
 /// Where handover poses are looked for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HandoverOptions {
@@ -58,8 +69,12 @@ pub struct HandoverOptions {
     pub heights: Vec<f64>,
     /// Yaws of the object about the vertical, relative to its start (rad).
     pub yaws: Vec<f64>,
-    /// How many of the screened poses have both arms' grasps evaluated.
+    /// How many of the screened poses have both arms' grasps evaluated at
+    /// once: the best of them is planned first.
     pub evaluated_poses: usize,
+    /// How many screened poses are evaluated at most (in batches of
+    /// `evaluated_poses`) before the search gives up.
+    pub max_evaluated_poses: usize,
     /// How many grasps per arm the screen solves IK for at each pose.
     pub screen_grasps: usize,
     /// How many of each arm's ranked grasps a pose's score and the planner
@@ -78,6 +93,7 @@ impl Default for HandoverOptions {
             heights: vec![0.15, 0.3],
             yaws: vec![0.0, FRAC_PI_2, PI, -FRAC_PI_2],
             evaluated_poses: 2,
+            max_evaluated_poses: 8,
             screen_grasps: 16,
             paired_grasps: 8,
             max_pairs: 6,
@@ -163,7 +179,8 @@ pub struct HandoverPlan {
     pub taker_motion: PickPlace,
     /// Both arms' timed trajectories on one clock, giver first.
     pub motions: Vec<ArmMotion>,
-    /// Whether the first pair of grasps tried at the first pose planned.
+    /// Whether the first pair of grasps tried planned (the paper's first
+    /// success; a later pair may be kept if the first one's motion went round).
     pub first_success: bool,
     /// Grasp pairs planned (successful or not).
     pub pairs_tried: usize,
@@ -181,7 +198,29 @@ impl HandoverPlan {
             .map(|m| m.motion.duration())
             .fold(0.0, f64::max)
     }
+
+    /// How far the tools go round on the searched phases, as
+    /// [`PickPlace::detour`] measures it: the larger of the giver's and the
+    /// taker's, and of the giver's way home.
+    pub fn detour(&self) -> f64 {
+        let home = self
+            .motions
+            .iter()
+            .filter(|m| m.arm == self.giver)
+            .filter_map(|m| m.motion.phase(Phase::Return))
+            .map(|p| p.stats.tcp_path / p.stats.tcp_straight.max(crate::motion::DETOUR_FLOOR))
+            .fold(1.0, f64::max);
+        self.giver_motion
+            .detour()
+            .max(self.taker_motion.detour())
+            .max(home)
+    }
 }
+
+/// How many more grasp pairs are planned, after one whose motion goes round
+/// ([`HandoverPlan::detour`] above the scene's `max_detour`), for a straighter
+/// one before the least round is kept.
+pub const DETOUR_TRIES: usize = 2;
 
 /// What a handover is planned from.
 #[derive(Clone, Copy, Debug)]
@@ -296,8 +335,8 @@ fn reached(
         .collect()
 }
 
-/// IK iterations of one screen solve (three starts of the default 60).
-const SCREEN_IK_ITERATIONS: usize = 180;
+/// IK iterations of one screen solve (one start of the default 60).
+const SCREEN_IK_ITERATIONS: usize = 60;
 
 fn reachability(r: &[(usize, f64)]) -> Reachability {
     Reachability {
@@ -484,6 +523,8 @@ pub fn plan_handover(
     }
     let shapes = HandShapes::new(&p.scene.hand)?;
     let mut counts = [0usize; 3];
+    let mut fallback: Option<HandoverPlan> = None;
+    let mut first_planned = false;
     let mut tried = 0usize;
     let mut last_failure = String::from("no pose both arms reach");
     for pair in pairs {
@@ -505,69 +546,238 @@ pub fn plan_handover(
             .enumerate()
             .filter_map(|(i, pose)| {
                 let seed = crate::kinematics::pose_seed(p.seed, i);
-                let a = reachability(&reached(p, pair[0], &spread_a, pose, seed));
-                if a.reached == 0 {
+                // how much comfort an arm finds there over the spread
+                // of its grasps, those it cannot reach counting nothing
+                let comfort = |r: &[(usize, f64)], n: usize| {
+                    r.iter().map(|x| x.1).sum::<f64>() / n.max(1) as f64
+                };
+                let a = reached(p, pair[0], &spread_a, pose, seed);
+                if a.is_empty() {
                     return None;
                 }
-                let b = reachability(&reached(p, pair[1], &spread_b, pose, seed ^ 1));
-                (b.reached > 0).then_some((*pose, a.best.min(b.best)))
+                let b = reached(p, pair[1], &spread_b, pose, seed ^ 1);
+                (!b.is_empty()).then(|| {
+                    let score = comfort(&a, spread_a.len()).min(comfort(&b, spread_b.len()));
+                    (*pose, score)
+                })
             })
             .collect();
         counts[1] += screened.len();
         let mut order: Vec<usize> = (0..screened.len()).collect();
         order.sort_by(|&i, &j| screened[j].1.total_cmp(&screened[i].1).then(i.cmp(&j)));
-        let mut evaluated = Vec::new();
-        for &i in order.iter().take(o.evaluated_poses) {
-            evaluated.push(evaluate_pose(
-                p,
-                pair,
-                [&give_from, &take_from],
-                screened[i].0,
-                &shapes,
-                o,
-            )?);
-        }
-        counts[2] += evaluated.len();
-        evaluated.sort_by(|a, b| b.score().total_cmp(&a.score()));
-        for ev in &evaluated {
-            if ev.pairs.is_empty() {
-                last_failure = format!(
-                    "at the best poses the giver keeps {} grasps and the taker {}, no pair of them with hands clear",
-                    ev.give.len(),
-                    ev.take.len()
-                );
-                continue;
+        let batch = o.evaluated_poses.max(1);
+        for chunk in order
+            .chunks(batch)
+            .take(o.max_evaluated_poses.div_ceil(batch))
+        {
+            let mut evaluated = Vec::new();
+            for &i in chunk {
+                evaluated.push(evaluate_pose(
+                    p,
+                    pair,
+                    [&give_from, &take_from],
+                    screened[i].0,
+                    &shapes,
+                    o,
+                )?);
             }
-            for &(i, j, score) in ev.pairs.iter().take(o.max_pairs) {
-                tried += 1;
-                match plan_pair(p, pair, ev, i, j) {
-                    Ok((giver_motion, giver_return, taker_motion, motions)) => {
-                        return Ok(HandoverPlan {
-                            giver: pair[0],
-                            taker: pair[1],
-                            pose: ev.pose,
-                            score,
-                            give: (i, ev.give.grasps[i].clone()),
-                            take: (j, ev.take.grasps[j].clone()),
-                            giver_motion,
-                            giver_return,
-                            taker_motion,
-                            motions,
-                            first_success: tried == 1,
-                            pairs_tried: tried,
-                            poses: counts,
-                            time: t0.elapsed(),
-                        })
+            counts[2] += evaluated.len();
+            evaluated.sort_by(|a, b| b.score().total_cmp(&a.score()));
+            for ev in &mut evaluated {
+                if ev.pairs.is_empty() {
+                    last_failure = format!(
+                        "at the best poses the giver keeps {} grasps and the taker {}, no pair of them with hands clear",
+                        ev.give.len(),
+                        ev.take.len()
+                    );
+                    continue;
+                }
+                let mut holds = HoldCheck::new(p, ev.pose);
+                let mopts = p
+                    .scene
+                    .motion_options(p.seed, p.scene.spec.options.planner_iterations);
+                // each giver grasp is planned once, for every taker grasp it pairs with
+                let mut stages: std::collections::HashMap<usize, Option<GiverStage>> =
+                    std::collections::HashMap::new();
+                for (i, j, score) in ev.pairs.clone().into_iter().take(o.max_pairs) {
+                    let held = [
+                        holds.check(0, i, &mut ev.give.grasps[i]),
+                        holds.check(1, j, &mut ev.take.grasps[j]),
+                    ];
+                    if let Some(e) = held.into_iter().find_map(Result::err) {
+                        last_failure = e;
+                        continue;
                     }
-                    Err(e) => last_failure = format!("{tried} grasp pairs planned, the last: {e}"),
+                    if stages.get(&i).is_some_and(Option::is_none) {
+                        continue;
+                    }
+                    if let std::collections::hash_map::Entry::Vacant(e) = stages.entry(i) {
+                        tried += 1;
+                        match giver_stage(p, pair, ev, i, &mopts) {
+                            Ok(st) => {
+                                e.insert(Some(st));
+                            }
+                            Err(err) => {
+                                last_failure =
+                                    format!("{tried} grasp pairs planned, the last: {err}");
+                                e.insert(None);
+                                continue;
+                            }
+                        }
+                    } else {
+                        tried += 1;
+                    }
+                    let Some(Some(stage)) = stages.get(&i) else {
+                        continue;
+                    };
+                    if !taker_fits(stage, &ev.take.grasps[j]) {
+                        last_failure = format!(
+                            "the taker's grasp {j} collides with the giver at the handover in each of its IK solutions"
+                        );
+                        tried -= 1;
+                        continue;
+                    }
+                    if let Some(f) = &fallback {
+                        if tried > f.pairs_tried + DETOUR_TRIES {
+                            let mut f = fallback.take().expect("checked");
+                            f.time = t0.elapsed();
+                            return Ok(f);
+                        }
+                    }
+                    match plan_pair(p, pair, ev, stage, i, j, &mopts) {
+                        Ok((giver_motion, giver_return, taker_motion, motions)) => {
+                            let plan = HandoverPlan {
+                                giver: pair[0],
+                                taker: pair[1],
+                                pose: ev.pose,
+                                score,
+                                give: (i, ev.give.grasps[i].clone()),
+                                take: (j, ev.take.grasps[j].clone()),
+                                giver_motion,
+                                giver_return,
+                                taker_motion,
+                                motions,
+                                first_success: tried == 1 || first_planned,
+                                pairs_tried: tried,
+                                poses: counts,
+                                time: t0.elapsed(),
+                            };
+                            first_planned |= tried == 1;
+                            // a plan that goes round waits for a straighter one
+                            // a few pairs on, as the single-arm loop does
+                            if plan.detour() <= mopts.max_detour {
+                                return Ok(plan);
+                            }
+                            let better = fallback
+                                .as_ref()
+                                .is_none_or(|f: &HandoverPlan| plan.detour() < f.detour());
+                            if better {
+                                fallback = Some(plan);
+                            }
+                        }
+                        Err(e) => {
+                            last_failure = format!("{tried} grasp pairs planned, the last: {e}");
+                        }
+                    }
                 }
             }
         }
+    }
+    if let Some(mut f) = fallback {
+        f.time = t0.elapsed();
+        return Ok(f);
     }
     Err(fail(format!(
         "{} candidate poses, {} reached by both arms, {} evaluated; {last_failure}",
         counts[0], counts[1], counts[2]
     )))
+}
+
+/// The holding check of the grasps a handover tries, as they are tried (one
+/// SOCP each, cached): the giver's at the start and the handover, the
+/// taker's at the handover and the goal.
+struct HoldCheck<'p> {
+    p: &'p HandoverProblem<'p>,
+    options: Option<grasp_gen::hold::HoldOptions>,
+    solvers: [Option<grasp_gen::hold::HoldSolver>; 2],
+    orientations: [[UnitQuaternion<f64>; 2]; 2],
+    done: [std::collections::HashMap<usize, Result<(), String>>; 2],
+}
+
+impl<'p> HoldCheck<'p> {
+    fn new(p: &'p HandoverProblem<'p>, pose: Isometry3<f64>) -> Self {
+        let options = p.scene.spec.options.hold_options(&p.scene.hand);
+        Self {
+            p,
+            options,
+            solvers: [None, None],
+            orientations: [
+                [p.start.rotation, pose.rotation],
+                [pose.rotation, p.goal.rotation],
+            ],
+            done: Default::default(),
+        }
+    }
+
+    /// Whether grasp `g` (rank `rank`) of role `role` (0 giver, 1 taker)
+    /// holds with the scene's margin; its holding is stored in `g`.
+    fn check(&mut self, role: usize, rank: usize, g: &mut RankedGrasp) -> Result<(), String> {
+        let Some(opts) = self.options.clone() else {
+            return Ok(());
+        };
+        if let Some(r) = self.done[role].get(&rank) {
+            return r.clone();
+        }
+        let r = self.solve(role, g, &opts);
+        self.done[role].insert(rank, r.clone());
+        r
+    }
+
+    fn solve(
+        &mut self,
+        role: usize,
+        g: &mut RankedGrasp,
+        opts: &grasp_gen::hold::HoldOptions,
+    ) -> Result<(), String> {
+        let p = self.p;
+        let closure = p
+            .candidates
+            .iter()
+            .find(|c| c.index == g.index)
+            .and_then(|c| c.closure.as_ref().ok())
+            .ok_or_else(|| format!("grasp {} has no closing contacts", g.index))?;
+        let solver = match &mut self.solvers[role] {
+            Some(s) => s,
+            slot => {
+                let limit =
+                    grasp_gen::hold::grip_limit(&p.scene.hand).map_err(|e| e.to_string())?;
+                slot.insert(
+                    grasp_gen::hold::HoldSolver::new(
+                        usize::from(p.scene.hand.fingers),
+                        p.object,
+                        &self.orientations[role],
+                        limit,
+                        opts,
+                    )
+                    .map_err(|e| e.to_string())?,
+                )
+            }
+        };
+        let contacts = grasp_gen::hold::object_contacts(closure, &g.object_to_tcp);
+        let held = solver
+            .solve(&contacts[..closure.fingers.min(contacts.len())])
+            .map_err(|e| e.to_string())?;
+        g.holding = Some(held);
+        if held.margin < opts.min_margin {
+            return Err(format!(
+                "the {}'s grasp cannot hold: holding margin {:.2} below min_holding_margin {}",
+                ["giver", "taker"][role],
+                held.margin,
+                opts.min_margin
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// The phases of one pair, planned.
@@ -635,13 +845,25 @@ fn taker_worlds(
     qa: &[f64],
     pose: &Isometry3<f64>,
     gb: &RankedGrasp,
-) -> Result<(CollisionWorld, TaskWorlds), PairError> {
+) -> Result<TaskWorlds, PairError> {
+    let pick = with_arm(p, &p.worlds[b], a, giver.lowering(), qa)?;
+    taker_worlds_from(p, task, b, &pick, pose, gb)
+}
+
+/// [`taker_worlds`] from the pick world already made.
+fn taker_worlds_from(
+    p: &HandoverProblem<'_>,
+    task: &Task,
+    b: usize,
+    pick: &CollisionWorld,
+    pose: &Isometry3<f64>,
+    gb: &RankedGrasp,
+) -> Result<TaskWorlds, PairError> {
     let wb = &p.worlds[b];
-    let pick = with_arm(p, wb, a, giver.lowering(), qa)?;
-    let mut tw = TaskWorlds::handed_over(&pick, wb, wb, task, pose, &p.goal).map_err(setup)?;
+    let mut tw = TaskWorlds::handed_over(pick, wb, wb, task, pose, &p.goal).map_err(setup)?;
     tw.set_grasp(&(gb.tool_start.inverse() * pose), gb.width)
         .map_err(setup)?;
-    Ok((pick, tw))
+    Ok(tw)
 }
 
 /// The giver's release: the object at the handover held by the taker (`taker`
@@ -662,21 +884,27 @@ fn release_worlds(
     Ok(tw)
 }
 
-fn plan_pair(
+/// The giver's part of a pair: its pick-and-place onto the handover pose,
+/// where it stands there, and the taker's pick world with it standing in it.
+struct GiverStage {
+    giver: PickPlace,
+    qa: Vec<f64>,
+    pick_b: CollisionWorld,
+}
+
+fn giver_stage(
     p: &HandoverProblem<'_>,
     [a, b]: [usize; 2],
     ev: &Evaluated,
     i: usize,
-    j: usize,
-) -> Result<PairMotion, PairError> {
-    let scene = p.scene;
-    let (ga, gb) = (&ev.give.grasps[i], &ev.take.grasps[j]);
-    let mopts = scene.motion_options(p.seed, scene.spec.options.planner_iterations);
-    let (wa, wb) = (&p.worlds[a], &p.worlds[b]);
+    mopts: &MotionOptions,
+) -> Result<GiverStage, PairError> {
+    let ga = &ev.give.grasps[i];
+    let wa = &p.worlds[a];
     // the giver: start → handover pose, the taker at home
     let giver = plan_pick_place(
-        &PickPlaceProblem::for_grasp(wa, &p.tasks[a], p.start, ev.pose, ga, &scene.arms[a].home),
-        &mopts,
+        &PickPlaceProblem::for_grasp(wa, &p.tasks[a], p.start, ev.pose, ga, &p.scene.arms[a].home),
+        mopts,
     )
     .map_err(PairError::Giver)?;
     let qa = giver
@@ -685,11 +913,39 @@ fn plan_pair(
         .cloned()
         .ok_or_else(|| setup("empty transport"))?;
     let tw_giver = giver_worlds(p, &p.tasks[a], a, &ev.pose, ga)?;
-    let (pick_b, tw_taker) = taker_worlds(p, &p.tasks[b], [a, b], &tw_giver, &qa, &ev.pose, gb)?;
+    let pick_b = with_arm(p, &p.worlds[b], a, tw_giver.lowering(), &qa)?;
+    Ok(GiverStage { giver, qa, pick_b })
+}
+
+/// Whether one of the taker's IK solutions of grasp `gb` at the handover
+/// is free of the giver standing there (the prefilter before its planning).
+fn taker_fits(stage: &GiverStage, gb: &RankedGrasp) -> bool {
+    let mut d = stage.pick_b.data();
+    gb.ik_start
+        .solutions
+        .iter()
+        .any(|q| stage.pick_b.is_free(&mut d, q))
+}
+
+fn plan_pair(
+    p: &HandoverProblem<'_>,
+    [a, b]: [usize; 2],
+    ev: &Evaluated,
+    stage: &GiverStage,
+    i: usize,
+    j: usize,
+    mopts: &MotionOptions,
+) -> Result<PairMotion, PairError> {
+    let scene = p.scene;
+    let (ga, gb) = (&ev.give.grasps[i], &ev.take.grasps[j]);
+    let wa = &p.worlds[a];
+    let wb = &p.worlds[b];
+    let GiverStage { giver, qa, pick_b } = stage;
+    let tw_taker = taker_worlds_from(p, &p.tasks[b], b, pick_b, &ev.pose, gb)?;
     let mut problem =
         PickPlaceProblem::for_grasp(wb, &p.tasks[b], ev.pose, p.goal, gb, &scene.arms[b].home);
-    problem.pick_world = Some(&pick_b);
-    let taker = plan_pick_place(&problem, &mopts).map_err(PairError::Taker)?;
+    problem.pick_world = Some(pick_b);
+    let taker = plan_pick_place(&problem, mopts).map_err(PairError::Taker)?;
     let qb = taker
         .reach
         .last()
@@ -707,7 +963,7 @@ fn plan_pair(
     // the giver's release and way home, timed with the taker there
     let model_a = wa.model().as_ref();
     let (open, closed) = (giver.opening, giver.width);
-    let placed = std::slice::from_ref(&qa);
+    let placed = std::slice::from_ref(qa);
     let release = [
         PhaseInput {
             phase: Phase::Open,
@@ -733,8 +989,8 @@ fn plan_pair(
         / f64::from(mopts.planner.verify_subdivision.max(1));
     let released = timing::time_phases(model_a, &release, &mopts.timing, resolution)
         .map_err(|e| PairError::Release(MotionError::from(e)))?;
-    let motions = schedule(&giver, &released, &taker, [a, b], &mopts).map_err(setup)?;
-    Ok((giver, home.path, taker, motions))
+    let motions = schedule(giver, &released, &taker, [a, b], mopts).map_err(setup)?;
+    Ok((giver.clone(), home.path, taker, motions))
 }
 
 /// How far past a joint limit a timed sample may lie in [`recheck`] (rad).
@@ -772,7 +1028,7 @@ pub fn recheck(
     let qb = end(&plan.taker_motion.reach)?;
     let text = |e: PairError| e.to_string();
     let tw_g = giver_worlds(p, &task_a, a, &plan.pose, ga).map_err(text)?;
-    let (_, tw_t) = taker_worlds(p, &task_b, [a, b], &tw_g, &qa, &plan.pose, gb).map_err(text)?;
+    let tw_t = taker_worlds(p, &task_b, [a, b], &tw_g, &qa, &plan.pose, gb).map_err(text)?;
     let tw_r = release_worlds(p, &task_a, [a, b], &tw_t, &qb, &plan.pose, ga).map_err(text)?;
     // the object rests on the table at the start and the goal: the fine hull
     // sits on it exactly, where the planner's grown one was found touching it

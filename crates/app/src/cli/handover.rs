@@ -145,3 +145,107 @@ pub fn handover(a: &HandoverArgs) -> Result<()> {
     }
     Ok(())
 }
+
+/// The JSON of a handover plan (`plan --json` where one arm hands the object
+/// to another): the object, the handover pose, both grasps, both arms' timed
+/// trajectories on one clock, and the single-arm attempts before it.
+pub fn handover_json(h: &goalgrasp::HandoverPlanned, scene: &goalgrasp::Scene) -> Value {
+    use crate::cli::plan::{object_json, phases_json, rows, superquadric_json, trajectory_json};
+    let ho = &h.handover;
+    let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
+    let grasp = |(rank, g): &(usize, goalgrasp::grasp_gen::RankedGrasp)| {
+        json!({
+            "rank": rank,
+            "pose": rows(&g.object_to_tcp),
+            "width": g.width,
+            "holding_margin": g.holding.map(|x| x.margin),
+            "grip_force_n": g.holding.and_then(|x| x.grip_force),
+        })
+    };
+    let mut give = grasp(&ho.give);
+    give["mg_start"] = json!(ho.give.1.m_g_start);
+    give["mg_handover"] = json!(ho.give.1.m_g_goal);
+    let mut take = grasp(&ho.take);
+    take["mg_handover"] = json!(ho.take.1.m_g_start);
+    take["mg_goal"] = json!(ho.take.1.m_g_goal);
+    let name = |k: usize| scene.arms.get(k).map_or("?", |a| a.name.as_str());
+    json!({
+        "handover": true,
+        "superquadric": superquadric_json(&h.object.superquadric, &h.object.fit, h.timings.fit),
+        "object_goal": rows(&h.object.goal),
+        "object": object_json(&h.object),
+        "validation": h.validation.name(),
+        "clearance_m": h.object.clearance,
+        "giver": name(ho.giver),
+        "taker": name(ho.taker),
+        "handover_pose": rows(&ho.pose),
+        "score": ho.score,
+        "give": give,
+        "take": take,
+        "first_success": ho.first_success,
+        "pairs_tried": ho.pairs_tried,
+        "poses": {"candidates": ho.poses[0], "reached": ho.poses[1], "evaluated": ho.poses[2]},
+        "duration_s": ho.duration(),
+        "arms": ho.motions.iter().map(|m| json!({
+            "arm": name(m.arm),
+            "role": if m.arm == ho.giver { "giver" } else { "taker" },
+            "duration_s": m.motion.duration(),
+            "phases": phases_json(&m.motion),
+            "trajectory": trajectory_json(&m.motion),
+        })).collect::<Vec<_>>(),
+        "single_arm": h.arms.iter().map(|a| json!({
+            "arm": a.arm,
+            "kept": a.grasps.len(),
+            "rejected": crate::cli::plan::rejected_json(&a.grasps.rejected),
+            "failures": a.failures.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
+        "timings_ms": {
+            "fit": ms(h.timings.fit),
+            "grasps": ms(h.timings.grasps),
+            "planning": ms(h.timings.planning),
+            "handover": ms(ho.time),
+            "total": ms(h.timings.total),
+        },
+    })
+}
+
+/// The text form of a handover plan.
+pub fn handover_text(h: &goalgrasp::HandoverPlanned, scene: &goalgrasp::Scene) -> String {
+    let ho = &h.handover;
+    let name = |k: usize| scene.arms.get(k).map_or("?", |a| a.name.as_str());
+    let t = ho.pose.translation;
+    let mut out = format!(
+        "handover: no single arm plans; `{}` picks (grasp rank {}, m_g {:.4} at the handover), hands over at ({:.3}, {:.3}, {:.3}), `{}` places (grasp rank {}, m_g {:.4} at the goal)\n",
+        name(ho.giver),
+        ho.give.0,
+        ho.give.1.m_g_goal,
+        t.x,
+        t.y,
+        t.z,
+        name(ho.taker),
+        ho.take.0,
+        ho.take.1.m_g_goal
+    );
+    for m in &ho.motions {
+        out.push_str(&format!(
+            "arm `{}`: {}\n",
+            name(m.arm),
+            m.motion
+                .phases
+                .iter()
+                .map(|p| format!("{} {:.2} s", p.phase, p.trajectory.duration()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    }
+    out.push_str(&format!(
+        "motion: {:.2} s; {} grasp pair(s) planned; time: fit {:.1} ms, planning {:.1} ms (handover {:.1} ms), total {:.1} ms",
+        ho.duration(),
+        ho.pairs_tried,
+        h.timings.fit.as_secs_f64() * 1e3,
+        h.timings.planning.as_secs_f64() * 1e3,
+        ho.time.as_secs_f64() * 1e3,
+        h.timings.total.as_secs_f64() * 1e3
+    ));
+    out
+}

@@ -312,8 +312,32 @@ pub fn run(
     }
     let (pipeline, cloud, po) = input.load()?;
     input.record_inputs(&mut outputs, Some(pipeline.scene()));
-    let plan = match pipeline.plan_or_failure(&cloud.points, &po) {
-        Ok(p) => p,
+    let plan = match pipeline.plan_any(&cloud.points, &po) {
+        Ok(goalgrasp::Planned::Arm(p)) => *p,
+        Ok(goalgrasp::Planned::Handover(h)) => {
+            let out = crate::cli::handover::handover_json(&h, pipeline.scene());
+            if let Some(path) = mcap {
+                let staged = outputs.stage(path)?;
+                let rec = crate::report::write_handover_mcap(&staged, &pipeline, &h)
+                    .with_context(|| format!("writing {}", path.display()))?;
+                crate::foxglove::stage_layout(&mut outputs, path, &rec)?;
+            }
+            if let Some(path) = png {
+                let staged = outputs.stage(path)?;
+                crate::report::write_handover_png(&staged, &pipeline, &h)
+                    .with_context(|| format!("writing {}", path.display()))?;
+            }
+            outputs.commit()?;
+            if json_out {
+                println!("{out}");
+            } else {
+                println!(
+                    "{}",
+                    crate::cli::handover::handover_text(&h, pipeline.scene())
+                );
+            }
+            return Ok(out);
+        }
         Err(f) if f.survey.is_none() => return Err(f.error.into()),
         Err(f) => {
             // what was seen and tried, so the user can look at why (a cloud

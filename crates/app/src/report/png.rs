@@ -20,7 +20,7 @@ use anyhow::Result;
 
 use goalgrasp::grasp_gen::Reason;
 use goalgrasp::kinematics::{Data, Model};
-use goalgrasp::motion::{MotionError, Phase};
+use goalgrasp::motion::{MotionError, Phase, TimedMotion};
 use goalgrasp::pipeline::{object_name, ArmOutcome, PlanFailure};
 use goalgrasp::scene::BoxSpec;
 use goalgrasp::sq_fit::Superquadric;
@@ -205,38 +205,11 @@ fn tick(tcp: &Isometry3<f64>) -> Tick {
 /// trajectory's samples), in runs: the hand empty (thin, with rings where it
 /// grasps and where it lets go) and carrying the object (thick).
 fn tcp_layers(pipeline: &Pipeline, plan: &Plan) -> [Layer; 2] {
-    let paths = plan.paths();
-    let samples = paths.map(|p| p.trajectory.samples());
-    let qs: Vec<&[f64]> = samples
-        .as_ref()
-        .map(|s| s.q.chunks(s.dof.max(1)).collect())
+    let (mut empty, held) = plan
+        .paths()
+        .map(|p| tcp_runs(pipeline, plan.chosen, &p.trajectory))
         .unwrap_or_default();
-    let tcp = hand_tcp(pipeline, plan.chosen, &qs);
-    let carrying: Vec<bool> = match (paths, &samples) {
-        (Some(p), Some(s)) if tcp.len() == s.phase.len() => s
-            .phase
-            .iter()
-            .map(|&i| {
-                p.trajectory.phases.get(i).is_some_and(|ph| {
-                    matches!(ph.phase, Phase::Lift | Phase::Transport | Phase::Lower)
-                })
-            })
-            .collect(),
-        _ => vec![false; tcp.len()],
-    };
-    let (mut empty, mut held) = (Vec::new(), Vec::new());
-    let mut k = 0;
-    while k < tcp.len() {
-        let mut end = k;
-        while end + 1 < tcp.len() && carrying[end + 1] == carrying[k] {
-            end += 1;
-        }
-        // each run ends where the next begins
-        let run = tcp[k..(end + 2).min(tcp.len())].to_vec();
-        if carrying[k] { &mut held } else { &mut empty }.push(Mark::Path(run));
-        k = end + 1;
-    }
-    if let Some(p) = paths {
+    if let Some(p) = plan.paths() {
         let ends: Vec<&[f64]> = p
             .reach
             .last()
@@ -264,6 +237,218 @@ fn tcp_layers(pipeline: &Pipeline, plan: &Plan) -> [Layer; 2] {
             "hand TCP carrying the object: lift, transport, lower",
         ),
     ]
+}
+
+/// The path of arm `arm`'s TCP over `motion`'s samples in runs: the hand
+/// empty and the hand carrying the object (lift, transport, lower).
+fn tcp_runs(pipeline: &Pipeline, arm: usize, motion: &TimedMotion) -> (Vec<Mark>, Vec<Mark>) {
+    let s = motion.samples();
+    let qs: Vec<&[f64]> = s.q.chunks(s.dof.max(1)).collect();
+    let tcp = hand_tcp(pipeline, arm, &qs);
+    let carrying: Vec<bool> = if tcp.len() == s.phase.len() {
+        s.phase
+            .iter()
+            .map(|&i| {
+                motion.phases.get(i).is_some_and(|ph| {
+                    matches!(ph.phase, Phase::Lift | Phase::Transport | Phase::Lower)
+                })
+            })
+            .collect()
+    } else {
+        vec![false; tcp.len()]
+    };
+    let (mut empty, mut held) = (Vec::new(), Vec::new());
+    let mut k = 0;
+    while k < tcp.len() {
+        let mut end = k;
+        while end + 1 < tcp.len() && carrying[end + 1] == carrying[k] {
+            end += 1;
+        }
+        // each run ends where the next begins
+        let run = tcp[k..(end + 2).min(tcp.len())].to_vec();
+        if carrying[k] { &mut held } else { &mut empty }.push(Mark::Path(run));
+        k = end + 1;
+    }
+    (empty, held)
+}
+
+/// The taker's path colour in a handover picture (the giver's is [`colour::PATH`]).
+const TAKER_PATH: RGBColor = RGBColor(240, 140, 0);
+
+/// Draws a handover as [`write_png`] draws a plan: the robot at home, the
+/// giver at its grasp and at the handover, the taker at the handover and at
+/// the goal, the object at the start, the handover pose and the goal, both
+/// hands closed on it at the handover, and both TCP paths (the giver's red,
+/// the taker's orange; thick while carrying).
+///
+/// # Errors
+/// If drawing or writing fails.
+pub fn write_handover_png(
+    path: &Path,
+    pipeline: &Pipeline,
+    h: &goalgrasp::HandoverPlanned,
+) -> Result<()> {
+    let scene = pipeline.scene();
+    let ho = &h.handover;
+    let hand = &scene.hand;
+    let o = &h.object;
+    let (giver, taker) = (&scene.arms[ho.giver], &scene.arms[ho.taker]);
+    let mut layers = vec![boxes_layer(o.table.iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(&o.cloud));
+    for (c, &id) in o.clutter.iter().zip(&o.clutter_ids) {
+        layers.push(clutter_layer(id, c, true));
+    }
+    let (gn, tn) = (&giver.name, &taker.name);
+    let mut poses: Vec<(&[f64], Style, String)> = vec![(
+        &giver.home,
+        Style::new(colour::HOME, 0.08, 1),
+        "robot at home".to_string(),
+    )];
+    let gm = &ho.giver_motion;
+    if let Some(q) = gm.reach.last() {
+        poses.push((
+            q,
+            Style::new(colour::AT_GRASP, 0.06, 1),
+            format!("giver `{gn}` at its grasp"),
+        ));
+    }
+    if let Some(q) = gm.transport.last() {
+        poses.push((
+            q,
+            Style::new(colour::AT_GRASP, 0.12, 1),
+            format!("giver `{gn}` at the handover"),
+        ));
+    }
+    layers.extend(robot_layers(&giver.model, &poses));
+    let tm = &ho.taker_motion;
+    let mut taker_poses: Vec<(&[f64], Style, String)> = Vec::new();
+    if let Some(q) = tm.reach.last() {
+        taker_poses.push((
+            q,
+            Style::new(colour::AT_GOAL, 0.12, 1),
+            format!("taker `{tn}` at the handover"),
+        ));
+    }
+    if let Some(q) = tm.transport.last() {
+        taker_poses.push((
+            q,
+            Style::new(colour::AT_GOAL, 0.06, 1),
+            format!("taker `{tn}` at the goal"),
+        ));
+    }
+    // the taker's chain: its moving links only (the body is drawn with the giver's)
+    let mut d = taker.model.data();
+    for (q, style, label) in &taker_poses {
+        layers.push(Layer::new(
+            *style,
+            arm_marks(&taker.model, &mut d, q, Links::Moving),
+            Swatch::Body,
+            label.clone(),
+        ));
+    }
+    let sq = &o.superquadric;
+    layers.extend(object_layers(sq, o.start, o.goal));
+    let pts = Superquadric {
+        pose: ho.pose,
+        ..*sq
+    }
+    .mesh(SQ_MESH)
+    .vertices;
+    layers.push(Layer::new(
+        Style::new(TAKER_PATH, 0.35, 2),
+        vec![Mark::Solid(pts)],
+        Swatch::Body,
+        "object at the handover",
+    ));
+    let mut close: Vec<Point3<f64>> = Vec::new();
+    for l in &layers[layers.len() - 3..] {
+        close.extend(l.points().copied());
+    }
+    for (g, who) in [(&ho.give.1, "giver"), (&ho.take.1, "taker")] {
+        let tcp = ho.pose * g.object_to_tcp;
+        let parts: Vec<Mark> = hand
+            .geometry(g.width)
+            .iter()
+            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
+            .collect();
+        let layer = Layer::new(
+            Style::new(colour::HAND, 0.22, 1),
+            parts,
+            Swatch::Body,
+            format!(
+                "{who}'s hand closed at the handover ({:.1} cm)",
+                g.width * 100.0
+            ),
+        );
+        close.extend(layer.points().copied());
+        layers.push(layer);
+    }
+    for (m, colour_of) in ho.motions.iter().map(|m| {
+        (
+            m,
+            if m.arm == ho.giver {
+                colour::PATH
+            } else {
+                TAKER_PATH
+            },
+        )
+    }) {
+        let who = if m.arm == ho.giver {
+            format!("giver `{gn}`")
+        } else {
+            format!("taker `{tn}`")
+        };
+        let (empty, held) = tcp_runs(pipeline, m.arm, &m.motion);
+        layers.push(Layer::new(
+            Style::new(colour_of, 1.0, 2),
+            empty,
+            Swatch::Line,
+            format!("{who}'s TCP, hand empty"),
+        ));
+        layers.push(Layer::new(
+            Style::new(colour_of, 1.0, 4),
+            held,
+            Swatch::Line,
+            format!("{who}'s TCP carrying the object"),
+        ));
+    }
+    let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
+        .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
+    let t = h.timings;
+    let hp = ho.pose.translation;
+    let title = vec![
+        (
+            format!(
+                "handover: `{gn}` picks (grasp rank {}, m_g {:.4} at the handover), `{tn}` takes it at ({:.2}, {:.2}, {:.2}) and places it (rank {}, m_g {:.4} at the goal)",
+                ho.give.0, ho.give.1.m_g_goal, hp.x, hp.y, hp.z, ho.take.0, ho.take.1.m_g_goal
+            ),
+            colour::TEXT,
+        ),
+        (
+            format!(
+                "motion {:.2} s, the arms in turn; planning took {:.2} s (fit {:.2} s, grasps {:.2} s, single arms and handover {:.2} s)",
+                ho.duration(),
+                t.total.as_secs_f64(),
+                t.fit.as_secs_f64(),
+                t.grasps.as_secs_f64(),
+                t.planning.as_secs_f64()
+            ),
+            colour::TEXT,
+        ),
+        (
+            fit_line(sq, o.fit.residual, o.fit.points_used, &hand.name),
+            colour::FAINT_TEXT,
+        ),
+    ];
+    render(
+        path,
+        &Picture {
+            title,
+            layers,
+            cell,
+            close: bounds(close.iter()),
+        },
+    )
 }
 
 /// Draws the plan: the title line (the arm, the grasp's rank and m_g, the

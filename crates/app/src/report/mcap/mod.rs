@@ -182,6 +182,161 @@ pub fn write_mcap(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<Recor
     finish(rec, hidden, joint_names, links, &plan.object.start)
 }
 
+/// Where a timed motion is at `t` (s): its joints and gripper, linear
+/// between samples, held before its start and after its end.
+fn motion_at(s: &goalgrasp::motion::timing::Samples, t: f64) -> (Vec<f64>, f64) {
+    let n = s.t.len();
+    if n == 0 {
+        return (Vec::new(), 0.0);
+    }
+    let k = s.t.partition_point(|&x| x <= t);
+    if k == 0 || k >= n {
+        let i = k.min(n - 1);
+        return (s.q[i * s.dof..(i + 1) * s.dof].to_vec(), s.gripper[i]);
+    }
+    let (a, b) = (k - 1, k);
+    let span = s.t[b] - s.t[a];
+    let f = if span > 0.0 { (t - s.t[a]) / span } else { 1.0 };
+    let q = (0..s.dof)
+        .map(|j| s.q[a * s.dof + j] + f * (s.q[b * s.dof + j] - s.q[a * s.dof + j]))
+        .collect();
+    (q, s.gripper[a] + f * (s.gripper[b] - s.gripper[a]))
+}
+
+/// How often a handover's recording samples both arms (Hz).
+const HANDOVER_RATE: f64 = 100.0;
+
+/// Writes a handover as an MCAP, as [`write_mcap`] writes a plan: `/cloud`,
+/// `/scene` (table, obstacles, the object at the start, the handover pose and
+/// the goal, both hands' TCP paths: the giver's red, the taker's orange),
+/// `/objects`, the robot (`/robot_description`, `/tf_static`, and `/tf` with
+/// both arms moving, sampled at 100 Hz on the handover's one clock),
+/// `/joint_trajectory/<arm>` per arm (its own samples), `/joint_states` (both
+/// arms' joints) and `/gripper/<arm>` at the same 100 Hz.
+///
+/// # Errors
+/// If the file cannot be written, or the scene's URDF cannot be read again.
+pub fn write_handover_mcap(
+    path: &Path,
+    pipeline: &Pipeline,
+    h: &goalgrasp::HandoverPlanned,
+) -> Result<Recording> {
+    let mut rec = SceneRecorder::create(path).map_err(out_err)?;
+    rec.point_cloud("/cloud", START_NS, WORLD, &h.object.cloud)
+        .map_err(out_err)?;
+    let scene = pipeline.scene();
+    let ho = &h.handover;
+    let links = robot::write_description(&mut rec, scene, ho.giver, START_NS)?;
+    let at = |pose: &Isometry3<f64>| {
+        Superquadric {
+            pose: *pose,
+            ..h.object.superquadric
+        }
+        .mesh(24)
+    };
+    let mut prims = Vec::new();
+    for (pose, color) in [
+        (h.object.start, [0.2, 0.5, 1.0, 0.8]),
+        (ho.pose, [1.0, 0.55, 0.0, 0.5]),
+        (h.object.goal, [0.2, 1.0, 0.4, 0.4]),
+    ] {
+        let m = at(&pose);
+        prims.push(Primitive::Mesh {
+            pose: Isometry3::identity(),
+            vertices: m.vertices,
+            triangles: m.triangles,
+            color,
+        });
+    }
+    for o in h.object.table.iter().chain(&scene.spec.obstacles) {
+        let ob = o.obstacle();
+        prims.push(Primitive::Cube {
+            pose: ob.pose,
+            size: Vector3::new(o.size[0], o.size[1], o.size[2]),
+            color: [0.6, 0.45, 0.3, 0.9],
+        });
+    }
+    let samples: Vec<_> = ho.motions.iter().map(|m| m.motion.samples()).collect();
+    for (m, s) in ho.motions.iter().zip(&samples) {
+        let qs: Vec<&[f64]> = s.q.chunks(s.dof.max(1)).collect();
+        prims.push(Primitive::LineStrip {
+            pose: Isometry3::identity(),
+            points: hand_tcp(pipeline, m.arm, &qs),
+            thickness: 0.004,
+            color: if m.arm == ho.giver {
+                [1.0, 0.2, 0.2, 1.0]
+            } else {
+                [1.0, 0.55, 0.0, 1.0]
+            },
+        });
+    }
+    rec.scene(
+        "/scene",
+        START_NS,
+        &[SceneEntity {
+            id: "handover".into(),
+            frame_id: WORLD.into(),
+            primitives: prims,
+            metadata: vec![
+                ("giver".into(), scene.arms[ho.giver].name.clone()),
+                ("taker".into(), scene.arms[ho.taker].name.clone()),
+            ],
+        }],
+    )
+    .map_err(out_err)?;
+    let clutter = object_entities(
+        h.object
+            .clutter
+            .iter()
+            .zip(&h.object.clutter_ids)
+            .map(|(c, &id)| (id, c.as_slice(), false)),
+    );
+    rec.scene("/objects", START_NS, &clutter).map_err(out_err)?;
+    for (m, s) in ho.motions.iter().zip(&samples) {
+        rec.ros2_joint_trajectory(
+            &format!("/joint_trajectory/{}", scene.arms[m.arm].name),
+            START_NS,
+            WORLD,
+            &m.motion.joint_names,
+            &s.t,
+            &s.q,
+            &s.qd,
+            &s.qdd,
+        )
+        .map_err(out_err)?;
+    }
+    let names: Vec<String> = ho
+        .motions
+        .iter()
+        .flat_map(|m| m.motion.joint_names.iter().cloned())
+        .collect();
+    let steps = (ho.duration() * HANDOVER_RATE).ceil() as usize;
+    let mut posture = Posture::home(scene);
+    for k in 0..=steps {
+        let t = (k as f64 / HANDOVER_RATE).min(ho.duration());
+        let stamp_ns = stamp(t);
+        let mut q_all = Vec::with_capacity(names.len());
+        for (m, s) in ho.motions.iter().zip(&samples) {
+            let (q, opening) = motion_at(s, t);
+            posture.set_arm(m.arm, &m.motion.joint_names, &q, opening);
+            rec.ros2_joint_state(
+                &format!("/gripper/{}", scene.arms[m.arm].name),
+                stamp_ns,
+                &[format!("{}_opening", scene.hand.name)],
+                &[opening],
+                &[],
+                &[],
+            )
+            .map_err(out_err)?;
+            q_all.extend(q);
+        }
+        rec.ros2_joint_state("/joint_states", stamp_ns, &names, &q_all, &[], &[])
+            .map_err(out_err)?;
+        robot::write_posture(&mut rec, &scene.robot, stamp_ns, &posture)?;
+    }
+    finish(rec, Vec::new(), names, links, &ho.pose)
+}
+
 /// Closes the recording and says what it holds.
 fn finish(
     rec: SceneRecorder<std::io::BufWriter<std::fs::File>>,

@@ -31,6 +31,10 @@ pub enum Error {
     /// No grasp could be planned, or the task cannot be planned at all.
     #[error("planning: {0}")]
     Planning(#[from] PlanningError),
+    /// A scene's `[[tasks]]` name their objects or goals wrongly, or no
+    /// order of them plans ([`crate::sequence`]).
+    #[error("tasks: {0}")]
+    Sequence(#[from] crate::sequence::SequenceError),
 }
 
 impl From<UnknownStrategy> for Error {

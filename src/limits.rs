@@ -189,6 +189,7 @@ pub fn check_scene(scene: &Scene) -> Result<(), SceneError> {
 
 fn check_options(scene: &Scene) -> Result<(), LimitError> {
     let spec = &scene.spec;
+    check_tasks(&spec.tasks)?;
     let o = &spec.options;
     if !(o.grasp_spacing.is_finite() && o.grasp_spacing >= MIN_GRASP_SPACING) {
         return Err(out_of_range(
@@ -298,6 +299,48 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         if let Some(h) = &a.hand_links {
             unknown(format!("robot.arms[{}].hand_links", a.name), h)?;
         }
+    }
+    Ok(())
+}
+
+/// The most `[[tasks]]` a scene may name: the order of the tasks is searched
+/// among their permutations ([`crate::sequence`]), 8! = 40,320 of them.
+pub const MAX_TASKS: usize = 8;
+
+/// Each `[[tasks]]` entry names its object once (one of `id`, `near`,
+/// `size_rank`) with finite numbers, and there are at most [`MAX_TASKS`].
+fn check_tasks(tasks: &[crate::scene::TaskSpec]) -> Result<(), LimitError> {
+    if tasks.len() > MAX_TASKS {
+        return Err(out_of_range(
+            "tasks",
+            format!("{} entries", tasks.len()),
+            format!("at most {MAX_TASKS} (their orders are searched)"),
+        ));
+    }
+    for (i, t) in tasks.iter().enumerate() {
+        let given = [t.id.is_some(), t.near.is_some(), t.size_rank.is_some()];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(out_of_range(
+                &format!("tasks[{i}]"),
+                format!(
+                    "{} of id, near, size_rank",
+                    given.iter().filter(|g| **g).count()
+                ),
+                "exactly one of id, near, size_rank (which object the task moves)",
+            ));
+        }
+        if let Some(near) = t.near {
+            for (c, v) in ["x", "y", "z"].iter().zip(near) {
+                finite(&format!("tasks[{i}].near.{c}"), v)?;
+            }
+        }
+        for (c, v) in ["x", "y"].iter().zip(t.goal.xy) {
+            finite(&format!("tasks[{i}].goal.xy.{c}"), v)?;
+        }
+        if let Some(z) = t.goal.z {
+            finite(&format!("tasks[{i}].goal.z"), z)?;
+        }
+        finite(&format!("tasks[{i}].goal.yaw"), t.goal.yaw)?;
     }
     Ok(())
 }

@@ -148,7 +148,10 @@ pub struct FittedObject {
 /// shows, in the world), if any, is the scene's table `t`: level within
 /// [`crate::error::TABLE_TILT_DEG`] and within
 /// [`crate::error::TABLE_HEIGHT_TOLERANCE`] of its top over its centre.
-fn check_table(t: &crate::scene::BoxSpec, found: Option<&sq_fit::Plane>) -> Result<(), Error> {
+pub(crate) fn check_table(
+    t: &crate::scene::BoxSpec,
+    found: Option<&sq_fit::Plane>,
+) -> Result<(), Error> {
     let err = |found| PlanningError::TableNotInCloud {
         name: t.name.clone(),
         top: t.top(),
@@ -571,8 +574,30 @@ impl Pipeline {
             objects: rec.objects,
             quality: rec.quality,
         };
+        self.grasps_of(object, survey, worlds, po, hold, fit_time)
+    }
+
+    /// [`Pipeline::grasps_surveyed`] once the object is fitted: its grasps
+    /// generated, validated and ranked per arm in `worlds` (each arm's world
+    /// with everything that stands around the object). A sequence of tasks
+    /// ([`crate::sequence`]) calls it with the world as it is at each task.
+    fn grasps_of(
+        &self,
+        object: FittedObject,
+        survey: sq_fit::objects::Survey,
+        worlds: Vec<CollisionWorld>,
+        po: &PlanOptions,
+        hold: HoldStage,
+        fit_time: Duration,
+    ) -> Result<Grasps, Box<PlanFailure>> {
+        let spec = &self.scene.spec;
+        let geometry = object.geometry.clone();
+        let (object_start, object_goal) = (object.start, object.goal);
         // what fails from here on is shown with the fitted object
         let fail = |e: Error| PlanFailure::seen(e, Some(&survey), Some(&object));
+        let sq = object.superquadric;
+        let local = Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
+            .map_err(|e| fail(e.into()))?;
         // The object must fit at its goal: say so before any grasp is generated.
         if let Some(w) = self.worlds.first() {
             let blocked = self
@@ -719,8 +744,34 @@ impl Pipeline {
         po: &PlanOptions,
     ) -> Result<Plan, Box<PlanFailure>> {
         let t0 = Instant::now();
-        let spec = &self.scene.spec;
         let g = self.grasps_checked(cloud, po, HoldStage::Tried)?;
+        self.plan_grasps(g, po, t0)
+    }
+
+    /// The grasps of a fitted object ([`Pipeline::grasps_of`], the holding
+    /// checked as the planner tries them) in `worlds`: what
+    /// [`Pipeline::plan_grasps`] plans from.
+    pub(crate) fn grasps_for_plan(
+        &self,
+        object: FittedObject,
+        survey: sq_fit::objects::Survey,
+        worlds: Vec<CollisionWorld>,
+        po: &PlanOptions,
+        fit_time: Duration,
+    ) -> Result<Grasps, Box<PlanFailure>> {
+        self.grasps_of(object, survey, worlds, po, HoldStage::Tried, fit_time)
+    }
+
+    /// [`Pipeline::plan_or_failure`] once the grasps are ranked (`t0`: when
+    /// the plan started): every arm tries its grasps in rank order, and the
+    /// arm [`choose_arm`] picks is kept.
+    pub(crate) fn plan_grasps(
+        &self,
+        g: Grasps,
+        po: &PlanOptions,
+        t0: Instant,
+    ) -> Result<Plan, Box<PlanFailure>> {
+        let spec = &self.scene.spec;
         let Grasps {
             candidates,
             object,

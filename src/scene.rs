@@ -213,6 +213,52 @@ pub struct ObjectSpec {
     pub start: Option<PoseSpec>,
 }
 
+/// One task of a scene with several objects (`[[tasks]]`, [`crate::sequence`]):
+/// which object of the cloud to move, by exactly one of `id`, `near` or
+/// `size_rank`, and where it must go.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TaskSpec {
+    /// The object with this id (as `goalgrasp objects` lists them).
+    #[serde(default)]
+    pub id: Option<usize>,
+    /// The object whose centre is nearest this world point (within 5 cm of
+    /// its bounding sphere, as `[object] near`).
+    #[serde(default)]
+    pub near: Option<[f64; 3]>,
+    /// The object of this size rank among those within range: 0 is the
+    /// largest (the most points, as `goalgrasp objects` orders them).
+    #[serde(default)]
+    pub size_rank: Option<usize>,
+    /// Goal.
+    pub goal: GoalSpec,
+}
+
+/// How a task names its object ([`TaskSpec::choice`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TaskObject {
+    /// By id.
+    Id(usize),
+    /// The object nearest this world point.
+    Near([f64; 3]),
+    /// By size rank (0 = largest).
+    SizeRank(usize),
+}
+
+impl TaskSpec {
+    /// The task's choice of its object; `None` unless exactly one of `id`,
+    /// `near`, `size_rank` is given ([`crate::limits::check_scene`] refuses
+    /// such a scene on load).
+    pub fn choice(&self) -> Option<TaskObject> {
+        match (self.id, self.near, self.size_rank) {
+            (Some(id), None, None) => Some(TaskObject::Id(id)),
+            (None, Some(p), None) => Some(TaskObject::Near(p)),
+            (None, None, Some(k)) => Some(TaskObject::SizeRank(k)),
+            _ => None,
+        }
+    }
+}
+
 /// Options of the stages; every field has a default.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -344,12 +390,23 @@ pub struct SceneSpec {
     /// Stage options.
     #[serde(default)]
     pub options: OptionsSpec,
+    /// Several objects moved in one plan, one `[[tasks]]` entry each
+    /// ([`crate::sequence`]); empty: the one `[object]`. With tasks, `[object]`
+    /// may be left out: the single-object commands then take the first task's
+    /// object (by its `id` or `near`; else the largest) and goal.
+    #[serde(default)]
+    pub tasks: Vec<TaskSpec>,
 }
 
 /// The scene file's spec; `[table] auto = true` is taken out of the TOML
 /// before the rest is read (into [`SceneSpec::table_from_cloud`]).
 fn parse_spec(text: &str) -> Result<SceneSpec, Error> {
     let value: toml::Table = toml::from_str(text).map_err(SceneError::Toml)?;
+    if let Some(object) = object_of_first_task(&value) {
+        let mut value = value;
+        value.insert("object".into(), toml::Value::Table(object));
+        return parse_spec(&value.to_string());
+    }
     let auto = value
         .get("table")
         .and_then(|t| t.as_table())
@@ -384,6 +441,23 @@ fn parse_spec(text: &str) -> Result<SceneSpec, Error> {
     let mut spec: SceneSpec = value.try_into().map_err(SceneError::Toml)?;
     spec.table_from_cloud = Some(name);
     Ok(spec)
+}
+
+/// A scene of `[[tasks]]` without `[object]`: the `[object]` its first task
+/// stands for (its `goal`, and its `id` or `near`), for the commands that move
+/// one object. `None` if the scene has an `[object]` or no tasks.
+fn object_of_first_task(value: &toml::Table) -> Option<toml::Table> {
+    if value.contains_key("object") {
+        return None;
+    }
+    let first = value.get("tasks")?.as_array()?.first()?.as_table()?;
+    first.get("goal")?;
+    Some(
+        ["goal", "id", "near"]
+            .into_iter()
+            .filter_map(|k| Some((k.to_string(), first.get(k)?.clone())))
+            .collect(),
+    )
 }
 
 /// Thickness (m) of a table taken from the cloud: a slab under the plane found,

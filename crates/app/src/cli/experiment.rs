@@ -26,12 +26,16 @@ pub enum Which {
     /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
     #[command(after_help = crate::cli::help::EXPERIMENT)]
     Paper(PaperArgs),
+    /// Three objects on the demo robot's table, three goals: plans found by the chosen order of the tasks vs the written order.
+    #[command(after_help = crate::cli::help::SEQUENCE)]
+    Sequence(crate::cli::sequence::SequenceArgs),
 }
 
 impl ExperimentArgs {
     pub fn json(&self) -> bool {
         match &self.which {
             Which::Paper(a) => a.json,
+            Which::Sequence(a) => a.json,
         }
     }
 }
@@ -102,6 +106,7 @@ impl PaperArgs {
 pub fn experiment(a: &ExperimentArgs) -> Result<()> {
     match &a.which {
         Which::Paper(p) => paper(p),
+        Which::Sequence(s) => crate::cli::sequence::experiment(s),
     }
 }
 

@@ -14,6 +14,7 @@ mod kin;
 pub(crate) mod motion;
 mod objects;
 pub(crate) mod plan;
+mod sequence;
 mod sim;
 
 /// goalgrasp: goal-driven grasp and pick-and-place planning for unknown objects.

@@ -312,6 +312,10 @@ pub fn run(
     }
     let (pipeline, cloud, po) = input.load()?;
     input.record_inputs(&mut outputs, Some(pipeline.scene()));
+    if !pipeline.scene().spec.tasks.is_empty() {
+        let pictures = mcap.is_some() || png.is_some();
+        return crate::cli::sequence::plan(&pipeline, &cloud.points, &po, json_out, pictures);
+    }
     let plan = match pipeline.plan_or_failure(&cloud.points, &po) {
         Ok(p) => p,
         Err(f) if f.survey.is_none() => return Err(f.error.into()),

@@ -652,7 +652,8 @@ impl Pipeline {
                 grasps.insert((t, 0), g);
             }
         }
-        let greedy = self.greedy_order(&layout, &grasps, &waits)?;
+        let mut placed_worlds = HashMap::new();
+        let greedy = self.greedy_order(&layout, &grasps, &waits, &mut placed_worlds)?;
         let ordering = t1.elapsed();
         let t2 = Instant::now();
         let mut steps: HashMap<(usize, u32), Result<Plan, StepFailure>> = HashMap::new();
@@ -740,7 +741,7 @@ impl Pipeline {
             placed |= 1 << t;
             let feasible_after = (0..n)
                 .filter(|j| placed & (1 << j) == 0)
-                .map(|j| self.feasible(&layout, &grasps, j, placed))
+                .map(|j| self.feasible(&layout, &grasps, j, placed, &mut placed_worlds))
                 .sum();
             out_steps.push(SequenceStep {
                 task: t,
@@ -905,21 +906,26 @@ impl Pipeline {
         grasps: &HashMap<(usize, u32), crate::pipeline::Grasps>,
         j: usize,
         placed: u32,
+        placed_worlds: &mut HashMap<u32, Option<Vec<CollisionWorld>>>,
     ) -> usize {
         let Some(g) = grasps.get(&(j, 0)) else {
             return 0;
         };
         let first = self.scene().spec.options.max_grasps_tried;
-        let around: Vec<(usize, Vec<Point3<f64>>)> = (0..layout.of_task.len())
-            .filter(|u| placed & (1 << u) != 0)
-            .map(|u| (layout.ids[u], layout.goal_hulls[u].clone()))
-            .collect();
-        let Ok(worlds) = self.worlds_with(&around) else {
+        // the worlds with the placed objects, built once per set placed
+        let worlds = placed_worlds.entry(placed).or_insert_with(|| {
+            let around: Vec<(usize, Vec<Point3<f64>>)> = (0..layout.of_task.len())
+                .filter(|u| placed & (1 << u) != 0)
+                .map(|u| (layout.ids[u], layout.goal_hulls[u].clone()))
+                .collect();
+            self.worlds_with(&around).ok()
+        });
+        let Some(worlds) = worlds else {
             return 0;
         };
         g.arms
             .iter()
-            .zip(&worlds)
+            .zip(worlds.iter())
             .map(|((_, set), w)| {
                 let mut d = w.data();
                 let mut free = |qs: &[Vec<f64>]| qs.iter().any(|q| w.is_free(&mut d, q));
@@ -940,6 +946,7 @@ impl Pipeline {
         layout: &Layout,
         grasps: &HashMap<(usize, u32), crate::pipeline::Grasps>,
         waits: &[u32],
+        placed_worlds: &mut HashMap<u32, Option<Vec<CollisionWorld>>>,
     ) -> Result<Vec<usize>, Error> {
         let n = waits.len();
         let mut placed = 0u32;
@@ -951,7 +958,7 @@ impl Pipeline {
                     let after = placed | (1 << t);
                     let left: usize = (0..n)
                         .filter(|j| after & (1 << j) == 0)
-                        .map(|j| self.feasible(layout, grasps, j, after))
+                        .map(|j| self.feasible(layout, grasps, j, after, placed_worlds))
                         .sum();
                     (t, left)
                 })

@@ -303,3 +303,39 @@ fn tasks_are_typed_and_checked_on_load() {
     let e = p.plan_sequence(&[], &p.default_options()).unwrap_err();
     assert!(matches!(e, Error::Sequence(SequenceError::NoTasks)), "{e}");
 }
+
+#[test]
+#[ignore]
+fn probe_timings() {
+    let a = arrangement("goal-on-later-object");
+    for _ in 0..2 {
+        let (_, r) = plan_edited(&a, |_| {});
+        let s = r.unwrap();
+        println!("{:?}", s.timings);
+        for st in &s.steps {
+            let t = st.plan.timings;
+            println!(
+                "task {} grasps {:?} planning {:?} total {:?} kept {:?} cands {:?}",
+                st.task,
+                t.grasps,
+                t.planning,
+                t.total,
+                st.plan
+                    .arms
+                    .iter()
+                    .map(|a| a.grasps.len())
+                    .collect::<Vec<_>>(),
+                st.plan
+                    .arms
+                    .iter()
+                    .map(|a| a.grasps.candidates)
+                    .collect::<Vec<_>>()
+            );
+            for a in &st.plan.arms {
+                for f in &a.failures {
+                    println!("   {} {f}", a.arm);
+                }
+            }
+        }
+    }
+}

@@ -53,6 +53,13 @@ pub enum SequenceError {
         #[source]
         source: sq_fit::Error,
     },
+    /// A task names its object by none or several of `id`, `near`,
+    /// `size_rank` (a scene file with it is refused on load).
+    #[error("tasks[{task}] must name its object by exactly one of id, near, size_rank")]
+    NoChoice {
+        /// The task.
+        task: usize,
+    },
     /// A task's `size_rank` is beyond the objects within range.
     #[error("tasks[{task}]: size_rank = {rank}, but the cloud holds {count} objects within range (ranks 0..{count}; ids {ids:?})")]
     NoSuchRank {
@@ -463,7 +470,6 @@ impl Pipeline {
                     .map(|c| c.id)
                     .map_err(|source| SequenceError::Choice { task, source })
             };
-            // limits::check_scene makes every task name its object once
             let id = match t.choice() {
                 Some(TaskObject::Id(id)) => choose(Selector::Id(id))?,
                 Some(TaskObject::Near(p)) => choose(Selector::NearestTo(Point3::from(p)))?,
@@ -481,7 +487,8 @@ impl Pipeline {
                         ids: within.clone(),
                     })?
                 }
-                None => choose(Selector::Largest)?,
+                // a scene built in code, not loaded (and checked) from a file
+                None => return Err(SequenceError::NoChoice { task }),
             };
             if let Some(first) = ids.iter().position(|&i| i == id) {
                 return Err(SequenceError::SameObject {

@@ -203,6 +203,13 @@ fn bad_tasks_are_clear_errors_before_any_planning() {
         m.contains("tasks[1]") && m.contains("object 9") && m.contains("ids 0..3"),
         "{m}"
     );
+    // a scene built in code whose task names its object twice
+    let (_, r) = plan_edited(&a, |s| s.spec.tasks[0].size_rank = Some(0));
+    let e = r.unwrap_err();
+    assert!(
+        matches!(e, Error::Sequence(SequenceError::NoChoice { task: 0 })),
+        "{e}"
+    );
     // a size rank beyond the objects
     let (_, r) = plan_edited(&a, |s| {
         s.spec.tasks[1].near = None;
@@ -302,40 +309,4 @@ fn tasks_are_typed_and_checked_on_load() {
     let p = Pipeline::new(plain).unwrap();
     let e = p.plan_sequence(&[], &p.default_options()).unwrap_err();
     assert!(matches!(e, Error::Sequence(SequenceError::NoTasks)), "{e}");
-}
-
-#[test]
-#[ignore]
-fn probe_timings() {
-    let a = arrangement("goal-on-later-object");
-    for _ in 0..2 {
-        let (_, r) = plan_edited(&a, |_| {});
-        let s = r.unwrap();
-        println!("{:?}", s.timings);
-        for st in &s.steps {
-            let t = st.plan.timings;
-            println!(
-                "task {} grasps {:?} planning {:?} total {:?} kept {:?} cands {:?}",
-                st.task,
-                t.grasps,
-                t.planning,
-                t.total,
-                st.plan
-                    .arms
-                    .iter()
-                    .map(|a| a.grasps.len())
-                    .collect::<Vec<_>>(),
-                st.plan
-                    .arms
-                    .iter()
-                    .map(|a| a.grasps.candidates)
-                    .collect::<Vec<_>>()
-            );
-            for a in &st.plan.arms {
-                for f in &a.failures {
-                    println!("   {} {f}", a.arm);
-                }
-            }
-        }
-    }
 }

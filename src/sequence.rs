@@ -945,9 +945,9 @@ impl Pipeline {
             .sum()
     }
 
-    /// The greedy order: of the tasks whose goal is free, the one after whose
-    /// placement the most grasps of the remaining tasks stay feasible, ties to
-    /// the written order.
+    /// The greedy order: of the tasks whose goal is free, those with a grasp
+    /// feasible now first, and of them the one after whose placement the most
+    /// grasps of the remaining tasks stay feasible, ties to the written order.
     fn greedy_order(
         &self,
         layout: &Layout,
@@ -962,16 +962,19 @@ impl Pipeline {
             let best = (0..n)
                 .filter(|&t| placed & (1 << t) == 0 && waits[t] & !placed == 0)
                 .map(|t| {
+                    // a task none of whose grasps is feasible now (its hand
+                    // would hit an object still standing) waits for them
+                    let own = self.feasible(layout, grasps, t, placed, placed_worlds) > 0;
                     let after = placed | (1 << t);
                     let left: usize = (0..n)
                         .filter(|j| after & (1 << j) == 0)
                         .map(|j| self.feasible(layout, grasps, j, after, placed_worlds))
                         .sum();
-                    (t, left)
+                    (t, own, left)
                 })
-                // the most left; ties to the earlier task
-                .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
-                .map(|(t, _)| t)
+                // feasible itself, then the most left; ties to the earlier task
+                .max_by(|a, b| a.1.cmp(&b.1).then(a.2.cmp(&b.2)).then(b.0.cmp(&a.0)))
+                .map(|(t, _, _)| t)
                 .expect("check_goals leaves no cycle of waits");
             placed |= 1 << best;
             order.push(best);
@@ -1095,10 +1098,11 @@ fn three_objects() -> Vec<Superquadric> {
 }
 
 /// The arrangements of `goalgrasp experiment sequence`: one whose written
-/// order plans, two whose written order places an object on another that is
-/// still to be moved (a goal on a later task's object; a chain of three), and
-/// one where two goals lie on each other's objects (no order: refused before
-/// planning).
+/// order plans; one whose written order places an object on another that is
+/// still to be moved; one whose first placement, beside an object still to be
+/// moved, the hand cannot make (found by planning, not by the goals' check);
+/// a chain of three; and one where two goals lie on each other's objects (no
+/// order: refused before planning).
 pub fn arrangements() -> Vec<Arrangement> {
     let o = three_objects;
     let start = |i: usize| {
@@ -1126,6 +1130,12 @@ pub fn arrangements() -> Vec<Arrangement> {
                 (1, [0.6, 0.05], 0.0),
                 (2, [0.45, -0.12], 0.0),
             ],
+        },
+        Arrangement {
+            name: "goal-beside-later-object",
+            what: "the first goal is 1 cm beside the can, which the hand placing the box there would hit: the can must go first",
+            objects: o(),
+            tasks: vec![(0, [0.55, 0.183], 0.0), (2, [0.55, 0.377], 0.0), (1, [0.6, -0.05], 0.0)],
         },
         Arrangement {
             name: "chain",

@@ -152,7 +152,7 @@ fn experiment_sequence_counts_plans_of_the_chosen_and_the_written_order() {
     let row = |name: &str| rows.iter().find(|r| r["arrangement"] == name).unwrap();
     assert_eq!(row("independent")["chosen_planned"], true);
     assert_eq!(row("independent")["written_planned"], true);
-    for name in ["goal-on-later-object", "chain"] {
+    for name in ["goal-on-later-object", "goal-beside-later-object", "chain"] {
         assert_eq!(row(name)["chosen_planned"], true, "{}", row(name));
         assert_eq!(row(name)["written_planned"], false, "{}", row(name));
     }

@@ -86,6 +86,47 @@ fn a_written_order_that_places_an_object_on_a_later_one_is_reordered_and_plans()
 }
 
 #[test]
+fn a_first_placement_the_hand_cannot_make_beside_a_later_object_is_put_after_it() {
+    // the box's goal is 1 cm beside the can: no goal overlaps an object, so
+    // only planning finds that the hand placing the box would hit the can
+    let (_, r) = plan_edited(&arrangement("goal-beside-later-object"), |_| {});
+    let s = r.unwrap();
+    let can = s.task_objects[2];
+    let f = s.written.failure.as_ref().expect("the written order fails");
+    assert_eq!((f.task, f.step), (0, 0), "{f}");
+    assert!(f.placed.is_empty(), "{f}");
+    assert_eq!(f.blocked_by, vec![can], "{f}");
+    assert!(f.reason.contains(&format!("hand hit object{can}")), "{f}");
+    let pos = |t: usize| s.order.iter().position(|&x| x == t).unwrap();
+    assert!(
+        pos(2) < pos(0),
+        "the can moves before the box is placed beside it: {:?}",
+        s.order
+    );
+    assert_eq!(s.steps.len(), 3);
+    // the box is planned with the can gone from beside its goal
+    let boxed = s.steps.iter().find(|st| st.task == 0).unwrap();
+    let can_at = boxed
+        .plan
+        .object
+        .clutter
+        .iter()
+        .zip(&boxed.plan.object.clutter_ids)
+        .find(|(_, id)| **id == can)
+        .unwrap()
+        .0;
+    let goal = s
+        .steps
+        .iter()
+        .find(|st| st.task == 2)
+        .unwrap()
+        .plan
+        .object
+        .goal;
+    assert!((centroid(can_at).coords - goal.translation.vector).norm() < 0.01);
+}
+
+#[test]
 fn placed_objects_are_obstacles_at_their_goals_and_the_later_plans_keep_off_them() {
     let a = arrangement("chain");
     let (p, r) = plan_edited(&a, |_| {});

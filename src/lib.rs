@@ -15,9 +15,9 @@
 //!   the rank-order loop ([`motion::try_in_rank_order`]), timed phase by phase
 //!   ([`motion::timing`], the [`trajectory`] crate).
 //! - [`pipeline`]: cloud → fit → grasps → ranked → plan, for every arm.
-//! - [`sequence`]: several objects in one plan, their order chosen.
 //! - [`study`]: the paper's simulation study on the same stages and loop.
 //! - [`viewer`]: the scene's robot as a viewer draws it (mesh URIs made absolute).
+//! - [`sequence`]: several objects in one plan, their order chosen.
 //! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
 //! - [`assets`]: the embedded default robots, hands and demo scene.
 

@@ -23,19 +23,19 @@ pub struct ExperimentArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Which {
-    /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
-    #[command(after_help = crate::cli::help::EXPERIMENT)]
-    Paper(PaperArgs),
     /// Three objects on the demo robot's table, three goals: plans found by the chosen order of the tasks vs the written order.
     #[command(after_help = crate::cli::help::SEQUENCE)]
     Sequence(crate::cli::sequence::SequenceArgs),
+    /// The paper's study: goal at the table's middle, 5×7 grid of starts (×8 yaws with --rotations).
+    #[command(after_help = crate::cli::help::EXPERIMENT)]
+    Paper(PaperArgs),
 }
 
 impl ExperimentArgs {
     pub fn json(&self) -> bool {
         match &self.which {
-            Which::Paper(a) => a.json,
             Which::Sequence(a) => a.json,
+            Which::Paper(a) => a.json,
         }
     }
 }
@@ -105,8 +105,8 @@ impl PaperArgs {
 
 pub fn experiment(a: &ExperimentArgs) -> Result<()> {
     match &a.which {
-        Which::Paper(p) => paper(p),
         Which::Sequence(s) => crate::cli::sequence::experiment(s),
+        Which::Paper(p) => paper(p),
     }
 }
 

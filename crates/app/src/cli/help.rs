@@ -36,10 +36,10 @@ pub const IK: &str = "Example (the tool pointing down, 0.45 m above the base):\n
 pub const MOTION: &str = "Example (over a table-top box in the base frame):\n  echo '[{\"start\": [0, -0.785, 0, -2.356, 0, 1.571, 0.785], \"goal\": [0.8, -0.3, 0, -2.0, 0, 1.8, 0.785]}]' | goalgrasp motion --urdf embedded:panda_arm --base panda_link0 --tip panda_hand_tcp --box table,0.5,0,0.1,0.3,0.4,0.02 --json";
 /// `goalgrasp experiment`.
 pub const EXPERIMENT: &str = "Example (two scenarios of Table I, one run):\n  goalgrasp experiment paper --runs 1 --scenario 0,17 --no-files --json";
-/// `goalgrasp experiment sequence`.
-pub const SEQUENCE: &str = "Example (every arrangement of three objects, one noise seed):\n  goalgrasp experiment sequence --json";
 /// `goalgrasp sim`.
 pub const SIM: &str = example!(
     "goalgrasp plan --scene assets/scenes/demo.toml --cloud assets/scenes/demo.mcap --json > plan.json",
     "goalgrasp sim plan.json --scene assets/scenes/demo.toml --json"
 );
+/// `goalgrasp experiment sequence`.
+pub const SEQUENCE: &str = "Example (every arrangement of three objects, one noise seed):\n  goalgrasp experiment sequence --json";

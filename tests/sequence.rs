@@ -351,3 +351,19 @@ fn tasks_are_typed_and_checked_on_load() {
     let e = p.plan_sequence(&[], &p.default_options()).unwrap_err();
     assert!(matches!(e, Error::Sequence(SequenceError::NoTasks)), "{e}");
 }
+
+#[test]
+fn the_same_seed_gives_the_same_sequence() {
+    let a = arrangement("goal-on-later-object");
+    let runs: Vec<SequencePlan> = (0..2).map(|_| plan_edited(&a, |_| {}).1.unwrap()).collect();
+    assert_eq!(runs[0].order, runs[1].order);
+    assert_eq!(runs[0].written, runs[1].written);
+    for (x, y) in runs[0].steps.iter().zip(&runs[1].steps) {
+        assert_eq!(x.plan.outcome().arm, y.plan.outcome().arm);
+        assert_eq!(x.plan.grasp().map(|g| g.0), y.plan.grasp().map(|g| g.0));
+        let (px, py) = (x.plan.paths().unwrap(), y.plan.paths().unwrap());
+        assert_eq!(px.reach, py.reach);
+        assert_eq!(px.transport, py.transport);
+        assert_eq!(x.feasible_after, y.feasible_after);
+    }
+}

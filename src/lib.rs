@@ -19,6 +19,7 @@
 //!   both ends.
 //! - [`study`]: the paper's simulation study on the same stages and loop.
 //! - [`viewer`]: the scene's robot as a viewer draws it (mesh URIs made absolute).
+//! - [`sequence`]: several objects in one plan, their order chosen.
 //! - [`io`] (the `goalgrasp-io` crate): point clouds and recordings in and out.
 //! - [`assets`]: the embedded default robots, hands and demo scene.
 
@@ -36,6 +37,7 @@ pub mod limits;
 pub mod motion;
 pub mod pipeline;
 pub mod scene;
+pub mod sequence;
 mod stages;
 pub mod strategy;
 pub mod study;

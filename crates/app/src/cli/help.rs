@@ -43,3 +43,5 @@ pub const SIM: &str = example!(
     "goalgrasp plan --scene assets/scenes/demo.toml --cloud assets/scenes/demo.mcap --json > plan.json",
     "goalgrasp sim plan.json --scene assets/scenes/demo.toml --json"
 );
+/// `goalgrasp experiment sequence`.
+pub const SEQUENCE: &str = "Example (every arrangement of three objects, one noise seed):\n  goalgrasp experiment sequence --json";

@@ -92,9 +92,9 @@ impl Default for HandoverOptions {
             offsets: vec![-0.15, 0.0, 0.15],
             heights: vec![0.15, 0.3],
             yaws: vec![0.0, FRAC_PI_2, PI, -FRAC_PI_2],
-            evaluated_poses: 2,
-            max_evaluated_poses: 8,
-            screen_grasps: 16,
+            evaluated_poses: 1,
+            max_evaluated_poses: 6,
+            screen_grasps: 12,
             paired_grasps: 8,
             max_pairs: 6,
         }
@@ -182,7 +182,8 @@ pub struct HandoverPlan {
     /// Whether the first pair of grasps tried planned (the paper's first
     /// success; a later pair may be kept if the first one's motion went round).
     pub first_success: bool,
-    /// Grasp pairs planned (successful or not).
+    /// Grasp pairs planned (successful or not), those planned for a
+    /// straighter motion after the first plan included.
     pub pairs_tried: usize,
     /// Candidate poses, poses both arms reached in the screen, poses evaluated.
     pub poses: [usize; 3],
@@ -220,7 +221,7 @@ impl HandoverPlan {
 /// How many more grasp pairs are planned, after one whose motion goes round
 /// ([`HandoverPlan::detour`] above the scene's `max_detour`), for a straighter
 /// one before the least round is kept.
-pub const DETOUR_TRIES: usize = 2;
+pub const DETOUR_TRIES: usize = 1;
 
 /// What a handover is planned from.
 #[derive(Clone, Copy, Debug)]
@@ -641,6 +642,7 @@ pub fn plan_handover(
                         if tried > f.pairs_tried + DETOUR_TRIES {
                             let mut f = fallback.take().expect("checked");
                             f.time = t0.elapsed();
+                            f.pairs_tried = tried - 1;
                             return Ok(f);
                         }
                     }
@@ -685,6 +687,7 @@ pub fn plan_handover(
     }
     if let Some(mut f) = fallback {
         f.time = t0.elapsed();
+        f.pairs_tried = tried;
         return Ok(f);
     }
     Err(fail(format!(

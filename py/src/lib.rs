@@ -25,6 +25,7 @@ mod cloud;
 mod errors;
 mod fit;
 mod grasps;
+mod handover;
 mod pipeline;
 mod robot;
 mod superquadric;
@@ -56,6 +57,7 @@ fn _goalgrasp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pipeline::Scene>()?;
     m.add_class::<pipeline::Pipeline>()?;
     m.add_class::<pipeline::Plan>()?;
+    m.add_class::<handover::Handover>()?;
     m.add_class::<grasps::Grasps>()?;
     m.add_class::<grasps::ArmGrasps>()?;
     m.add_class::<grasps::Grasp>()?;

@@ -265,6 +265,34 @@ impl Pipeline {
         })
     }
 
+    /// Hands the object over from one arm to another (whether or not one arm
+    /// could do it alone): the options are those of :meth:`plan`.
+    #[allow(clippy::too_many_arguments)] // the keyword arguments Python sees
+    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None, object=None, near=None, image=None))]
+    fn plan_handover(
+        &self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        strategy: Option<String>,
+        seed: Option<u64>,
+        validation: Option<String>,
+        object: Option<usize>,
+        near: Option<&Bound<'_, PyAny>>,
+        image: Option<(usize, usize)>,
+    ) -> PyResult<crate::handover::Handover> {
+        guard(|| {
+            let call = self.call(points, strategy, seed, validation, object, near, image)?;
+            let pipeline = call.pipeline.as_ref().unwrap_or(&self.inner);
+            let inner = or_raise_pipeline(py.detach(|| {
+                pipeline
+                    .plan_handover(&call.points, &call.options)
+                    .map_err(|f| f.error)
+            }))?;
+            let arms = pipeline.scene().arms.iter().map(|a| a.name.clone()).collect();
+            Ok(crate::handover::Handover { inner, arms })
+        })
+    }
+
     /// The method up to the ranked grasps, without motion planning (what
     /// ``goalgrasp grasps`` prints): the same options as :meth:`plan`.
     #[allow(clippy::too_many_arguments)] // the keyword arguments Python sees

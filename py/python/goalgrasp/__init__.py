@@ -12,6 +12,7 @@ Entry points:
 - :class:`Robot`: URDF chains, FK, Jacobian, manipulability, IK, IK sampling,
   situated manipulability, box obstacles, collision checks
 - :class:`Scene`, :class:`Pipeline`, :class:`Plan`: the whole method, cloud → plan;
+  :class:`Handover` (:meth:`Pipeline.plan_handover`): one arm hands the object to another;
   :meth:`Pipeline.grasps` (→ :class:`Grasps`, :class:`ArmGrasps`, :class:`Grasp`):
   up to the ranked grasps, without motion planning; :meth:`Robot.from_scene`:
   the planner's arm for FK, IK and m_g
@@ -47,6 +48,7 @@ from ._goalgrasp import (
     GoalgraspError,
     Grasp,
     Grasps,
+    Handover,
     KinematicsError,
     Pipeline,
     Plan,
@@ -74,6 +76,7 @@ __all__ = [
     "GoalgraspError",
     "Grasp",
     "Grasps",
+    "Handover",
     "KinematicsError",
     "Pipeline",
     "Plan",

@@ -599,6 +599,31 @@ class Pipeline:
             SceneError: an unknown strategy or validation, both ``object`` and
                 ``near``, a ``near`` not of 3 finite numbers.
         """
+    def plan_handover(
+        self,
+        points: npt.ArrayLike,
+        *,
+        strategy: _Strategy | None = None,
+        seed: int | None = None,
+        validation: _Validation | None = None,
+        object: int | None = None,
+        near: npt.ArrayLike | None = None,
+        image: tuple[int, int] | None = None,
+    ) -> Handover:
+        """Hands the object over from one arm to another, whether or not one
+        arm could do it alone (``goalgrasp plan`` hands over only where none
+        can; scene option ``handover``): the giver picks the object and
+        carries it to a handover pose in front of the arms, searched and
+        scored by both arms' m_g there; the taker grasps it (its grasp ranked
+        by m_g at the goal), the giver opens, backs off and goes home, the
+        taker places it. The options are those of :meth:`plan`.
+
+        Raises:
+            FitError: as :meth:`plan`.
+            PlanningError: no handover found; the message says which arm
+                reaches which end and where the search ended.
+            SceneError: as :meth:`plan`.
+        """
     def grasps(
         self,
         points: npt.ArrayLike,
@@ -629,6 +654,85 @@ class Pipeline:
                 or the table; grasp generation failed.
             SceneError: as :meth:`plan`.
         """
+
+@final
+class Handover:
+    """The result of :meth:`Pipeline.plan_handover`: one arm hands the object to another.
+
+    Both arms' trajectories run on one clock from 0 and last :attr:`duration`;
+    the arms take turns (a ``wait`` phase while the other moves).
+    """
+
+    @property
+    def superquadric(self) -> Superquadric:
+        """The fitted superquadric (world frame)."""
+    @property
+    def giver(self) -> str:
+        """The arm that picks the object and hands it over."""
+    @property
+    def taker(self) -> str:
+        """The arm that takes it and places it at the goal."""
+    @property
+    def T_world_object_start(self) -> _F64:
+        """The object's frame in the world at the start, (4, 4)."""
+    @property
+    def T_world_object_handover(self) -> _F64:
+        """The object's frame in the world at the handover, where both hands hold it, (4, 4)."""
+    @property
+    def T_world_object_goal(self) -> _F64:
+        """The object's frame in the world at the goal, (4, 4)."""
+    @property
+    def T_object_tcp_give(self) -> _F64:
+        """The giver's grasp: its hand's TCP in the object frame, (4, 4)."""
+    @property
+    def T_object_tcp_take(self) -> _F64:
+        """The taker's grasp: its hand's TCP in the object frame, (4, 4)."""
+    @property
+    def T_object_tool_give(self) -> _F64:
+        """The giver's tool frame (its tip link, what :meth:`Robot.fk` gives) in the object frame, (4, 4)."""
+    @property
+    def T_object_tool_take(self) -> _F64:
+        """The taker's tool frame in the object frame, (4, 4)."""
+    @property
+    def give_rank(self) -> int:
+        """Rank of the giver's grasp by its m_g at the handover (0 = first)."""
+    @property
+    def take_rank(self) -> int:
+        """Rank of the taker's grasp by its m_g at the goal."""
+    @property
+    def m_g_give(self) -> float:
+        """The giver's situated grasp manipulability at the handover."""
+    @property
+    def m_g_take(self) -> float:
+        """The taker's situated grasp manipulability at the goal."""
+    @property
+    def score(self) -> float:
+        """The handover pose's score: the smaller of the two grasps' m_g there."""
+    @property
+    def first_success(self) -> bool:
+        """Whether the first pair of grasps tried planned."""
+    @property
+    def pairs_tried(self) -> int:
+        """Grasp pairs planned."""
+    @property
+    def duration(self) -> float:
+        """How long the whole handover takes (s)."""
+    @property
+    def planning_time(self) -> float:
+        """Time of the search and the planning, the fit excluded (s)."""
+    def trajectory(self, arm: str) -> tuple[_F64, _F64, _F64, _F64]:
+        """Arm ``arm``'s timed trajectory on the handover's clock: ``(t, q, qd, qdd)``.
+
+        Raises:
+            SceneError: ``arm`` is neither the giver nor the taker.
+        """
+    def gripper(self, arm: str) -> _F64:
+        """Arm ``arm``'s gripper opening (m) at the samples of :meth:`trajectory`, (K,)."""
+    def joint_names(self, arm: str) -> list[str]:
+        """Arm ``arm``'s joint names, base to tip: the columns of :meth:`trajectory`."""
+    def phases(self, arm: str) -> list[PhaseInfo]:
+        """Arm ``arm``'s phases in order, as :attr:`Plan.phases` gives them, with
+        ``wait`` while the other arm moves and ``return`` for the giver's way home."""
 
 @final
 class Plan:

@@ -31,6 +31,7 @@ __all__ = [
     "GoalgraspError",
     "Grasp",
     "Grasps",
+    "Handover",
     "KinematicsError",
     "Pipeline",
     "Plan",
@@ -1129,7 +1130,7 @@ class ArmOutcome(TypedDict):
 
 @type_check_only
 class PhaseInfo(TypedDict):
-    phase: Literal["reach", "approach", "close", "lift", "transport", "lower", "open", "retreat"]
+    phase: Literal["reach", "approach", "close", "lift", "transport", "lower", "open", "retreat", "wait", "return"]
     start_s: float
     duration_s: float
     joint_path_rad: float

@@ -289,47 +289,68 @@ fn plan_prints_writes_and_draws_a_handover() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// A known box from the far right to the far left of the study's table.
-fn box_problem() -> (HandoverStudy, Vec<goalgrasp::grasp_gen::Candidate>) {
-    let objects = household_objects()
-        .into_iter()
-        .filter(|o| o.name == "box")
-        .collect();
-    let study = HandoverStudy::demo(HandoverStudyOptions {
-        objects,
-        ..HandoverStudyOptions::default()
-    })
-    .unwrap();
-    let sq = study.options().objects[0].superquadric().unwrap();
-    let s = study.scene();
-    let candidates =
-        goalgrasp::grasp_gen::generate(&s.hand, &sq, &s.spec.options.generate_options()).unwrap();
-    (study, candidates)
+/// A known box on the study's 2 m table, its grasps, tasks and worlds.
+struct BoxFixture {
+    study: HandoverStudy,
+    candidates: Vec<goalgrasp::grasp_gen::Candidate>,
+    sq: goalgrasp::sq_fit::Superquadric,
+    tasks: Vec<goalgrasp::grasp_gen::moves::Task>,
+    worlds: Vec<goalgrasp::kinematics::CollisionWorld>,
+}
+
+impl BoxFixture {
+    fn new() -> Self {
+        let objects = household_objects()
+            .into_iter()
+            .filter(|o| o.name == "box")
+            .collect();
+        let study = HandoverStudy::demo(HandoverStudyOptions {
+            objects,
+            ..HandoverStudyOptions::default()
+        })
+        .unwrap();
+        let sq = study.options().objects[0].superquadric().unwrap();
+        let s = study.scene();
+        let candidates =
+            goalgrasp::grasp_gen::generate(&s.hand, &sq, &s.spec.options.generate_options())
+                .unwrap();
+        let shapes = object_shapes(&sq, MIN_CLEARANCE).unwrap();
+        let tasks = s
+            .arms
+            .iter()
+            .map(|a| s.task(a, shapes.clone(), 0))
+            .collect();
+        let worlds = s.arm_worlds().unwrap();
+        Self {
+            study,
+            candidates,
+            sq,
+            tasks,
+            worlds,
+        }
+    }
+
+    /// From the far right (0.6, −0.75) to `goal`.
+    fn problem(&self, goal: [f64; 2]) -> HandoverProblem<'_> {
+        HandoverProblem {
+            scene: self.study.scene(),
+            worlds: &self.worlds,
+            tasks: &self.tasks,
+            candidates: &self.candidates,
+            object: &self.sq,
+            start: self.study.resting(0, [0.6, -0.75]),
+            goal: self.study.resting(0, goal),
+            seed: 0,
+            validation: Validation::Full,
+        }
+    }
 }
 
 #[test]
-fn the_recheck_finds_arms_that_move_at_once_and_a_hand_left_in_the_object() {
-    let (study, candidates) = box_problem();
-    let s = study.scene();
-    let sq = study.options().objects[0].superquadric().unwrap();
-    let shapes = object_shapes(&sq, MIN_CLEARANCE).unwrap();
-    let tasks: Vec<_> = s
-        .arms
-        .iter()
-        .map(|a| s.task(a, shapes.clone(), 0))
-        .collect();
-    let worlds = s.arm_worlds().unwrap();
-    let p = HandoverProblem {
-        scene: s,
-        worlds: &worlds,
-        tasks: &tasks,
-        candidates: &candidates,
-        object: &sq,
-        start: study.resting(0, [0.6, -0.75]),
-        goal: study.resting(0, [0.6, 0.75]),
-        seed: 0,
-        validation: Validation::Full,
-    };
+fn the_recheck_finds_arms_that_move_at_once_and_hands_closing_into_the_object() {
+    let f = BoxFixture::new();
+    let p = f.problem([0.6, 0.75]);
+    let sq = f.sq;
     let plan = plan_handover(&p, &HandoverOptions::default()).unwrap();
     let fine = goalgrasp::birrt::PlannerOptions::default().resolution / 4.0;
     recheck(&p, &plan, fine, 48).unwrap();
@@ -355,28 +376,9 @@ fn the_recheck_finds_arms_that_move_at_once_and_a_hand_left_in_the_object() {
 
 #[test]
 fn a_goal_no_arm_reaches_says_which_arm_reaches_which_end() {
-    let (study, candidates) = box_problem();
-    let s = study.scene();
-    let sq = study.options().objects[0].superquadric().unwrap();
-    let shapes = object_shapes(&sq, MIN_CLEARANCE).unwrap();
-    let tasks: Vec<_> = s
-        .arms
-        .iter()
-        .map(|a| s.task(a, shapes.clone(), 0))
-        .collect();
-    let worlds = s.arm_worlds().unwrap();
-    let p = HandoverProblem {
-        scene: s,
-        worlds: &worlds,
-        tasks: &tasks,
-        candidates: &candidates,
-        object: &sq,
-        start: study.resting(0, [0.6, -0.75]),
-        // 2 m to the left: beyond both arms
-        goal: study.resting(0, [0.6, 2.0]),
-        seed: 0,
-        validation: Validation::Full,
-    };
+    let f = BoxFixture::new();
+    // 2 m to the left: beyond both arms
+    let p = f.problem([0.6, 2.0]);
     let e = plan_handover(&p, &HandoverOptions::default()).unwrap_err();
     let text = e.to_string();
     assert!(

@@ -68,10 +68,7 @@ impl Handover {
 
     /// ``T_world_object`` at the handover: where both hands hold it, 4x4.
     #[getter(T_world_object_handover)]
-    fn t_world_object_handover<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn t_world_object_handover<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| arrays::pose_array(py, &self.inner.handover.pose))
     }
 
@@ -193,24 +190,6 @@ impl Handover {
     /// Arm ``arm``'s phases in order (``wait`` while the other arm moves,
     /// ``return`` for the giver's way home), as :meth:`Plan.phases` gives them.
     fn phases<'py>(&self, py: Python<'py>, arm: &str) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        guard(|| {
-            self.motion(arm)?
-                .phases
-                .iter()
-                .map(|p| {
-                    let d = PyDict::new(py);
-                    d.set_item("phase", p.phase.name())?;
-                    d.set_item("start_s", p.start)?;
-                    d.set_item("duration_s", p.trajectory.duration())?;
-                    d.set_item("joint_path_rad", p.stats.joint_path)?;
-                    d.set_item("joint_straight_rad", p.stats.joint_straight)?;
-                    d.set_item("tcp_path_m", p.stats.tcp_path)?;
-                    d.set_item("tcp_straight_m", p.stats.tcp_straight)?;
-                    d.set_item("line_error_m", p.stats.line_error)?;
-                    d.set_item("gripper_m", p.gripper.to_vec())?;
-                    Ok(d)
-                })
-                .collect()
-        })
+        guard(|| crate::pipeline::phase_dicts(py, self.motion(arm)?))
     }
 }

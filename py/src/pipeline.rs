@@ -288,7 +288,12 @@ impl Pipeline {
                     .plan_handover(&call.points, &call.options)
                     .map_err(|f| f.error)
             }))?;
-            let arms = pipeline.scene().arms.iter().map(|a| a.name.clone()).collect();
+            let arms = pipeline
+                .scene()
+                .arms
+                .iter()
+                .map(|a| a.name.clone())
+                .collect();
             Ok(crate::handover::Handover { inner, arms })
         })
     }
@@ -619,26 +624,7 @@ impl Plan {
     /// (the opening at the phase's start and end).
     #[getter]
     fn phases<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        guard(|| {
-            self.paths()?
-                .trajectory
-                .phases
-                .iter()
-                .map(|p| {
-                    let d = PyDict::new(py);
-                    d.set_item("phase", p.phase.name())?;
-                    d.set_item("start_s", p.start)?;
-                    d.set_item("duration_s", p.trajectory.duration())?;
-                    d.set_item("joint_path_rad", p.stats.joint_path)?;
-                    d.set_item("joint_straight_rad", p.stats.joint_straight)?;
-                    d.set_item("tcp_path_m", p.stats.tcp_path)?;
-                    d.set_item("tcp_straight_m", p.stats.tcp_straight)?;
-                    d.set_item("line_error_m", p.stats.line_error)?;
-                    d.set_item("gripper_m", p.gripper.to_vec())?;
-                    Ok(d)
-                })
-                .collect()
-        })
+        guard(|| phase_dicts(py, &self.paths()?.trajectory))
     }
 
     /// The clearance the carried object kept to everything on the transport
@@ -764,4 +750,27 @@ impl Plan {
             ))
         })
     }
+}
+
+/// Each timed phase as the dict :meth:`Plan.phases` and :meth:`Handover.phases` give.
+pub(crate) fn phase_dicts<'py>(
+    py: Python<'py>,
+    m: &goalgrasp::motion::TimedMotion,
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    m.phases
+        .iter()
+        .map(|p| {
+            let d = PyDict::new(py);
+            d.set_item("phase", p.phase.name())?;
+            d.set_item("start_s", p.start)?;
+            d.set_item("duration_s", p.trajectory.duration())?;
+            d.set_item("joint_path_rad", p.stats.joint_path)?;
+            d.set_item("joint_straight_rad", p.stats.joint_straight)?;
+            d.set_item("tcp_path_m", p.stats.tcp_path)?;
+            d.set_item("tcp_straight_m", p.stats.tcp_straight)?;
+            d.set_item("line_error_m", p.stats.line_error)?;
+            d.set_item("gripper_m", p.gripper.to_vec())?;
+            Ok(d)
+        })
+        .collect()
 }

@@ -272,6 +272,26 @@ fn tcp_runs(pipeline: &Pipeline, arm: usize, motion: &TimedMotion) -> (Vec<Mark>
     (empty, held)
 }
 
+/// The hand closed at `width` with its TCP at `tcp` (world): its palm and fingers.
+fn hand_layer(
+    hand: &goalgrasp::grasp_gen::Hand,
+    tcp: &Isometry3<f64>,
+    width: f64,
+    label: String,
+) -> Layer {
+    let parts: Vec<Mark> = hand
+        .geometry(width)
+        .iter()
+        .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
+        .collect();
+    Layer::new(
+        Style::new(colour::HAND, 0.22, 1),
+        parts,
+        Swatch::Body,
+        label,
+    )
+}
+
 /// The taker's path colour in a handover picture (the giver's is [`colour::PATH`]).
 const TAKER_PATH: RGBColor = RGBColor(240, 140, 0);
 
@@ -366,15 +386,10 @@ pub fn write_handover_png(
     }
     for (g, who) in [(&ho.give.1, "giver"), (&ho.take.1, "taker")] {
         let tcp = ho.pose * g.object_to_tcp;
-        let parts: Vec<Mark> = hand
-            .geometry(g.width)
-            .iter()
-            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
-            .collect();
-        let layer = Layer::new(
-            Style::new(colour::HAND, 0.22, 1),
-            parts,
-            Swatch::Body,
+        let layer = hand_layer(
+            hand,
+            &tcp,
+            g.width,
             format!(
                 "{who}'s hand closed at the handover ({:.1} cm)",
                 g.width * 100.0
@@ -509,15 +524,10 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     }
     if let Some((_, g)) = grasp {
         let tcp = o.start * g.object_to_tcp;
-        let parts: Vec<Mark> = hand
-            .geometry(g.width)
-            .iter()
-            .map(|(pose, geom)| Mark::Solid(geometry_points(geom, &(tcp * pose))))
-            .collect();
-        let hand_layer = Layer::new(
-            Style::new(colour::HAND, 0.22, 1),
-            parts,
-            Swatch::Body,
+        let hand_layer = hand_layer(
+            hand,
+            &tcp,
+            g.width,
             format!(
                 "hand `{}` closed at the grasp ({:.1} cm)",
                 hand.name,

@@ -881,16 +881,17 @@ impl Pipeline {
                 Err(e) => {
                     let error = match (e, single) {
                         (Error::Planning(PlanningError::NoHandover(mut f)), Some(s)) => {
-                            f.searched = format!("{}; and {s}", f.searched);
+                            f.single = Some(s.to_string());
                             PlanningError::NoHandover(f).into()
                         }
                         (e, _) => e,
                     };
+                    // what the single arms tried stays in the failure's picture and recording
                     Err(Box::new(PlanFailure {
                         error,
                         survey: Some(survey.clone()),
                         object: Some(object.clone()),
-                        arms: Vec::new(),
+                        arms,
                     }))
                 }
             }

@@ -125,8 +125,11 @@ pub struct ArmEnds {
 
 /// Why no handover was found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("no handover: {}; {searched}", ends_text(.arms))]
+#[error("{}no handover: {}; {searched}", .single.as_ref().map_or(String::new(), |s| format!("{s}; ")), ends_text(.arms))]
 pub struct HandoverFailure {
+    /// Why no single arm planned, where that was tried first (the
+    /// pipeline's `no grasp could be planned …`).
+    pub single: Option<String>,
     /// Each arm's reach at the start and the goal.
     pub arms: Vec<ArmEnds>,
     /// Where the search ended, in words.
@@ -509,6 +512,7 @@ pub fn plan_handover(
     pairs.sort_by_key(|&[a, b]| std::cmp::Reverse(ends[a].start.reached * ends[b].goal.reached));
     let fail = |searched: String| -> crate::Error {
         crate::error::PlanningError::NoHandover(HandoverFailure {
+            single: None,
             arms: ends.clone(),
             searched,
         })

@@ -131,6 +131,25 @@ pub(super) struct Body {
     pub(super) corr: Frame,
 }
 
+impl Body {
+    /// A body of `geometry` fixed at `pose` (base frame): an obstacle, a
+    /// query shape, a part of a [`ShapeSet`](super::ShapeSet).
+    pub(super) fn fixed(name: String, geometry: &Geometry, pose: &Isometry3<f64>) -> Result<Self> {
+        crate::frame::check_isometry(pose)?;
+        let (corr, prim, parry, radius) = build(geometry, &name)?;
+        Ok(Body {
+            name,
+            frame: STATIC,
+            offset: Frame::from_isometry(pose).mul(&corr),
+            prim,
+            parry,
+            radius,
+            link: usize::MAX,
+            corr,
+        })
+    }
+}
+
 /// [`Body::frame`] of obstacles: they ride on no frame, their offset is their pose.
 pub(super) const STATIC: usize = usize::MAX;
 /// [`Body::frame`] of attached objects: they ride on the tool frame.

@@ -5,11 +5,10 @@ use std::fmt;
 
 use nalgebra::Isometry3;
 
-use super::geometry::{build, Body, Geometry, STATIC};
+use super::geometry::{Body, Geometry};
 use super::narrow::bodies_collide;
 use super::world::{CollisionData, CollisionWorld};
 use crate::error::Result;
-use crate::frame::{check_isometry, Frame};
 
 /// Which two bodies touch.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -161,18 +160,7 @@ impl CollisionWorld {
         pose: &Isometry3<f64>,
         ignore: &[&str],
     ) -> Result<Option<String>> {
-        check_isometry(pose)?;
-        let (corr, prim, parry, radius) = build(geometry, "query")?;
-        let body = Body {
-            name: String::new(),
-            frame: STATIC,
-            offset: Frame::from_isometry(pose).mul(&corr),
-            prim,
-            parry,
-            radius,
-            link: usize::MAX,
-            corr,
-        };
+        let body = Body::fixed("query".into(), geometry, pose)?;
         Ok(self
             .env
             .iter()

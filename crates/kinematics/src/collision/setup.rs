@@ -73,18 +73,11 @@ impl CollisionWorld {
     pub fn add_obstacles(&mut self, obstacles: impl IntoIterator<Item = Obstacle>) -> Result<()> {
         let mut bodies = Vec::new();
         for obstacle in obstacles {
-            check_isometry(&obstacle.pose)?;
-            let (corr, prim, parry, radius) = build(&obstacle.geometry, &obstacle.name)?;
-            bodies.push(Body {
-                name: obstacle.name,
-                frame: STATIC,
-                offset: Frame::from_isometry(&obstacle.pose).mul(&corr),
-                prim,
-                parry,
-                radius,
-                link: usize::MAX,
-                corr,
-            });
+            bodies.push(Body::fixed(
+                obstacle.name,
+                &obstacle.geometry,
+                &obstacle.pose,
+            )?);
         }
         self.env.extend(bodies);
         self.rebuild_pairs();
@@ -258,21 +251,10 @@ impl ShapeSet {
     /// # Errors
     /// As [`CollisionWorld::add_obstacle`].
     pub fn new(parts: &[(Isometry3<f64>, Geometry)]) -> Result<Self> {
-        let mut bodies = Vec::with_capacity(parts.len());
-        for (pose, g) in parts {
-            check_isometry(pose)?;
-            let (corr, prim, parry, radius) = build(g, "shape set")?;
-            bodies.push(Body {
-                name: String::new(),
-                frame: STATIC,
-                offset: Frame::from_isometry(pose).mul(&corr),
-                prim,
-                parry,
-                radius,
-                link: usize::MAX,
-                corr,
-            });
-        }
+        let bodies = parts
+            .iter()
+            .map(|(pose, g)| Body::fixed("shape set".into(), g, pose))
+            .collect::<Result<_>>()?;
         Ok(Self { bodies })
     }
 

@@ -56,6 +56,11 @@ pub struct ArmOutcome {
     /// Horizontal distance from the arm's shoulder (its first joint) to the
     /// object's start plus that to its goal (m): how far the arm has to go.
     pub shoulder_distance: f64,
+    /// The arm whose plan made this one's search pointless (index into the
+    /// plan's arms, [`outranks`]): this arm's grasps were ranked but not
+    /// planned (or their plans discarded), so `success`, `failures` and
+    /// `detours` are empty.
+    pub outranked_by: Option<usize>,
 }
 
 impl ArmOutcome {
@@ -72,7 +77,8 @@ pub const ARM_MG_MARGIN: f64 = 0.3;
 /// [`choose_arm`]'s rule in words, as `plan --json` reports it.
 pub fn arm_rule(max_detour: f64) -> String {
     format!(
-        "of the arms that planned, those whose grasp's m_g at the goal is within {:.0} % of the best; of them those whose tool path on the reach and the transport is within {max_detour} times the straight distance (all, if none); of them the one whose shoulder is nearest the start and the goal",
+        "of the arms that planned, those whose grasp's m_g at the goal is within {:.0} % of the best; of them those whose tool path on the reach and the transport is within {max_detour} times the straight distance (all, if none); of them the one whose shoulder is nearest the start and the goal; the other arms are not planned once the arm whose shoulder is nearest has a plan within {max_detour} times the straight distance whose m_g at the goal is within {:.0} % of the best m_g at the goal each other arm keeps (that plan is kept whatever they find)",
+        ARM_MG_MARGIN * 100.0,
         ARM_MG_MARGIN * 100.0
     )
 }
@@ -106,6 +112,31 @@ pub fn choose_arm(arms: &[ArmOutcome], max_detour: f64) -> Option<usize> {
         .filter(|c| c.3 || !straight)
         .min_by(|a, b| a.2.total_cmp(&b.2).then(b.1.total_cmp(&a.1)))
         .map(|c| c.0)
+}
+
+/// Whether arm `by`'s plan is the one [`choose_arm`] keeps whatever the other
+/// arms would plan, so that their searches can be stopped: `by` is the arm
+/// whose shoulder is strictly nearest the object ([`ArmOutcome::shoulder_distance`]),
+/// its plan does not go round (within `max_detour`), and its grasp's m_g at
+/// the goal is within [`ARM_MG_MARGIN`] of the best m_g at the goal among the
+/// grasps each other arm keeps (`best_mg`, by arm; the most any of their plans
+/// could reach). Then that plan stays among the close ones whatever the others
+/// find, is straight and nearest, and is kept. It depends on `by`'s own outcome
+/// and the ranked grasps alone, never on how far the others got, so the same
+/// inputs give the same plan and the same report.
+pub fn outranks(
+    by: usize,
+    m_g_goal: f64,
+    detour: f64,
+    shoulder_distance: &[f64],
+    best_mg: &[f64],
+    max_detour: f64,
+) -> bool {
+    detour <= max_detour
+        && (0..shoulder_distance.len()).filter(|&k| k != by).all(|k| {
+            shoulder_distance[by] < shoulder_distance[k]
+                && m_g_goal >= (1.0 - ARM_MG_MARGIN) * best_mg[k]
+        })
 }
 
 /// The recovered object: what the fit found in the cloud, where it is to go, and
@@ -899,19 +930,59 @@ impl Pipeline {
         if handing == Handing::Only {
             return hand_over(Vec::new(), None);
         }
-        let arms: Vec<ArmOutcome> = sets
+        let max_detour = spec.options.max_detour;
+        let shoulders: Vec<f64> = self
+            .scene
+            .arms
+            .iter()
+            .map(|arm| {
+                let shoulder = arm
+                    .model
+                    .joints
+                    .first()
+                    .map_or(nalgebra::Vector3::zeros(), |j| j.origin.p);
+                let flat = |t: &nalgebra::Translation3<f64>| (t.vector - shoulder).xy().norm();
+                flat(&object.start.translation) + flat(&object.goal.translation)
+            })
+            .collect();
+        let best_mg: Vec<f64> = sets
+            .iter()
+            .map(|(_, set)| {
+                set.grasps
+                    .iter()
+                    .map(|g| g.m_g_goal)
+                    .fold(f64::NEG_INFINITY, f64::max)
+            })
+            .collect();
+        let outranking = |k: usize, success: Option<&(usize, PickPlace)>, set: &GraspSet| {
+            success.is_some_and(|(rank, p)| {
+                outranks(
+                    k,
+                    set.grasps[*rank].m_g_goal,
+                    p.detour(),
+                    &shoulders,
+                    &best_mg,
+                    max_detour,
+                )
+            })
+        };
+        // the arms plan side by side; once one has a plan no other can beat
+        // (`outranks`), the others' searches stop
+        let stop = crate::birrt::Stop::new();
+        let mut tried: Vec<(ArmOutcome, Vec<(usize, grasp_gen::hold::Holding)>)> = sets
             .into_par_iter()
             .enumerate()
-            .map(|(k, (_, mut set))| {
+            .map(|(k, (_, set))| {
                 let arm = &self.scene.arms[k];
-                let mopts = self
+                let mut mopts = self
                     .scene
                     .motion_options(po.seed, spec.options.planner_iterations);
+                mopts.planner.stop = Some(stop.clone());
                 let hold = spec.options.hold_options(&self.scene.hand);
                 let mut solver = None;
                 let mut holdings = Vec::new();
                 let attempt = try_in_rank_order(
-                    &set.grasps,
+                    set.grasps.iter().take_while(|_| !stop.requested()),
                     spec.options.max_grasps_tried,
                     mopts.max_detour,
                     |rank, g| {
@@ -938,30 +1009,47 @@ impl Pipeline {
                         )
                     },
                 );
-                for (rank, held) in holdings {
-                    if let Some(g) = set.grasps.get_mut(rank) {
-                        g.holding = Some(held);
-                    }
+                if outranking(k, attempt.success.as_ref(), &set) {
+                    stop.request();
                 }
-                let shoulder = arm
-                    .model
-                    .joints
-                    .first()
-                    .map_or(nalgebra::Vector3::zeros(), |j| j.origin.p);
-                let flat = |t: &nalgebra::Translation3<f64>| (t.vector - shoulder).xy().norm();
-                ArmOutcome {
+                let outcome = ArmOutcome {
                     arm: arm.name.clone(),
                     grasps: set,
                     success: attempt.success,
                     failures: attempt.failures,
                     detours: attempt.detours,
-                    shoulder_distance: flat(&object.start.translation)
-                        + flat(&object.goal.translation),
+                    shoulder_distance: shoulders[k],
+                    outranked_by: None,
+                };
+                (outcome, holdings)
+            })
+            .collect();
+        // The arms another outranks report no plan, whether their search was
+        // stopped or had ended first: the report does not depend on the timing.
+        let by = (0..tried.len()).find(|&k| {
+            let (a, _) = &tried[k];
+            outranking(k, a.success.as_ref(), &a.grasps)
+        });
+        let arms: Vec<ArmOutcome> = tried
+            .drain(..)
+            .enumerate()
+            .map(|(k, (mut a, holdings))| {
+                if by.is_some_and(|b| b != k) {
+                    a.success = None;
+                    a.failures.clear();
+                    a.detours.clear();
+                    a.outranked_by = by;
+                } else {
+                    for (rank, held) in holdings {
+                        if let Some(g) = a.grasps.grasps.get_mut(rank) {
+                            g.holding = Some(held);
+                        }
+                    }
                 }
+                a
             })
             .collect();
         let plan_time = t2.elapsed();
-        let max_detour = spec.options.max_detour;
         let Some(chosen) = choose_arm(&arms, max_detour) else {
             let error: Error = PlanningError::NoGrasp {
                 scale: sq.scale.into(),
@@ -1047,6 +1135,54 @@ pub fn rejection_counts(r: &Rejections) -> Vec<(&'static str, usize)> {
 mod tests {
     use super::*;
     use crate::grasp_gen::Reason;
+
+    #[test]
+    fn an_arm_outranks_the_others_only_when_nearest_straight_and_close_to_their_best() {
+        let (near, far) = (0.7, 1.4);
+        let m = 1.0 - ARM_MG_MARGIN;
+        // nearest, straight, m_g at the margin of the other's best: outranks
+        assert!(outranks(1, m * 0.1, 1.2, &[far, near], &[0.1, 0.05], 2.0));
+        // just below the margin: the other arm could still be kept
+        assert!(!outranks(
+            1,
+            m * 0.1 - 1e-9,
+            1.2,
+            &[far, near],
+            &[0.1, 0.05],
+            2.0
+        ));
+        // its motion goes round: a straight plan of the other could win
+        assert!(!outranks(1, 0.1, 2.5, &[far, near], &[0.1, 0.1], 2.0));
+        // not the nearest, or tied: the other would be kept if it planned straight
+        assert!(!outranks(0, 0.1, 1.2, &[far, near], &[0.1, 0.1], 2.0));
+        assert!(!outranks(0, 0.1, 1.2, &[near, near], &[0.1, 0.1], 2.0));
+        // three arms: every other must be farther and within reach of the margin
+        assert!(outranks(
+            0,
+            0.1,
+            1.0,
+            &[0.5, 0.9, 1.3],
+            &[0.1, 0.12, 0.14],
+            2.0
+        ));
+        assert!(!outranks(
+            0,
+            0.1,
+            1.0,
+            &[0.5, 0.9, 1.3],
+            &[0.1, 0.12, 0.15],
+            2.0
+        ));
+        // an arm that keeps no grasp cannot be kept
+        assert!(outranks(
+            0,
+            0.01,
+            1.0,
+            &[0.5, 0.9],
+            &[0.01, f64::NEG_INFINITY],
+            2.0
+        ));
+    }
 
     #[test]
     fn choosing_another_object_is_checked_as_a_scene_file_is() {

@@ -313,13 +313,28 @@ fn demo_plans_and_paths_recheck_collision_free() {
     }
     assert_eq!(plan.outcome().success.as_ref().map(|s| s.0), Some(0));
     assert!(plan.paths().unwrap().detour() <= goalgrasp::motion::MAX_DETOUR);
-    // the box is on the right of the table: both arms plan, their m_g at the
-    // goal are close, and the right arm, whose shoulder is nearer, is kept
+    // the box is on the right of the table: the right arm, whose shoulder is
+    // nearer, plans straight with an m_g at the goal within the margin of the
+    // best the left arm keeps, so it is kept whatever the left arm would plan
+    // and the left arm's search is given up (reported, not timing-dependent)
     assert_eq!(plan.outcome().arm, "right");
     let (l, r) = (&plan.arms[0], &plan.arms[1]);
     assert!(r.shoulder_distance < l.shoulder_distance);
-    let (ml, mr) = (l.grasp().unwrap().m_g_goal, r.grasp().unwrap().m_g_goal);
-    assert!(mr >= (1.0 - goalgrasp::pipeline::ARM_MG_MARGIN) * ml.max(mr));
+    let best_left = l
+        .grasps
+        .grasps
+        .iter()
+        .map(|g| g.m_g_goal)
+        .fold(0.0, f64::max);
+    let mr = r.grasp().unwrap().m_g_goal;
+    assert!(mr >= (1.0 - goalgrasp::pipeline::ARM_MG_MARGIN) * best_left);
+    assert_eq!(l.outranked_by, Some(1));
+    assert!(l.success.is_none() && l.failures.is_empty() && l.detours.is_empty());
+    assert!(
+        l.grasps.len() > 10,
+        "the left arm's grasps are still ranked"
+    );
+    assert_eq!(r.outranked_by, None);
     // MgGoal: the chosen arm's grasps are in decreasing m_g at the goal
     let gs = &plan.outcome().grasps.grasps;
     assert!(gs.windows(2).all(|w| w[0].m_g_goal >= w[1].m_g_goal));

@@ -703,7 +703,9 @@ impl Plan {
     }
 
     /// Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None),
-    /// ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``detour`` (the kept
+    /// ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``outranked_by`` (the
+    /// arm whose plan no plan of this one could beat, so its grasps were not
+    /// planned, or None), ``detour`` (the kept
     /// plan's tool path over the straight distance, or None), ``detours`` (the
     /// ``(rank, detour)`` of the plans passed over for going round), ``failures``,
     /// ``rejected`` and ``rejected_detail`` (as :attr:`rejected` and
@@ -722,6 +724,10 @@ impl Plan {
                     d.set_item("m_g_goal", a.grasp().map(|g| g.m_g_goal))?;
                     d.set_item("m_g_start", a.grasp().map(|g| g.m_g_start))?;
                     d.set_item("shoulder_distance", a.shoulder_distance)?;
+                    d.set_item(
+                        "outranked_by",
+                        a.outranked_by.map(|b| self.inner.arms[b].arm.as_str()),
+                    )?;
                     d.set_item("detour", a.success.as_ref().map(|(_, p)| p.detour()))?;
                     let detours: Vec<(usize, f64)> = a.detours.clone();
                     d.set_item("detours", detours)?;

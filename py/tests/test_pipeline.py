@@ -83,6 +83,9 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     # the object is on the right of the table: the right arm, nearer, takes it
     assert plan.arm == "right"
     assert outcomes["right"]["shoulder_distance"] < outcomes["left"]["shoulder_distance"]
+    # its plan is kept whatever the left arm finds, so the left arm is not planned
+    assert outcomes["left"]["outranked_by"] == "right" and outcomes["right"]["outranked_by"] is None
+    assert outcomes["left"]["success_rank"] is None and outcomes["left"]["kept"] > 0
     assert plan.validation == "full"
     # the hand opens beyond the grasp's width, leaves the object at the goal and backs off
     assert plan.width < plan.opening <= 0.08

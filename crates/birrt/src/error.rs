@@ -10,6 +10,8 @@ pub enum Limit {
     Time,
     /// [`PlannerOptions::max_nodes`](crate::PlannerOptions::max_nodes).
     Nodes,
+    /// [`PlannerOptions::stop`](crate::PlannerOptions::stop) was requested.
+    Stopped,
 }
 
 impl std::fmt::Display for Limit {
@@ -18,6 +20,7 @@ impl std::fmt::Display for Limit {
             Limit::Iterations => "iteration limit",
             Limit::Time => "time limit",
             Limit::Nodes => "node limit",
+            Limit::Stopped => "stop request",
         })
     }
 }

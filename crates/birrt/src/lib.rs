@@ -34,7 +34,7 @@ mod validity;
 
 pub use edge::{check_path, check_path_with, edge_valid, straight_line};
 pub use error::{Error, Limit, Result};
-pub use options::PlannerOptions;
+pub use options::{PlannerOptions, Stop};
 pub use planner::{path_length, plan, Goal, Plan};
 pub use robot::IkGoal;
 pub use space::{interpolate, Space};

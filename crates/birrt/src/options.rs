@@ -1,7 +1,42 @@
 //! Planner options.
 
 use crate::{Error, Result};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
+
+/// A request, from another thread, that a search stop: a caller planning the same task
+/// several ways at once (one search per arm) ends the searches whose answer can no longer be
+/// used once one of them has found its own. Clones share the request; a search that sees it
+/// ends with [`Error::BudgetExhausted`] and [`Limit::Stopped`](crate::Limit::Stopped), so,
+/// like [`PlannerOptions::max_time`], a stopped search is not reproducible from its seed:
+/// its caller discards it.
+#[derive(Debug, Clone, Default)]
+pub struct Stop(Arc<AtomicBool>);
+
+impl Stop {
+    /// A request not yet made.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Asks every search holding a clone of this request to stop.
+    pub fn request(&self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether the stop has been requested.
+    pub fn requested(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Two requests are equal when they are clones of one.
+impl PartialEq for Stop {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
 
 /// Options of [`plan`](crate::plan). Lengths are *normalized*: a fraction of the space's
 /// [`extent`](crate::Space::extent) (the weighted diagonal of the joint-limit box), as OMPL's
@@ -22,6 +57,9 @@ pub struct PlannerOptions {
     /// Wall-clock limit of the search (checked every iteration); `None` for none. A plan that
     /// hits it is not reproducible from the seed.
     pub max_time: Option<Duration>,
+    /// A stop request checked every iteration and between the smoothing stages; `None` for
+    /// none.
+    pub stop: Option<Stop>,
     /// Maximum number of nodes in both trees together.
     pub max_nodes: usize,
     /// Probability that an iteration draws a new goal root from the goal sampler (IK-RRT's
@@ -83,6 +121,7 @@ impl Default for PlannerOptions {
             resample_step: None,
             max_iterations: 20_000,
             max_time: None,
+            stop: None,
             max_nodes: 100_000,
             goal_sample_probability: 0.1,
             max_goal_draws: 100,
@@ -110,6 +149,11 @@ fn positive(name: &str, v: f64) -> Result<()> {
 }
 
 impl PlannerOptions {
+    /// Whether [`stop`](Self::stop) has been requested.
+    pub fn stop_requested(&self) -> bool {
+        self.stop.as_ref().is_some_and(Stop::requested)
+    }
+
     /// Checks the option ranges.
     ///
     /// # Errors

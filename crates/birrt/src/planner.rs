@@ -222,8 +222,20 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
             Some(Limit::Nodes)
         } else if self.opts.max_time.is_some_and(|m| self.t0.elapsed() >= m) {
             Some(Limit::Time)
+        } else if self.opts.stop_requested() {
+            Some(Limit::Stopped)
         } else {
             None
+        }
+    }
+
+    fn exhausted(&self, limit: Limit) -> Error {
+        Error::BudgetExhausted {
+            limit,
+            iterations: self.iterations,
+            start_tree: self.trees[START].len(),
+            goal_tree: self.trees[GOAL].len(),
+            goal_roots: self.trees[GOAL].roots,
         }
     }
 
@@ -253,13 +265,7 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
                 if self.trees[GOAL].len() == 0 {
                     return Err(self.no_valid_goal());
                 }
-                return Err(Error::BudgetExhausted {
-                    limit,
-                    iterations: self.iterations,
-                    start_tree: self.trees[START].len(),
-                    goal_tree: self.trees[GOAL].len(),
-                    goal_roots: self.trees[GOAL].roots,
-                });
+                return Err(self.exhausted(limit));
             }
             self.iterations += 1;
             if let Some(sm) = self.sampler {
@@ -316,6 +322,10 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
         self.ck
             .keep_clearance(o.clearance, &flat[..dim], &flat[flat.len() - dim..]);
         shortcut_deterministic(&mut self.ck, flat, res);
+        // a stopped search's path is discarded: the rest of the smoothing is wasted
+        if o.stop_requested() {
+            return;
+        }
         let sc = Shortcuts {
             attempts: o.shortcut_iterations,
             passes: o.shortcut_passes,
@@ -323,6 +333,9 @@ impl<'p, V: Validity + ?Sized> Search<'p, V> {
             partial: o.partial_shortcuts,
         };
         shortcut_converging(&mut self.ck, flat, &mut self.rng, &sc, res);
+        if o.stop_requested() {
+            return;
+        }
         let tg = Tighten {
             sweeps: o.tighten_sweeps,
             tolerance: o.shortcut_tolerance,
@@ -550,6 +563,10 @@ pub fn plan<V: Validity + ?Sized>(
         }
         (since, checks_since) = (Instant::now(), s.ck.checks);
     };
+    // the smoothing of a stopped search was cut short: its path is no answer
+    if opts.stop_requested() {
+        return Err(s.exhausted(Limit::Stopped));
+    }
     let goal_index = s.trees[GOAL].root[chain[chain.len() - 1].1] as usize;
     let Processed {
         raw_path,

@@ -2,7 +2,7 @@
 
 mod common;
 
-use birrt::{check_path, plan, straight_line, Error, Goal, Limit, PlannerOptions, Space};
+use birrt::{check_path, plan, straight_line, Error, Goal, Limit, PlannerOptions, Space, Stop};
 use common::{PlanarArm, PointWorld, Rect, RectSampler};
 use std::time::Duration;
 
@@ -172,7 +172,7 @@ fn verification_cuts_the_tree_and_finds_a_valid_path() {
         check_path(&space, &w, &p.raw_path, o.resolution).unwrap();
         let unverified = PlannerOptions {
             verify_subdivision: 0,
-            ..o
+            ..o.clone()
         };
         let q = plan(&space, &w, &s, Goal::Configuration(g.to_vec()), &unverified).unwrap();
         if check_path(&space, &w, &q.path, fine(&unverified)).is_err() {
@@ -454,6 +454,75 @@ fn unreachable_goal_exhausts_the_budget_quickly() {
         "{e:?}"
     );
     assert!(e.to_string().contains("start tree"), "{e}");
+}
+
+#[test]
+fn a_stop_requested_from_another_thread_ends_the_search() {
+    // the closed room: without the stop the search would run its whole budget
+    let room = vec![
+        Rect::new(0.6, 0.6, 0.95, 0.65),
+        Rect::new(0.6, 0.9, 0.95, 0.95),
+        Rect::new(0.6, 0.6, 0.65, 0.95),
+        Rect::new(0.9, 0.6, 0.95, 0.95),
+    ];
+    let w = PointWorld::new(room);
+    let space = PointWorld::space();
+    let stop = Stop::new();
+    let o = PlannerOptions {
+        max_iterations: usize::MAX,
+        max_nodes: usize::MAX >> 33,
+        stop: Some(stop.clone()),
+        ..opts()
+    };
+    let e = std::thread::scope(|s| {
+        let search = s.spawn(|| {
+            plan(
+                &space,
+                &w,
+                &[0.1, 0.1],
+                Goal::Configuration(vec![0.77, 0.77]),
+                &o,
+            )
+        });
+        std::thread::sleep(Duration::from_millis(30));
+        stop.request();
+        search.join().unwrap().unwrap_err()
+    });
+    assert!(
+        matches!(
+            e,
+            Error::BudgetExhausted {
+                limit: Limit::Stopped,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("stop request"), "{e}");
+    // a found path is no answer once the stop is requested, and a stop never
+    // requested changes nothing: the same seed gives the same path
+    let free = PointWorld::new(vec![Rect::new(0.4, 0.0, 0.6, 0.7)]);
+    let goal = || Goal::Configuration(vec![0.9, 0.1]);
+    let unstopped = PlannerOptions {
+        stop: Some(Stop::new()),
+        ..opts()
+    };
+    let a = plan(&space, &free, &[0.1, 0.1], goal(), &opts()).unwrap();
+    let b = plan(&space, &free, &[0.1, 0.1], goal(), &unstopped).unwrap();
+    assert_eq!(a.path, b.path);
+    let stopped = Stop::new();
+    stopped.request();
+    let o = PlannerOptions {
+        stop: Some(stopped),
+        ..opts()
+    };
+    assert!(matches!(
+        plan(&space, &free, &[0.1, 0.1], goal(), &o),
+        Err(Error::BudgetExhausted {
+            limit: Limit::Stopped,
+            ..
+        })
+    ));
 }
 
 #[test]

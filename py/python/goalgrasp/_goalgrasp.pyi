@@ -895,8 +895,9 @@ class Plan:
     @property
     def arms(self) -> list[ArmOutcome]:
         """Every arm's outcome: ``arm``, ``kept``, ``success_rank`` (or None),
-        ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``detour``,
-        ``detours``, ``failures``, and the arm's ``rejected`` and
+        ``m_g_goal``, ``m_g_start``, ``shoulder_distance``, ``outranked_by``
+        (the arm whose plan no plan of this one could beat, so this one's grasps
+        were not planned, or None), ``detour``, ``detours``, ``failures``, and the arm's ``rejected`` and
         ``rejected_detail`` (as :attr:`rejected`, :attr:`rejected_detail`)."""
 
 @final
@@ -1122,6 +1123,7 @@ class ArmOutcome(TypedDict):
     m_g_goal: float | None
     m_g_start: float | None
     shoulder_distance: float
+    outranked_by: str | None
     detour: float | None
     detours: list[tuple[int, float]]
     failures: list[str]

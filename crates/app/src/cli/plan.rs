@@ -214,6 +214,7 @@ pub fn summary(plan: &Plan) -> Value {
             "mg_goal": a.grasp().map(|g| g.m_g_goal),
             "mg_start": a.grasp().map(|g| g.m_g_start),
             "shoulder_distance_m": a.shoulder_distance,
+            "outranked_by": a.outranked_by.map(|b| plan.arms[b].arm.as_str()),
             "joint_path_rad": a.success.as_ref().map(|(_, p)| p.length),
             "detour": a.success.as_ref().map(|(_, p)| p.detour()),
             "detours": a.detours.iter().map(|(r, d)| json!({"rank": r, "detour": d})).collect::<Vec<_>>(),
@@ -387,6 +388,13 @@ pub fn run(
         );
         for a in &plan.arms {
             println!("arm `{}`: {}", a.arm, a.grasps.summary());
+            if let Some(b) = a.outranked_by {
+                println!(
+                    "  not planned: arm `{}` planned nearer and straight, within {:.0} % of the best m_g at the goal this arm keeps",
+                    plan.arms[b].arm,
+                    goalgrasp::pipeline::ARM_MG_MARGIN * 100.0
+                );
+            }
         }
         println!(
             "grasp: arm `{}`, rank {rank}, m_g goal {:.4} ({} IK solutions), start {:.4}",

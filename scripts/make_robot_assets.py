@@ -128,9 +128,15 @@ MOUNT_RPY = {"left": (0.0, PI / 2, PI / 6), "right": (0.0, PI / 2, -PI / 6)}
 # with the TCP at (0.65, +-0.35, 1.05) in the torso frame (0.3 m above the
 # table), pointing down, >= 0.25 rad inside the limits, largest manipulability
 # (0.076) of 1000 seeded IK solves: scripts/robot_asset_search.py --home
-# --home-at 0.65 0.35 1.05; rounded to 1e-4 rad.
+# --home-at 0.65 0.35 1.05; rounded to 1e-4 rad. The left arm's is the right's
+# mirror image (q1, q3, q5 negated; q7 turned so that the tool has the yaw the
+# search gave), on the right arm's branch. The search's own left solution
+# (2.2356, 1.4478, 2.2581, -2.46, 0.5969, 1.6935, 0.0468) is the same tool pose
+# with the shoulder flipped (q1 + pi, -q2, q3 + pi): from it nearly every reach
+# and transport of the left arm swung round to the other branch (tool paths
+# 7-16 times the straight distance).
 BIMANUAL_READY = {
-    "left": [2.2356, 1.4478, 2.2581, -2.46, 0.5969, 1.6935, 0.0468],
+    "left": [-0.9065, -1.4471, -0.8835, -2.4599, 0.5975, 1.6931, 0.0462],
     "right": [0.9065, -1.4471, 0.8835, -2.4599, -0.5975, 1.6931, 1.5246],
 }
 

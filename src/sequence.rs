@@ -24,6 +24,7 @@ use std::collections::HashMap;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
+use rayon::prelude::*;
 
 use crate::error::GoalBlocker;
 use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
@@ -648,45 +649,71 @@ impl Pipeline {
                 ))
             };
         // every task's grasps with nothing placed: the greedy order's counts
-        let mut grasps: HashMap<(usize, u32), crate::pipeline::Grasps> = HashMap::new();
-        for t in 0..n {
-            let (object, worlds) = fitted_object(t, 0)?;
-            let g = self
-                .grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
-                .map_err(|f| f.error);
-            // a task with no grasps counts none; its step reports why
-            if let Ok(g) = g {
-                grasps.insert((t, 0), g);
+        // (side by side: each evaluation is only partly parallel)
+        let evaluated: Vec<Result<Option<crate::pipeline::Grasps>, Error>> = (0..n)
+            .into_par_iter()
+            .map(|t| {
+                let (object, worlds) = fitted_object(t, 0)?;
+                // a task with no grasps counts none; its step reports why
+                Ok(self
+                    .grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
+                    .ok())
+            })
+            .collect();
+        let mut grasps: HashMap<usize, crate::pipeline::Grasps> = HashMap::new();
+        for (t, g) in evaluated.into_iter().enumerate() {
+            if let Some(g) = g? {
+                grasps.insert(t, g);
             }
         }
         let mut placed_worlds = HashMap::new();
         let greedy = self.greedy_order(&layout, &grasps, &waits, &mut placed_worlds)?;
         let ordering = t1.elapsed();
         let t2 = Instant::now();
-        let mut steps: HashMap<(usize, u32), Result<Plan, StepFailure>> = HashMap::new();
-        let mut run = |order: &[usize],
-                       steps: &mut HashMap<(usize, u32), Result<Plan, StepFailure>>|
+        // with nothing placed, the grasps the greedy order counted are planned
+        // from; with objects placed, the grasps are ranked again in that world
+        let step = |t: usize, placed: u32| {
+            let pre = (placed == 0).then(|| grasps.get(&t).cloned()).flatten();
+            self.plan_step(
+                t,
+                placed,
+                &waits,
+                &task_objects,
+                &layout,
+                pre,
+                &fitted_object,
+                &survey,
+                po,
+                fit_time,
+            )
+        };
+        // Every task starts from home in the world its order leaves it, so the
+        // greedy order's steps (the order usually kept) are planned side by
+        // side; the planning of one arm, once the other stops, is sequential.
+        let keys: Vec<(usize, u32)> = greedy
+            .iter()
+            .scan(0u32, |placed, &t| {
+                let key = (t, *placed);
+                *placed |= 1 << t;
+                Some(key)
+            })
+            .collect();
+        let ahead: Vec<Result<Plan, StepFailure>> = keys
+            .par_iter()
+            .map(|&(t, placed)| step(t, placed))
+            .collect();
+        let mut steps: HashMap<(usize, u32), Result<Plan, StepFailure>> =
+            keys.into_iter().zip(ahead).collect();
+        let run = |order: &[usize],
+                   steps: &mut HashMap<(usize, u32), Result<Plan, StepFailure>>|
          -> OrderOutcome {
             let mut placed = 0u32;
-            for (step, &t) in order.iter().enumerate() {
+            for (step_index, &t) in order.iter().enumerate() {
                 let key = (t, placed);
-                let r = steps.entry(key).or_insert_with(|| {
-                    self.plan_step(
-                        t,
-                        placed,
-                        &waits,
-                        &task_objects,
-                        &layout,
-                        &mut grasps,
-                        &fitted_object,
-                        &survey,
-                        po,
-                        fit_time,
-                    )
-                });
+                let r = steps.entry(key).or_insert_with(|| step(t, placed));
                 if let Err(f) = r {
                     let mut f = f.clone();
-                    f.step = step;
+                    f.step = step_index;
                     return OrderOutcome {
                         order: order.to_vec(),
                         failure: Some(f),
@@ -910,12 +937,12 @@ impl Pipeline {
     fn feasible(
         &self,
         layout: &Layout,
-        grasps: &HashMap<(usize, u32), crate::pipeline::Grasps>,
+        grasps: &HashMap<usize, crate::pipeline::Grasps>,
         j: usize,
         placed: u32,
         placed_worlds: &mut HashMap<u32, Option<Vec<CollisionWorld>>>,
     ) -> usize {
-        let Some(g) = grasps.get(&(j, 0)) else {
+        let Some(g) = grasps.get(&j) else {
             return 0;
         };
         let first = self.scene().spec.options.max_grasps_tried;
@@ -951,7 +978,7 @@ impl Pipeline {
     fn greedy_order(
         &self,
         layout: &Layout,
-        grasps: &HashMap<(usize, u32), crate::pipeline::Grasps>,
+        grasps: &HashMap<usize, crate::pipeline::Grasps>,
         waits: &[u32],
         placed_worlds: &mut HashMap<u32, Option<Vec<CollisionWorld>>>,
     ) -> Result<Vec<usize>, Error> {
@@ -991,8 +1018,9 @@ impl Pipeline {
         waits: &[u32],
         task_objects: &[usize],
         layout: &Layout,
-        grasps: &mut HashMap<(usize, u32), crate::pipeline::Grasps>,
-        fitted_object: &dyn Fn(usize, u32) -> Result<(FittedObject, Vec<CollisionWorld>), Error>,
+        grasps: Option<crate::pipeline::Grasps>,
+        fitted_object: &(dyn Fn(usize, u32) -> Result<(FittedObject, Vec<CollisionWorld>), Error>
+              + Sync),
         survey: &sq_fit::objects::Survey,
         po: &PlanOptions,
         fit_time: Duration,
@@ -1028,7 +1056,7 @@ impl Pipeline {
             ));
         }
         let t0 = Instant::now();
-        let g = match grasps.remove(&(t, placed)) {
+        let g = match grasps {
             Some(g) => Ok(g),
             None => {
                 let (object, worlds) =
@@ -1036,13 +1064,7 @@ impl Pipeline {
                 self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
             }
         };
-        let planned = g.and_then(|g| {
-            if placed == 0 {
-                // the greedy order's counts read the grasps with nothing placed
-                grasps.insert((t, 0), g.clone());
-            }
-            self.plan_grasps(g, po, t0)
-        });
+        let planned = g.and_then(|g| self.plan_grasps(g, po, t0));
         planned.map_err(|f| {
             let mut text = f.error.to_string();
             for a in &f.arms {

@@ -192,7 +192,7 @@ def test_a_plan_of_another_scene_is_refused(tmp_path: pathlib.Path) -> None:
     other = dict(doc, arm="middle")
     with pytest.raises(sim.PlanMismatchError, match="arm `middle` is not an arm of the scene"):
         sim.replay(scene, other)
-    moved_home = DEMO_TOML.replace("home = [2.2356, 1.4478", "home = [2.0, 1.4478").replace(
+    moved_home = DEMO_TOML.replace("home = [-0.9065, -1.4471", "home = [-0.7, -1.4471").replace(
         "home = [0.9065, -1.4471", "home = [0.7, -1.4471"
     )
     with pytest.raises(sim.PlanMismatchError, match="does not start at the scene's home"):

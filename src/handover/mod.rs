@@ -78,7 +78,8 @@ pub struct HandoverOptions {
     /// How many grasps per arm the screen solves IK for at each pose.
     pub screen_grasps: usize,
     /// How many of each arm's ranked grasps a pose's score and the planner
-    /// pair up.
+    /// pair up ([`PAIRED_WIDENING`] times as many where no pair of them keeps
+    /// the hands clear).
     pub paired_grasps: usize,
     /// How many grasp pairs are planned before the next pose is tried.
     pub max_pairs: usize,
@@ -395,6 +396,10 @@ struct Evaluated {
 /// How far the two hands stay apart on the object at least (m).
 pub const HANDS_CLEARANCE: f64 = 0.005;
 
+/// How many times [`HandoverOptions::paired_grasps`] of each arm's grasps are
+/// paired at a pose where no pair of the first ones keeps the hands clear.
+pub const PAIRED_WIDENING: usize = 4;
+
 fn evaluate_pose(
     p: &HandoverProblem<'_>,
     pair: [usize; 2],
@@ -428,27 +433,36 @@ fn evaluate_pose(
         || set(pair[1], candidates[1], pose, p.goal),
     );
     let (give, take) = (give?, take?);
-    let n = o.paired_grasps;
-    let fingers = |s: &GraspSet| -> Result<Vec<ShapeSet>, crate::Error> {
+    let fingers = |s: &GraspSet, n: usize| -> Result<Vec<ShapeSet>, crate::Error> {
         s.grasps
             .iter()
             .take(n)
             .map(|g| shapes.fingers(g.width))
             .collect()
     };
-    let (fa, fb) = (fingers(&give)?, fingers(&take)?);
-    let mut pairs = Vec::new();
-    for (i, (a, sa)) in give.grasps.iter().zip(&fa).enumerate() {
-        for (j, (b, sb)) in take.grasps.iter().zip(&fb).enumerate() {
-            if hands_clear(
-                shapes,
-                (&a.object_to_tcp, sa),
-                (&b.object_to_tcp, sb),
-                HANDS_CLEARANCE,
-            ) {
-                pairs.push((i, j, a.m_g_goal.min(b.m_g_start)));
+    let pairs_within = |n: usize| -> Result<Vec<(usize, usize, f64)>, crate::Error> {
+        let (fa, fb) = (fingers(&give, n)?, fingers(&take, n)?);
+        let mut pairs = Vec::new();
+        for (i, (a, sa)) in give.grasps.iter().zip(&fa).enumerate() {
+            for (j, (b, sb)) in take.grasps.iter().zip(&fb).enumerate() {
+                if hands_clear(
+                    shapes,
+                    (&a.object_to_tcp, sa),
+                    (&b.object_to_tcp, sb),
+                    HANDS_CLEARANCE,
+                ) {
+                    pairs.push((i, j, a.m_g_goal.min(b.m_g_start)));
+                }
             }
         }
+        Ok(pairs)
+    };
+    // the best grasps of both arms first; where every pair of them puts the
+    // hands into each other (both take the object from the same side), the
+    // next ones, which approach from the other sides
+    let mut pairs = pairs_within(o.paired_grasps)?;
+    if pairs.is_empty() {
+        pairs = pairs_within(o.paired_grasps * PAIRED_WIDENING)?;
     }
     // the giver's grasps in its rank order, each with the taker's in theirs
     pairs.sort_by(|x, y| x.0.cmp(&y.0).then(x.1.cmp(&y.1)));

@@ -826,12 +826,12 @@ impl Pipeline {
     ) -> Result<Planned, Box<PlanFailure>> {
         let t0 = Instant::now();
         let g = self.grasps_checked(cloud, po, HoldStage::Tried)?;
-        self.plan_grasps_handing(g, po, t0, handing)
+        self.plan_grasps_handing(g, po, t0, handing, false)
     }
 
     /// The grasps of a fitted object ([`Pipeline::grasps_of`], the holding
     /// checked as the planner tries them) in `worlds`: what
-    /// [`Pipeline::plan_grasps`] plans from.
+    /// [`Pipeline::plan_step_grasps`] plans from.
     pub(crate) fn grasps_for_plan(
         &self,
         object: FittedObject,
@@ -843,28 +843,33 @@ impl Pipeline {
         self.grasps_of(object, survey, worlds, po, HoldStage::Tried, fit_time)
     }
 
-    /// [`Pipeline::plan_or_failure`] once the grasps are ranked (`t0`: when
-    /// the plan started): every arm tries its grasps in rank order, and the
-    /// arm [`choose_arm`] picks is kept.
-    pub(crate) fn plan_grasps(
+    /// A task of a sequence once its grasps are ranked (`t0`: when the task
+    /// started): as [`Pipeline::plan_or_failure`], every arm tries its grasps
+    /// in rank order and the arm [`choose_arm`] picks is kept, and each plan
+    /// ends back at home ([`crate::motion::Phase::Return`]), where the next
+    /// task starts.
+    pub(crate) fn plan_step_grasps(
         &self,
         g: Grasps,
         po: &PlanOptions,
         t0: Instant,
     ) -> Result<Plan, Box<PlanFailure>> {
-        match self.plan_grasps_handing(g, po, t0, Handing::Never)? {
+        match self.plan_grasps_handing(g, po, t0, Handing::Never, true)? {
             Planned::Arm(plan) => Ok(*plan),
             Planned::Handover(_) => unreachable!("no handover was asked for"),
         }
     }
 
-    /// [`Pipeline::plan_grasps`], handing the object over as `handing` says.
+    /// The rank-order loop of every arm and the choice of the arm, handing the
+    /// object over as `handing` says and going back home after the retreat
+    /// if `return_home`.
     fn plan_grasps_handing(
         &self,
         g: Grasps,
         po: &PlanOptions,
         t0: Instant,
         handing: Handing,
+        return_home: bool,
     ) -> Result<Planned, Box<PlanFailure>> {
         let spec = &self.scene.spec;
         let Grasps {
@@ -996,17 +1001,16 @@ impl Pipeline {
                                 });
                             }
                         }
-                        plan_pick_place(
-                            &PickPlaceProblem::for_grasp(
-                                &worlds[k],
-                                &tasks[k],
-                                object.start,
-                                object.goal,
-                                g,
-                                &arm.home,
-                            ),
-                            &mopts,
-                        )
+                        let mut problem = PickPlaceProblem::for_grasp(
+                            &worlds[k],
+                            &tasks[k],
+                            object.start,
+                            object.goal,
+                            g,
+                            &arm.home,
+                        );
+                        problem.return_home = return_home;
+                        plan_pick_place(&problem, &mopts)
                     },
                 );
                 if outranking(k, attempt.success.as_ref(), &set) {

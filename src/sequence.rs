@@ -8,7 +8,8 @@
 //! placed is an obstacle at its goal. Each task is the single-object plan
 //! ([`Pipeline::plan_with`]'s grasps, rank-order loop and choice of the arm) in
 //! the world as it is at that point of the sequence; every arm starts each task
-//! from home.
+//! from home, and the arm that moved the object goes back there after its
+//! retreat (the plan's `return` phase, planned with the object at its goal).
 //!
 //! The order: a task whose goal lies on an object not yet moved waits for that
 //! object; among the tasks free to go, the greedy order takes the one whose
@@ -1064,7 +1065,7 @@ impl Pipeline {
                 self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
             }
         };
-        let planned = g.and_then(|g| self.plan_grasps(g, po, t0));
+        let planned = g.and_then(|g| self.plan_step_grasps(g, po, t0));
         planned.map_err(|f| {
             let mut text = f.error.to_string();
             for a in &f.arms {

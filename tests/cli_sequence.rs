@@ -100,6 +100,15 @@ fn plan_on_a_scene_with_tasks_prints_the_sequence_in_the_chosen_order() {
         // the single plan's JSON, timed trajectory included
         let traj = &s["plan"]["trajectory"];
         assert!(traj["duration_s"].as_f64().unwrap() > 0.0);
+        // each step ends back at home, where the next one starts
+        let phases = s["plan"]["phases"].as_array().unwrap();
+        assert_eq!(phases.last().unwrap()["phase"], "return", "{phases:?}");
+        let back = s["plan"]["return_path"].as_array().unwrap();
+        assert_eq!(
+            back.first(),
+            s["plan"]["retreat"].as_array().unwrap().last()
+        );
+        assert_eq!(back.last(), s["plan"]["reach"].as_array().unwrap().first());
         assert_eq!(s["plan"]["object"]["id"], s["object"]);
         assert_eq!(s["obstacles"].as_array().unwrap().len(), 2);
     }

@@ -179,12 +179,30 @@ fn placed_objects_are_obstacles_at_their_goals_and_the_later_plans_keep_off_them
         let w = p.world_with_clutter(k, plan).unwrap();
         let mut d = w.data();
         let paths = plan.paths().unwrap();
-        for q in paths.reach.iter().chain(&paths.retreat) {
+        for q in paths
+            .reach
+            .iter()
+            .chain(&paths.retreat)
+            .chain(&paths.return_path)
+        {
             assert!(
                 w.is_free(&mut d, q),
                 "task {}: {:?}",
                 st.task,
                 w.check(&mut d, q)
+            );
+        }
+        // the arm goes back home after its retreat, where the next task starts
+        let home = &p.scene().arms[k].home;
+        assert_eq!(paths.return_path.first(), paths.retreat.last());
+        assert_eq!(paths.return_path.last(), Some(home));
+        let last = paths.trajectory.phases.last().unwrap();
+        assert_eq!(last.phase, goalgrasp::motion::Phase::Return);
+        let end = last.trajectory.q_row(last.trajectory.len() - 1);
+        for (a, b) in end.iter().zip(home) {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "the timed motion ends at home: {end:?}"
             );
         }
         placed.push(st.task);

@@ -77,6 +77,9 @@ pub struct PickPlace {
     pub transport: Vec<Vec<f64>>,
     /// Goal → back along the tool's −z (straight), the fingers open, the object left.
     pub retreat: Vec<Vec<f64>>,
+    /// The retreat's end → home (planned, the object left at its goal), where
+    /// [`PickPlaceProblem::return_home`] asked for it; else empty.
+    pub return_path: Vec<Vec<f64>>,
     /// Configurations of the straight approach at the end of `reach`.
     pub approach_len: usize,
     /// Configurations of the straight lift at the start of `transport`.
@@ -129,13 +132,15 @@ impl PickPlace {
             .fold(1.0, f64::max)
     }
 
-    /// The whole motion in order: reach, transport, retreat, each phase's first
+    /// The whole motion in order: reach, transport, retreat (and the way home,
+    /// if planned), each phase's first
     /// configuration (the previous one's last) given once.
     pub fn configurations(&self) -> impl Iterator<Item = &Vec<f64>> {
         self.reach
             .iter()
             .chain(self.transport.iter().skip(1))
             .chain(self.retreat.iter().skip(1))
+            .chain(self.return_path.iter().skip(1))
     }
 }
 
@@ -152,6 +157,9 @@ pub enum MotionError {
     /// The transport search failed.
     #[error("transport: {0}")]
     Transport(birrt::Error),
+    /// The search of the way home after the retreat failed.
+    #[error("return: {0}")]
+    Return(birrt::Error),
     /// The motion could not be timed within the limits.
     #[error("{0}")]
     Timing(#[from] TimingError),
@@ -183,6 +191,7 @@ impl MotionError {
             MotionError::Moves(_) => "moves",
             MotionError::Reach(_) => "reach",
             MotionError::Transport(_) => "transport",
+            MotionError::Return(_) => "return",
             MotionError::Timing(_) => "timing",
             MotionError::CannotHold { .. } => "cannot_hold",
             MotionError::Holding(_) => "holding",
@@ -317,6 +326,9 @@ pub struct PickPlaceProblem<'a> {
     /// where it is not `world`: another arm holds the object at its start
     /// (a handover) and stands in it. `None`: `world`.
     pub pick_world: Option<&'a CollisionWorld>,
+    /// After the retreat, go back to `home` ([`Phase::Return`], planned with
+    /// the object left at its goal): the next task of a sequence starts there.
+    pub return_home: bool,
 }
 
 impl<'a> PickPlaceProblem<'a> {
@@ -337,6 +349,7 @@ impl<'a> PickPlaceProblem<'a> {
             grasp,
             home,
             pick_world: None,
+            return_home: false,
         }
     }
 }
@@ -448,6 +461,14 @@ pub fn plan_pick_place(
     let length =
         birrt::path_length(&space, &reach_path) + birrt::path_length(&space, &transport_path);
     let retreat = place.retreats[j].clone();
+    let (released, _) = tw.release();
+    let back = if p.return_home {
+        let from = retreat.last().expect("a retreat has its ends");
+        Some(plan_path(released, from, p.home, &opts.planner).map_err(MotionError::Return)?)
+    } else {
+        None
+    };
+    let return_path = back.as_ref().map(|b| b.path.clone()).unwrap_or_default();
     let (approach_len, lift_len, lowering_len) = (
         pick.approaches[k].len(),
         lift.len(),
@@ -487,24 +508,31 @@ pub fn plan_pick_place(
         ),
         (Phase::Open, placed, tw.release().1, [closed, open]),
         (Phase::Retreat, &retreat[..], tw.release().1, [open, open]),
+        (Phase::Return, &return_path[..], released, [open, open]),
     ]
+    .into_iter()
+    .filter(|(phase, ..)| *phase != Phase::Return || p.return_home)
     .map(|(phase, path, world, gripper)| PhaseInput {
         phase,
         path,
         world,
         gripper,
-    });
+    })
+    .collect::<Vec<_>>();
     let resolution = space.extent() * opts.planner.resolution
         / f64::from(opts.planner.verify_subdivision.max(1));
     let timed_at = Instant::now();
     let trajectory = timing::time_phases(model, &phases, &opts.timing, resolution)?;
     let timing = timed_at.elapsed();
-    let smoothing = reach.smooth_time + transport.smooth_time;
+    let smoothing = reach.smooth_time
+        + transport.smooth_time
+        + back.as_ref().map_or(Duration::ZERO, |b| b.smooth_time);
     Ok(PickPlace {
         steps: reach_path.len().saturating_sub(1) + transport_path.len().saturating_sub(1),
         reach: reach_path,
         transport: transport_path,
         retreat,
+        return_path,
         approach_len,
         lift_len,
         lowering_len,

@@ -124,6 +124,7 @@ mod tests {
             reach: Vec::new(),
             transport: Vec::new(),
             retreat: Vec::new(),
+            return_path: Vec::new(),
             approach_len: 0,
             lift_len: 0,
             lowering_len: 0,

@@ -231,6 +231,7 @@ pub fn summary(plan: &Plan) -> Value {
         "reach": paths.map(|p| p.reach.clone()),
         "transport": paths.map(|p| p.transport.clone()),
         "retreat": paths.map(|p| p.retreat.clone()),
+        "return_path": paths.map(|p| p.return_path.clone()),
         "gripper": paths.map(|p| json!({"open_m": p.opening, "closed_m": p.width})),
         "carry_clearance_m": paths.map(|p| p.carry_clearance),
         "phases": paths.map(|p| phases_json(&p.trajectory)),

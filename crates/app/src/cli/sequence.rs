@@ -107,7 +107,7 @@ pub fn plan(
             let p = &st.plan;
             let (rank, g) = p.grasp().expect("a planned step has a grasp");
             println!(
-                "tasks[{}]: object {}, arm `{}`, grasp rank {rank}, m_g goal {:.4}, start {:.4}, {:.2} s timed, obstacles {:?}, {:.1} ms",
+                "tasks[{}]: object {}, arm `{}`, grasp rank {rank}, m_g goal {:.4}, start {:.4}, {:.2} s timed back to home, obstacles {:?}, {:.1} ms",
                 st.task,
                 p.object.id,
                 p.outcome().arm,

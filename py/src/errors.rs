@@ -116,6 +116,11 @@ pub(crate) fn pipeline_kind(e: &goalgrasp::Error) -> Kind {
         E::Fit(_) => Kind::Fit,
         E::Kinematics(_) => Kind::Kinematics,
         E::Grasp(_) | E::Planning(_) => Kind::Planning,
+        // a task's object fit fails as a fit; no order that plans, as planning;
+        // the rest are the scene's tasks, refused before any planning
+        E::Sequence(goalgrasp::sequence::SequenceError::Fit { .. }) => Kind::Fit,
+        E::Sequence(goalgrasp::sequence::SequenceError::NoOrder { .. }) => Kind::Planning,
+        E::Sequence(_) => Kind::Scene,
         _ => Kind::Base,
     }
 }

@@ -28,6 +28,7 @@ mod grasps;
 mod handover;
 mod pipeline;
 mod robot;
+mod sequence;
 mod superquadric;
 
 use pyo3::prelude::*;
@@ -58,6 +59,7 @@ fn _goalgrasp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pipeline::Pipeline>()?;
     m.add_class::<pipeline::Plan>()?;
     m.add_class::<handover::Handover>()?;
+    m.add_class::<sequence::Sequence>()?;
     m.add_class::<grasps::Grasps>()?;
     m.add_class::<grasps::ArmGrasps>()?;
     m.add_class::<grasps::Grasp>()?;

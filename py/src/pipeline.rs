@@ -265,6 +265,29 @@ impl Pipeline {
         })
     }
 
+    /// Moves the objects of the scene's ``[[tasks]]``, each to its goal, in an
+    /// order chosen so that no placement blocks a later pick or place (as
+    /// ``goalgrasp plan`` on such a scene). The options are those of
+    /// :meth:`plan` without ``object`` and ``near`` (each task names its own).
+    #[pyo3(signature = (points, *, strategy=None, seed=None, validation=None, image=None))]
+    fn plan_sequence(
+        &self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        strategy: Option<String>,
+        seed: Option<u64>,
+        validation: Option<String>,
+        image: Option<(usize, usize)>,
+    ) -> PyResult<crate::sequence::Sequence> {
+        guard(|| {
+            let call = self.call(points, strategy, seed, validation, None, None, image)?;
+            let inner = or_raise_pipeline(
+                py.detach(|| self.inner.plan_sequence(&call.points, &call.options)),
+            )?;
+            Ok(crate::sequence::Sequence { inner })
+        })
+    }
+
     /// Hands the object over from one arm to another (whether or not one arm
     /// could do it alone): the options are those of :meth:`plan`.
     #[allow(clippy::too_many_arguments)] // the keyword arguments Python sees
@@ -393,7 +416,7 @@ impl Pipeline {
 /// The result of :meth:`Pipeline.plan`: the object, the grasp and the paths.
 #[pyclass(module = "goalgrasp", frozen)]
 pub struct Plan {
-    inner: goalgrasp::Plan,
+    pub(crate) inner: goalgrasp::Plan,
 }
 
 impl Plan {
@@ -617,7 +640,8 @@ impl Plan {
     }
 
     /// The timed phases in order (``reach``, ``approach``, ``close``, ``lift``,
-    /// ``transport``, ``lower``, ``open``, ``retreat``), each a dict: ``phase``,
+    /// ``transport``, ``lower``, ``open``, ``retreat``; a step of a sequence then
+    /// ``return``), each a dict: ``phase``,
     /// ``start_s``, ``duration_s``, ``joint_path_rad``, ``joint_straight_rad``,
     /// ``tcp_path_m``, ``tcp_straight_m``, ``line_error_m`` (the straight
     /// moves' largest distance from their line, else None) and ``gripper_m``

@@ -13,6 +13,7 @@ Entry points:
   situated manipulability, box obstacles, collision checks
 - :class:`Scene`, :class:`Pipeline`, :class:`Plan`: the whole method, cloud → plan;
   :class:`Handover` (:meth:`Pipeline.plan_handover`): one arm hands the object to another;
+  :class:`Sequence` (:meth:`Pipeline.plan_sequence`): several objects, their order chosen;
   :meth:`Pipeline.grasps` (→ :class:`Grasps`, :class:`ArmGrasps`, :class:`Grasp`):
   up to the ranked grasps, without motion planning; :meth:`Robot.from_scene`:
   the planner's arm for FK, IK and m_g
@@ -49,6 +50,7 @@ from ._goalgrasp import (
     Grasp,
     Grasps,
     Handover,
+    Sequence,
     KinematicsError,
     Pipeline,
     Plan,
@@ -77,6 +79,7 @@ __all__ = [
     "Grasp",
     "Grasps",
     "Handover",
+    "Sequence",
     "KinematicsError",
     "Pipeline",
     "Plan",

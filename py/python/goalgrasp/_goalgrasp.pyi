@@ -9,7 +9,7 @@ the hand's tool centre point; ``object`` is the fitted superquadric's frame.
 """
 
 import os
-from collections.abc import Sequence
+from collections.abc import Sequence as _Seq
 from typing import Literal, TypedDict, final, type_check_only
 
 import numpy as np
@@ -32,6 +32,7 @@ __all__ = [
     "Grasp",
     "Grasps",
     "Handover",
+    "Sequence",
     "KinematicsError",
     "Pipeline",
     "Plan",
@@ -263,7 +264,7 @@ class Robot:
         path: _Path,
         base: str,
         tip: str,
-        package_roots: Sequence[_Path] | None = None,
+        package_roots: _Seq[_Path] | None = None,
         srdf: _Path | None = None,
     ) -> Robot:
         """Loads a URDF file and cuts the chain ``base → tip``.
@@ -284,7 +285,7 @@ class Robot:
         urdf: str,
         base: str,
         tip: str,
-        package_roots: Sequence[_Path] | None = None,
+        package_roots: _Seq[_Path] | None = None,
         srdf: str | None = None,
     ) -> Robot:
         """As :meth:`from_urdf` from URDF text; ``srdf`` is SRDF text.
@@ -600,6 +601,32 @@ class Pipeline:
             SceneError: an unknown strategy or validation, both ``object`` and
                 ``near``, a ``near`` not of 3 finite numbers.
         """
+    def plan_sequence(
+        self,
+        points: npt.ArrayLike,
+        *,
+        strategy: _Strategy | None = None,
+        seed: int | None = None,
+        validation: _Validation | None = None,
+        image: tuple[int, int] | None = None,
+    ) -> Sequence:
+        """Moves the objects of the scene's ``[[tasks]]``, each to its goal, in
+        an order chosen so that no placement blocks a later pick or place (as
+        ``goalgrasp plan`` on such a scene). Every cluster is fitted; the
+        objects not moved are obstacles, an object placed is an obstacle at
+        its goal; each task is planned as :meth:`plan` plans one object, from
+        home, and ends back at home (a ``return`` phase).
+
+        Raises:
+            SceneError: the scene names no tasks, two tasks move one object, a
+                task names no object or one the cloud does not hold, a goal
+                inside another task's goal or an obstacle, goals on each
+                other's objects in a cycle; an unknown strategy or validation.
+            FitError: a task's object could not be fitted (or points not
+                (N, 3), or a wrong ``image``).
+            PlanningError: no order of the tasks plans (each order tried, the
+                task that failed and the objects that blocked it).
+        """
     def plan_handover(
         self,
         points: npt.ArrayLike,
@@ -655,6 +682,67 @@ class Pipeline:
                 or the table; grasp generation failed.
             SceneError: as :meth:`plan`.
         """
+
+@final
+class Sequence:
+    """The result of :meth:`Pipeline.plan_sequence`: several objects moved, one
+    task after the other, each step's plan starting and ending at home."""
+
+    @property
+    def order(self) -> list[int]:
+        """The order kept: indices into the scene's ``[[tasks]]``."""
+    @property
+    def choice(self) -> Literal["written", "greedy", "alternative"]:
+        """How the order was found."""
+    @property
+    def reason(self) -> str:
+        """Why this order, in one sentence."""
+    @property
+    def greedy(self) -> list[int]:
+        """The greedy order (by grasps left feasible for the later tasks)."""
+    @property
+    def task_objects(self) -> list[int]:
+        """The object id each task moves, by task."""
+    @property
+    def steps(self) -> list[SequenceStep]:
+        """The steps in order, each with its :class:`Plan` (in the world as it
+        was then, ending back at home)."""
+    @property
+    def written(self) -> OrderOutcome:
+        """The written order's outcome."""
+    @property
+    def rejected_orders(self) -> list[OrderOutcome]:
+        """The orders tried before the one kept."""
+    @property
+    def objects(self) -> list[SequenceObject]:
+        """Every object of the cloud by id, with the task that moves it and its fit."""
+    @property
+    def timings(self) -> dict[str, float]:
+        """Wall-clock times (ms): ``fit``, ``ordering``, ``planning``, ``total``."""
+    @property
+    def duration(self) -> float:
+        """The steps' motion time, one after the other (s)."""
+
+@type_check_only
+class SequenceStep(TypedDict):
+    task: int
+    object: int
+    feasible_after: int
+    plan: Plan
+
+@type_check_only
+class OrderOutcome(TypedDict):
+    order: list[int]
+    planned: bool
+    failure: str | None
+    failed_task: int | None
+    blocked_by: list[int] | None
+
+@type_check_only
+class SequenceObject(TypedDict):
+    id: int
+    task: int | None
+    superquadric: Superquadric | None
 
 @final
 class Handover:
@@ -843,7 +931,7 @@ class Plan:
         """How long the timed motion takes (s)."""
     @property
     def phases(self) -> list[PhaseInfo]:
-        """The timed phases in order (reach, approach, close, lift, transport, lower, open, retreat).
+        """The timed phases in order (reach, approach, close, lift, transport, lower, open, retreat; a step of a sequence then return).
 
         Each a dict: ``phase``, ``start_s``, ``duration_s``, ``joint_path_rad``,
         ``joint_straight_rad``, ``tcp_path_m``, ``tcp_straight_m``,

@@ -32,9 +32,12 @@
 //! problem is positively homogeneous, so scaling a load by `s` scales the forces
 //! needed by `s`. The required force is a convex function of the load, so the
 //! envelope's six vertices bound the whole octahedron of accelerations between
-//! them.
+//! them. The same homogeneity gives the vertical vertices without a program of
+//! their own: `±A·ẑ` loads the weight scaled by `1 ± A/g`, so its `s` is the
+//! weight's divided by that factor (an upward acceleration beyond `g` turns the
+//! load over and is solved).
 //!
-//! All loads of one grasp go into one SOCP (their blocks are independent and the
+//! The other loads of one grasp go into one SOCP (their blocks are independent and the
 //! objective is the sum of the `s_k`, so each is maximised on its own), solved by
 //! clarabel's interior-point method. [`HoldSolver`] builds the sparsity pattern,
 //! the KKT factorisation's symbolic structure and the solver's buffers once per
@@ -293,6 +296,9 @@ pub struct HoldSolver {
     balance: Vec<usize>,
     /// Which blocks carry the weight alone (the grip force comes from them).
     weight_only: Vec<bool>,
+    /// Envelope vertices that are a block's load scaled by a positive factor
+    /// (`(block, factor)`): their scale is the block's divided by the factor.
+    scaled: Vec<(usize, f64)>,
     centre: Point3<f64>,
     length: f64,
     mu: f64,
@@ -376,11 +382,10 @@ impl HoldSolver {
         // the loads, object frame, in units of F_max: weight alone first, then the
         // envelope's vertices; equal loads (start and goal upright) kept once
         let mut loads: Vec<(Vector3<f64>, bool)> = Vec::new();
+        let same =
+            |v: &Vector3<f64>, w: &Vector3<f64>| (v - w).norm() <= 1e-12 * weight.max(1e-300);
         let push = |w: Vector3<f64>, alone: bool, loads: &mut Vec<(Vector3<f64>, bool)>| {
-            if !loads
-                .iter()
-                .any(|(v, _)| (v - w).norm() <= 1e-12 * weight.max(1e-300))
-            {
+            if !loads.iter().any(|(v, _)| same(v, &w)) {
                 loads.push((w, alone));
             }
         };
@@ -391,10 +396,29 @@ impl HoldSolver {
                 &mut loads,
             );
         }
+        // The vertical vertices are the weight scaled by 1 ± k, and the problem is
+        // positively homogeneous (s(c·w) = s(w)/c): their margins follow from the
+        // weight's without a block of their own.
+        let mut scaled: Vec<(usize, f64)> = Vec::new();
         if opts.acceleration > 0.0 {
             let k = opts.acceleration / GRAVITY;
             for q in orientations {
-                for axis in 0..3 {
+                let down = q.inverse_transform_vector(&Vector3::z()) * weight;
+                let of = loads
+                    .iter()
+                    .position(|(v, _)| same(v, &down))
+                    .expect("every orientation's weight is a load");
+                for c in [1.0 + k, 1.0 - k] {
+                    if c > 0.0 {
+                        if !scaled.contains(&(of, c)) {
+                            scaled.push((of, c));
+                        }
+                    } else if c < 0.0 {
+                        // an upward acceleration beyond g: the load turns over
+                        push(down * c, false, &mut loads);
+                    }
+                }
+                for axis in 0..2 {
                     for sign in [1.0, -1.0] {
                         let a = Vector3::z() + Vector3::ith(axis, sign * k);
                         push(q.inverse_transform_vector(&a) * weight, false, &mut loads);
@@ -511,6 +535,7 @@ impl HoldSolver {
             nzval,
             balance,
             weight_only: loads.iter().map(|(_, alone)| *alone).collect(),
+            scaled,
             centre: Point3::from(sq.pose.translation.vector),
             length,
             mu: opts.mu,
@@ -587,13 +612,17 @@ impl HoldSolver {
             });
         }
         let s_col = l.contacts * l.per_contact();
+        let scale = |k: usize| sol.x[k * l.per_load() + s_col].max(0.0);
         let (mut margin, mut weight) = (f64::INFINITY, f64::INFINITY);
         for k in 0..l.loads {
-            let s = sol.x[k * l.per_load() + s_col].max(0.0);
+            let s = scale(k);
             margin = margin.min(s);
             if self.weight_only[k] {
                 weight = weight.min(s);
             }
+        }
+        for &(k, factor) in &self.scaled {
+            margin = margin.min(scale(k) / factor);
         }
         // below this the solver's tolerance, not the grasp, decides
         const HOLDS_NOTHING: f64 = 1e-7;

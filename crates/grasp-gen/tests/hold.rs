@@ -473,3 +473,77 @@ fn evaluation_rejects_what_cannot_hold_and_keeps_the_ranking_of_the_rest() {
     let e = grasp_gen::evaluate(&c, &bare, &sq, &ctx, &cracker_opts()).unwrap_err();
     assert!(e.to_string().contains("max_grip_force"), "{e}");
 }
+
+/// The envelope's margin is the least of its seven loads' own programs: each
+/// vertex `a` solved alone as a weight-only problem, its gravity turned to
+/// `ẑ + a/g` and the mass scaled by `|ẑ + a/g|`. This is what the solver's
+/// shortcut for the vertical vertices (the weight's margin over `1 ± A/g`)
+/// must give, on every closing grasp of the YCB cracker box, upright and tilted.
+#[test]
+fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
+    let hand = Hand::franka();
+    let sq = cracker();
+    let cands = grasp_gen::generate(&hand, &sq, &grasp_gen::GenerateOptions::default()).unwrap();
+    let closed: Vec<_> = cands
+        .iter()
+        .filter_map(|c| c.closure.as_ref().ok().map(|cl| (c.object_to_tcp, *cl)))
+        .step_by(7)
+        .collect();
+    assert!(closed.len() > 30, "{}", closed.len());
+    let (mass, a) = (1.2, 0.3 * GRAVITY);
+    let k = a / GRAVITY;
+    for held_as in [
+        UnitQuaternion::identity(),
+        UnitQuaternion::from_euler_angles(0.5, -0.3, 1.1),
+    ] {
+        let opts = HoldOptions {
+            mass: Some(mass),
+            acceleration: a,
+            ..HoldOptions::default()
+        };
+        let mut envelope = HoldSolver::new(2, &sq, &[held_as], FMAX, &opts).unwrap();
+        // one weight-only solver per vertex (and the weight itself)
+        let mut vertices: Vec<HoldSolver> = std::iter::once(Vector3::z())
+            .chain(
+                (0..3)
+                    .flat_map(|i| [1.0, -1.0].map(|sign| Vector3::z() + Vector3::ith(i, sign * k))),
+            )
+            .map(|g| {
+                // the orientation whose gravity, in the object frame, points along
+                // the vertex's load: held_as⁻¹ ĝ
+                let along = held_as.inverse_transform_vector(&g.normalize());
+                let turned = UnitQuaternion::rotation_between(&along, &Vector3::z())
+                    .unwrap_or_else(|| {
+                        UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0)
+                    });
+                let single = HoldOptions {
+                    mass: Some(mass * g.norm()),
+                    acceleration: 0.0,
+                    ..HoldOptions::default()
+                };
+                HoldSolver::new(2, &sq, &[turned], FMAX, &single).unwrap()
+            })
+            .collect();
+        let mut held = 0;
+        for (pose, cl) in &closed {
+            let c = object_contacts(cl, pose);
+            let h = envelope.solve(&c[..2]).unwrap();
+            let least = vertices
+                .iter_mut()
+                .map(|v| v.solve(&c[..2]).unwrap().margin)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (h.margin - least).abs() <= 1e-5 * least.max(1.0),
+                "margin {} against the vertices' least {least}",
+                h.margin
+            );
+            held += usize::from(h.margin >= 1.5);
+        }
+        // the grasps are not all of one verdict: the comparison sees both
+        assert!(
+            held > 0 && held < closed.len(),
+            "{held} of {}",
+            closed.len()
+        );
+    }
+}

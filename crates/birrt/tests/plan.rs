@@ -370,15 +370,20 @@ fn goal_in_collision_and_no_valid_goal() {
     }
 }
 
-#[test]
-fn unreachable_goal_exhausts_the_budget_quickly() {
-    // The goal is valid but inside a closed room.
-    let room = vec![
+/// Four walls round the square (0.65..0.9)²: a goal inside cannot be reached.
+fn closed_room() -> Vec<Rect> {
+    vec![
         Rect::new(0.6, 0.6, 0.95, 0.65),
         Rect::new(0.6, 0.9, 0.95, 0.95),
         Rect::new(0.6, 0.6, 0.65, 0.95),
         Rect::new(0.9, 0.6, 0.95, 0.95),
-    ];
+    ]
+}
+
+#[test]
+fn unreachable_goal_exhausts_the_budget_quickly() {
+    // The goal is valid but inside a closed room.
+    let room = closed_room();
     let w = PointWorld::new(room);
     let space = PointWorld::space();
     let o = PlannerOptions {
@@ -459,12 +464,7 @@ fn unreachable_goal_exhausts_the_budget_quickly() {
 #[test]
 fn a_stop_requested_from_another_thread_ends_the_search() {
     // the closed room: without the stop the search would run its whole budget
-    let room = vec![
-        Rect::new(0.6, 0.6, 0.95, 0.65),
-        Rect::new(0.6, 0.9, 0.95, 0.95),
-        Rect::new(0.6, 0.6, 0.65, 0.95),
-        Rect::new(0.9, 0.6, 0.95, 0.95),
-    ];
+    let room = closed_room();
     let w = PointWorld::new(room);
     let space = PointWorld::space();
     let stop = Stop::new();

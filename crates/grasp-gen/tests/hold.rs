@@ -478,7 +478,8 @@ fn evaluation_rejects_what_cannot_hold_and_keeps_the_ranking_of_the_rest() {
 /// vertex `a` solved alone as a weight-only problem, its gravity turned to
 /// `ẑ + a/g` and the mass scaled by `|ẑ + a/g|`. This is what the solver's
 /// shortcut for the vertical vertices (the weight's margin over `1 ± A/g`)
-/// must give, on every closing grasp of the YCB cracker box, upright and tilted.
+/// must give, on every seventh closing grasp of the YCB cracker box, upright and
+/// tilted, at 0.3 g and at 1.5 g (where the downward vertex pulls the object up).
 #[test]
 fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
     let hand = Hand::franka();
@@ -490,12 +491,15 @@ fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
         .step_by(7)
         .collect();
     assert!(closed.len() > 30, "{}", closed.len());
-    let (mass, a) = (1.2, 0.3 * GRAVITY);
-    let k = a / GRAVITY;
-    for held_as in [
-        UnitQuaternion::identity(),
-        UnitQuaternion::from_euler_angles(0.5, -0.3, 1.1),
-    ] {
+    let mass = 1.2;
+    for (k, held_as) in [0.3, 1.5].into_iter().flat_map(|k| {
+        [
+            UnitQuaternion::identity(),
+            UnitQuaternion::from_euler_angles(0.5, -0.3, 1.1),
+        ]
+        .map(|q| (k, q))
+    }) {
+        let a = k * GRAVITY;
         let opts = HoldOptions {
             mass: Some(mass),
             acceleration: a,
@@ -539,11 +543,13 @@ fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
             );
             held += usize::from(h.margin >= 1.5);
         }
-        // the grasps are not all of one verdict: the comparison sees both
-        assert!(
-            held > 0 && held < closed.len(),
-            "{held} of {}",
-            closed.len()
-        );
+        // at 0.3 g the grasps are not all of one verdict: the comparison sees both
+        if k < 1.0 {
+            assert!(
+                held > 0 && held < closed.len(),
+                "{held} of {}",
+                closed.len()
+            );
+        }
     }
 }

@@ -208,6 +208,30 @@ fn ik_work_beyond_its_limit_is_refused_before_any_ik() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// A grasp spacing far above the object is no error: the few grasps it gives
+/// are evaluated as any others. The fuzzer's `grasp_spacing = 9.2e17`
+/// (`fuzz/regressions/scene_options/grasp-spacing-9e17.toml`) once sampled the
+/// surface in a million steps of zero and ran out of memory.
+#[test]
+fn a_grasp_spacing_far_above_the_object_gives_its_few_candidates() {
+    let d = tmpdir("huge-spacing");
+    let found = std::fs::read_to_string(repo(
+        "fuzz/regressions/scene_options/grasp-spacing-9e17.toml",
+    ))
+    .unwrap();
+    for option in [found.as_str(), "grasp_spacing = 1e300"] {
+        let o = run_on_demo("grasps", &d, &with_option(&demo(), option));
+        assert!(
+            o.status.success(),
+            "{option}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let n = v["candidates"].as_u64().unwrap();
+        assert!((1..=40).contains(&n), "{option}: {n} candidates");
+    }
+}
+
 /// The shortest pre-grasp retreat accepted (the Franka hand's contact band,
 /// 0.021 m behind its TCP) still plans on the demo: the bound is where
 /// planning stops being possible, not a guess above it.

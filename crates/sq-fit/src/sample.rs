@@ -58,13 +58,17 @@ fn walk_half(a: f64, b: f64, e: f64, d: f64, out: &mut Vec<f64>) -> f64 {
     let mut t = 0.0;
     loop {
         let p = pt(t);
-        let chord = |u: f64| {
+        let dist = |u: f64| {
             let q = pt(u);
-            ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt() - d
+            ((q.0 - p.0).powi(2) + (q.1 - p.1).powi(2)).sqrt()
         };
-        let f_end = chord(END);
+        let chord = |u: f64| dist(u) - d;
+        // the gap to the end measured, not recovered as (gap − d) + d: with a spacing
+        // far above the curve's size that sum rounds to 0
+        let gap = dist(END);
+        let f_end = gap - d;
         if f_end < 0.0 || out.len() > 1_000_000 {
-            return f_end + d;
+            return gap;
         }
         // safeguarded Illinois search on [t, π/4], Pilu–Fisher step as first guess
         let (mut lo, mut flo, mut hi, mut fhi) = (t, -d, END, f_end);
@@ -116,7 +120,9 @@ pub fn superellipse_quadrant(a: f64, b: f64, e: f64, d: f64) -> Vec<(f64, f64)> 
     let gb = walk_half(b, a, e, d, &mut tb);
     let length = (ta.len() + tb.len() - 2) as f64 * d + ga + gb;
     let n = (length / d).round().max(1.0);
-    let d2 = length / n;
+    // a quadrant of no length (a degenerate curve) keeps the asked spacing: a
+    // spacing of 0 would walk it in a million steps
+    let d2 = if length > 0.0 { length / n } else { d };
     walk_half(a, b, e, d2, &mut ta);
     walk_half(b, a, e, d2, &mut tb);
     let mut out: Vec<(f64, f64)> = ta.iter().map(|t| (t.cos(), t.sin())).collect();
@@ -261,6 +267,32 @@ mod tests {
                     assert!(s.inside_outside(&out) > 1.0 && s.inside_outside(&inn) < 1.0);
                     assert!((x.normal.norm() - 1.0).abs() < 1e-12);
                 }
+            }
+        }
+    }
+
+    /// A spacing far above the shape's size (the fuzzer's 9.2e17 m in a scene's
+    /// `grasp_spacing`) gives the few samples of the whole shape: the gap to the
+    /// quadrant's end once rounded to 0 and the walk took a million steps of 0.
+    #[test]
+    fn a_spacing_far_above_the_size_gives_a_handful_of_samples() {
+        let s = Superquadric::new(
+            Isometry3::identity(),
+            Vector3::new(0.08, 0.047, 0.038),
+            [0.19, 0.24],
+        )
+        .unwrap();
+        for d in [1.0, 1e6, 922337203685477554.0, 1e300, f64::MAX] {
+            let q = superellipse_quadrant(0.08, 0.038, 0.19, d);
+            assert!(
+                (2..=3).contains(&q.len()),
+                "d {d}: {} quadrant samples",
+                q.len()
+            );
+            let samples = s.sample(d);
+            assert!(samples.len() <= 12, "d {d}: {} samples", samples.len());
+            for x in &samples {
+                assert!(s.radial_distance(&x.point).abs() < 1e-9);
             }
         }
     }

@@ -62,6 +62,129 @@ fn files(dir: &std::path::Path) -> (String, String) {
     )
 }
 
+/// A ROS 2 `sensor_msgs/msg/JointState` in little-endian CDR: its names and
+/// positions.
+fn joint_state(msg: &[u8]) -> (Vec<String>, Vec<f64>) {
+    let b = &msg[4..]; // the encapsulation header; alignment counts from here
+    let mut at = 0usize;
+    let u32_at = |at: &mut usize| {
+        *at = at.div_ceil(4) * 4;
+        let v = u32::from_le_bytes(b[*at..*at + 4].try_into().unwrap());
+        *at += 4;
+        v as usize
+    };
+    u32_at(&mut at); // stamp: seconds
+    u32_at(&mut at); // nanoseconds
+    let n = u32_at(&mut at); // frame_id
+    at += n;
+    let names: Vec<String> = (0..u32_at(&mut at))
+        .map(|_| {
+            let n = u32_at(&mut at);
+            let s = String::from_utf8(b[at..at + n - 1].to_vec()).unwrap();
+            at += n;
+            s
+        })
+        .collect();
+    let count = u32_at(&mut at);
+    let positions = (0..count)
+        .map(|_| {
+            at = at.div_ceil(8) * 8;
+            let v = f64::from_le_bytes(b[at..at + 8].try_into().unwrap());
+            at += 8;
+            v
+        })
+        .collect();
+    (names, positions)
+}
+
+/// The recording of a planned sequence against its `plan --json` steps: one
+/// `/joint_trajectory/<arm>` message per step of that arm at the step's
+/// start, `/joint_states` at 100 Hz over the steps' summed durations, and in
+/// each of them every arm but the step's own at its home.
+fn check_sequence_recording(bytes: &[u8], steps: &[Value]) {
+    let mut starts = Vec::new();
+    let mut t = 0.0;
+    for s in steps {
+        starts.push(t);
+        t += s["plan"]["trajectory"]["duration_s"].as_f64().unwrap();
+    }
+    let total = t;
+    let arm_of = |s: &Value| s["arm"].as_str().unwrap().to_string();
+    // every arm's home: its first step's first configuration
+    let mut home: std::collections::HashMap<String, Vec<f64>> = Default::default();
+    for s in steps {
+        let q: Vec<f64> = s["plan"]["reach"][0]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        home.entry(arm_of(s)).or_insert(q);
+    }
+    let mut trajectories: std::collections::HashMap<String, Vec<u64>> = Default::default();
+    let mut states = 0usize;
+    let mut moved = vec![0.0f64; steps.len()];
+    for m in mcap::MessageStream::new(bytes).unwrap() {
+        let m = m.unwrap();
+        let topic = m.channel.topic.as_str();
+        if let Some(arm) = topic.strip_prefix("/joint_trajectory/") {
+            trajectories
+                .entry(arm.to_string())
+                .or_default()
+                .push(m.log_time);
+        }
+        if topic != "/joint_states" {
+            continue;
+        }
+        states += 1;
+        let t = (m.log_time - 1) as f64 * 1e-9;
+        // the step under way (at a boundary both arms are at home)
+        let k = starts.iter().rposition(|&s| s <= t + 1e-9).unwrap();
+        let (names, q) = joint_state(&m.data);
+        for (arm, h) in &home {
+            let mine: Vec<f64> = names
+                .iter()
+                .zip(&q)
+                .filter(|(n, _)| n.starts_with(&format!("{arm}_")))
+                .map(|(_, v)| *v)
+                .collect();
+            assert_eq!(mine.len(), h.len(), "{arm}'s joints in {names:?}");
+            let off = mine
+                .iter()
+                .zip(h)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            if *arm == arm_of(&steps[k]) {
+                moved[k] = moved[k].max(off);
+            } else {
+                assert!(
+                    off < 1e-9,
+                    "arm `{arm}` {off} rad from home at {t:.2} s, in step {k}"
+                );
+            }
+        }
+    }
+    assert_eq!(
+        states,
+        (total * 100.0).ceil() as usize + 1,
+        "{total} s at 100 Hz"
+    );
+    for (k, m) in moved.iter().enumerate() {
+        assert!(*m > 0.3, "step {k}'s arm moved only {m} rad");
+    }
+    for (k, s) in steps.iter().enumerate() {
+        let stamp = 1 + (starts[k] * 1e9).round() as u64;
+        assert!(
+            trajectories[&arm_of(s)].contains(&stamp),
+            "step {k}'s trajectory at {stamp} ns: {trajectories:?}"
+        );
+    }
+    assert_eq!(
+        trajectories.values().map(Vec::len).sum::<usize>(),
+        steps.len()
+    );
+}
+
 #[test]
 fn plan_on_a_scene_with_tasks_prints_the_sequence_in_the_chosen_order() {
     let dir = scratch("plan");
@@ -120,20 +243,25 @@ fn plan_on_a_scene_with_tasks_prints_the_sequence_in_the_chosen_order() {
         out.contains("order: [") && out.matches("tasks[").count() >= 3,
         "{out}"
     );
-    // pictures of a sequence are refused, clearly, not silently skipped
-    let png = dir.join("seq.png");
+    // the recording and the picture: the steps one after the other on one
+    // clock, each arm at home while another moves
+    let (mcap_path, png) = (dir.join("seq.mcap"), dir.join("seq.png"));
     let (code, _, err) = run(&[
         "plan",
         "--scene",
         &scene,
         "--cloud",
         &cloud,
+        "--mcap",
+        mcap_path.to_str().unwrap(),
         "--png",
         png.to_str().unwrap(),
     ]);
-    assert_ne!(code, 0);
-    assert!(err.contains("[[tasks]]"), "{err}");
-    assert!(!png.exists());
+    assert_eq!(code, 0, "{err}");
+    let img = std::fs::read(&png).unwrap();
+    assert!(img.starts_with(b"\x89PNG") && img.len() > 20_000);
+    assert!(dir.join("seq.foxglove-layout.json").exists());
+    check_sequence_recording(&std::fs::read(&mcap_path).unwrap(), steps);
     // bad tasks: an unknown id is one error line naming the ids there are
     let text = std::fs::read_to_string(&scene).unwrap();
     let bad = dir.join("bad.toml");

@@ -315,8 +315,15 @@ pub fn run(
     let (pipeline, cloud, po) = input.load()?;
     input.record_inputs(&mut outputs, Some(pipeline.scene()));
     if !pipeline.scene().spec.tasks.is_empty() {
-        let pictures = mcap.is_some() || png.is_some();
-        return crate::cli::sequence::plan(&pipeline, &cloud.points, &po, json_out, pictures);
+        return crate::cli::sequence::plan(
+            &pipeline,
+            &cloud.points,
+            &po,
+            json_out,
+            outputs,
+            mcap,
+            png,
+        );
     }
     let plan = match pipeline.plan_any(&cloud.points, &po) {
         Ok(goalgrasp::Planned::Arm(p)) => *p,

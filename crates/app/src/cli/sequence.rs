@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
 
@@ -82,22 +82,37 @@ pub fn summary(s: &SequencePlan) -> Value {
     })
 }
 
-/// `goalgrasp plan` on a scene with `[[tasks]]`: plans the sequence and prints it.
+/// `goalgrasp plan` on a scene with `[[tasks]]`: plans the sequence, writes
+/// its recording ([`crate::report::write_sequence_mcap`], with its layout)
+/// and picture ([`crate::report::write_sequence_png`]) if asked, and prints it.
+/// A sequence that does not plan writes neither (nothing of the files asked
+/// for is left half-written).
 ///
 /// # Errors
-/// `--mcap` / `--png` (a sequence's recording and picture are not written yet),
-/// and [`Pipeline::plan_sequence`]'s errors.
+/// [`Pipeline::plan_sequence`]'s errors, and the outputs' if they cannot be
+/// written.
 pub fn plan(
     pipeline: &Pipeline,
     cloud: &[nalgebra::Point3<f64>],
     po: &PlanOptions,
     json_out: bool,
-    pictures: bool,
+    mut outputs: crate::output::Outputs,
+    mcap: Option<&std::path::Path>,
+    png: Option<&std::path::Path>,
 ) -> Result<Value> {
-    if pictures {
-        bail!("--mcap and --png are not written for a scene with [[tasks]] yet: plan it with --json (each step's plan is in `steps`), or one object with [object] and no [[tasks]]");
-    }
     let s = pipeline.plan_sequence(cloud, po)?;
+    if let Some(path) = mcap {
+        let staged = outputs.stage(path)?;
+        let rec = crate::report::write_sequence_mcap(&staged, pipeline, &s)
+            .with_context(|| format!("writing {}", path.display()))?;
+        crate::foxglove::stage_layout(&mut outputs, path, &rec)?;
+    }
+    if let Some(path) = png {
+        let staged = outputs.stage(path)?;
+        crate::report::write_sequence_png(&staged, pipeline, &s)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    outputs.commit()?;
     let out = summary(&s);
     if json_out {
         println!("{out}");

@@ -585,6 +585,150 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     )
 }
 
+/// Draws a sequence of tasks as [`write_png`] draws one plan: the robot at
+/// home and each step's arm at its grasp, every object (the moved ones at
+/// their start, solid, and at their goal, faint, in their colours and named
+/// with their task), the objects left standing, and each step's TCP path in
+/// its object's colour (thin with the hand empty, thick carrying).
+///
+/// # Errors
+/// If drawing or writing fails, or the sequence has no step.
+pub fn write_sequence_png(
+    path: &Path,
+    pipeline: &Pipeline,
+    s: &goalgrasp::sequence::SequencePlan,
+) -> Result<()> {
+    let scene = pipeline.scene();
+    let Some(first) = s.steps.first() else {
+        anyhow::bail!("output: a sequence without steps has nothing to draw");
+    };
+    let o = &first.plan.object;
+    let mut layers = vec![boxes_layer(o.table.iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(&o.cloud));
+    for st in s.objects.iter().filter(|x| x.task.is_none()) {
+        layers.push(clutter_layer(st.id, &st.hull, true));
+    }
+    let arm0 = &scene.arms[first.plan.chosen];
+    layers.extend(robot_layers(
+        &arm0.model,
+        &[(
+            &arm0.home,
+            Style::new(colour::HOME, 0.08, 1),
+            "robot at home".to_string(),
+        )],
+    ));
+    for (k, st) in s.steps.iter().enumerate() {
+        let arm = &scene.arms[st.plan.chosen];
+        if let Some(q) = st.plan.paths().and_then(|p| p.reach.last()) {
+            let mut d = arm.model.data();
+            layers.push(Layer::new(
+                Style::new(colour::AT_GRASP, 0.05, 1),
+                arm_marks(&arm.model, &mut d, q, Links::Moving),
+                Swatch::Body,
+                format!("step {}: arm `{}` at its grasp", k + 1, arm.name),
+            ));
+        }
+    }
+    let mut close: Vec<Point3<f64>> = Vec::new();
+    for (k, st) in s.steps.iter().enumerate() {
+        let ob = &st.plan.object;
+        let c = object_colour(ob.id);
+        let name = object_name(ob.id);
+        for (pose, alpha, end) in [(ob.start, 0.45, "start"), (ob.goal, 0.2, "goal")] {
+            let pts = Superquadric {
+                pose,
+                ..ob.superquadric
+            }
+            .mesh(SQ_MESH)
+            .vertices;
+            let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+            let at = pose.translation.vector;
+            close.extend(pts.iter().copied());
+            layers.push(Layer::new(
+                Style::new(c, alpha, 2),
+                vec![
+                    Mark::Solid(pts),
+                    Mark::Label(
+                        Point3::new(at.x + 0.02, at.y + 0.02, top + 0.02),
+                        format!("{name} {end}"),
+                    ),
+                ],
+                Swatch::Body,
+                format!("{name} (tasks[{}], step {}) at the {end}", st.task, k + 1),
+            ));
+        }
+        if let Some(p) = st.plan.paths() {
+            let (empty, held) = tcp_runs(pipeline, st.plan.chosen, &p.trajectory);
+            layers.push(Layer::new(
+                Style::new(c, 1.0, 2),
+                empty,
+                Swatch::Line,
+                format!("step {}: TCP, hand empty", k + 1),
+            ));
+            layers.push(Layer::new(
+                Style::new(c, 1.0, 4),
+                held,
+                Swatch::Line,
+                format!("step {}: TCP carrying {name}", k + 1),
+            ));
+        }
+    }
+    let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
+        .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
+    let t = s.timings;
+    let motion: f64 = s
+        .steps
+        .iter()
+        .filter_map(|st| st.plan.paths())
+        .map(|p| p.trajectory.duration())
+        .sum();
+    let mut title = vec![
+        (
+            format!(
+                "sequence: tasks in the order {:?} ({}), {} steps, each from home back to home",
+                s.order,
+                s.choice.name(),
+                s.steps.len()
+            ),
+            colour::TEXT,
+        ),
+        (
+            format!(
+                "motion {motion:.2} s, the steps in turn; planning took {:.2} s (fits {:.2} s, first grasps and order {:.2} s, steps {:.2} s)",
+                t.total.as_secs_f64(),
+                t.fit.as_secs_f64(),
+                t.ordering.as_secs_f64(),
+                t.planning.as_secs_f64()
+            ),
+            colour::TEXT,
+        ),
+    ];
+    for (k, st) in s.steps.iter().enumerate() {
+        if let Some((rank, g)) = st.plan.grasp() {
+            title.push((
+                format!(
+                    "step {}: tasks[{}] moves {} with arm `{}`, grasp rank {rank}, m_g at the goal {:.4}",
+                    k + 1,
+                    st.task,
+                    object_name(st.plan.object.id),
+                    scene.arms[st.plan.chosen].name,
+                    g.m_g_goal
+                ),
+                colour::FAINT_TEXT,
+            ));
+        }
+    }
+    render(
+        path,
+        &Picture {
+            title,
+            layers,
+            cell,
+            close: bounds(close.iter()),
+        },
+    )
+}
+
 /// The fitted object and the hand in words.
 fn fit_line(sq: &Superquadric, residual: f64, points: usize, hand: &str) -> String {
     format!(

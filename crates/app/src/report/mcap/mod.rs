@@ -14,6 +14,7 @@ use anyhow::Result;
 
 use goalgrasp::io::{Primitive, SceneEntity, SceneRecorder};
 use goalgrasp::pipeline::ArmOutcome;
+use goalgrasp::sequence::SequencePlan;
 use goalgrasp::sq_fit::Superquadric;
 use goalgrasp::{Pipeline, Plan};
 
@@ -335,6 +336,271 @@ pub fn write_handover_mcap(
         robot::write_posture(&mut rec, &scene.robot, stamp_ns, &posture)?;
     }
     finish(rec, Vec::new(), names, links, &ho.pose)
+}
+
+/// When each step of a sequence starts on its one clock (s): the steps one
+/// after the other, each from home back to home.
+pub fn step_starts(s: &SequencePlan) -> Vec<f64> {
+    s.steps
+        .iter()
+        .scan(0.0, |t, st| {
+            let start = *t;
+            *t += st.plan.paths().map_or(0.0, |p| p.trajectory.duration());
+            Some(start)
+        })
+        .collect()
+}
+
+/// Every object of a sequence where it stands once the tasks of `placed`
+/// (indices in `[[tasks]]`) are done, one `object<id>` entity each: a moved
+/// or movable object as its fitted superquadric (at its goal once placed), an
+/// object whose fit was refused as the box of its hull.
+fn sequence_objects(
+    s: &SequencePlan,
+    goals: &[Isometry3<f64>],
+    placed: &[usize],
+) -> Vec<SceneEntity> {
+    s.objects
+        .iter()
+        .map(|o| {
+            let c = object_colour(o.id);
+            let rgba = [c.0 as f64 / 255.0, c.1 as f64 / 255.0, c.2 as f64 / 255.0];
+            let name = goalgrasp::pipeline::object_name(o.id);
+            let at_goal = o.task.filter(|t| placed.contains(t));
+            let (mut prims, top, label) = match o.superquadric {
+                Some(sq) => {
+                    let pose = at_goal.map_or(sq.pose, |t| goals[t]);
+                    let m = Superquadric { pose, ..sq }.mesh(24);
+                    let top = m
+                        .vertices
+                        .iter()
+                        .map(|p| p.z)
+                        .fold(f64::NEG_INFINITY, f64::max);
+                    let c = pose.translation.vector;
+                    (
+                        vec![Primitive::Mesh {
+                            pose: Isometry3::identity(),
+                            vertices: m.vertices,
+                            triangles: m.triangles,
+                            color: [rgba[0], rgba[1], rgba[2], 0.8],
+                        }],
+                        top,
+                        Point3::new(c.x, c.y, 0.0),
+                    )
+                }
+                None => {
+                    let e = object_entities(std::iter::once((o.id, o.hull.as_slice(), false)));
+                    let mut e = e.into_iter().next().expect("one entity per object");
+                    e.primitives.truncate(1);
+                    let top = o.hull.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+                    let c = o.hull.iter().fold(Vector3::zeros(), |a, p| a + p.coords)
+                        / o.hull.len().max(1) as f64;
+                    (e.primitives, top, Point3::new(c.x, c.y, 0.0))
+                }
+            };
+            let text = match (o.task, at_goal) {
+                (Some(t), Some(_)) => format!("{name} (tasks[{t}], placed)"),
+                (Some(t), None) => format!("{name} (tasks[{t}])"),
+                (None, _) => name.clone(),
+            };
+            prims.push(Primitive::Text {
+                pose: Isometry3::translation(label.x, label.y, top + 0.03),
+                text,
+                font_size: 14.0,
+                color: [rgba[0], rgba[1], rgba[2], 1.0],
+            });
+            SceneEntity {
+                id: name,
+                frame_id: WORLD.into(),
+                primitives: prims,
+                metadata: vec![("object".into(), o.id.to_string())],
+            }
+        })
+        .collect()
+}
+
+/// Writes a sequence of tasks as an MCAP, as [`write_mcap`] writes one plan:
+/// `/cloud`, `/scene` (table, obstacles, every task's goal pose as a ghost of
+/// its object, each step's TCP path in its object's colour), `/objects`
+/// (every object where it stands, written again at each step's start: the
+/// objects already placed at their goals), the robot (`/robot_description`,
+/// `/tf_static`, and `/tf` at 100 Hz on the sequence's one clock: the steps
+/// one after the other, each arm at home while another moves),
+/// `/joint_trajectory/<arm>` (one message per step of that arm, stamped at
+/// the step's start), `/joint_states` (every arm's joints) and
+/// `/gripper/<arm>` at the same 100 Hz.
+///
+/// # Errors
+/// If the file cannot be written, or the scene's URDF cannot be read again.
+pub fn write_sequence_mcap(
+    path: &Path,
+    pipeline: &Pipeline,
+    s: &SequencePlan,
+) -> Result<Recording> {
+    let scene = pipeline.scene();
+    let Some(first) = s.steps.first() else {
+        anyhow::bail!("output: a sequence without steps has nothing to record");
+    };
+    let mut rec = SceneRecorder::create(path).map_err(out_err)?;
+    rec.point_cloud("/cloud", START_NS, WORLD, &first.plan.object.cloud)
+        .map_err(out_err)?;
+    let links = robot::write_description(&mut rec, scene, first.plan.chosen, START_NS)?;
+    // each task's goal, from the step that placed it
+    let mut goals = vec![Isometry3::identity(); s.task_objects.len()];
+    for st in &s.steps {
+        goals[st.task] = st.plan.object.goal;
+    }
+    let mut prims = Vec::new();
+    for o in first.plan.object.table.iter().chain(&scene.spec.obstacles) {
+        let ob = o.obstacle();
+        prims.push(Primitive::Cube {
+            pose: ob.pose,
+            size: Vector3::new(o.size[0], o.size[1], o.size[2]),
+            color: [0.6, 0.45, 0.3, 0.9],
+        });
+    }
+    for st in &s.steps {
+        let o = &st.plan.object;
+        let m = Superquadric {
+            pose: o.goal,
+            ..o.superquadric
+        }
+        .mesh(24);
+        let c = object_colour(o.id);
+        prims.push(Primitive::Mesh {
+            pose: Isometry3::identity(),
+            vertices: m.vertices,
+            triangles: m.triangles,
+            color: [
+                c.0 as f64 / 255.0,
+                c.1 as f64 / 255.0,
+                c.2 as f64 / 255.0,
+                0.25,
+            ],
+        });
+        if let Some(p) = st.plan.paths() {
+            let smp = p.trajectory.samples();
+            let qs: Vec<&[f64]> = smp.q.chunks(smp.dof.max(1)).collect();
+            prims.push(Primitive::LineStrip {
+                pose: Isometry3::identity(),
+                points: hand_tcp(pipeline, st.plan.chosen, &qs),
+                thickness: 0.004,
+                color: [
+                    c.0 as f64 / 255.0,
+                    c.1 as f64 / 255.0,
+                    c.2 as f64 / 255.0,
+                    1.0,
+                ],
+            });
+        }
+    }
+    rec.scene(
+        "/scene",
+        START_NS,
+        &[SceneEntity {
+            id: "sequence".into(),
+            frame_id: WORLD.into(),
+            primitives: prims,
+            metadata: vec![("order".into(), format!("{:?}", s.order))],
+        }],
+    )
+    .map_err(out_err)?;
+    let starts = step_starts(s);
+    let samples: Vec<_> = s
+        .steps
+        .iter()
+        .map(|st| st.plan.paths().map(|p| p.trajectory.samples()))
+        .collect();
+    for (k, st) in s.steps.iter().enumerate() {
+        let placed: Vec<usize> = s.steps[..k].iter().map(|p| p.task).collect();
+        rec.scene(
+            "/objects",
+            stamp(starts[k]),
+            &sequence_objects(s, &goals, &placed),
+        )
+        .map_err(out_err)?;
+        if let (Some(p), Some(smp)) = (st.plan.paths(), &samples[k]) {
+            rec.ros2_joint_trajectory(
+                &format!("/joint_trajectory/{}", scene.arms[st.plan.chosen].name),
+                stamp(starts[k]),
+                WORLD,
+                &p.trajectory.joint_names,
+                &smp.t,
+                &smp.q,
+                &smp.qd,
+                &smp.qdd,
+            )
+            .map_err(out_err)?;
+        }
+    }
+    let duration = starts.last().copied().unwrap_or(0.0)
+        + s.steps
+            .last()
+            .and_then(|st| st.plan.paths())
+            .map_or(0.0, |p| p.trajectory.duration());
+    let all: Vec<Vec<String>> = scene
+        .arms
+        .iter()
+        .map(|a| {
+            a.model
+                .joint_names()
+                .iter()
+                .map(|n| n.to_string())
+                .collect()
+        })
+        .collect();
+    let names: Vec<String> = all.iter().flatten().cloned().collect();
+    let opening = format!("{}_opening", scene.hand.name);
+    // every arm where it stands and how far its hand is open: at home, open
+    // as its first step starts, until it moves
+    let mut q_now: Vec<Vec<f64>> = scene.arms.iter().map(|a| a.home.clone()).collect();
+    let mut open_now: Vec<f64> = (0..scene.arms.len())
+        .map(|i| {
+            s.steps
+                .iter()
+                .zip(&samples)
+                .find(|(st, _)| st.plan.chosen == i)
+                .and_then(|(_, smp)| smp.as_ref())
+                .and_then(|smp| smp.gripper.first().copied())
+                .unwrap_or(scene.hand.max_aperture)
+        })
+        .collect();
+    let ticks = (duration * HANDOVER_RATE).ceil() as usize;
+    let mut posture = Posture::home(scene);
+    let mut step = 0;
+    for k in 0..=ticks {
+        let t = (k as f64 / HANDOVER_RATE).min(duration);
+        while step + 1 < starts.len() && t >= starts[step + 1] {
+            // the step before ended where its samples end: at home
+            if let Some(smp) = &samples[step] {
+                let arm = s.steps[step].plan.chosen;
+                (q_now[arm], open_now[arm]) = motion_at(smp, f64::INFINITY);
+            }
+            step += 1;
+        }
+        if let Some(smp) = &samples[step] {
+            let arm = s.steps[step].plan.chosen;
+            (q_now[arm], open_now[arm]) = motion_at(smp, t - starts[step]);
+        }
+        let stamp_ns = stamp(t);
+        for (i, a) in scene.arms.iter().enumerate() {
+            posture.set_arm(i, &all[i], &q_now[i], open_now[i]);
+            rec.ros2_joint_state(
+                &format!("/gripper/{}", a.name),
+                stamp_ns,
+                std::slice::from_ref(&opening),
+                &[open_now[i]],
+                &[],
+                &[],
+            )
+            .map_err(out_err)?;
+        }
+        let q_all: Vec<f64> = q_now.iter().flatten().copied().collect();
+        rec.ros2_joint_state("/joint_states", stamp_ns, &names, &q_all, &[], &[])
+            .map_err(out_err)?;
+        robot::write_posture(&mut rec, &scene.robot, stamp_ns, &posture)?;
+    }
+    finish(rec, Vec::new(), names, links, &first.plan.object.start)
 }
 
 /// Closes the recording and says what it holds.

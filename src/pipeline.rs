@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use crate::error::{ArmFailure, PlanningError, SceneError};
 use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
-use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
+use crate::kinematics::{CollisionWorld, Geometry, IkMemo, Obstacle};
 use crate::motion::{
     clearance_of_fit, object_geometry, object_shapes, plan_pick_place, try_in_rank_order, Failure,
     MotionError, PickPlace, PickPlaceProblem,
@@ -605,13 +605,16 @@ impl Pipeline {
             objects: rec.objects,
             quality: rec.quality,
         };
-        self.grasps_of(object, survey, worlds, po, hold, fit_time)
+        self.grasps_of(object, survey, worlds, po, hold, fit_time, &[])
     }
 
     /// [`Pipeline::grasps_surveyed`] once the object is fitted: its grasps
     /// generated, validated and ranked per arm in `worlds` (each arm's world
     /// with everything that stands around the object). A sequence of tasks
-    /// ([`crate::sequence`]) calls it with the world as it is at each task.
+    /// ([`crate::sequence`]) calls it with the world as it is at each task,
+    /// and with `memos` (one per arm, or none) in which each arm's IK of the
+    /// grasps is remembered for the task's next evaluation
+    /// ([`grasp_gen::EvalOptions::ik_memo`]).
     fn grasps_of(
         &self,
         object: FittedObject,
@@ -620,6 +623,7 @@ impl Pipeline {
         po: &PlanOptions,
         hold: HoldStage,
         fit_time: Duration,
+        memos: &[std::sync::Arc<IkMemo>],
     ) -> Result<Grasps, Box<PlanFailure>> {
         let spec = &self.scene.spec;
         let geometry = object.geometry.clone();
@@ -666,13 +670,15 @@ impl Pipeline {
         let sets: Vec<GraspSet> = worlds
             .iter()
             .zip(&tasks)
-            .map(|(w, task)| {
+            .enumerate()
+            .map(|(arm, (w, task))| {
                 let mut eopts = spec.options.eval_options(
                     po.strategy.ranking(po.seed),
                     po.seed,
                     po.validation,
                     task,
                 );
+                eopts.ik_memo = memos.get(arm).cloned();
                 if hold == HoldStage::Tried {
                     eopts.hold = None;
                 }
@@ -839,8 +845,17 @@ impl Pipeline {
         worlds: Vec<CollisionWorld>,
         po: &PlanOptions,
         fit_time: Duration,
+        memos: &[std::sync::Arc<IkMemo>],
     ) -> Result<Grasps, Box<PlanFailure>> {
-        self.grasps_of(object, survey, worlds, po, HoldStage::Tried, fit_time)
+        self.grasps_of(
+            object,
+            survey,
+            worlds,
+            po,
+            HoldStage::Tried,
+            fit_time,
+            memos,
+        )
     }
 
     /// A task of a sequence once its grasps are ranked (`t0`: when the task

@@ -22,13 +22,14 @@
 //! blocked it.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion};
 use rayon::prelude::*;
 
 use crate::error::GoalBlocker;
-use crate::kinematics::{CollisionWorld, Geometry, Obstacle};
+use crate::kinematics::{CollisionWorld, Geometry, IkMemo, Obstacle};
 use crate::motion::{clearance_of_fit, object_geometry};
 use crate::pipeline::{check_table, object_name, FittedObject, Plan, PlanOptions, SceneSurvey};
 use crate::scene::TaskObject;
@@ -649,6 +650,19 @@ impl Pipeline {
                     worlds,
                 ))
             };
+        // Each task's candidates are evaluated again in every world an order
+        // leaves it (its start and goal stay, the objects around change), and
+        // the IK of a grasp pose does not depend on the obstacles: each arm
+        // remembers it per task, and the later evaluations check collisions only.
+        let memos: Vec<Vec<Arc<IkMemo>>> = (0..n)
+            .map(|_| {
+                self.scene()
+                    .arms
+                    .iter()
+                    .map(|_| Arc::new(IkMemo::new()))
+                    .collect()
+            })
+            .collect();
         // every task's grasps with nothing placed: the greedy order's counts
         // (side by side: each evaluation is only partly parallel)
         let evaluated: Vec<Result<Option<crate::pipeline::Grasps>, Error>> = (0..n)
@@ -657,7 +671,7 @@ impl Pipeline {
                 let (object, worlds) = fitted_object(t, 0)?;
                 // a task with no grasps counts none; its step reports why
                 Ok(self
-                    .grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
+                    .grasps_for_plan(object, survey.clone(), worlds, po, fit_time, &memos[t])
                     .ok())
             })
             .collect();
@@ -686,6 +700,7 @@ impl Pipeline {
                 &survey,
                 po,
                 fit_time,
+                &memos[t],
             )
         };
         // Every task starts from home in the world its order leaves it, so the
@@ -1025,6 +1040,7 @@ impl Pipeline {
         survey: &sq_fit::objects::Survey,
         po: &PlanOptions,
         fit_time: Duration,
+        memos: &[Arc<IkMemo>],
     ) -> Result<Plan, StepFailure> {
         let n = task_objects.len();
         let placed_ids: Vec<usize> = (0..n)
@@ -1062,7 +1078,7 @@ impl Pipeline {
             None => {
                 let (object, worlds) =
                     fitted_object(t, placed).map_err(|e| fail(e.to_string(), Vec::new()))?;
-                self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time)
+                self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time, memos)
             }
         };
         let planned = g.and_then(|g| self.plan_step_grasps(g, po, t0));

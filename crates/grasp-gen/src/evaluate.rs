@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::sync::Mutex;
 
-use kinematics::{pose_seed, CollisionWorld, IkOptions, IkSet, SamplerOptions};
+use kinematics::{pose_seed, CollisionWorld, IkMemo, IkOptions, IkSet, SamplerOptions};
 use nalgebra::Isometry3;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -84,6 +84,12 @@ pub struct EvalOptions {
     /// ([`Reason::CannotHold`]). On by default; the hand must then have a
     /// [`Hand::max_grip_force`]. `None`: not computed.
     pub hold: Option<HoldOptions>,
+    /// Where the IK of the grasps' poses is remembered for the next
+    /// evaluation of the same candidates by the same arm among other
+    /// obstacles ([`IkMemo`]): that evaluation then only checks the
+    /// solutions' collisions. The result is the same with or without it.
+    /// `None`: nothing remembered.
+    pub ik_memo: Option<std::sync::Arc<IkMemo>>,
 }
 
 impl EvalOptions {
@@ -117,6 +123,7 @@ impl Default for EvalOptions {
             seed: 0,
             checks: Checks::Paper,
             hold: Some(HoldOptions::default()),
+            ik_memo: None,
         }
     }
 }
@@ -541,6 +548,9 @@ pub fn evaluate(
         .collect::<Result<_>>()?;
 
     let ik = |world: &CollisionWorld, pose: &Isometry3<f64>, seed: u64| -> Result<IkSet> {
+        if let Some(memo) = &opts.ik_memo {
+            return Ok(world.ik_solutions_remembered(pose, &opts.sampler, seed, memo)?);
+        }
         let mut v = world.ik_solutions_batch(std::slice::from_ref(pose), &opts.sampler, seed)?;
         Ok(v.pop().unwrap_or_default())
     };

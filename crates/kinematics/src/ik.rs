@@ -14,7 +14,7 @@ use crate::frame::{check_isometry, log_so3, Frame};
 use crate::model::Model;
 
 /// Options of [`Model::ik`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct IkOptions {
     /// Position tolerance, metres.
     pub position_tolerance: f64,

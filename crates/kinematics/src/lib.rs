@@ -57,7 +57,7 @@ pub use error::{Error, Result};
 pub use frame::Frame;
 pub use ik::{IkOptions, IkSolution, IkStats};
 pub use model::{manipulability_of, wrap_angle, ChainJoint, ChainLink, Model};
-pub use sampler::{pose_seed, IkSet, SamplerOptions, Situated};
+pub use sampler::{pose_seed, IkMemo, IkSet, SamplerOptions, Situated};
 pub use srdf::{parse_disabled_collisions, srdf_disabled_pairs, DisabledCollision};
 pub use tree::{absolute_mesh_uris, AbsoluteUrdf, JointTransform};
 pub use urdf::{

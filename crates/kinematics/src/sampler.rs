@@ -28,7 +28,7 @@ use crate::ik::IkOptions;
 use crate::model::manipulability_of;
 
 /// Options of the IK sampler.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SamplerOptions {
     /// How many solutions to aim for: the number of strata of the free joint
     /// (see [`CollisionWorld::ik_solutions`] for how many come back).
@@ -103,6 +103,71 @@ impl IkSet {
             .max_by(|a, b| a.1.total_cmp(b.1))
             .map(|(i, _)| self.solutions[i].as_slice())
     }
+}
+
+/// The sampler's solutions of one pose before the collision check, in the
+/// order the strata were walked.
+#[derive(Clone, Debug, Default)]
+struct RawIk {
+    solutions: Vec<Vec<f64>>,
+    attempts: usize,
+}
+
+/// A remembered pose: its bits ([`pose_bits`]) and its seed.
+type MemoKey = ([u64; 7], u64);
+
+/// IK solutions remembered across worlds for one arm and one
+/// [`SamplerOptions`] ([`CollisionWorld::ik_solutions_remembered`]): the
+/// sampler's solutions of a pose do not depend on the obstacles, only their
+/// collision check does, so the same grasps evaluated again among other
+/// obstacles (the tasks of a sequence, each in the world the earlier ones
+/// left) skip the IK. The first arm and options it serves are the only ones
+/// it serves; for any other it is bypassed.
+#[derive(Debug, Default)]
+pub struct IkMemo {
+    owner: std::sync::OnceLock<(Vec<String>, SamplerOptions)>,
+    raw: std::sync::Mutex<std::collections::HashMap<MemoKey, std::sync::Arc<RawIk>>>,
+}
+
+impl IkMemo {
+    /// An empty memo.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How many poses it holds.
+    pub fn len(&self) -> usize {
+        self.raw
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .len()
+    }
+
+    /// Whether it holds none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether it serves this arm (its joints by name) with these options:
+    /// the first it is asked for.
+    fn serves(&self, model: &crate::model::Model, opts: &SamplerOptions) -> bool {
+        let (names, o) = self.owner.get_or_init(|| {
+            (
+                model.joints.iter().map(|j| j.name.clone()).collect(),
+                opts.clone(),
+            )
+        });
+        o == opts
+            && names.len() == model.joints.len()
+            && names.iter().zip(&model.joints).all(|(n, j)| *n == j.name)
+    }
+}
+
+/// A pose's bits, as a memo's key: the same pose computed the same way.
+fn pose_bits(pose: &Isometry3<f64>) -> [u64; 7] {
+    let t = pose.translation.vector;
+    let q = pose.rotation.coords;
+    [t.x, t.y, t.z, q.x, q.y, q.z, q.w].map(f64::to_bits)
 }
 
 /// `m_g` of one pose with the number of solutions behind it.
@@ -212,6 +277,20 @@ impl CollisionWorld {
         seed: u64,
         parallel: bool,
     ) -> Result<IkSet> {
+        let raw = self.ik_raw(pose, opts, seed, parallel)?;
+        Ok(self.filtered(&raw, opts))
+    }
+
+    /// The sampler's solutions of `pose` before the collision check: they
+    /// depend on the arm, the pose, the options and the seed, not on the
+    /// obstacles.
+    fn ik_raw(
+        &self,
+        pose: &Isometry3<f64>,
+        opts: &SamplerOptions,
+        seed: u64,
+        parallel: bool,
+    ) -> Result<RawIk> {
         check_isometry(pose)?;
         if opts.solutions == 0 || opts.branch_seeds == 0 {
             return Err(Error::InvalidArgument(
@@ -221,11 +300,13 @@ impl CollisionWorld {
         let m = self.model();
         let target = Frame::from_isometry(pose);
         let mut d = self.data();
-        let mut set = IkSet::default();
         // Out of reach: one cheap solve says so, without trying every seed.
-        set.attempts += 1;
+        let mut attempts = 1;
         let Some(first) = self.seek(&mut d, &target, 0, opts, seed) else {
-            return Ok(set);
+            return Ok(RawIk {
+                solutions: Vec::new(),
+                attempts,
+            });
         };
         let rest: Vec<Option<Vec<f64>>> = if parallel {
             (1..opts.branch_seeds)
@@ -237,7 +318,7 @@ impl CollisionWorld {
                 .map(|b| self.seek(&mut d, &target, b, opts, seed))
                 .collect()
         };
-        set.attempts += rest.len();
+        attempts += rest.len();
         let starts: Vec<Vec<f64>> = std::iter::once(first)
             .chain(rest.into_iter().flatten())
             .collect();
@@ -259,7 +340,7 @@ impl CollisionWorld {
                     let s0 = stratum(q0[k]);
                     let mut init = q0.clone();
                     init[k] = value(s0);
-                    set.attempts += 1;
+                    attempts += 1;
                     let Some(q) = self.warm(&mut d, &target, &init, k, opts) else {
                         continue;
                     };
@@ -277,7 +358,7 @@ impl CollisionWorld {
                         while s >= 0 && (s as usize) < n {
                             let mut init = prev.clone();
                             init[k] = value(s as usize);
-                            set.attempts += 1;
+                            attempts += 1;
                             match self.warm(&mut d, &target, &init, k, opts) {
                                 Some(q) => {
                                     found[s as usize].push(q.clone());
@@ -292,23 +373,79 @@ impl CollisionWorld {
                 raw.extend(found.into_iter().flatten());
             }
         }
-        for q in raw {
+        Ok(RawIk {
+            solutions: raw,
+            attempts,
+        })
+    }
+
+    /// The collision-free, distinct solutions of `raw` in this world, with
+    /// their manipulability: the sampler's last step, the only one that looks
+    /// at the obstacles.
+    fn filtered(&self, raw: &RawIk, opts: &SamplerOptions) -> IkSet {
+        let m = self.model();
+        let mut d = self.data();
+        let mut set = IkSet {
+            attempts: raw.attempts,
+            ..IkSet::default()
+        };
+        for q in &raw.solutions {
             if set.solutions.iter().any(|s| {
                 s.iter()
-                    .zip(&q)
+                    .zip(q)
                     .all(|(a, b)| (a - b).abs() < opts.min_separation)
             }) {
                 continue;
             }
-            if !self.is_free(&mut d, &q) {
+            if !self.is_free(&mut d, q) {
                 set.in_collision += 1;
                 continue;
             }
             m.jacobian_from_fk(&mut d.kin);
             set.manipulability.push(manipulability_of(&d.kin.jacobian));
-            set.solutions.push(q);
+            set.solutions.push(q.clone());
         }
-        Ok(set)
+        set
+    }
+
+    /// [`CollisionWorld::ik_solutions_batch`] of the one pose `pose`, its IK
+    /// remembered in `memo`: a pose `memo` already holds (the same pose, seed
+    /// and options, solved for the same arm in any world) costs only the
+    /// collision check of its solutions here. The result equals
+    /// `ik_solutions_batch(&[*pose], opts, seed)[0]` whatever the memo holds.
+    ///
+    /// # Errors
+    /// As [`CollisionWorld::ik_solutions`].
+    pub fn ik_solutions_remembered(
+        &self,
+        pose: &Isometry3<f64>,
+        opts: &SamplerOptions,
+        seed: u64,
+        memo: &IkMemo,
+    ) -> Result<IkSet> {
+        let seed = pose_seed(seed, 0);
+        if !memo.serves(self.model(), opts) {
+            return self.ik_solutions_with(pose, opts, seed, false);
+        }
+        let key = (pose_bits(pose), seed);
+        let known = memo
+            .raw
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .get(&key)
+            .cloned();
+        let raw = match known {
+            Some(r) => r,
+            None => {
+                let r = std::sync::Arc::new(self.ik_raw(pose, opts, seed, false)?);
+                memo.raw
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner)
+                    .insert(key, r.clone());
+                r
+            }
+        };
+        Ok(self.filtered(&raw, opts))
     }
 
     /// Situated grasp manipulability `m_g` of the tool at `pose`: the mean

@@ -186,3 +186,50 @@ fn unreachable_and_bad_poses() {
             > 0
     );
 }
+
+#[test]
+fn remembered_ik_equals_the_batch_in_every_world_and_skips_the_solves() {
+    let opts = SamplerOptions::default();
+    let poses = [top_down(0.45, 0.15, 0.15), top_down(0.5, -0.1, 0.1)];
+    let bare = embedded_world();
+    // the same arm with a post beside the poses: some solutions' elbows hit it
+    let mut cluttered = embedded_world();
+    cluttered
+        .add_obstacle(Obstacle {
+            name: "post".into(),
+            pose: Isometry3::translation(0.3, 0.25, 0.3),
+            geometry: Geometry::Box {
+                half_extents: Vector3::new(0.05, 0.05, 0.3),
+            },
+        })
+        .unwrap();
+    let memo = kinematics::IkMemo::new();
+    let mut rejected_by_the_post = 0;
+    for (i, p) in poses.iter().enumerate() {
+        for w in [&bare, &cluttered] {
+            let want = w.ik_solutions_batch(&[*p], &opts, 7).unwrap().remove(0);
+            let got = w.ik_solutions_remembered(p, &opts, 7, &memo).unwrap();
+            assert_eq!(got, want, "pose {i}");
+            // the bare world solved and remembered it; the cluttered one reused it
+            assert_eq!(memo.len(), i + 1);
+        }
+        let free = bare.ik_solutions_remembered(p, &opts, 7, &memo).unwrap();
+        let among = cluttered
+            .ik_solutions_remembered(p, &opts, 7, &memo)
+            .unwrap();
+        rejected_by_the_post += free.len() - among.len();
+    }
+    assert!(rejected_by_the_post > 0, "the post rejects no solution");
+    assert_eq!(memo.len(), poses.len());
+    // other options are not served from it: they are solved as asked
+    let fewer = SamplerOptions {
+        solutions: 24,
+        ..SamplerOptions::default()
+    };
+    let p = &poses[0];
+    assert_eq!(
+        bare.ik_solutions_remembered(p, &fewer, 7, &memo).unwrap(),
+        bare.ik_solutions_batch(&[*p], &fewer, 7).unwrap().remove(0)
+    );
+    assert_eq!(memo.len(), poses.len());
+}

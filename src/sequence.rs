@@ -134,7 +134,26 @@ pub enum SequenceError {
         tasks: usize,
         /// Each order tried and why it failed.
         orders: Vec<OrderOutcome>,
+        /// What the sequence saw and fitted, for a picture of why.
+        seen: Box<SequenceSeen>,
     },
+}
+
+/// What a sequence saw before it planned: the cloud, every object fitted and
+/// every task's goal, so that a sequence that does not plan can still be
+/// drawn and recorded ([`SequenceError::NoOrder`]).
+#[derive(Clone, Debug)]
+pub struct SequenceSeen {
+    /// The cloud's points (world frame, finite).
+    pub cloud: Vec<Point3<f64>>,
+    /// Every object of the cloud, by id.
+    pub objects: Vec<SequenceObject>,
+    /// Each task's goal pose (world), by task.
+    pub goals: Vec<Isometry3<f64>>,
+    /// The tasks' objects, by task.
+    pub task_objects: Vec<usize>,
+    /// The table, if the scene has one.
+    pub table: Option<crate::scene::BoxSpec>,
 }
 
 fn cycle_text(edges: &[(usize, usize, usize)]) -> String {
@@ -771,6 +790,13 @@ impl Pipeline {
             return Err(SequenceError::NoOrder {
                 tasks: n,
                 orders: rejected,
+                seen: Box::new(SequenceSeen {
+                    cloud,
+                    objects,
+                    goals,
+                    task_objects,
+                    table: spec.table.clone(),
+                }),
             }
             .into());
         };

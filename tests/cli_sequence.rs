@@ -262,6 +262,55 @@ fn plan_on_a_scene_with_tasks_prints_the_sequence_in_the_chosen_order() {
     assert!(img.starts_with(b"\x89PNG") && img.len() > 20_000);
     assert!(dir.join("seq.foxglove-layout.json").exists());
     check_sequence_recording(&std::fs::read(&mcap_path).unwrap(), steps);
+    // no order plans (tasks[0]'s goal is out of every arm's reach): the error
+    // says why, and the picture and recording show what was seen and fitted
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let first = text.find("[[tasks]]").unwrap();
+    let goal = first + text[first..].find("goal = { xy = [").unwrap() + "goal = { xy = [".len();
+    let end = goal + text[goal..].find(']').unwrap();
+    let far = dir.join("far.toml");
+    std::fs::write(&far, format!("{}1.6, 0.0{}", &text[..goal], &text[end..])).unwrap();
+    let (fail_mcap, fail_png) = (dir.join("fail.mcap"), dir.join("fail.png"));
+    let (code, out, err) = run(&[
+        "plan",
+        "--scene",
+        far.to_str().unwrap(),
+        "--cloud",
+        &cloud,
+        "--mcap",
+        fail_mcap.to_str().unwrap(),
+        "--png",
+        fail_png.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0, "{out}");
+    assert!(
+        err.contains("no order of the 3 tasks plans") && err.contains("no IK at goal"),
+        "{err}"
+    );
+    let img = std::fs::read(&fail_png).unwrap();
+    assert!(img.starts_with(b"\x89PNG") && img.len() > 20_000);
+    let rec = std::fs::read(&fail_mcap).unwrap();
+    let mut seen = std::collections::BTreeSet::new();
+    let mut failure_text = false;
+    for m in mcap::MessageStream::new(&rec).unwrap() {
+        let m = m.unwrap();
+        seen.insert(m.channel.topic.clone());
+        if m.channel.topic == "/scene" {
+            let v: Value = serde_json::from_slice(&m.data).unwrap();
+            failure_text |= v["entities"].as_array().unwrap().iter().any(|e| {
+                e["id"] == "failure"
+                    && e["texts"][0]["text"]
+                        .as_str()
+                        .unwrap()
+                        .starts_with("no plan: tasks: no order")
+            });
+        }
+    }
+    assert!(failure_text, "no failure entity in /scene");
+    for t in ["/cloud", "/scene", "/objects", "/tf", "/robot_description"] {
+        assert!(seen.contains(t), "{t} missing: {seen:?}");
+    }
+    assert!(dir.join("fail.foxglove-layout.json").exists());
     // bad tasks: an unknown id is one error line naming the ids there are
     let text = std::fs::read_to_string(&scene).unwrap();
     let bad = dir.join("bad.toml");

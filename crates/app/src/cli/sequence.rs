@@ -85,8 +85,10 @@ pub fn summary(s: &SequencePlan) -> Value {
 /// `goalgrasp plan` on a scene with `[[tasks]]`: plans the sequence, writes
 /// its recording ([`crate::report::write_sequence_mcap`], with its layout)
 /// and picture ([`crate::report::write_sequence_png`]) if asked, and prints it.
-/// A sequence that does not plan writes neither (nothing of the files asked
-/// for is left half-written).
+/// A sequence no order of which plans writes what it saw and fitted instead,
+/// with the reason ([`crate::report::write_sequence_failure_mcap`],
+/// [`crate::report::write_sequence_failure_png`]); one refused before
+/// planning (its tasks or goals) writes nothing.
 ///
 /// # Errors
 /// [`Pipeline::plan_sequence`]'s errors, and the outputs' if they cannot be
@@ -100,7 +102,34 @@ pub fn plan(
     mcap: Option<&std::path::Path>,
     png: Option<&std::path::Path>,
 ) -> Result<Value> {
-    let s = pipeline.plan_sequence(cloud, po)?;
+    let s = match pipeline.plan_sequence(cloud, po) {
+        Ok(s) => s,
+        Err(e) => {
+            // what was seen and fitted, and why no order planned, so the user can look
+            if let goalgrasp::Error::Sequence(goalgrasp::sequence::SequenceError::NoOrder {
+                seen,
+                ..
+            }) = &e
+            {
+                let reason = e.to_string();
+                if let Some(path) = mcap {
+                    let staged = outputs.stage(path)?;
+                    let rec = crate::report::write_sequence_failure_mcap(
+                        &staged, pipeline, seen, &reason,
+                    )
+                    .with_context(|| format!("writing {}", path.display()))?;
+                    crate::foxglove::stage_layout(&mut outputs, path, &rec)?;
+                }
+                if let Some(path) = png {
+                    let staged = outputs.stage(path)?;
+                    crate::report::write_sequence_failure_png(&staged, pipeline, seen, &reason)
+                        .with_context(|| format!("writing {}", path.display()))?;
+                }
+                outputs.commit()?;
+            }
+            return Err(e.into());
+        }
+    };
     if let Some(path) = mcap {
         let staged = outputs.stage(path)?;
         let rec = crate::report::write_sequence_mcap(&staged, pipeline, &s)

@@ -13,11 +13,12 @@ use plotters::prelude::*;
 use anyhow::Result;
 
 pub use mcap::{
-    step_starts, write_failure_mcap, write_handover_mcap, write_mcap, write_sequence_mcap,
+    step_starts, write_failure_mcap, write_handover_mcap, write_mcap, write_sequence_failure_mcap,
+    write_sequence_mcap,
 };
 pub use png::{
-    palette, write_failure_png, write_handover_png, write_png, write_sequence_png,
-    WIDTH as PNG_WIDTH,
+    palette, write_failure_png, write_handover_png, write_png, write_sequence_failure_png,
+    write_sequence_png, WIDTH as PNG_WIDTH,
 };
 
 /// An output file that cannot be drawn or written, named as the CLI reports it.

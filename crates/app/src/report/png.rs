@@ -38,6 +38,9 @@ pub const WIDTH: u32 = 1600;
 /// 18 px, 1387 px).
 const TITLE_CHARS: usize = 128;
 
+/// The most title lines a failure's reason takes in a picture.
+const FAILURE_LINES: usize = 8;
+
 /// Points of the superquadric's mesh per direction: a smooth outline.
 const SQ_MESH: usize = 24;
 
@@ -717,6 +720,89 @@ pub fn write_sequence_png(
                 colour::FAINT_TEXT,
             ));
         }
+    }
+    render(
+        path,
+        &Picture {
+            title,
+            layers,
+            cell,
+            close: bounds(close.iter()),
+        },
+    )
+}
+
+/// Draws what a sequence that did not plan saw: the cloud, the table and
+/// obstacles, the robot at home, every object (the tasks' at their start,
+/// solid, and at their goal, faint, in their colours), and `reason` in the
+/// title.
+///
+/// # Errors
+/// If drawing or writing fails.
+pub fn write_sequence_failure_png(
+    path: &Path,
+    pipeline: &Pipeline,
+    seen: &goalgrasp::sequence::SequenceSeen,
+    reason: &str,
+) -> Result<()> {
+    let scene = pipeline.scene();
+    let mut layers = vec![boxes_layer(seen.table.iter().chain(&scene.spec.obstacles))];
+    layers.push(cloud_layer(&seen.cloud));
+    if let Some(arm) = scene.arms.first() {
+        layers.extend(robot_layers(
+            &arm.model,
+            &[(
+                &arm.home,
+                Style::new(colour::HOME, 0.08, 1),
+                "robot at home".to_string(),
+            )],
+        ));
+    }
+    let mut close: Vec<Point3<f64>> = Vec::new();
+    for o in &seen.objects {
+        let (Some(t), Some(sq)) = (o.task, o.superquadric) else {
+            layers.push(clutter_layer(o.id, &o.hull, true));
+            continue;
+        };
+        let c = object_colour(o.id);
+        let name = object_name(o.id);
+        for (pose, alpha, end) in [(sq.pose, 0.45, "start"), (seen.goals[t], 0.2, "goal")] {
+            let pts = Superquadric { pose, ..sq }.mesh(SQ_MESH).vertices;
+            let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+            let at = pose.translation.vector;
+            close.extend(pts.iter().copied());
+            layers.push(Layer::new(
+                Style::new(c, alpha, 2),
+                vec![
+                    Mark::Solid(pts),
+                    Mark::Label(
+                        Point3::new(at.x + 0.02, at.y + 0.02, top + 0.02),
+                        format!("{name} {end}"),
+                    ),
+                ],
+                Swatch::Body,
+                format!("{name} (tasks[{t}]) at the {end}"),
+            ));
+        }
+    }
+    let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))
+        .unwrap_or((Vector3::repeat(-1.0), Vector3::repeat(1.0)));
+    let mut title = vec![(
+        format!(
+            "sequence: no plan for the {} tasks",
+            seen.task_objects.len()
+        ),
+        colour::FAILURE,
+    )];
+    // every order's failure can run long: the first lines, the rest is the error's
+    let lines = wrap(reason, TITLE_CHARS);
+    let shown = lines.len().min(FAILURE_LINES);
+    title.extend(lines[..shown].iter().map(|l| (l.clone(), colour::FAILURE)));
+    if lines.len() > shown {
+        title.push((
+            format!("… {} more lines: see the error", lines.len() - shown),
+            colour::FAINT_TEXT,
+        ));
     }
     render(
         path,

@@ -356,11 +356,11 @@ pub fn step_starts(s: &SequencePlan) -> Vec<f64> {
 /// or movable object as its fitted superquadric (at its goal once placed), an
 /// object whose fit was refused as the box of its hull.
 fn sequence_objects(
-    s: &SequencePlan,
+    objects: &[goalgrasp::sequence::SequenceObject],
     goals: &[Isometry3<f64>],
     placed: &[usize],
 ) -> Vec<SceneEntity> {
-    s.objects
+    objects
         .iter()
         .map(|o| {
             let c = object_colour(o.id);
@@ -516,7 +516,7 @@ pub fn write_sequence_mcap(
         rec.scene(
             "/objects",
             stamp(starts[k]),
-            &sequence_objects(s, &goals, &placed),
+            &sequence_objects(&s.objects, &goals, &placed),
         )
         .map_err(out_err)?;
         if let (Some(p), Some(smp)) = (st.plan.paths(), &samples[k]) {
@@ -601,6 +601,93 @@ pub fn write_sequence_mcap(
         robot::write_posture(&mut rec, &scene.robot, stamp_ns, &posture)?;
     }
     finish(rec, Vec::new(), names, links, &first.plan.object.start)
+}
+
+/// Writes what a sequence that did not plan saw, as [`write_sequence_mcap`]
+/// writes one that did: `/cloud`, `/scene` (table, obstacles, every task's
+/// goal as a ghost of its object, and a `failure` entity whose text is
+/// `reason`), `/objects` (every object at its start) and the robot at home,
+/// everything at [`START_NS`].
+///
+/// # Errors
+/// If the file cannot be written, or the scene's URDF cannot be read again.
+pub fn write_sequence_failure_mcap(
+    path: &Path,
+    pipeline: &Pipeline,
+    seen: &goalgrasp::sequence::SequenceSeen,
+    reason: &str,
+) -> Result<Recording> {
+    let scene = pipeline.scene();
+    let mut rec = SceneRecorder::create(path).map_err(out_err)?;
+    rec.point_cloud("/cloud", START_NS, WORLD, &seen.cloud)
+        .map_err(out_err)?;
+    let links = robot::write_description(&mut rec, scene, 0, START_NS)?;
+    robot::write_posture(&mut rec, &scene.robot, START_NS, &Posture::home(scene))?;
+    let mut prims = Vec::new();
+    for o in seen.table.iter().chain(&scene.spec.obstacles) {
+        prims.push(Primitive::Cube {
+            pose: o.obstacle().pose,
+            size: Vector3::new(o.size[0], o.size[1], o.size[2]),
+            color: [0.6, 0.45, 0.3, 0.9],
+        });
+    }
+    for (t, goal) in seen.goals.iter().enumerate() {
+        let id = seen.task_objects[t];
+        let Some(sq) = seen
+            .objects
+            .iter()
+            .find(|o| o.id == id)
+            .and_then(|o| o.superquadric)
+        else {
+            continue;
+        };
+        let m = Superquadric { pose: *goal, ..sq }.mesh(24);
+        let c = object_colour(id);
+        prims.push(Primitive::Mesh {
+            pose: Isometry3::identity(),
+            vertices: m.vertices,
+            triangles: m.triangles,
+            color: [
+                c.0 as f64 / 255.0,
+                c.1 as f64 / 255.0,
+                c.2 as f64 / 255.0,
+                0.25,
+            ],
+        });
+    }
+    let top = seen.table.as_ref().map_or(1.0, |t| t.top() + 0.4);
+    let at = Isometry3::translation(0.5, 0.0, top);
+    rec.scene(
+        "/scene",
+        START_NS,
+        &[
+            SceneEntity {
+                id: "sequence".into(),
+                frame_id: WORLD.into(),
+                primitives: prims,
+                metadata: Vec::new(),
+            },
+            SceneEntity {
+                id: "failure".into(),
+                frame_id: WORLD.into(),
+                metadata: vec![("error".into(), reason.to_string())],
+                primitives: vec![Primitive::Text {
+                    pose: at,
+                    text: format!("no plan: {reason}"),
+                    font_size: 16.0,
+                    color: [0.8, 0.0, 0.0, 1.0],
+                }],
+            },
+        ],
+    )
+    .map_err(out_err)?;
+    rec.scene(
+        "/objects",
+        START_NS,
+        &sequence_objects(&seen.objects, &seen.goals, &[]),
+    )
+    .map_err(out_err)?;
+    finish(rec, Vec::new(), Vec::new(), links, &at)
 }
 
 /// Closes the recording and says what it holds.

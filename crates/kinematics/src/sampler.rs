@@ -278,7 +278,8 @@ impl CollisionWorld {
         parallel: bool,
     ) -> Result<IkSet> {
         let raw = self.ik_raw(pose, opts, seed, parallel)?;
-        Ok(self.filtered(&raw, opts))
+        let solutions = raw.solutions.into_iter().map(std::borrow::Cow::Owned);
+        Ok(self.filtered(solutions, raw.attempts, opts))
     }
 
     /// The sampler's solutions of `pose` before the collision check: they
@@ -379,31 +380,38 @@ impl CollisionWorld {
         })
     }
 
-    /// The collision-free, distinct solutions of `raw` in this world, with
-    /// their manipulability: the sampler's last step, the only one that looks
-    /// at the obstacles.
-    fn filtered(&self, raw: &RawIk, opts: &SamplerOptions) -> IkSet {
+    /// The collision-free, distinct solutions among `solutions` (the
+    /// sampler's, `attempts` solves) in this world, with their
+    /// manipulability: the sampler's last step, the only one that looks at the
+    /// obstacles. Owned solutions are moved into the set, borrowed ones (a
+    /// memo's) copied.
+    fn filtered<'s>(
+        &self,
+        solutions: impl IntoIterator<Item = std::borrow::Cow<'s, [f64]>>,
+        attempts: usize,
+        opts: &SamplerOptions,
+    ) -> IkSet {
         let m = self.model();
         let mut d = self.data();
         let mut set = IkSet {
-            attempts: raw.attempts,
+            attempts,
             ..IkSet::default()
         };
-        for q in &raw.solutions {
+        for q in solutions {
             if set.solutions.iter().any(|s| {
                 s.iter()
-                    .zip(q)
+                    .zip(q.iter())
                     .all(|(a, b)| (a - b).abs() < opts.min_separation)
             }) {
                 continue;
             }
-            if !self.is_free(&mut d, q) {
+            if !self.is_free(&mut d, &q) {
                 set.in_collision += 1;
                 continue;
             }
             m.jacobian_from_fk(&mut d.kin);
             set.manipulability.push(manipulability_of(&d.kin.jacobian));
-            set.solutions.push(q.clone());
+            set.solutions.push(q.into_owned());
         }
         set
     }
@@ -445,7 +453,11 @@ impl CollisionWorld {
                 r
             }
         };
-        Ok(self.filtered(&raw, opts))
+        let solutions = raw
+            .solutions
+            .iter()
+            .map(|q| std::borrow::Cow::Borrowed(&q[..]));
+        Ok(self.filtered(solutions, raw.attempts, opts))
     }
 
     /// Situated grasp manipulability `m_g` of the tool at `pose`: the mean

@@ -588,6 +588,36 @@ pub fn write_png(path: &Path, pipeline: &Pipeline, plan: &Plan) -> Result<()> {
     )
 }
 
+/// A task's object (`sq`'s shape) at its start, solid, and at its goal,
+/// faint, in object `id`'s colour, labelled with its name and listed as
+/// `what` in the legend.
+fn task_object_layers(
+    sq: &Superquadric,
+    id: usize,
+    start: Isometry3<f64>,
+    goal: Isometry3<f64>,
+    what: &str,
+) -> [Layer; 2] {
+    let name = object_name(id);
+    [(start, 0.45, "start"), (goal, 0.2, "goal")].map(|(pose, alpha, end)| {
+        let pts = Superquadric { pose, ..*sq }.mesh(SQ_MESH).vertices;
+        let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
+        let at = pose.translation.vector;
+        Layer::new(
+            Style::new(object_colour(id), alpha, 2),
+            vec![
+                Mark::Solid(pts),
+                Mark::Label(
+                    Point3::new(at.x + 0.02, at.y + 0.02, top + 0.02),
+                    format!("{name} {end}"),
+                ),
+            ],
+            Swatch::Body,
+            format!("{what} at the {end}"),
+        )
+    })
+}
+
 /// Draws a sequence of tasks as [`write_png`] draws one plan: the robot at
 /// home and each step's arm at its grasp, every object (the moved ones at
 /// their start, solid, and at their goal, faint, in their colours and named
@@ -637,28 +667,10 @@ pub fn write_sequence_png(
         let ob = &st.plan.object;
         let c = object_colour(ob.id);
         let name = object_name(ob.id);
-        for (pose, alpha, end) in [(ob.start, 0.45, "start"), (ob.goal, 0.2, "goal")] {
-            let pts = Superquadric {
-                pose,
-                ..ob.superquadric
-            }
-            .mesh(SQ_MESH)
-            .vertices;
-            let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-            let at = pose.translation.vector;
-            close.extend(pts.iter().copied());
-            layers.push(Layer::new(
-                Style::new(c, alpha, 2),
-                vec![
-                    Mark::Solid(pts),
-                    Mark::Label(
-                        Point3::new(at.x + 0.02, at.y + 0.02, top + 0.02),
-                        format!("{name} {end}"),
-                    ),
-                ],
-                Swatch::Body,
-                format!("{name} (tasks[{}], step {}) at the {end}", st.task, k + 1),
-            ));
+        let what = format!("{name} (tasks[{}], step {})", st.task, k + 1);
+        for layer in task_object_layers(&ob.superquadric, ob.id, ob.start, ob.goal, &what) {
+            close.extend(layer.points().copied());
+            layers.push(layer);
         }
         if let Some(p) = st.plan.paths() {
             let (empty, held) = tcp_runs(pipeline, st.plan.chosen, &p.trajectory);
@@ -764,25 +776,10 @@ pub fn write_sequence_failure_png(
             layers.push(clutter_layer(o.id, &o.hull, true));
             continue;
         };
-        let c = object_colour(o.id);
-        let name = object_name(o.id);
-        for (pose, alpha, end) in [(sq.pose, 0.45, "start"), (seen.goals[t], 0.2, "goal")] {
-            let pts = Superquadric { pose, ..sq }.mesh(SQ_MESH).vertices;
-            let top = pts.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-            let at = pose.translation.vector;
-            close.extend(pts.iter().copied());
-            layers.push(Layer::new(
-                Style::new(c, alpha, 2),
-                vec![
-                    Mark::Solid(pts),
-                    Mark::Label(
-                        Point3::new(at.x + 0.02, at.y + 0.02, top + 0.02),
-                        format!("{name} {end}"),
-                    ),
-                ],
-                Swatch::Body,
-                format!("{name} (tasks[{t}]) at the {end}"),
-            ));
+        let what = format!("{} (tasks[{t}])", object_name(o.id));
+        for layer in task_object_layers(&sq, o.id, sq.pose, seen.goals[t], &what) {
+            close.extend(layer.points().copied());
+            layers.push(layer);
         }
     }
     let cell = bounds(layers.iter().filter(|l| l.frames).flat_map(Layer::points))

@@ -351,6 +351,23 @@ pub fn step_starts(s: &SequencePlan) -> Vec<f64> {
         .collect()
 }
 
+/// Object `id` (`sq`'s shape) at its goal `pose`: a faint ghost in its colour.
+fn goal_ghost(sq: &Superquadric, pose: Isometry3<f64>, id: usize) -> Primitive {
+    let m = Superquadric { pose, ..*sq }.mesh(24);
+    let c = object_colour(id);
+    Primitive::Mesh {
+        pose: Isometry3::identity(),
+        vertices: m.vertices,
+        triangles: m.triangles,
+        color: [
+            c.0 as f64 / 255.0,
+            c.1 as f64 / 255.0,
+            c.2 as f64 / 255.0,
+            0.25,
+        ],
+    }
+}
+
 /// Every object of a sequence where it stands once the tasks of `placed`
 /// (indices in `[[tasks]]`) are done, one `object<id>` entity each: a moved
 /// or movable object as its fitted superquadric (at its goal once placed), an
@@ -461,23 +478,8 @@ pub fn write_sequence_mcap(
     }
     for st in &s.steps {
         let o = &st.plan.object;
-        let m = Superquadric {
-            pose: o.goal,
-            ..o.superquadric
-        }
-        .mesh(24);
+        prims.push(goal_ghost(&o.superquadric, o.goal, o.id));
         let c = object_colour(o.id);
-        prims.push(Primitive::Mesh {
-            pose: Isometry3::identity(),
-            vertices: m.vertices,
-            triangles: m.triangles,
-            color: [
-                c.0 as f64 / 255.0,
-                c.1 as f64 / 255.0,
-                c.2 as f64 / 255.0,
-                0.25,
-            ],
-        });
         if let Some(p) = st.plan.paths() {
             let smp = p.trajectory.samples();
             let qs: Vec<&[f64]> = smp.q.chunks(smp.dof.max(1)).collect();
@@ -641,19 +643,7 @@ pub fn write_sequence_failure_mcap(
         else {
             continue;
         };
-        let m = Superquadric { pose: *goal, ..sq }.mesh(24);
-        let c = object_colour(id);
-        prims.push(Primitive::Mesh {
-            pose: Isometry3::identity(),
-            vertices: m.vertices,
-            triangles: m.triangles,
-            color: [
-                c.0 as f64 / 255.0,
-                c.1 as f64 / 255.0,
-                c.2 as f64 / 255.0,
-                0.25,
-            ],
-        });
+        prims.push(goal_ghost(&sq, *goal, id));
     }
     let top = seen.table.as_ref().map_or(1.0, |t| t.top() + 0.4);
     let at = Isometry3::translation(0.5, 0.0, top);
@@ -667,17 +657,7 @@ pub fn write_sequence_failure_mcap(
                 primitives: prims,
                 metadata: Vec::new(),
             },
-            SceneEntity {
-                id: "failure".into(),
-                frame_id: WORLD.into(),
-                metadata: vec![("error".into(), reason.to_string())],
-                primitives: vec![Primitive::Text {
-                    pose: at,
-                    text: format!("no plan: {reason}"),
-                    font_size: 16.0,
-                    color: [0.8, 0.0, 0.0, 1.0],
-                }],
-            },
+            failure_entity(at, reason),
         ],
     )
     .map_err(out_err)?;
@@ -688,6 +668,22 @@ pub fn write_sequence_failure_mcap(
     )
     .map_err(out_err)?;
     finish(rec, Vec::new(), Vec::new(), links, &at)
+}
+
+/// The `failure` entity of a plan that did not plan: `no plan: <reason>` in
+/// red at `at`, the reason also as its `error` metadata.
+fn failure_entity(at: Isometry3<f64>, reason: &str) -> SceneEntity {
+    SceneEntity {
+        id: "failure".into(),
+        frame_id: WORLD.into(),
+        metadata: vec![("error".into(), reason.to_string())],
+        primitives: vec![Primitive::Text {
+            pose: at,
+            text: format!("no plan: {reason}"),
+            font_size: 16.0,
+            color: [0.8, 0.0, 0.0, 1.0],
+        }],
+    }
 }
 
 /// Closes the recording and says what it holds.
@@ -871,17 +867,10 @@ pub fn write_failure_mcap(
             primitives: prims,
             metadata: Vec::new(),
         },
-        SceneEntity {
-            id: "failure".into(),
-            frame_id: WORLD.into(),
-            metadata: vec![("error".into(), f.error.to_string())],
-            primitives: vec![Primitive::Text {
-                pose: Isometry3::from_parts(at.coords.into(), UnitQuaternion::identity()),
-                text: format!("no plan: {}", f.error),
-                font_size: 16.0,
-                color: [0.8, 0.0, 0.0, 1.0],
-            }],
-        },
+        failure_entity(
+            Isometry3::from_parts(at.coords.into(), UnitQuaternion::identity()),
+            &f.error.to_string(),
+        ),
     ];
     rec.scene("/scene", START_NS, &entities).map_err(out_err)?;
     if let Some(sv) = &f.survey {

@@ -471,3 +471,69 @@ fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
     );
     assert_eq!(again.rejected, full.rejected);
 }
+
+/// The same candidates evaluated first without and then with a shelf over the
+/// start, the IK remembered from the first ([`EvalOptions::ik_memo`]): the
+/// second evaluation equals one made from scratch, the full checks and the
+/// holding check included, and the shelf does reject grasps.
+#[test]
+fn an_evaluation_from_remembered_ik_equals_one_from_scratch() {
+    use grasp_gen::moves::{MoveOptions, Task};
+    use grasp_gen::Checks;
+    use kinematics::{Geometry, Obstacle};
+    let hand = Hand::franka();
+    let sq = common::boxy([0.06, 0.06, 0.12]);
+    let start = common::resting(0.5, 0.2, 0.06);
+    let goal = common::resting(0.55, -0.15, 0.06);
+    let shelf = Obstacle {
+        name: "shelf".into(),
+        pose: Isometry3::translation(0.5, 0.2, 0.121 + 0.18 + 0.005),
+        geometry: Geometry::Box {
+            half_extents: Vector3::new(0.1, 0.1, 0.005),
+        },
+    };
+    let (bare, shelved) = (common::world(&[]), common::world(&[shelf]));
+    let cands = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
+    let shape = Geometry::Box {
+        half_extents: sq.scale,
+    };
+    let task = Task {
+        hand: hand.clone(),
+        object: shape.clone(),
+        surface: shape,
+        touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
+        finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
+        moves: MoveOptions {
+            lift: 0.25,
+            ..MoveOptions::default()
+        },
+    };
+    let plain = EvalOptions {
+        checks: Checks::Full(Box::new(task)),
+        ..EvalOptions::default()
+    };
+    let memo = std::sync::Arc::new(kinematics::IkMemo::new());
+    let remembering = EvalOptions {
+        ik_memo: Some(memo.clone()),
+        ..plain.clone()
+    };
+    let ctx = |w| Context {
+        start: w,
+        goal: w,
+        object_start: start,
+        object_goal: goal,
+    };
+    let first = evaluate(&cands, &hand, &sq, &ctx(&bare), &remembering).unwrap();
+    let held = memo.len();
+    assert!(held > 0);
+    let again = evaluate(&cands, &hand, &sq, &ctx(&shelved), &remembering).unwrap();
+    assert_eq!(memo.len(), held, "the shelved world solved IK again");
+    let scratch = evaluate(&cands, &hand, &sq, &ctx(&shelved), &plain).unwrap();
+    assert_eq!(format!("{again:?}"), format!("{scratch:?}"));
+    assert!(
+        scratch.len() < first.len(),
+        "the shelf rejects nothing: {} and {}",
+        scratch.len(),
+        first.len()
+    );
+}

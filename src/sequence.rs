@@ -307,6 +307,28 @@ pub struct SequencePlan {
 }
 
 impl SequencePlan {
+    /// When each step starts on the sequence's one clock (s): the steps one
+    /// after the other, each from home back to home.
+    pub fn step_starts(&self) -> Vec<f64> {
+        self.steps
+            .iter()
+            .scan(0.0, |t, st| {
+                let start = *t;
+                *t += st.plan.paths().map_or(0.0, |p| p.trajectory.duration());
+                Some(start)
+            })
+            .collect()
+    }
+
+    /// The whole motion's duration (s): every step's, one after the other.
+    pub fn duration(&self) -> f64 {
+        self.steps
+            .iter()
+            .filter_map(|st| st.plan.paths())
+            .map(|p| p.trajectory.duration())
+            .sum()
+    }
+
     /// Why this order, in one sentence.
     pub fn reason(&self) -> String {
         let written = match &self.written.failure {

@@ -105,6 +105,12 @@ fn check_sequence_recording(bytes: &[u8], steps: &[Value]) {
     let mut starts = Vec::new();
     let mut t = 0.0;
     for s in steps {
+        // the JSON's clock: each step starts where the one before ends
+        assert!(
+            (s["start_s"].as_f64().unwrap() - t).abs() < 1e-9,
+            "{}",
+            s["start_s"]
+        );
         starts.push(t);
         t += s["plan"]["trajectory"]["duration_s"].as_f64().unwrap();
     }

@@ -61,7 +61,8 @@ impl Sequence {
         self.inner.task_objects.clone()
     }
 
-    /// The steps in order: ``task``, ``object`` (its id), ``feasible_after``
+    /// The steps in order: ``task``, ``start_s`` (when it starts on the
+    /// sequence's one clock: the steps one after the other), ``object`` (its id), ``feasible_after``
     /// (of the later tasks' first grasps, those left feasible once it is
     /// placed) and ``plan`` (a :class:`Plan` in the world as it was then,
     /// ending back at home).
@@ -70,9 +71,11 @@ impl Sequence {
         self.inner
             .steps
             .iter()
-            .map(|s| {
+            .zip(self.inner.step_starts())
+            .map(|(s, start)| {
                 let d = PyDict::new(py);
                 d.set_item("task", s.task)?;
+                d.set_item("start_s", start)?;
                 d.set_item("object", s.plan.object.id)?;
                 d.set_item("feasible_after", s.feasible_after)?;
                 d.set_item(
@@ -137,11 +140,7 @@ impl Sequence {
     /// The total motion time of the steps, one after the other (s).
     #[getter]
     fn duration(&self) -> f64 {
-        self.inner
-            .steps
-            .iter()
-            .filter_map(|s| s.plan.paths().map(|p| p.trajectory.duration()))
-            .sum()
+        self.inner.duration()
     }
 
     fn __repr__(&self) -> String {

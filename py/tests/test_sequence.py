@@ -44,6 +44,8 @@ def test_both_objects_are_moved_in_an_order_that_plans(
     total = 0.0
     for k, st in enumerate(s.steps):
         plan = st["plan"]
+        # the steps one after the other on one clock
+        assert st["start_s"] == pytest.approx(total)
         assert st["object"] == s.task_objects[st["task"]]
         # the other object stands in the world of this step
         assert plan.object["id"] == st["object"]

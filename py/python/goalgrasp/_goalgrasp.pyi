@@ -726,6 +726,7 @@ class Sequence:
 @type_check_only
 class SequenceStep(TypedDict):
     task: int
+    start_s: float
     object: int
     feasible_after: int
     plan: Plan

@@ -52,7 +52,8 @@ pub fn summary(s: &SequencePlan) -> Value {
             "epsilon": o.superquadric.map(|q| q.epsilon),
             "pose": o.superquadric.map(|q| crate::cli::plan::rows(&q.pose)),
         })).collect::<Vec<_>>(),
-        "steps": s.steps.iter().map(|st| {
+        "duration_s": s.duration(),
+        "steps": s.steps.iter().zip(s.step_starts()).map(|(st, start)| {
             let p = &st.plan;
             let (rank, g) = p.grasp().expect("a planned step has a grasp");
             json!({
@@ -64,6 +65,7 @@ pub fn summary(s: &SequencePlan) -> Value {
                 "mg_start": g.m_g_start,
                 "feasible_after": st.feasible_after,
                 "obstacles": p.object.clutter_ids,
+                "start_s": start,
                 "duration_s": p.paths().map(|x| x.trajectory.duration()),
                 "timings_ms": {
                     "grasps": ms(p.timings.grasps),

@@ -13,7 +13,7 @@ use plotters::prelude::*;
 use anyhow::Result;
 
 pub use mcap::{
-    step_starts, write_failure_mcap, write_handover_mcap, write_mcap, write_sequence_failure_mcap,
+    write_failure_mcap, write_handover_mcap, write_mcap, write_sequence_failure_mcap,
     write_sequence_mcap,
 };
 pub use png::{

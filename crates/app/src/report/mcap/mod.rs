@@ -338,19 +338,6 @@ pub fn write_handover_mcap(
     finish(rec, Vec::new(), names, links, &ho.pose)
 }
 
-/// When each step of a sequence starts on its one clock (s): the steps one
-/// after the other, each from home back to home.
-pub fn step_starts(s: &SequencePlan) -> Vec<f64> {
-    s.steps
-        .iter()
-        .scan(0.0, |t, st| {
-            let start = *t;
-            *t += st.plan.paths().map_or(0.0, |p| p.trajectory.duration());
-            Some(start)
-        })
-        .collect()
-}
-
 /// Object `id` (`sq`'s shape) at its goal `pose`: a faint ghost in its colour.
 fn goal_ghost(sq: &Superquadric, pose: Isometry3<f64>, id: usize) -> Primitive {
     let m = Superquadric { pose, ..*sq }.mesh(24);
@@ -507,7 +494,7 @@ pub fn write_sequence_mcap(
         }],
     )
     .map_err(out_err)?;
-    let starts = step_starts(s);
+    let starts = s.step_starts();
     let samples: Vec<_> = s
         .steps
         .iter()
@@ -535,11 +522,7 @@ pub fn write_sequence_mcap(
             .map_err(out_err)?;
         }
     }
-    let duration = starts.last().copied().unwrap_or(0.0)
-        + s.steps
-            .last()
-            .and_then(|st| st.plan.paths())
-            .map_or(0.0, |p| p.trajectory.duration());
+    let duration = s.duration();
     let all: Vec<Vec<String>> = scene
         .arms
         .iter()

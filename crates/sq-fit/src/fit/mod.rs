@@ -9,8 +9,10 @@
 //! Costs: the radial distance `|q|·(1 − F^(−ε1/2))` (metres, the default) or the
 //! Solina–Bajcsy volume-weighted `√(abc)·(F^ε1 − 1)`. A robust loss (Cauchy or
 //! Huber, scale re-estimated from the median absolute residual in the first iterations)
-//! re-weights the points. Several starts (principal-axis orders × exponent starts)
-//! are screened on a subsample, and the best are refined on all points used.
+//! re-weights the points. Several starts (principal-axis orders × exponent starts;
+//! without a table also the axes of the points' normals, turned by 45° in each
+//! plane, with the first exponent start) are screened on a subsample, and the
+//! best (without a table: the best distinct shapes) are refined on all points used.
 //!
 //! One entry point, [`fit`], takes a [`FitRequest`]: the options, the view the
 //! fit answers to (if any: it ranks the starts and bounds the silhouette) and,
@@ -98,7 +100,9 @@ pub struct Starts {
     pub axis_orders: bool,
     /// Initial `[ε1, ε2]` of each start.
     pub epsilon: Vec<[f64; 2]>,
-    /// Points used to screen the starts (0: all).
+    /// Points used to screen the starts (0: all); without a table at most 40,
+    /// which pays for screening the normals' frames besides the spread's (see
+    /// the fit's module notes in `starts.rs`).
     pub screen_points: usize,
     /// Iterations of screening per start.
     pub screen_iters: usize,

@@ -35,8 +35,24 @@ fn check_points(points: &[Point3<f64>]) -> Result<()> {
     Ok(())
 }
 
-/// The initial frame: columns are candidate axes (first = preferred z).
-fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<Matrix3<f64>>> {
+/// Points whose normals give [`normal_frame`] without a table (a seeded subsample:
+/// the neighbour search is quadratic in them).
+const NORMAL_POINTS: usize = 150;
+
+/// Neighbours of each point whose plane gives its normal.
+const NORMAL_NEIGHBOURS: usize = 10;
+
+/// Without a table, screening uses at most this many points
+/// ([`super::Starts::screen_points`]): it screens the normals' frames too (12
+/// starts more), and with 100 points a fit took 1.8× the time. On the study's
+/// views without a table 40 points against 100 moved the p90 from 2.90 to
+/// 2.91 % (seed 11) and from 2.40 to 2.58 % (seed 7).
+pub(super) const SCREEN_POINTS_WITHOUT_TABLE: usize = 40;
+
+/// The initial frames: columns are candidate axes (first = preferred z), each
+/// with whether it comes from the normals ([`normal_frame`]; such frames are
+/// screened with the first exponent start only).
+fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<(Matrix3<f64>, bool)>> {
     let (_, axes, _) = principal_axes(points)?;
     // base: (x, y, z) right-handed with z the preferred "up"/thin axis
     let base = if let Some(pl) = &opts.table {
@@ -108,31 +124,97 @@ fn initial_frames(points: &[Point3<f64>], opts: &FitOptions) -> Result<Vec<Matri
         base.column(2).into_owned(),
     ];
     let sp = cols.map(|c| spread(&c));
-    let mut bases = vec![base];
+    let mut bases = vec![(base, false)];
     let h = std::f64::consts::FRAC_1_SQRT_2;
-    for (i, j) in [(0usize, 1usize), (1, 2), (2, 0)] {
-        if sp[i].max(sp[j]) < 1.5 * sp[i].min(sp[j]) {
-            let mut c = cols;
-            c[i] = (cols[i] + cols[j]) * h;
-            c[j] = (cols[j] - cols[i]) * h;
-            bases.push(Matrix3::from_columns(&c));
+    let turned = |cols: [Vector3<f64>; 3], i: usize, j: usize| {
+        let mut c = cols;
+        c[i] = (cols[i] + cols[j]) * h;
+        c[j] = (cols[j] - cols[i]) * h;
+        Matrix3::from_columns(&c)
+    };
+    if opts.table.is_none() {
+        // The spread of a one-sided view leans toward the camera: on the study's
+        // views without a table its axes lay 30–65° off a pinched shape's (ε1 >
+        // 1.3), and no exponent start reached it. The normals' axes and their
+        // turns by 45° in each plane (which also stand for the spread's 45°
+        // bases) took the p90 from 2.91–3.44 % to 2.62–2.91 % on seeds 2026, 7,
+        // 11 and 2027.
+        let sub = subsample(points, NORMAL_POINTS, opts.seed ^ 0x4e0);
+        if let Some(nb) = normal_frame(&sub, &skewed) {
+            let c = [0, 1, 2].map(|k| nb.column(k).into_owned());
+            bases.push((nb, true));
+            for (i, j) in [(0usize, 1usize), (1, 2), (2, 0)] {
+                bases.push((turned(c, i, j), true));
+            }
+        }
+    } else {
+        for (i, j) in [(0usize, 1usize), (1, 2), (2, 0)] {
+            if sp[i].max(sp[j]) < 1.5 * sp[i].min(sp[j]) {
+                bases.push((turned(cols, i, j), false));
+            }
         }
     }
     let mut frames = Vec::new();
-    for b in bases {
+    for (b, normal) in bases {
         let (x, y, z) = (
             b.column(0).into_owned(),
             b.column(1).into_owned(),
             b.column(2).into_owned(),
         );
-        frames.push(b);
+        frames.push((b, normal));
         if opts.starts.axis_orders {
             // z ← x and z ← y (cyclic permutations keep right-handedness)
-            frames.push(Matrix3::from_columns(&[y, z, x]));
-            frames.push(Matrix3::from_columns(&[z, x, y]));
+            frames.push((Matrix3::from_columns(&[y, z, x]), normal));
+            frames.push((Matrix3::from_columns(&[z, x, y]), normal));
         }
     }
     Ok(frames)
+}
+
+/// The principal axes of the points' normals (each from the plane of its
+/// nearest neighbours), signed by `sign`, as a right-handed frame: a shape's
+/// faces and profile turn its normals about its own axes, where the points'
+/// spread, on a view of one side, leans toward the camera.
+fn normal_frame(
+    points: &[Point3<f64>],
+    sign: &impl Fn(Vector3<f64>) -> Vector3<f64>,
+) -> Option<Matrix3<f64>> {
+    let n = points.len();
+    if n <= NORMAL_NEIGHBOURS {
+        return None;
+    }
+    let mut scatter = Matrix3::zeros();
+    let mut d2: Vec<(f64, u32)> = Vec::with_capacity(n);
+    for p in points {
+        d2.clear();
+        d2.extend(
+            points
+                .iter()
+                .enumerate()
+                .map(|(j, q)| ((q - p).norm_squared(), j as u32)),
+        );
+        d2.select_nth_unstable_by(NORMAL_NEIGHBOURS, |a, b| a.0.total_cmp(&b.0));
+        let nb = &d2[..=NORMAL_NEIGHBOURS];
+        let m = nb
+            .iter()
+            .fold(Vector3::zeros(), |a, &(_, j)| a + points[j as usize].coords)
+            / nb.len() as f64;
+        let mut c = Matrix3::zeros();
+        for &(_, j) in nb {
+            let d = points[j as usize].coords - m;
+            c += d * d.transpose();
+        }
+        let e = c.symmetric_eigen();
+        let k = e.eigenvalues.imin();
+        let nv = e.eigenvectors.column(k).into_owned();
+        scatter += nv * nv.transpose();
+    }
+    let e = scatter.symmetric_eigen();
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&a, &b| e.eigenvalues[b].total_cmp(&e.eigenvalues[a]));
+    let x = sign(e.eigenvectors.column(idx[0]).into_owned());
+    let y = sign(e.eigenvectors.column(idx[1]).into_owned());
+    Some(Matrix3::from_columns(&[x, y, x.cross(&y)]))
 }
 
 fn initial_state(
@@ -220,7 +302,13 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
     let main = prepare(points, opts)?;
     let second = request.second.map(|o| prepare(o, opts)).transpose()?;
     let frames = initial_frames(&main.used, opts)?;
-    let screen_pts = subsample(&main.used, opts.starts.screen_points, opts.seed ^ 0x5eed);
+    let screen_n = match opts.table {
+        None if opts.starts.screen_points > 0 => {
+            opts.starts.screen_points.min(SCREEN_POINTS_WITHOUT_TABLE)
+        }
+        _ => opts.starts.screen_points,
+    };
+    let screen_pts = subsample(&main.used, screen_n, opts.seed ^ 0x5eed);
     let screen = Problem {
         points: &screen_pts,
         probes: &SCREEN_PROBES,
@@ -231,8 +319,13 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
         support: false,
     };
     let mut starts = Vec::new();
-    for f in &frames {
-        for &e in &opts.starts.epsilon {
+    for (f, normal) in &frames {
+        let eps = if *normal {
+            &opts.starts.epsilon[..1]
+        } else {
+            &opts.starts.epsilon[..]
+        };
+        for &e in eps {
             starts.push(initial_state(&main.used, f, e, opts));
         }
     }
@@ -252,7 +345,16 @@ pub(super) fn fit_sets(points: &[Point3<f64>], request: &FitRequest<'_>) -> Resu
     };
     let screen_iters: usize = screened.iter().map(|s| s.1.iters).sum();
     let n_ref = opts.starts.refine.clamp(1, screened.len());
-    let screened = lowest_ranks(screened, n_ref, |o| pen(&o.state));
+    let screened = if opts.table.is_none() {
+        lowest_distinct_ranks(
+            screened,
+            n_ref,
+            |o| pen(&o.state),
+            |a, b| same_basin(&a.state, &b.state),
+        )
+    } else {
+        lowest_ranks(screened, n_ref, |o| pen(&o.state))
+    };
     let refine = |set: &Prepared, iterations: usize| -> Result<Fit> {
         let full = Problem {
             points: &set.used,
@@ -316,6 +418,76 @@ fn lowest_ranks<T>(
     }
     ranked.truncate(n);
     ranked
+}
+
+/// Whether two screened states have found the same shape: the same exponents,
+/// sizes and axes within the screening's tolerance (x and y may swap, the
+/// cross-section is symmetric in them), centres close.
+fn same_basin(a: &State, b: &State) -> bool {
+    if (a.e[0] - b.e[0]).abs() > 0.1 || (a.e[1] - b.e[1]).abs() > 0.1 {
+        return false;
+    }
+    let (sa, sb) = (a.ln_s.map(f64::exp), b.ln_s.map(f64::exp));
+    let size = sa.max().max(sb.max());
+    if (a.t - b.t).norm() > 0.1 * size {
+        return false;
+    }
+    let (ra, rb) = (a.rot.to_rotation_matrix(), b.rot.to_rotation_matrix());
+    let axis = |r: &nalgebra::Rotation3<f64>, k: usize| r.matrix().column(k).into_owned();
+    let close = |x: f64, y: f64| (x - y).abs() <= 0.1 * x.max(y);
+    if axis(&ra, 2).dot(&axis(&rb, 2)).abs() < 0.97 || !close(sa.z, sb.z) {
+        return false;
+    }
+    let xx = axis(&ra, 0).dot(&axis(&rb, 0)).abs();
+    if xx >= 0.97 {
+        close(sa.x, sb.x) && close(sa.y, sb.y)
+    } else if xx <= 0.25 {
+        close(sa.x, sb.y) && close(sa.y, sb.x)
+    } else {
+        false
+    }
+}
+
+/// As [`lowest_ranks`], but no item of the result is `same` as one ranked
+/// before it: refining two starts that screening has brought to one shape
+/// spends the second refinement on nothing.
+fn lowest_distinct_ranks<T>(
+    mut items: Vec<(f64, T)>,
+    n: usize,
+    penalty: impl Fn(&T) -> f64,
+    same: impl Fn(&T, &T) -> bool,
+) -> Vec<(f64, T)> {
+    items.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut ranked: Vec<(f64, T)> = Vec::with_capacity(items.len());
+    let distinct = |ranked: &[(f64, T)]| -> Vec<usize> {
+        let mut keep: Vec<usize> = Vec::new();
+        for (i, r) in ranked.iter().enumerate() {
+            if keep.len() >= n {
+                break;
+            }
+            if !keep.iter().any(|&k| same(&ranked[k].1, &r.1)) {
+                keep.push(i);
+            }
+        }
+        keep
+    };
+    for (score, item) in items {
+        let keep = distinct(&ranked);
+        if keep.len() >= n && score > ranked[keep[n - 1]].0 {
+            break;
+        }
+        let r = score + penalty(&item);
+        let at = ranked.partition_point(|x| x.0.total_cmp(&r).is_le());
+        ranked.insert(at, (r, item));
+    }
+    let keep = distinct(&ranked);
+    let mut out = Vec::with_capacity(keep.len());
+    for (i, item) in ranked.into_iter().enumerate() {
+        if keep.contains(&i) {
+            out.push(item);
+        }
+    }
+    out
 }
 
 fn stats_of(

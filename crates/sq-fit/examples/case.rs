@@ -1,18 +1,49 @@
-//! Debug one synthetic case: `cargo run --release -p goalgrasp-sq-fit --example case -- <index> [seed] [mirror 0/1]`
+//! Debug one synthetic case: `cargo run --release -p goalgrasp-sq-fit --example case -- <index> [seed] [mirror 0/1|notable]`
+//!
+//! `notable`: the case as the study's no-table views draw and recover it (no table
+//! in the cloud, none known, an outlier share of 1–3 %, no mirroring).
+//! `EPSL="e1,e2;…"` adds exponent starts.
+use rand::{Rng, SeedableRng};
 use sq_fit::synthetic::{make_case, surface_error, CaseOptions};
 use sq_fit::{recover, RecoverOptions};
+
+/// The case options of the study's no-table view `i` (as `examples/study.rs`).
+fn notable_options(i: usize, seed: u64) -> CaseOptions {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ab1e ^ ((i as u64) << 20));
+    CaseOptions {
+        table_every: 0,
+        outliers: rng.random_range(0.01..0.03),
+        ..CaseOptions::default()
+    }
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let i: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(0);
     let seed: u64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(2026);
-    let mirror = args.get(3).is_none_or(|s| s == "1");
-    let c = make_case(i, seed, &CaseOptions::default());
+    let notable = args.get(3).is_some_and(|s| s == "notable");
+    let mirror = !notable && args.get(3).is_none_or(|s| s == "1");
+    let copts = if notable {
+        notable_options(i, seed)
+    } else {
+        CaseOptions::default()
+    };
+    let c = make_case(i, seed, &copts);
     let mut opts = RecoverOptions {
         mirror,
+        use_table: !notable,
         ..RecoverOptions::default()
     };
-    if !c.table_in_cloud {
+    if let Ok(v) = std::env::var("EPSL") {
+        // more exponent starts, "e1,e2;e1,e2"
+        for pair in v.split(';') {
+            let e: Vec<f64> = pair.split(',').filter_map(|x| x.parse().ok()).collect();
+            if let [e1, e2] = e[..] {
+                opts.fit.starts.epsilon.push([e1, e2]);
+            }
+        }
+    }
+    if !c.table_in_cloud && !notable {
         opts.cloud.known_table = Some(c.table);
     }
     println!(

@@ -2,7 +2,7 @@
 //! the real clouds under rigid motions, the recover time of the 640 × 480
 //! organized mug scene, and the worst of the study's views without a table.
 //!
-//! `cargo run --release -p goalgrasp-sq-fit --example issue18 -- [ycb|frame|time|cases [N] [SEED]]`
+//! `cargo run --release -p goalgrasp-sq-fit --example issue18 -- [ycb|frame|time|cases [N] [SEED]|fittime [N] [SEED]]`
 //!
 //! `cases` prints the 30 worst of N views (as the study's no-table views, or its
 //! table views with `TABLE=1`), each with the truncated score of the truth and of
@@ -300,12 +300,51 @@ fn time() {
     }
 }
 
+/// The summed fit time of the study's first N views without a table, recovered
+/// one after another on one thread, the best of 3 per view: the study's own
+/// median ms is taken beside the other views' rendering on the same pool.
+fn fittime() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(40);
+    let seed: u64 = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(2026);
+    let mut opts = RecoverOptions {
+        use_table: false,
+        mirror: false,
+        ..RecoverOptions::default()
+    };
+    opts.fit.parallel = false;
+    let (mut fit_ms, mut total_ms) = (0.0, 0.0);
+    for i in 0..n {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ab1e ^ ((i as u64) << 20));
+        let copts = sq_fit::synthetic::CaseOptions {
+            table_every: 0,
+            outliers: rng.random_range(0.01..0.03),
+            ..Default::default()
+        };
+        let c = sq_fit::synthetic::make_case(i, seed, &copts);
+        let (mut bf, mut bt) = (f64::INFINITY, f64::INFINITY);
+        for _ in 0..3 {
+            let r = recover(&c.points, c.camera.position(), &opts).unwrap();
+            bf = bf.min(r.timings.fit.as_secs_f64() * 1e3);
+            bt = bt.min(r.timings.total.as_secs_f64() * 1e3);
+        }
+        fit_ms += bf;
+        total_ms += bt;
+    }
+    println!(
+        "{n} views without a table (seed {seed}), one thread, best of 3 each: fit {:.2} ms, recover {:.2} ms per view (mean)",
+        fit_ms / n as f64,
+        total_ms / n as f64
+    );
+}
+
 fn main() {
     match std::env::args().nth(1).as_deref() {
         Some("ycb") => ycb(),
         Some("frame") => frame(),
         Some("time") => time(),
         Some("cases") => cases(),
+        Some("fittime") => fittime(),
         _ => {
             ycb();
             frame();

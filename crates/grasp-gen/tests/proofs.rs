@@ -389,20 +389,12 @@ fn the_three_finger_hand_grasps_a_wide_box() {
 /// `no_lift_start`, and the result does not depend on the thread count.
 #[test]
 fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
-    use grasp_gen::moves::{MoveOptions, Task};
     use grasp_gen::{Checks, Reason};
-    use kinematics::{Geometry, Obstacle};
     let hand = Hand::franka();
     let sq = common::boxy([0.06, 0.06, 0.12]);
     let start = common::resting(0.5, 0.2, 0.06);
     let goal = common::resting(0.55, -0.15, 0.06);
-    let shelf = Obstacle {
-        name: "shelf".into(),
-        pose: Isometry3::translation(0.5, 0.2, 0.121 + 0.18 + 0.005),
-        geometry: Geometry::Box {
-            half_extents: Vector3::new(0.1, 0.1, 0.005),
-        },
-    };
+    let shelf = shelf_over_the_start();
     let world = common::world(&[shelf]);
     let cands = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
     let ctx = Context {
@@ -411,20 +403,7 @@ fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
         object_start: start,
         object_goal: goal,
     };
-    let shape = Geometry::Box {
-        half_extents: sq.scale,
-    };
-    let task = Task {
-        hand: hand.clone(),
-        object: shape.clone(),
-        surface: shape,
-        touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
-        finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
-        moves: MoveOptions {
-            lift: 0.25,
-            ..MoveOptions::default()
-        },
-    };
+    let task = lift_task(&hand, &sq);
     let full_opts = EvalOptions {
         checks: Checks::Full(Box::new(task)),
         ..EvalOptions::default()
@@ -478,36 +457,15 @@ fn full_checks_reject_what_cannot_be_lifted_and_count_why() {
 /// holding check included, and the shelf does reject grasps.
 #[test]
 fn an_evaluation_from_remembered_ik_equals_one_from_scratch() {
-    use grasp_gen::moves::{MoveOptions, Task};
     use grasp_gen::Checks;
-    use kinematics::{Geometry, Obstacle};
     let hand = Hand::franka();
     let sq = common::boxy([0.06, 0.06, 0.12]);
     let start = common::resting(0.5, 0.2, 0.06);
     let goal = common::resting(0.55, -0.15, 0.06);
-    let shelf = Obstacle {
-        name: "shelf".into(),
-        pose: Isometry3::translation(0.5, 0.2, 0.121 + 0.18 + 0.005),
-        geometry: Geometry::Box {
-            half_extents: Vector3::new(0.1, 0.1, 0.005),
-        },
-    };
+    let shelf = shelf_over_the_start();
     let (bare, shelved) = (common::world(&[]), common::world(&[shelf]));
     let cands = generate(&hand, &sq, &GenerateOptions::default()).unwrap();
-    let shape = Geometry::Box {
-        half_extents: sq.scale,
-    };
-    let task = Task {
-        hand: hand.clone(),
-        object: shape.clone(),
-        surface: shape,
-        touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
-        finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
-        moves: MoveOptions {
-            lift: 0.25,
-            ..MoveOptions::default()
-        },
-    };
+    let task = lift_task(&hand, &sq);
     let plain = EvalOptions {
         checks: Checks::Full(Box::new(task)),
         ..EvalOptions::default()
@@ -536,4 +494,36 @@ fn an_evaluation_from_remembered_ik_equals_one_from_scratch() {
         scratch.len(),
         first.len()
     );
+}
+
+/// The moves' task for a box `sq` held by `hand` on the embedded Panda, with a
+/// 25 cm lift.
+fn lift_task(hand: &Hand, sq: &sq_fit::Superquadric) -> grasp_gen::moves::Task {
+    use grasp_gen::moves::{MoveOptions, Task};
+    let shape = kinematics::Geometry::Box {
+        half_extents: sq.scale,
+    };
+    Task {
+        hand: hand.clone(),
+        object: shape.clone(),
+        surface: shape,
+        touch_links: vec!["panda_hand".into(), "panda_hand_tcp".into()],
+        finger_links: vec!["panda_leftfinger".into(), "panda_rightfinger".into()],
+        moves: MoveOptions {
+            lift: 0.25,
+            ..MoveOptions::default()
+        },
+    }
+}
+
+/// A shelf 18 cm above the 12 cm box standing at (0.5, 0.2): too low for its
+/// 25 cm lift.
+fn shelf_over_the_start() -> kinematics::Obstacle {
+    kinematics::Obstacle {
+        name: "shelf".into(),
+        pose: Isometry3::translation(0.5, 0.2, 0.121 + 0.18 + 0.005),
+        geometry: kinematics::Geometry::Box {
+            half_extents: Vector3::new(0.1, 0.1, 0.005),
+        },
+    }
 }

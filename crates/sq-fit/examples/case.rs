@@ -3,19 +3,8 @@
 //! `notable`: the case as the study's no-table views draw and recover it (no table
 //! in the cloud, none known, an outlier share of 1–3 %, no mirroring).
 //! `EPSL="e1,e2;…"` adds exponent starts.
-use rand::{Rng, SeedableRng};
 use sq_fit::synthetic::{make_case, surface_error, CaseOptions};
 use sq_fit::{recover, RecoverOptions};
-
-/// The case options of the study's no-table view `i` (as `examples/study.rs`).
-fn notable_options(i: usize, seed: u64) -> CaseOptions {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ab1e ^ ((i as u64) << 20));
-    CaseOptions {
-        table_every: 0,
-        outliers: rng.random_range(0.01..0.03),
-        ..CaseOptions::default()
-    }
-}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -24,7 +13,7 @@ fn main() {
     let notable = args.get(3).is_some_and(|s| s == "notable");
     let mirror = !notable && args.get(3).is_none_or(|s| s == "1");
     let copts = if notable {
-        notable_options(i, seed)
+        CaseOptions::no_table(i, seed)
     } else {
         CaseOptions::default()
     };

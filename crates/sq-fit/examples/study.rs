@@ -7,7 +7,6 @@
 
 use std::time::Instant;
 
-use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use sq_fit::synthetic::{make_case, run_case, CaseOptions};
 use sq_fit::RecoverOptions;
@@ -23,17 +22,6 @@ struct Row {
     floor: f64,
     ms: [f64; 4],
     mirrored: bool,
-}
-
-/// The case options of case `i` of the no-table views: no table in any cloud, and
-/// an outlier share drawn (seeded by `seed` and `i`) from 1–3 %.
-fn notable_options(i: usize, seed: u64) -> CaseOptions {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ab1e ^ ((i as u64) << 20));
-    CaseOptions {
-        table_every: 0,
-        outliers: rng.random_range(0.01..0.03),
-        ..CaseOptions::default()
-    }
 }
 
 fn run(
@@ -124,7 +112,7 @@ fn main() {
             "no table (1-3 % outliers, camera known)",
             n,
             seed,
-            &|i| notable_options(i, seed),
+            &|i| CaseOptions::no_table(i, seed),
             &opts,
             false,
         );

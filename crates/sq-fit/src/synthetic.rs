@@ -44,6 +44,20 @@ impl Default for CaseOptions {
     }
 }
 
+impl CaseOptions {
+    /// Case `i` of stream `seed` of the views without a table (issue 18's
+    /// hidden depth): no table in any cloud, and an outlier share drawn
+    /// (seeded by `seed` and `i`) from 1–3 %.
+    pub fn no_table(i: usize, seed: u64) -> Self {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed ^ 0x7ab1e ^ ((i as u64) << 20));
+        Self {
+            table_every: 0,
+            outliers: rng.random_range(0.01..0.03),
+            ..Self::default()
+        }
+    }
+}
+
 /// One synthetic view.
 #[derive(Debug, Clone)]
 pub struct Case {

@@ -204,8 +204,9 @@ fn motion_at(s: &goalgrasp::motion::timing::Samples, t: f64) -> (Vec<f64>, f64) 
     (q, s.gripper[a] + f * (s.gripper[b] - s.gripper[a]))
 }
 
-/// How often a handover's recording samples both arms (Hz).
-const HANDOVER_RATE: f64 = 100.0;
+/// How often a recording of several arms (a handover, a sequence) samples
+/// them all on its one clock (Hz).
+const RECORDING_RATE: f64 = 100.0;
 
 /// Writes a handover as an MCAP, as [`write_mcap`] writes a plan: `/cloud`,
 /// `/scene` (table, obstacles, the object at the start, the handover pose and
@@ -311,10 +312,10 @@ pub fn write_handover_mcap(
         .iter()
         .flat_map(|m| m.motion.joint_names.iter().cloned())
         .collect();
-    let steps = (ho.duration() * HANDOVER_RATE).ceil() as usize;
+    let steps = (ho.duration() * RECORDING_RATE).ceil() as usize;
     let mut posture = Posture::home(scene);
     for k in 0..=steps {
-        let t = (k as f64 / HANDOVER_RATE).min(ho.duration());
+        let t = (k as f64 / RECORDING_RATE).min(ho.duration());
         let stamp_ns = stamp(t);
         let mut q_all = Vec::with_capacity(names.len());
         for (m, s) in ho.motions.iter().zip(&samples) {
@@ -338,20 +339,37 @@ pub fn write_handover_mcap(
     finish(rec, Vec::new(), names, links, &ho.pose)
 }
 
+/// Object `id`'s colour ([`object_colour`]) as a recording's RGBA, at `alpha`.
+fn object_rgba(id: usize, alpha: f64) -> [f64; 4] {
+    let c = object_colour(id);
+    [
+        f64::from(c.0) / 255.0,
+        f64::from(c.1) / 255.0,
+        f64::from(c.2) / 255.0,
+        alpha,
+    ]
+}
+
+/// The axis-aligned box of `points`: its centre and its size.
+fn points_box(points: &[Point3<f64>]) -> (Point3<f64>, Vector3<f64>) {
+    let (lo, hi) = points.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(l, h), p| (l.inf(&p.coords), h.sup(&p.coords)),
+    );
+    (Point3::from((lo + hi) * 0.5), hi - lo)
+}
+
 /// Object `id` (`sq`'s shape) at its goal `pose`: a faint ghost in its colour.
 fn goal_ghost(sq: &Superquadric, pose: Isometry3<f64>, id: usize) -> Primitive {
     let m = Superquadric { pose, ..*sq }.mesh(24);
-    let c = object_colour(id);
     Primitive::Mesh {
         pose: Isometry3::identity(),
         vertices: m.vertices,
         triangles: m.triangles,
-        color: [
-            c.0 as f64 / 255.0,
-            c.1 as f64 / 255.0,
-            c.2 as f64 / 255.0,
-            0.25,
-        ],
+        color: object_rgba(id, 0.25),
     }
 }
 
@@ -367,8 +385,6 @@ fn sequence_objects(
     objects
         .iter()
         .map(|o| {
-            let c = object_colour(o.id);
-            let rgba = [c.0 as f64 / 255.0, c.1 as f64 / 255.0, c.2 as f64 / 255.0];
             let name = goalgrasp::pipeline::object_name(o.id);
             let at_goal = o.task.filter(|t| placed.contains(t));
             let (mut prims, top, label) = match o.superquadric {
@@ -386,20 +402,23 @@ fn sequence_objects(
                             pose: Isometry3::identity(),
                             vertices: m.vertices,
                             triangles: m.triangles,
-                            color: [rgba[0], rgba[1], rgba[2], 0.8],
+                            color: object_rgba(o.id, 0.8),
                         }],
                         top,
                         Point3::new(c.x, c.y, 0.0),
                     )
                 }
                 None => {
-                    let e = object_entities(std::iter::once((o.id, o.hull.as_slice(), false)));
-                    let mut e = e.into_iter().next().expect("one entity per object");
-                    e.primitives.truncate(1);
-                    let top = o.hull.iter().map(|p| p.z).fold(f64::NEG_INFINITY, f64::max);
-                    let c = o.hull.iter().fold(Vector3::zeros(), |a, p| a + p.coords)
-                        / o.hull.len().max(1) as f64;
-                    (e.primitives, top, Point3::new(c.x, c.y, 0.0))
+                    let (centre, size) = points_box(&o.hull);
+                    (
+                        vec![Primitive::Cube {
+                            pose: Isometry3::translation(centre.x, centre.y, centre.z),
+                            size,
+                            color: object_rgba(o.id, 0.25),
+                        }],
+                        centre.z + 0.5 * size.z,
+                        centre,
+                    )
                 }
             };
             let text = match (o.task, at_goal) {
@@ -411,7 +430,7 @@ fn sequence_objects(
                 pose: Isometry3::translation(label.x, label.y, top + 0.03),
                 text,
                 font_size: 14.0,
-                color: [rgba[0], rgba[1], rgba[2], 1.0],
+                color: object_rgba(o.id, 1.0),
             });
             SceneEntity {
                 id: name,
@@ -466,7 +485,6 @@ pub fn write_sequence_mcap(
     for st in &s.steps {
         let o = &st.plan.object;
         prims.push(goal_ghost(&o.superquadric, o.goal, o.id));
-        let c = object_colour(o.id);
         if let Some(p) = st.plan.paths() {
             let smp = p.trajectory.samples();
             let qs: Vec<&[f64]> = smp.q.chunks(smp.dof.max(1)).collect();
@@ -474,12 +492,7 @@ pub fn write_sequence_mcap(
                 pose: Isometry3::identity(),
                 points: hand_tcp(pipeline, st.plan.chosen, &qs),
                 thickness: 0.004,
-                color: [
-                    c.0 as f64 / 255.0,
-                    c.1 as f64 / 255.0,
-                    c.2 as f64 / 255.0,
-                    1.0,
-                ],
+                color: object_rgba(o.id, 1.0),
             });
         }
     }
@@ -550,11 +563,17 @@ pub fn write_sequence_mcap(
                 .unwrap_or(scene.hand.max_aperture)
         })
         .collect();
-    let ticks = (duration * HANDOVER_RATE).ceil() as usize;
+    let gripper_topics: Vec<String> = scene
+        .arms
+        .iter()
+        .map(|a| format!("/gripper/{}", a.name))
+        .collect();
+    let mut q_all: Vec<f64> = Vec::with_capacity(names.len());
+    let ticks = (duration * RECORDING_RATE).ceil() as usize;
     let mut posture = Posture::home(scene);
     let mut step = 0;
     for k in 0..=ticks {
-        let t = (k as f64 / HANDOVER_RATE).min(duration);
+        let t = (k as f64 / RECORDING_RATE).min(duration);
         while step + 1 < starts.len() && t >= starts[step + 1] {
             // the step before ended where its samples end: at home
             if let Some(smp) = &samples[step] {
@@ -568,10 +587,10 @@ pub fn write_sequence_mcap(
             (q_now[arm], open_now[arm]) = motion_at(smp, t - starts[step]);
         }
         let stamp_ns = stamp(t);
-        for (i, a) in scene.arms.iter().enumerate() {
+        for (i, topic) in gripper_topics.iter().enumerate() {
             posture.set_arm(i, &all[i], &q_now[i], open_now[i]);
             rec.ros2_joint_state(
-                &format!("/gripper/{}", a.name),
+                topic,
                 stamp_ns,
                 std::slice::from_ref(&opening),
                 &[open_now[i]],
@@ -580,7 +599,8 @@ pub fn write_sequence_mcap(
             )
             .map_err(out_err)?;
         }
-        let q_all: Vec<f64> = q_now.iter().flatten().copied().collect();
+        q_all.clear();
+        q_all.extend(q_now.iter().flatten());
         rec.ros2_joint_state("/joint_states", stamp_ns, &names, &q_all, &[], &[])
             .map_err(out_err)?;
         robot::write_posture(&mut rec, &scene.robot, stamp_ns, &posture)?;
@@ -730,20 +750,9 @@ fn object_entities<'a>(
 ) -> Vec<SceneEntity> {
     objects
         .map(|(id, pts, beyond)| {
-            let (lo, hi) = pts.iter().fold(
-                (
-                    Vector3::repeat(f64::INFINITY),
-                    Vector3::repeat(f64::NEG_INFINITY),
-                ),
-                |(l, h), p| (l.inf(&p.coords), h.sup(&p.coords)),
-            );
-            let c = object_colour(id);
-            let rgba = [c.0 as f64 / 255.0, c.1 as f64 / 255.0, c.2 as f64 / 255.0];
-            let centre = Isometry3::translation(
-                (lo.x + hi.x) * 0.5,
-                (lo.y + hi.y) * 0.5,
-                (lo.z + hi.z) * 0.5,
-            );
+            let (mid, size) = points_box(pts);
+            let rgba = object_rgba(id, 1.0);
+            let centre = Isometry3::translation(mid.x, mid.y, mid.z);
             let name = goalgrasp::pipeline::object_name(id);
             SceneEntity {
                 id: name.clone(),
@@ -751,22 +760,18 @@ fn object_entities<'a>(
                 primitives: vec![
                     Primitive::Cube {
                         pose: centre,
-                        size: hi - lo,
-                        color: [rgba[0], rgba[1], rgba[2], 0.25],
+                        size,
+                        color: object_rgba(id, 0.25),
                     },
                     Primitive::Text {
-                        pose: Isometry3::translation(
-                            (lo.x + hi.x) * 0.5,
-                            (lo.y + hi.y) * 0.5,
-                            hi.z + 0.03,
-                        ),
+                        pose: Isometry3::translation(mid.x, mid.y, mid.z + 0.5 * size.z + 0.03),
                         text: if beyond {
                             format!("{name} (beyond range)")
                         } else {
                             name
                         },
                         font_size: 14.0,
-                        color: [rgba[0], rgba[1], rgba[2], 1.0],
+                        color: rgba,
                     },
                 ],
                 metadata: vec![("object".into(), id.to_string())],

@@ -155,6 +155,12 @@ pub struct FittedObject {
     pub geometry: Geometry,
     /// The clearance the planner keeps to it (m, [`clearance_of_fit`]).
     pub clearance: f64,
+    /// What the planner keeps the robot off, in the object frame
+    /// ([`object_shapes`] of the fit and `clearance`): the surface the open
+    /// fingers must not touch, and the same grown by the clearance. Built once
+    /// per fit: finding the coarsest hull that is fine enough samples the
+    /// surface 96 × 96 and projects every sample.
+    pub shapes: (Geometry, Geometry),
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
     /// The table planned with: the scene's, or the one taken from the cloud
@@ -317,6 +323,26 @@ pub struct Grasps {
     pub fit_time: Duration,
     /// Time of grasp generation, validation and ranking (all arms).
     pub grasp_time: Duration,
+}
+
+impl Grasps {
+    /// The same ranked grasps, to be planned among other obstacles: `object`
+    /// (the same fit, its clutter as it stands there) in `worlds`, less those
+    /// with no IK solution free there at one end. The grasps were validated in
+    /// the old worlds only; a plan made from them in the new ones is checked
+    /// there throughout (moves, searches, timing), so a plan found is valid
+    /// there, but a grasp it passes over might have planned.
+    pub(crate) fn among(mut self, object: FittedObject, worlds: Vec<CollisionWorld>) -> Self {
+        for ((_, set), w) in self.arms.iter_mut().zip(&worlds) {
+            let mut d = w.data();
+            let mut free = |qs: &[Vec<f64>]| qs.iter().any(|q| w.is_free(&mut d, q));
+            set.grasps
+                .retain(|g| free(&g.ik_start.solutions) && free(&g.ik_goal.solutions));
+        }
+        self.object = object;
+        self.worlds = worlds;
+        self
+    }
 }
 
 /// Where the holding check ([`grasp_gen::hold`]) runs. One SOCP costs about a
@@ -586,13 +612,16 @@ impl Pipeline {
                 }
             }
         }
+        let clearance = clearance_of_fit(rec.fit.stats.residual);
+        let shapes = object_shapes(&local, clearance).map_err(|e| bare(e.into()))?;
         let object = FittedObject {
             superquadric: sq,
             fit: rec.fit.stats,
             start: object_start,
             goal: object_goal,
             geometry: geometry.clone(),
-            clearance: clearance_of_fit(rec.fit.stats.residual),
+            clearance,
+            shapes,
             cloud: world_points
                 .into_iter()
                 .filter(|p| p.coords.iter().all(|c| c.is_finite()))
@@ -660,12 +689,11 @@ impl Pipeline {
             spec.options.ik_solutions,
         )
         .map_err(|e| fail(SceneError::Limit(e).into()))?;
-        let shapes = object_shapes(&local, object.clearance).map_err(|e| fail(e.into()))?;
         let tasks: Vec<Task> = self
             .scene
             .arms
             .iter()
-            .map(|a| self.scene.task(a, shapes.clone(), po.seed))
+            .map(|a| self.scene.task(a, object.shapes.clone(), po.seed))
             .collect();
         let sets: Vec<GraspSet> = worlds
             .iter()
@@ -856,6 +884,38 @@ impl Pipeline {
             fit_time,
             memos,
         )
+    }
+
+    /// Whether a sequence step's `plan`, made in the world another order left
+    /// (other objects placed), is also collision-free in `worlds` (every
+    /// arm's, for the same object): [`crate::motion::recheck`] of the kept
+    /// arm's motion with its hand on its grasp and the plan's object, as
+    /// [`Pipeline::plan_step_grasps`] planned it (back home at the end).
+    ///
+    /// # Errors
+    /// Why it is not, in words.
+    pub(crate) fn recheck_step(
+        &self,
+        plan: &Plan,
+        worlds: &[CollisionWorld],
+        po: &PlanOptions,
+    ) -> Result<(), String> {
+        let (Some((_, grasp)), Some(motion)) = (plan.grasp(), plan.paths()) else {
+            return Err("the plan holds no motion".into());
+        };
+        let k = plan.chosen;
+        let (Some(arm), Some(world)) = (self.scene.arms.get(k), worlds.get(k)) else {
+            return Err(format!("the plan's arm {k} is not in the scene"));
+        };
+        let object = &plan.object;
+        let task = self.scene.task(arm, object.shapes.clone(), po.seed);
+        let mut problem =
+            PickPlaceProblem::for_grasp(world, &task, object.start, object.goal, grasp, &arm.home);
+        problem.return_home = true;
+        let mopts = self
+            .scene
+            .motion_options(po.seed, self.scene.spec.options.planner_iterations);
+        crate::motion::recheck(&problem, motion, &mopts)
     }
 
     /// A task of a sequence once its grasps are ranked (`t0`: when the task

@@ -30,7 +30,7 @@ use rayon::prelude::*;
 
 use crate::error::GoalBlocker;
 use crate::kinematics::{CollisionWorld, Geometry, IkMemo, Obstacle};
-use crate::motion::{clearance_of_fit, object_geometry};
+use crate::motion::{clearance_of_fit, object_geometry, object_shapes};
 use crate::pipeline::{check_table, object_name, FittedObject, Plan, PlanOptions, SceneSurvey};
 use crate::scene::TaskObject;
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, objects::Quality, Superquadric};
@@ -203,6 +203,13 @@ pub struct OrderOutcome {
     pub order: Vec<usize>,
     /// `None` if every task planned; else the first that failed.
     pub failure: Option<StepFailure>,
+    /// The steps (positions in `order`) shown to plan from what other orders
+    /// found, without ranking their grasps again in this order's world: by a
+    /// plan of the same task from another order's world, checked sample by
+    /// sample in this one and found free ([`crate::motion::recheck`]), or by a
+    /// plan made here from the grasps ranked with nothing placed. Only the
+    /// written order, which is reported and not kept, is shown this way.
+    pub reused: Vec<usize>,
 }
 
 impl OrderOutcome {
@@ -215,9 +222,17 @@ impl OrderOutcome {
 impl std::fmt::Display for OrderOutcome {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match &self.failure {
-            None => write!(f, "order {:?} plans", self.order),
-            Some(e) => write!(f, "order {:?}: {e}", self.order),
+            None => write!(f, "order {:?} plans", self.order)?,
+            Some(e) => write!(f, "order {:?}: {e}", self.order)?,
         }
+        if !self.reused.is_empty() {
+            write!(
+                f,
+                " (steps {:?} shown from other orders' plans and grasps)",
+                self.reused
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -664,6 +679,14 @@ impl Pipeline {
             .filter(|p| p.coords.iter().all(|c| c.is_finite()))
             .copied()
             .collect();
+        // what the planner keeps the robot off, once per object
+        let shapes: Vec<(Geometry, Geometry)> = fitted
+            .par_iter()
+            .map(|f| {
+                let local = Superquadric::new(Isometry3::identity(), f.sq.scale, f.sq.epsilon)?;
+                Ok(object_shapes(&local, clearance_of_fit(f.stats.residual))?)
+            })
+            .collect::<Result<_, Error>>()?;
         let fitted_object =
             |t: usize, placed: u32| -> Result<(FittedObject, Vec<CollisionWorld>), Error> {
                 let f = &fitted[t];
@@ -679,6 +702,7 @@ impl Pipeline {
                         goal: goals[t],
                         geometry: object_geometry(&local),
                         clearance: clearance_of_fit(f.stats.residual),
+                        shapes: shapes[t].clone(),
                         cloud: cloud.clone(),
                         table: spec.table.clone(),
                         clutter: around.iter().map(|(_, h)| h.clone()).collect(),
@@ -761,12 +785,42 @@ impl Pipeline {
             .collect();
         let mut steps: HashMap<(usize, u32), Result<Plan, StepFailure>> =
             keys.into_iter().zip(ahead).collect();
+        // `reuse`: a step no order planned yet is first shown to plan from
+        // what other orders found, cheapest first: a plan of the same task
+        // from another order's world, checked again in this one (in the order
+        // of the placed sets, for the same answer every run); else a plan made
+        // here from the grasps ranked with nothing placed. Only if neither
+        // plans is it planned as a kept step would be, grasps ranked here.
         let run = |order: &[usize],
-                   steps: &mut HashMap<(usize, u32), Result<Plan, StepFailure>>|
+                   steps: &mut HashMap<(usize, u32), Result<Plan, StepFailure>>,
+                   reuse: bool|
          -> OrderOutcome {
             let mut placed = 0u32;
+            let mut reused = Vec::new();
             for (step_index, &t) in order.iter().enumerate() {
                 let key = (t, placed);
+                if reuse && !steps.contains_key(&key) && waits[t] & !placed == 0 {
+                    if let Ok((object, worlds)) = fitted_object(t, placed) {
+                        let mut others: Vec<(u32, &Plan)> = steps
+                            .iter()
+                            .filter_map(|(&(u, p), r)| (u == t).then_some((p, r.as_ref().ok()?)))
+                            .collect();
+                        others.sort_by_key(|(p, _)| *p);
+                        let shown = others
+                            .iter()
+                            .any(|(_, plan)| self.recheck_step(plan, &worlds, po).is_ok())
+                            || placed != 0
+                                && grasps.get(&t).is_some_and(|g| {
+                                    let g = g.clone().among(object, worlds);
+                                    self.plan_step_grasps(g, po, Instant::now()).is_ok()
+                                });
+                        if shown {
+                            reused.push(step_index);
+                            placed |= 1 << t;
+                            continue;
+                        }
+                    }
+                }
                 let r = steps.entry(key).or_insert_with(|| step(t, placed));
                 if let Err(f) = r {
                     let mut f = f.clone();
@@ -774,6 +828,7 @@ impl Pipeline {
                     return OrderOutcome {
                         order: order.to_vec(),
                         failure: Some(f),
+                        reused,
                     };
                 }
                 placed |= 1 << t;
@@ -781,6 +836,7 @@ impl Pipeline {
             OrderOutcome {
                 order: order.to_vec(),
                 failure: None,
+                reused,
             }
         };
         let mut rejected = Vec::new();
@@ -795,7 +851,7 @@ impl Pipeline {
             .filter(|o| free(o))
             .take(MAX_ORDERS_TRIED)
         {
-            let out = run(&order, &mut steps);
+            let out = run(&order, &mut steps, false);
             if out.planned() {
                 kept = Some(order);
                 break;
@@ -803,9 +859,11 @@ impl Pipeline {
             rejected.push(out);
         }
         let written_order: Vec<usize> = (0..n).collect();
+        // The written order is reported, not kept (unless it is the one
+        // kept): its steps are shown by re-checking plans where they can be.
         let written = match rejected.iter().find(|o| o.order == written_order) {
             Some(o) => o.clone(),
-            None => run(&written_order, &mut steps),
+            None => run(&written_order, &mut steps, true),
         };
         let planning = t2.elapsed();
         let Some(order) = kept else {
@@ -1314,6 +1372,59 @@ mod tests {
         sorted.sort();
         sorted.dedup();
         assert_eq!(sorted.len(), 6);
+    }
+
+    #[test]
+    fn a_step_plan_rechecks_in_its_own_world_and_not_with_an_obstacle_on_its_path() {
+        let base =
+            crate::Scene::from_toml_str(crate::assets::DEMO_SCENE_TOML, std::path::Path::new("."))
+                .unwrap();
+        let a = arrangements()
+            .into_iter()
+            .find(|a| a.name == "independent")
+            .unwrap();
+        let scene = a.scene(&base);
+        let cloud = a.cloud(&scene, 7);
+        let p = Pipeline::new(scene).unwrap();
+        let po = p.default_options();
+        let s = p.plan_sequence(&cloud, &po).unwrap();
+        // the written order is not the one kept; it plans, and the steps it
+        // shares with no order planned are shown from the kept order's work
+        assert_ne!(s.order, vec![0, 1, 2]);
+        assert!(s.written.planned(), "{}", s.written);
+        assert!(!s.written.reused.is_empty(), "{}", s.written);
+        // a kept step's plan is free in the world it was planned in: the
+        // other objects where they stood then
+        let plan = &s.steps[1].plan;
+        let around: Vec<(usize, Vec<Point3<f64>>)> = plan
+            .object
+            .clutter_ids
+            .iter()
+            .copied()
+            .zip(plan.object.clutter.iter().cloned())
+            .collect();
+        let mut worlds = p.worlds_with(&around).unwrap();
+        p.recheck_step(plan, &worlds, &po).unwrap();
+        // a ball where the tool passes halfway through the transport is hit
+        let k = plan.chosen;
+        let transport = plan
+            .paths()
+            .unwrap()
+            .trajectory
+            .phase(crate::motion::Phase::Transport)
+            .unwrap();
+        let q = transport.trajectory.q_row(transport.trajectory.len() / 2);
+        let model = worlds[k].model().clone();
+        let tool = model.fk(&mut model.data(), q).unwrap();
+        worlds[k]
+            .add_obstacle(Obstacle {
+                name: "in the way".into(),
+                pose: Isometry3::from_parts(tool.translation, UnitQuaternion::identity()),
+                geometry: Geometry::Sphere { radius: 0.03 },
+            })
+            .unwrap();
+        let e = p.recheck_step(plan, &worlds, &po).unwrap_err();
+        assert!(e.contains("in the way"), "{e}");
     }
 
     #[test]

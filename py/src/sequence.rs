@@ -26,6 +26,7 @@ fn outcome<'py>(
         "blocked_by",
         o.failure.as_ref().map(|f| f.blocked_by.clone()),
     )?;
+    d.set_item("reused", o.reused.clone())?;
     Ok(d)
 }
 

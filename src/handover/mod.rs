@@ -37,8 +37,8 @@ use crate::grasp_gen::{self, Candidate, Context, GraspSet, Hand, RankedGrasp};
 use crate::kinematics::{CollisionWorld, IkOptions, ShapeSet};
 use crate::motion::timing::{self, PhaseInput};
 use crate::motion::{
-    plan_path, plan_pick_place, MotionError, MotionOptions, Phase, PickPlace, PickPlaceProblem,
-    TimedMotion, TimedPhase,
+    path_collision, plan_path, plan_pick_place, MotionError, MotionOptions, Phase, PickPlace,
+    PickPlaceProblem, TimedMotion, TimedPhase,
 };
 use crate::scene::Scene;
 use crate::sq_fit::Superquadric;
@@ -1014,9 +1014,6 @@ fn plan_pair(
     Ok((giver.clone(), home.path, taker, motions))
 }
 
-/// How far past a joint limit a timed sample may lie in [`recheck`] (rad).
-pub const LIMIT_SLACK: f64 = 1e-4;
-
 /// Re-checks a planned handover as a controller would run it: every phase of
 /// both arms' timed trajectories, sample to sample at `resolution` (a
 /// fraction of the joint space's extent, as the planner's), in the world of
@@ -1108,29 +1105,8 @@ pub fn recheck(
                 (_, Phase::Retreat) => tw_t.release().1,
                 (_, Phase::Return) => tw_t.release().0,
             };
-            let tr = &ph.trajectory;
-            let mut path: Vec<Vec<f64>> = Vec::with_capacity(tr.len());
-            for r in 0..tr.len() {
-                let mut q = tr.q_row(r).to_vec();
-                // a timed path along a limit rounds past it by up to 1e-5 rad
-                // (the spline between checked samples); more is an error
-                if !model.within_limits(&q, LIMIT_SLACK) {
-                    let (lo, hi) = (model.lower(), model.upper());
-                    let past = q
-                        .iter()
-                        .zip(lo.iter().zip(&hi))
-                        .map(|(v, (l, h))| (l - v).max(v - h))
-                        .fold(f64::NEG_INFINITY, f64::max);
-                    return Err(format!(
-                        "{}'s {} leaves the joint limits at sample {r} of {} by {past:.2e} rad",
-                        p.scene.arms[k].name,
-                        ph.phase,
-                        tr.len()
-                    ));
-                }
-                model.clamp(&mut q);
-                path.push(q);
-            }
+            let path = crate::motion::phase_samples(model, ph)
+                .map_err(|e| format!("{}'s {e}", p.scene.arms[k].name))?;
             // the transport's ends touch what the object rests on there
             let inner = if ph.phase == Phase::Transport && path.len() > 4 {
                 &path[2..path.len() - 2]
@@ -1139,23 +1115,13 @@ pub fn recheck(
             };
             let checked = if ph.phase == Phase::Transport {
                 let ends = if role == 0 { &lift } else { &lowering };
-                crate::birrt::check_path(&space, ends, &path, resolution)
-                    .and_then(|()| crate::birrt::check_path(&space, world, inner, resolution))
+                path_collision(&space, ends, &path, resolution)
+                    .and_then(|()| path_collision(&space, world, inner, resolution))
             } else {
-                crate::birrt::check_path(&space, world, inner, resolution)
+                path_collision(&space, world, inner, resolution)
             };
-            if let Err((i, t)) = checked {
-                let mut q = path[i].clone();
-                if let Some(next) = path.get(i + 1) {
-                    crate::birrt::interpolate(&path[i], next, t, &mut q);
-                }
-                let what = world
-                    .check(&mut world.data(), &q)
-                    .map_or("the joint limits".to_string(), |c| c.to_string());
-                return Err(format!(
-                    "{}'s {} at sample {i} (+{t:.2}): {what}",
-                    p.scene.arms[k].name, ph.phase
-                ));
+            if let Err(e) = checked {
+                return Err(format!("{}'s {} at {e}", p.scene.arms[k].name, ph.phase));
             }
         }
     }

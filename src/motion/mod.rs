@@ -366,17 +366,7 @@ pub fn plan_pick_place(
     let g = p.grasp;
     let model = p.world.model().as_ref();
     let space = Space::from_model(model).map_err(MotionError::Reach)?;
-    let mut tw = TaskWorlds::handed_over(
-        p.pick_world.unwrap_or(p.world),
-        p.world,
-        p.world,
-        p.task,
-        &p.object_start,
-        &p.object_goal,
-    )
-    .map_err(MoveError::from)?;
-    tw.set_grasp(&(g.tool_start.inverse() * p.object_start), g.width)
-        .map_err(MoveError::from)?;
+    let tw = task_worlds(p)?;
     let o = &p.task.moves;
     let mut scratch = MoveScratch::new(&tw)?;
     let seed = moves::pregrasp_seed(o.seed, g.index);
@@ -480,42 +470,26 @@ pub fn plan_pick_place(
     let placed = std::slice::from_ref(transport_path.last().expect("a transport has its ends"));
     let (open, closed) = (tw.opening(), tw.width());
     let phases = [
-        (Phase::Reach, &reach_path[..=pre], tw.reach(), [open, open]),
-        (
-            Phase::Approach,
-            &reach_path[pre..],
-            tw.approach(),
-            [open, open],
-        ),
-        (Phase::Close, grasped, tw.approach(), [open, closed]),
-        (
-            Phase::Lift,
-            &transport_path[..lift_len],
-            tw.lift(),
-            [closed, closed],
-        ),
+        (Phase::Reach, &reach_path[..=pre], [open, open]),
+        (Phase::Approach, &reach_path[pre..], [open, open]),
+        (Phase::Close, grasped, [open, closed]),
+        (Phase::Lift, &transport_path[..lift_len], [closed, closed]),
         (
             Phase::Transport,
             &transport_path[lift_len - 1..=lowered],
-            carry_world,
             [closed, closed],
         ),
-        (
-            Phase::Lower,
-            &transport_path[lowered..],
-            tw.lowering(),
-            [closed, closed],
-        ),
-        (Phase::Open, placed, tw.release().1, [closed, open]),
-        (Phase::Retreat, &retreat[..], tw.release().1, [open, open]),
-        (Phase::Return, &return_path[..], released, [open, open]),
+        (Phase::Lower, &transport_path[lowered..], [closed, closed]),
+        (Phase::Open, placed, [closed, open]),
+        (Phase::Retreat, &retreat[..], [open, open]),
+        (Phase::Return, &return_path[..], [open, open]),
     ]
     .into_iter()
     .filter(|(phase, ..)| *phase != Phase::Return || p.return_home)
-    .map(|(phase, path, world, gripper)| PhaseInput {
+    .map(|(phase, path, gripper)| PhaseInput {
         phase,
         path,
-        world,
+        world: phase_world(&tw, carry_world, phase),
         gripper,
     })
     .collect::<Vec<_>>();
@@ -545,6 +519,138 @@ pub fn plan_pick_place(
         timing,
         time: t0.elapsed(),
     })
+}
+
+/// The worlds of `p`'s phases, the hand on its grasp.
+fn task_worlds(p: &PickPlaceProblem<'_>) -> Result<TaskWorlds, MoveError> {
+    let mut tw = TaskWorlds::handed_over(
+        p.pick_world.unwrap_or(p.world),
+        p.world,
+        p.world,
+        p.task,
+        &p.object_start,
+        &p.object_goal,
+    )?;
+    tw.set_grasp(
+        &(p.grasp.tool_start.inverse() * p.object_start),
+        p.grasp.width,
+    )?;
+    Ok(tw)
+}
+
+/// The world a phase of one arm's pick-and-place is checked in: `carry`
+/// for the transport (the carry world, with or without the carrying
+/// clearance), the release world's for the return home (the object left at
+/// its goal). The hand's phases are checked where the arm stands.
+fn phase_world<'w>(
+    tw: &'w TaskWorlds,
+    carry: &'w CollisionWorld,
+    phase: Phase,
+) -> &'w CollisionWorld {
+    match phase {
+        Phase::Reach | Phase::Wait => tw.reach(),
+        Phase::Approach | Phase::Close => tw.approach(),
+        Phase::Lift => tw.lift(),
+        Phase::Transport => carry,
+        Phase::Lower => tw.lowering(),
+        Phase::Open | Phase::Retreat => tw.release().1,
+        Phase::Return => tw.release().0,
+    }
+}
+
+/// How far past a joint limit a timed sample may lie in a re-check (rad): a
+/// timed path along a limit rounds past it by up to 1e-5 rad (the spline
+/// between checked samples).
+pub const LIMIT_SLACK: f64 = 1e-4;
+
+/// The joint rows of a timed phase, each clamped into the limits it lies
+/// within [`LIMIT_SLACK`] of; an error naming the sample if one lies further.
+pub(crate) fn phase_samples(
+    model: &crate::kinematics::Model,
+    ph: &TimedPhase,
+) -> Result<Vec<Vec<f64>>, String> {
+    let tr = &ph.trajectory;
+    let mut path: Vec<Vec<f64>> = Vec::with_capacity(tr.len());
+    for r in 0..tr.len() {
+        let mut q = tr.q_row(r).to_vec();
+        if !model.within_limits(&q, LIMIT_SLACK) {
+            let (lo, hi) = (model.lower(), model.upper());
+            let past = q
+                .iter()
+                .zip(lo.iter().zip(&hi))
+                .map(|(v, (l, h))| (l - v).max(v - h))
+                .fold(f64::NEG_INFINITY, f64::max);
+            return Err(format!(
+                "{} leaves the joint limits at sample {r} of {} by {past:.2e} rad",
+                ph.phase,
+                tr.len()
+            ));
+        }
+        model.clamp(&mut q);
+        path.push(q);
+    }
+    Ok(path)
+}
+
+/// Where `path` first leaves `world`'s free space, checked sample to sample
+/// at `resolution` (a fraction of the joint space's extent), in words: the
+/// sample and what collides there.
+pub(crate) fn path_collision(
+    space: &Space,
+    world: &CollisionWorld,
+    path: &[Vec<f64>],
+    resolution: f64,
+) -> Result<(), String> {
+    birrt::check_path(space, world, path, resolution).map_err(|(i, t)| {
+        let mut q = path[i].clone();
+        if let Some(next) = path.get(i + 1) {
+            birrt::interpolate(&path[i], next, t, &mut q);
+        }
+        let what = world
+            .check(&mut world.data(), &q)
+            .map_or("the joint limits".to_string(), |c| c.to_string());
+        format!("sample {i} (+{t:.2}): {what}")
+    })
+}
+
+/// Checks a planned pick-and-place again in `p`'s worlds, which may hold other
+/// obstacles than those it was planned among (an object of a sequence placed
+/// in another order): it starts at `p.home`, and every timed sample of every
+/// phase, sample to sample at the planner's verification resolution, is free
+/// in that phase's world with the hand on `p.grasp`. The transport is checked
+/// without the carrying clearance the planner may have kept: the validity its
+/// search falls back to.
+///
+/// # Errors
+/// What collides, in words: the phase, the sample, the contact.
+pub fn recheck(
+    p: &PickPlaceProblem<'_>,
+    plan: &PickPlace,
+    opts: &MotionOptions,
+) -> Result<(), String> {
+    let model = p.world.model().as_ref();
+    let space = Space::from_model(model).map_err(|e| e.to_string())?;
+    let tw = task_worlds(p).map_err(|e| e.to_string())?;
+    let first = plan
+        .trajectory
+        .phases
+        .first()
+        .map(|ph| ph.trajectory.q_row(0));
+    if first != Some(p.home) {
+        return Err("the motion does not start at home".into());
+    }
+    let resolution = opts.planner.resolution / f64::from(opts.planner.verify_subdivision.max(1));
+    for ph in &plan.trajectory.phases {
+        let path = phase_samples(model, ph)?;
+        path_collision(
+            &space,
+            phase_world(&tw, tw.carry(), ph.phase),
+            &path,
+            resolution,
+        )
+        .map_err(|e| format!("{} at {e}", ph.phase))?;
+    }
+    Ok(())
 }
 
 /// `solutions` (IK solutions of `pose` on the branches the m_g sampler found)

@@ -738,6 +738,7 @@ class OrderOutcome(TypedDict):
     failure: str | None
     failed_task: int | None
     blocked_by: list[int] | None
+    reused: list[int]
 
 @type_check_only
 class SequenceObject(TypedDict):

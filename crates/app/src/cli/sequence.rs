@@ -28,6 +28,7 @@ fn order_json(o: &OrderOutcome) -> Value {
         "order": o.order,
         "planned": o.planned(),
         "failure": o.failure.as_ref().map(failure_json),
+        "reused": o.reused,
     })
 }
 

@@ -40,6 +40,11 @@ def test_both_objects_are_moved_in_an_order_that_plans(
     assert {o["id"] for o in s.objects} >= set(s.task_objects)
     assert s.written["order"] == [0, 1]
     assert s.written["planned"] == (s.written["failure"] is None)
+    # steps of the written order shown from the kept order's work: only when
+    # it is not the order kept, and only steps of it (positions in its order)
+    reused = s.written["reused"]
+    assert all(0 <= i < 2 for i in reused)
+    assert not reused or s.order != [0, 1]
     assert set(s.timings) == {"fit", "ordering", "planning", "total"}
     total = 0.0
     for k, st in enumerate(s.steps):

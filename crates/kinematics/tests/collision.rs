@@ -501,3 +501,73 @@ fn clearance_is_the_signed_distance_to_the_obstacles() {
         "free {free}, negative {negative}"
     );
 }
+
+/// Points of the superquadric with semi-axes `a` and exponents `e` on an
+/// n × n (η, ω) grid.
+fn superquadric_points(a: [f64; 3], e: [f64; 2], n: usize) -> Vec<nalgebra::Point3<f64>> {
+    let f = |c: f64, p: f64| c.signum() * c.abs().powf(p);
+    let mut out = Vec::new();
+    for i in 0..n {
+        let eta = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * (i as f64 + 0.5) / n as f64;
+        for j in 0..n {
+            let w = -std::f64::consts::PI + 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+            out.push(nalgebra::Point3::new(
+                a[0] * f(eta.cos(), e[0]) * f(w.cos(), e[1]),
+                a[1] * f(eta.cos(), e[0]) * f(w.sin(), e[1]),
+                a[2] * f(eta.sin(), e[0]),
+            ));
+        }
+    }
+    out
+}
+
+#[test]
+fn the_hull_deficit_is_the_exact_distance_of_the_farthest_point_outside() {
+    use parry3d_f64::math::Vector;
+    use parry3d_f64::query::PointQuery;
+    use parry3d_f64::shape::ConvexPolyhedron;
+    for (a, e) in [
+        ([0.03, 0.04, 0.06], [1.0, 1.0]),
+        ([0.035, 0.035, 0.05], [0.2, 1.0]),
+        ([0.05, 0.03, 0.02], [1.6, 1.4]),
+        ([0.04, 0.04, 0.04], [0.35, 0.35]),
+    ] {
+        for n in [12, 16] {
+            let coarse = superquadric_points(a, e, n);
+            let mut fine = superquadric_points(a, e, 60);
+            // points well inside count nothing
+            let inner: Vec<_> = fine.iter().map(|p| p * 0.5).collect();
+            fine.extend(inner);
+            // the reference: projection on the convex polyhedron, point by point
+            let c = coarse.iter().map(|p| p.coords).sum::<Vector3<f64>>() / coarse.len() as f64;
+            let v = |p: &nalgebra::Point3<f64>| Vector::new(p.x - c.x, p.y - c.y, p.z - c.z);
+            let poly =
+                ConvexPolyhedron::from_convex_hull(&coarse.iter().map(v).collect::<Vec<_>>())
+                    .unwrap();
+            let want = fine
+                .iter()
+                .map(|p| {
+                    let pr = poly.project_local_point(v(p), true);
+                    if pr.is_inside {
+                        0.0
+                    } else {
+                        (pr.point - v(p)).length()
+                    }
+                })
+                .fold(0.0, f64::max);
+            let got = kinematics::hull_deficit(&coarse, &fine).unwrap();
+            assert!(
+                want > 1e-5,
+                "{a:?} {e:?} {n}: the fine points leave the hull"
+            );
+            assert!(
+                (got - want).abs() < 1e-9,
+                "{a:?} {e:?} {n}: {got} vs {want}"
+            );
+        }
+    }
+    // all inside: nothing
+    let coarse = superquadric_points([0.03, 0.03, 0.03], [1.0, 1.0], 12);
+    let inside: Vec<_> = coarse.iter().map(|p| p * 0.9).collect();
+    assert_eq!(kinematics::hull_deficit(&coarse, &inside).unwrap(), 0.0);
+}

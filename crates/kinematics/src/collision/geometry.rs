@@ -65,6 +65,9 @@ pub enum Geometry {
 /// [`Error::InvalidArgument`] for degenerate or non-finite `coarse` points.
 pub fn hull_deficit(coarse: &[Point3<f64>], fine: &[Point3<f64>]) -> Result<f64> {
     use parry3d_f64::query::PointQuery;
+    use parry3d_f64::shape::{TriMesh, TriMeshFlags};
+    use rayon::prelude::*;
+    // the same checks and centring as the collision shape built from `coarse`
     let (corr, _, _, _) = build(
         &Geometry::Convex {
             points: coarse.to_vec(),
@@ -75,10 +78,15 @@ pub fn hull_deficit(coarse: &[Point3<f64>], fine: &[Point3<f64>]) -> Result<f64>
         .iter()
         .map(|p| Vector::new(p.x - corr.p.x, p.y - corr.p.y, p.z - corr.p.z))
         .collect();
-    let hull = ConvexPolyhedron::from_convex_hull(&pts)
-        .ok_or_else(|| Error::InvalidArgument("hull: no convex hull".into()))?;
+    // The hull as an oriented triangle mesh: its bounding-volume tree finds
+    // each point's nearest face in a few tests, where projecting on the
+    // convex polyhedron (GJK over every vertex) costs a scan per iteration.
+    let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&pts)
+        .map_err(|e| Error::InvalidArgument(format!("hull: no convex hull ({e:?})")))?;
+    let hull = TriMesh::with_flags(vertices, triangles, TriMeshFlags::ORIENTED)
+        .map_err(|e| Error::InvalidArgument(format!("hull: no convex hull ({e:?})")))?;
     Ok(fine
-        .iter()
+        .par_iter()
         .map(|p| {
             let local = Vector::new(p.x - corr.p.x, p.y - corr.p.y, p.z - corr.p.z);
             let proj = hull.project_local_point(local, true);
@@ -88,7 +96,7 @@ pub fn hull_deficit(coarse: &[Point3<f64>], fine: &[Point3<f64>]) -> Result<f64>
                 (proj.point - local).length()
             }
         })
-        .fold(0.0, f64::max))
+        .reduce(|| 0.0, f64::max))
 }
 
 /// A named obstacle at a pose in the robot's base frame.

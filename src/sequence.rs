@@ -17,9 +17,10 @@
 //! task's first `max_grasps_tried` grasps, those with a collision-free IK
 //! solution at both ends with the placed objects in the world). When a step of
 //! an order fails, the other orders are tried, nearest the greedy one first
-//! (up to [`MAX_ORDERS_TRIED`]); the written order is planned too, and each
-//! failed order is reported with the task that failed and the objects that
-//! blocked it.
+//! (up to [`MAX_ORDERS_TRIED`]); the written order is reported too (its steps
+//! that no order planned are shown, where they can be, from the other orders'
+//! plans and grasps, [`OrderOutcome::reused`]), and each failed order is
+//! reported with the task that failed and the objects that blocked it.
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -800,12 +801,15 @@ impl Pipeline {
             for (step_index, &t) in order.iter().enumerate() {
                 let key = (t, placed);
                 if reuse && !steps.contains_key(&key) && waits[t] & !placed == 0 {
-                    if let Ok((object, worlds)) = fitted_object(t, placed) {
-                        let mut others: Vec<(u32, &Plan)> = steps
-                            .iter()
-                            .filter_map(|(&(u, p), r)| (u == t).then_some((p, r.as_ref().ok()?)))
-                            .collect();
-                        others.sort_by_key(|(p, _)| *p);
+                    let mut others: Vec<(u32, &Plan)> = steps
+                        .iter()
+                        .filter_map(|(&(u, p), r)| (u == t).then_some((p, r.as_ref().ok()?)))
+                        .collect();
+                    others.sort_by_key(|(p, _)| *p);
+                    let worth = !others.is_empty() || placed != 0 && grasps.contains_key(&t);
+                    if let Some((object, worlds)) =
+                        worth.then(|| fitted_object(t, placed).ok()).flatten()
+                    {
                         let shown = others
                             .iter()
                             .any(|(_, plan)| self.recheck_step(plan, &worlds, po).is_ok())

@@ -680,18 +680,25 @@ impl Pipeline {
             .filter(|p| p.coords.iter().all(|c| c.is_finite()))
             .copied()
             .collect();
-        // what the planner keeps the robot off, once per object
-        let shapes: Vec<(Geometry, Geometry)> = fitted
+        // each object's geometry, clearance and what the planner keeps the
+        // robot off, once per object (the same in every world an order leaves)
+        type Body = (Geometry, f64, (Geometry, Geometry));
+        let bodies: Vec<Body> = fitted
             .par_iter()
             .map(|f| {
                 let local = Superquadric::new(Isometry3::identity(), f.sq.scale, f.sq.epsilon)?;
-                Ok(object_shapes(&local, clearance_of_fit(f.stats.residual))?)
+                let clearance = clearance_of_fit(f.stats.residual);
+                Ok((
+                    object_geometry(&local),
+                    clearance,
+                    object_shapes(&local, clearance)?,
+                ))
             })
             .collect::<Result<_, Error>>()?;
         let fitted_object =
             |t: usize, placed: u32| -> Result<(FittedObject, Vec<CollisionWorld>), Error> {
                 let f = &fitted[t];
-                let local = Superquadric::new(Isometry3::identity(), f.sq.scale, f.sq.epsilon)?;
+                let (geometry, clearance, shapes) = &bodies[t];
                 let around = layout.obstacles(Some(t), placed);
                 let mut worlds = self.worlds_with(&around)?;
                 worlds.shrink_to_fit();
@@ -701,9 +708,9 @@ impl Pipeline {
                         fit: f.stats,
                         start: f.sq.pose,
                         goal: goals[t],
-                        geometry: object_geometry(&local),
-                        clearance: clearance_of_fit(f.stats.residual),
-                        shapes: shapes[t].clone(),
+                        geometry: geometry.clone(),
+                        clearance: *clearance,
+                        shapes: shapes.clone(),
                         cloud: cloud.clone(),
                         table: spec.table.clone(),
                         clutter: around.iter().map(|(_, h)| h.clone()).collect(),

@@ -20,6 +20,7 @@
 //! | `options.max_detour` | ≥ 1, or `inf` | a ratio of tool path to straight distance; `inf` turns the search for a straighter plan off |
 //! | `options.mu`, `options.density`, `options.mass` | finite, > 0 | the holding check's friction and load ([`grasp_gen::hold`]) |
 //! | `options.torsional_friction`, `options.min_holding_margin` | finite, ≥ 0 | a length (torque per newton) and a factor; a margin > 0 needs the hand's `max_grip_force` |
+//! | `options.seen_tolerance` | finite, 0 ..= [`MAX_SEEN_TOLERANCE`] (2 cm) | a depth noise; beyond the fingers' opening clearance (1 cm a side) no seen point could ever count |
 //! | `options.max_range` | > 0 (may be `inf`) | a distance from the camera |
 //! | `object.id` with `object.near` | not both | two choices of the object |
 //! | `object.goal.z`, `object.near`, `table.yaw`, `obstacles[i].yaw` | finite | NaN was ignored (`near`) or failed late in kinematics |
@@ -34,6 +35,8 @@ use std::collections::HashSet;
 use crate::error::SceneError;
 use crate::scene::Scene;
 
+/// Largest `options.seen_tolerance` accepted (m).
+pub const MAX_SEEN_TOLERANCE: f64 = 0.02;
 /// Finest grasp spacing accepted (m).
 pub const MIN_GRASP_SPACING: f64 = 0.005;
 /// Most IK solutions per grasp accepted for m_g.
@@ -237,6 +240,13 @@ fn check_options(scene: &Scene) -> Result<(), LimitError> {
         "options.min_holding_margin",
         o.min_holding_margin,
         " (finite)",
+    )?;
+    within(
+        "options.seen_tolerance",
+        o.seen_tolerance,
+        0.0,
+        MAX_SEEN_TOLERANCE,
+        " m",
     )?;
     let min = min_pregrasp(&scene.hand);
     if !(o.pregrasp.is_finite() && o.pregrasp >= min - 1e-12 && o.pregrasp <= MAX_MOVE) {

@@ -161,6 +161,9 @@ pub struct FittedObject {
     /// per fit: finding the coarsest hull that is fine enough samples the
     /// surface 96 × 96 and projects every sample.
     pub shapes: (Geometry, Geometry),
+    /// The points seen on the object, in its own frame: the open fingers must
+    /// not pass through them ([`grasp_gen::seen`]).
+    pub seen: grasp_gen::seen::SeenSurface,
     /// The cloud in the world frame (what was read, finite points).
     pub cloud: Vec<Point3<f64>>,
     /// The table planned with: the scene's, or the one taken from the cloud
@@ -622,6 +625,7 @@ impl Pipeline {
             geometry: geometry.clone(),
             clearance,
             shapes,
+            seen: grasp_gen::seen::SeenSurface::from_frame(&rec.object_points, &object_start),
             cloud: world_points
                 .into_iter()
                 .filter(|p| p.coords.iter().all(|c| c.is_finite()))
@@ -681,7 +685,7 @@ impl Pipeline {
         }
         let t1 = Instant::now();
         let hand = &self.scene.hand;
-        let candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())
+        let mut candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())
             .map_err(|e| fail(e.into()))?;
         crate::limits::check_ik_work(
             candidates.len(),
@@ -695,6 +699,15 @@ impl Pipeline {
             .iter()
             .map(|a| self.scene.task(a, object.shapes.clone(), po.seed))
             .collect();
+        // the open fingers against what the camera saw of the object: the same
+        // for every arm (the hand's, in the object's frame)
+        let moves = tasks.first().map(|t| t.moves.clone()).unwrap_or_default();
+        grasp_gen::seen::screen(
+            &mut candidates,
+            hand,
+            &object.seen,
+            &spec.options.seen_options(po.validation, &moves),
+        );
         let sets: Vec<GraspSet> = worlds
             .iter()
             .zip(&tasks)

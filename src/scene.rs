@@ -321,6 +321,13 @@ pub struct OptionsSpec {
     /// `cannot_hold`; 0 turns the check off (margins are still reported if the
     /// hand has a `max_grip_force`).
     pub min_holding_margin: f64,
+    /// How deep (m) a point seen on the object must lie inside an open finger's
+    /// path to the grasp to count against the grasp: the sensor's depth noise
+    /// ([`crate::grasp_gen::seen`]).
+    pub seen_tolerance: f64,
+    /// Grasps whose open fingers pass through this many seen points or more are
+    /// rejected as `seen_surface`; 0 turns the check off.
+    pub seen_min_points: usize,
     /// Objects whose centre is farther from the camera than this (m) are
     /// neither chosen by default nor clutter (a wall, a chair behind the
     /// table); default: no limit.
@@ -361,6 +368,8 @@ impl Default for OptionsSpec {
             mass: None,
             density: hold::DEFAULT_DENSITY,
             min_holding_margin: hold::DEFAULT_MIN_HOLDING_MARGIN,
+            seen_tolerance: crate::grasp_gen::seen::DEFAULT_SEEN_TOLERANCE,
+            seen_min_points: crate::grasp_gen::seen::DEFAULT_SEEN_MIN_POINTS,
             max_range: None,
             allow_partial: false,
             handover: crate::handover::HandoverMode::Auto,
@@ -966,6 +975,45 @@ mod tests {
             "optical".parse::<CloudFrame>().unwrap_err(),
             "unknown cloud frame `optical` (camera, world)"
         );
+    }
+
+    #[test]
+    fn the_seen_surface_options_are_read_and_checked_on_load() {
+        let s = demo_with(
+            "[options]",
+            "[options]\nseen_tolerance = 0.004\nseen_min_points = 0",
+        )
+        .unwrap();
+        let o = &s.spec.options;
+        assert_eq!((o.seen_tolerance, o.seen_min_points), (0.004, 0));
+        let d = demo_with("[options]", "[options]").unwrap();
+        assert_eq!(
+            (
+                d.spec.options.seen_tolerance,
+                d.spec.options.seen_min_points
+            ),
+            (0.002, 3)
+        );
+        for (opt, says) in [
+            (
+                "seen_tolerance = -0.001",
+                "options.seen_tolerance = -0.001 is out of range: accepted 0 ..= 0.02 m",
+            ),
+            (
+                "seen_tolerance = nan",
+                "options.seen_tolerance = NaN is out of range",
+            ),
+            (
+                "seen_tolerance = 0.05",
+                "options.seen_tolerance = 0.05 is out of range",
+            ),
+        ] {
+            let e = demo_with("[options]", &format!("[options]\n{opt}")).unwrap_err();
+            assert!(matches!(e, Error::Scene(SceneError::Limit(_))), "{e}");
+            assert!(e.to_string().contains(says), "{opt}: {e}");
+        }
+        let e = demo_with("[options]", "[options]\nseen_min_points = -1").unwrap_err();
+        assert!(e.to_string().contains("seen_min_points"), "{e}");
     }
 
     #[test]

@@ -374,6 +374,8 @@ impl SequencePlan {
 struct Fitted {
     sq: Superquadric,
     stats: FitStats,
+    /// The points seen on the object, in its frame.
+    seen: grasp_gen::seen::SeenSurface,
     quality: Quality,
     near_distance: Option<f64>,
 }
@@ -585,6 +587,10 @@ impl Pipeline {
                 Fitted {
                     sq: rec.fit.superquadric,
                     stats: rec.fit.stats,
+                    seen: grasp_gen::seen::SeenSurface::from_frame(
+                        &rec.object_points,
+                        &rec.fit.superquadric.pose,
+                    ),
                     quality: rec.quality.clone(),
                     near_distance: rec.near_distance,
                 },
@@ -711,6 +717,7 @@ impl Pipeline {
                         geometry: geometry.clone(),
                         clearance: *clearance,
                         shapes: shapes.clone(),
+                        seen: f.seen.clone(),
                         cloud: cloud.clone(),
                         table: spec.table.clone(),
                         clutter: around.iter().map(|(_, h)| h.clone()).collect(),

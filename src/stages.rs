@@ -3,6 +3,7 @@
 
 use crate::grasp_gen::hold::HoldOptions;
 use crate::grasp_gen::moves::{MoveOptions, Task};
+use crate::grasp_gen::seen::SeenOptions;
 use crate::grasp_gen::{self, Checks, EvalOptions, GenerateOptions, Hand};
 use crate::kinematics::Geometry;
 use crate::motion::{MotionOptions, TimingSpec};
@@ -56,6 +57,20 @@ impl OptionsSpec {
         eopts.sampler.solutions = self.ik_solutions.max(1);
         eopts.hold = self.hold_options(&task.hand);
         eopts
+    }
+
+    /// The screen of the open fingers against the points seen on the object
+    /// ([`grasp_gen::seen`]), with the approach and the opening of `moves`;
+    /// off for the paper's validation, which is Algorithms 1 and 2 only.
+    pub fn seen_options(&self, validation: Validation, moves: &MoveOptions) -> SeenOptions {
+        SeenOptions {
+            tolerance: self.seen_tolerance,
+            min_points: match validation {
+                Validation::Paper => 0,
+                Validation::Full => self.seen_min_points,
+            },
+            ..SeenOptions::for_moves(moves)
+        }
     }
 
     /// The holding check's options for `hand`: `None` (not computed) when

@@ -684,7 +684,7 @@ impl Plan {
 
     /// Candidates rejected, by the first check they failed: ``aperture`` (the
     /// sum of the hand's closing reasons ``too_wide``, ``too_narrow``,
-    /// ``no_contact``, ``slip``, ``palm``, which follow), then the arm's, then
+    /// ``no_contact``, ``slip``, ``palm``, ``seen_surface``, which follow), then the arm's, then
     /// the straight moves' of the full validation, and last `cannot_hold` (the holding check;
     /// a plan checks the grasps it tries, so those are among the failures here).
     #[getter]

@@ -58,7 +58,7 @@ def test_demo_plan_is_executable(demo: tuple[goalgrasp.Scene, goalgrasp.Plan]) -
     assert plan.steps > 0 and plan.length > 0
     assert plan.kept <= plan.candidates and plan.candidates > 0
     # every reason is reported (slip once went missing), the hand's closing summed in aperture
-    closing = ["too_wide", "too_narrow", "no_contact", "slip", "palm"]
+    closing = ["too_wide", "too_narrow", "no_contact", "slip", "palm", "seen_surface"]
     arm = [
         "hand_collision_goal",
         "hand_collision_start",

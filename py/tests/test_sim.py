@@ -151,6 +151,33 @@ def test_a_ycb_object_seen_planned_and_replayed(name: str, xy: list[float], yaw:
     assert r.placed and r.lifted and not r.slipped, r
 
 
+def test_fingers_that_would_land_on_the_seen_banana_are_refused() -> None:
+    # A banana is no superquadric. Seen by a Kinect-sized view (640 x 480) at the right
+    # of the table, its straight fit leaves the curve: with the seen-surface check off
+    # the plan's open fingers come down on the real banana and push it instead of
+    # lifting it; with the check on (the default) every such grasp is refused, and the
+    # error says so, rather than a plan that fails on the robot.
+    stl = data_file("meshes/ycb/011_banana.stl")
+    v, _ = sim.read_stl(stl)
+    xyz = resting_pose(v, [0.55, -0.3], 0.4)
+
+    def scene(options: str) -> goalgrasp.Scene:
+        return goalgrasp.Scene.from_toml_string(scene_text(xyz, 0.4, options), REPO / "assets" / "scenes")
+
+    checked = scene("mass = 0.066")
+    start = checked.object_start
+    assert start is not None
+    cloud = sim.virtual_cloud(checked, stl, start, seed=0, width=640, height=480)
+    unchecked = scene("mass = 0.066\nseen_min_points = 0")
+    plan = goalgrasp.Pipeline(unchecked).plan(cloud, seed=0)
+    assert plan.rejected["seen_surface"] == 0
+    r = sim.replay(unchecked, plan, object_mesh=stl)
+    assert not r.placed and not r.lifted, r
+    with pytest.raises(goalgrasp.PlanningError, match=r"seen surface [1-9]") as e:
+        goalgrasp.Pipeline(checked).plan(cloud, seed=0)
+    assert "no grasp could be planned" in str(e.value)
+
+
 def test_a_mesh_with_a_hole_is_refused() -> None:
     v, f = sim.read_stl(data_file("meshes/ycb/011_banana.stl"))
     sim.check_watertight(v, f)

@@ -99,6 +99,14 @@ pub enum CloseFailure {
     },
     /// The palm cannot be kept off the object.
     Palm,
+    /// The open fingers, on their straight approach, pass through points the
+    /// camera saw on the object ([`crate::seen`]): the real object stands
+    /// where the fit says there is room.
+    SeenSurface {
+        /// Seen points inside the fingers' swept boxes (counted up to the
+        /// screen's early stop).
+        points: usize,
+    },
 }
 
 /// The superquadric's implicit function in its own frame, with the exponents

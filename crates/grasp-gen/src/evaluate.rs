@@ -177,6 +177,8 @@ pub struct Rejections {
     pub slip: usize,
     /// The palm cannot be kept off the object.
     pub palm: usize,
+    /// The open fingers pass through points seen on the object ([`crate::seen`]).
+    pub seen_surface: usize,
     /// The closed hand hits an obstacle at the goal.
     pub hand_collision_goal: usize,
     /// The closed hand hits an obstacle at the start.
@@ -216,6 +218,8 @@ pub enum Reason {
     Slip,
     /// The palm cannot be kept off the object.
     Palm,
+    /// The open fingers pass through points seen on the object.
+    SeenSurface,
     /// The closed hand hits an obstacle at the goal.
     HandCollisionGoal,
     /// The closed hand hits an obstacle at the start.
@@ -238,12 +242,13 @@ pub enum Reason {
 
 impl Reason {
     /// Every reason, in the order the checks run (the hand's closing first).
-    pub const ALL: [Reason; 14] = [
+    pub const ALL: [Reason; 15] = [
         Reason::TooWide,
         Reason::TooNarrow,
         Reason::NoContact,
         Reason::Slip,
         Reason::Palm,
+        Reason::SeenSurface,
         Reason::HandCollisionGoal,
         Reason::HandCollisionStart,
         Reason::NoIkGoal,
@@ -263,6 +268,7 @@ impl Reason {
             Reason::NoContact => "no_contact",
             Reason::Slip => "slip",
             Reason::Palm => "palm",
+            Reason::SeenSurface => "seen_surface",
             Reason::HandCollisionGoal => "hand_collision_goal",
             Reason::HandCollisionStart => "hand_collision_start",
             Reason::CannotHold => "cannot_hold",
@@ -279,7 +285,12 @@ impl Reason {
     pub fn is_aperture(self) -> bool {
         matches!(
             self,
-            Reason::TooWide | Reason::TooNarrow | Reason::NoContact | Reason::Slip | Reason::Palm
+            Reason::TooWide
+                | Reason::TooNarrow
+                | Reason::NoContact
+                | Reason::Slip
+                | Reason::Palm
+                | Reason::SeenSurface
         )
     }
 }
@@ -293,6 +304,7 @@ impl Rejections {
             Reason::NoContact => self.no_contact,
             Reason::Slip => self.slip,
             Reason::Palm => self.palm,
+            Reason::SeenSurface => self.seen_surface,
             Reason::HandCollisionGoal => self.hand_collision_goal,
             Reason::HandCollisionStart => self.hand_collision_start,
             Reason::CannotHold => self.cannot_hold,
@@ -306,12 +318,12 @@ impl Rejections {
     }
 
     /// Every reason with its count, in [`Reason::ALL`] order.
-    pub fn counts(&self) -> [(Reason, usize); 14] {
+    pub fn counts(&self) -> [(Reason, usize); 15] {
         Reason::ALL.map(|r| (r, self.count(r)))
     }
 
     /// Rejections for the hand not closing on the object (too wide, too narrow,
-    /// no contact, slip, palm).
+    /// no contact, slip, palm, seen surface).
     pub fn aperture(&self) -> usize {
         self.counts()
             .iter()
@@ -330,7 +342,8 @@ impl fmt::Display for Rejections {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}), \
+            "aperture {} (too wide {}, too narrow {}, no contact {}, slip {}, palm {}, \
+             seen surface {}), \
              hand collision at goal {}, at start {}, no IK at goal {}, at start {}, \
              no approach at start {}, no lift {}, no lowering at goal {}, no retreat at goal {}, \
              cannot hold {}",
@@ -340,6 +353,7 @@ impl fmt::Display for Rejections {
             self.no_contact,
             self.slip,
             self.palm,
+            self.seen_surface,
             self.hand_collision_goal,
             self.hand_collision_start,
             self.no_ik_goal,
@@ -434,6 +448,7 @@ impl Verdict {
             Verdict::Aperture(CloseFailure::NoContact { .. }) => Reason::NoContact,
             Verdict::Aperture(CloseFailure::Slip { .. }) => Reason::Slip,
             Verdict::Aperture(CloseFailure::Palm) => Reason::Palm,
+            Verdict::Aperture(CloseFailure::SeenSurface { .. }) => Reason::SeenSurface,
             Verdict::HandGoal(_) => Reason::HandCollisionGoal,
             Verdict::HandStart(_) => Reason::HandCollisionStart,
             Verdict::CannotHold => Reason::CannotHold,
@@ -699,6 +714,7 @@ pub fn evaluate(
                 CloseFailure::NoContact { .. } => rejected.no_contact += 1,
                 CloseFailure::Slip { .. } => rejected.slip += 1,
                 CloseFailure::Palm => rejected.palm += 1,
+                CloseFailure::SeenSurface { .. } => rejected.seen_surface += 1,
             },
             Err(Verdict::HandGoal(name)) => {
                 rejected.hand_collision_goal += 1;

@@ -40,6 +40,7 @@ mod generate;
 mod hand;
 pub mod hold;
 pub mod moves;
+pub mod seen;
 
 pub use closing::{
     CloseFailure, Closure, FingerContact, CONTACT_TOLERANCE, FRICTION_ANGLE, MAX_FINGERS,

@@ -958,7 +958,9 @@ class Plan:
     def rejected(self) -> dict[str, int]:
         """Candidates rejected, by the first check they failed: ``aperture``
         (the hand does not close on the object: the sum of ``too_wide``,
-        ``too_narrow``, ``no_contact``, ``slip`` and ``palm``, which follow), then
+        ``too_narrow``, ``no_contact``, ``slip``, ``palm`` and ``seen_surface`` (the
+        open fingers would pass through points the camera saw on the object),
+        which follow), then
         ``hand_collision_goal``, ``hand_collision_start``, ``no_ik_goal``,
         ``no_ik_start``, and the straight moves of the full validation:
         ``no_approach_start``, ``no_lift_start``, ``no_lowering_goal``,

@@ -101,6 +101,7 @@ pub fn reason_colour(reason: goalgrasp::grasp_gen::Reason) -> RGBColor {
         Reason::NoContact => RGBColor(240, 110, 60),
         Reason::Slip => RGBColor(200, 160, 90),
         Reason::Palm => RGBColor(170, 110, 40),
+        Reason::SeenSurface => RGBColor(200, 50, 30),
         Reason::HandCollisionGoal => RGBColor(100, 60, 220),
         Reason::HandCollisionStart => RGBColor(0, 150, 110),
         Reason::NoIkGoal => RGBColor(230, 30, 140),

@@ -1,0 +1,313 @@
+//! The open fingers against the points the camera saw on the object.
+//!
+//! Every other check keeps the hand off the *fitted* superquadric. Where the
+//! real object leaves that shape — a banana's curved end beyond the straight
+//! fit, a bottle's shoulder — the fingers, opened for the fit, come down on
+//! the object and push it away before they close. The camera saw that
+//! surface: a candidate whose open fingers pass through seen points on their
+//! straight approach to the grasp is refused ([`crate::CloseFailure::SeenSurface`]).
+//!
+//! A seen point counts if it lies deeper than [`SeenOptions::tolerance`] (the
+//! sensor's noise) inside the box one finger sweeps from the pre-grasp to the
+//! grasp, open to the width the moves open it to; [`SeenOptions::min_points`]
+//! such points refuse the candidate, so a stray point never does. Only seen
+//! points are used: the hidden side has no data and is the fit's to guess.
+//! The palm and the body are left out: the fingers reach past them towards the
+//! object, and the closing keeps the palm off the fit by its own clearance.
+
+use nalgebra::{Isometry3, Point3};
+use rayon::prelude::*;
+
+use crate::closing::CloseFailure;
+use crate::generate::Candidate;
+use crate::hand::Hand;
+use crate::moves::MoveOptions;
+
+/// How the seen points are held against the fingers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeenOptions {
+    /// How deep a point must lie inside a finger's swept box to count (m): the
+    /// depth noise of the sensor. The default, 2 mm, is about a Kinect's at 1 m.
+    pub tolerance: f64,
+    /// Fewest counted points that refuse a candidate; 0 turns the screen off.
+    pub min_points: usize,
+    /// How far the open fingers travel straight to the grasp (m): the moves'
+    /// [`MoveOptions::pregrasp`].
+    pub approach: f64,
+    /// The opening beyond the grasp's width on each side while the fingers are
+    /// open (m): the moves' [`MoveOptions::finger_clearance`].
+    pub finger_clearance: f64,
+}
+
+/// The default tolerance (m).
+pub const DEFAULT_SEEN_TOLERANCE: f64 = 0.002;
+/// The default count of points that refuses a candidate.
+pub const DEFAULT_SEEN_MIN_POINTS: usize = 3;
+
+impl Default for SeenOptions {
+    fn default() -> Self {
+        Self::for_moves(&MoveOptions::default())
+    }
+}
+
+impl SeenOptions {
+    /// The default tolerance and count, with the approach and the opening of `moves`.
+    pub fn for_moves(moves: &MoveOptions) -> Self {
+        Self {
+            tolerance: DEFAULT_SEEN_TOLERANCE,
+            min_points: DEFAULT_SEEN_MIN_POINTS,
+            approach: moves.pregrasp,
+            finger_clearance: moves.finger_clearance,
+        }
+    }
+}
+
+/// The seen points of one object in its own frame, stored for the screen's
+/// inner loop (one array per coordinate, single precision: the object's frame
+/// is within a metre of every point, so 0.1 µm is kept).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SeenSurface {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl SeenSurface {
+    /// The points (object frame); non-finite ones are left out.
+    pub fn new(points: &[Point3<f64>]) -> Self {
+        let mut s = Self::default();
+        for p in points
+            .iter()
+            .filter(|p| p.coords.iter().all(|c| c.is_finite()))
+        {
+            s.x.push(p.x as f32);
+            s.y.push(p.y as f32);
+            s.z.push(p.z as f32);
+        }
+        s
+    }
+
+    /// The points `points` given in a frame where the object's frame is `object`.
+    pub fn from_frame(points: &[Point3<f64>], object: &Isometry3<f64>) -> Self {
+        let inv = object.inverse();
+        let local: Vec<Point3<f64>> = points.iter().map(|p| inv * p).collect();
+        Self::new(&local)
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// How many points lie deeper than `opts.tolerance` inside a finger of
+    /// `hand` swept from the pre-grasp to the grasp `object_to_tcp` (TCP in the
+    /// object frame), the fingers open to `width` plus the clearance a side
+    /// (at most the hand's largest opening). Counting stops at `stop`.
+    pub fn points_in_fingers(
+        &self,
+        hand: &Hand,
+        object_to_tcp: &Isometry3<f64>,
+        width: f64,
+        opts: &SeenOptions,
+        stop: usize,
+    ) -> usize {
+        let opening = (width + 2.0 * opts.finger_clearance).min(hand.max_aperture);
+        let tol = opts.tolerance.max(0.0);
+        let f = &hand.finger;
+        // every finger's swept box, shrunk by the tolerance, in the TCP frame
+        let half = 0.5 * opening.max(0.0);
+        let (z_lo, z_hi) = (
+            hand.tip_z() - f.length - opts.approach.max(0.0) + tol,
+            hand.tip_z() - tol,
+        );
+        let (x_in, x_out) = (half + tol, half + f.thickness - tol);
+        let hy = 0.5 * f.width - tol;
+        if z_lo >= z_hi || x_in >= x_out || hy <= 0.0 {
+            return 0;
+        }
+        let places = hand.finger_places();
+        let boxes: Vec<[f32; 4]> = places
+            .iter()
+            .map(|p| {
+                let (a, b) = if p.side > 0.0 {
+                    (x_in, x_out)
+                } else {
+                    (-x_out, -x_in)
+                };
+                [a as f32, b as f32, (p.y - hy) as f32, (p.y + hy) as f32]
+            })
+            .collect();
+        let (y_lo, y_hi) = boxes
+            .iter()
+            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), b| {
+                (lo.min(b[2]), hi.max(b[3]))
+            });
+        // p_tcp = Rᵀ (p − t): the rows of Rᵀ are R's columns
+        let r = object_to_tcp.rotation.to_rotation_matrix();
+        let m = r.matrix();
+        let t = object_to_tcp.translation.vector;
+        let col = |j: usize| [m[(0, j)] as f32, m[(1, j)] as f32, m[(2, j)] as f32];
+        let (cx, cy, cz) = (col(0), col(1), col(2));
+        let (tx, ty, tz) = (t.x as f32, t.y as f32, t.z as f32);
+        let (zl, zh) = (z_lo as f32, z_hi as f32);
+        let mut count = 0;
+        for chunk in 0..self.x.len().div_ceil(CHUNK) {
+            let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(self.x.len());
+            let (xs, ys, zs) = (
+                &self.x[range.clone()],
+                &self.y[range.clone()],
+                &self.z[range],
+            );
+            for ((&px, &py), &pz) in xs.iter().zip(ys).zip(zs) {
+                let (dx, dy, dz) = (px - tx, py - ty, pz - tz);
+                let v = cy[0] * dx + cy[1] * dy + cy[2] * dz;
+                if v < y_lo || v > y_hi {
+                    continue;
+                }
+                let w = cz[0] * dx + cz[1] * dy + cz[2] * dz;
+                if w < zl || w > zh {
+                    continue;
+                }
+                let u = cx[0] * dx + cx[1] * dy + cx[2] * dz;
+                if boxes
+                    .iter()
+                    .any(|b| u > b[0] && u < b[1] && v > b[2] && v < b[3])
+                {
+                    count += 1;
+                }
+            }
+            if count >= stop {
+                break;
+            }
+        }
+        count
+    }
+}
+
+/// Points per chunk between the checks of the early stop.
+const CHUNK: usize = 256;
+
+/// Refuses the closing candidates whose open fingers pass through `seen`
+/// ([`SeenSurface::points_in_fingers`] reaching [`SeenOptions::min_points`]):
+/// their closure becomes [`CloseFailure::SeenSurface`]. Returns how many were
+/// refused. Nothing is refused with `min_points` 0 or no points.
+pub fn screen(
+    candidates: &mut [Candidate],
+    hand: &Hand,
+    seen: &SeenSurface,
+    opts: &SeenOptions,
+) -> usize {
+    if opts.min_points == 0 || seen.is_empty() {
+        return 0;
+    }
+    candidates
+        .par_iter_mut()
+        .map(|c| {
+            let Ok(cl) = &c.closure else { return 0 };
+            let n = seen.points_in_fingers(hand, &c.object_to_tcp, cl.width, opts, opts.min_points);
+            if n >= opts.min_points {
+                c.closure = Err(CloseFailure::SeenSurface { points: n });
+                1
+            } else {
+                0
+            }
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Translation3, UnitQuaternion, Vector3};
+
+    /// A top grasp of the hand at the origin: TCP z down into the object.
+    fn top_grasp() -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::new(0.0, 0.0, 0.0),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI),
+        )
+    }
+
+    #[test]
+    fn a_point_counts_only_inside_a_finger_swept_box_beyond_the_tolerance() {
+        let hand = Hand::franka();
+        let opts = SeenOptions::default();
+        let g = top_grasp();
+        let width = 0.04;
+        // open to 0.06: the +x finger spans x in [0.03, 0.0572] of the TCP frame
+        let x_mid = 0.03 + 0.5 * hand.finger.thickness;
+        let tcp = |x: f64, y: f64, z: f64| g * Point3::new(x, y, z);
+        let tip = hand.tip_z();
+        let inside = [
+            tcp(x_mid, 0.0, tip - 0.01),
+            tcp(-x_mid, 0.005, tip - 0.02),
+            // on the approach, behind the finger's place at the grasp
+            tcp(x_mid, 0.0, tip - hand.finger.length - 0.5 * opts.approach),
+        ];
+        let outside = [
+            // between the fingers: the object
+            tcp(0.0, 0.0, 0.0),
+            tcp(0.025, 0.0, tip - 0.01),
+            // inside, but within the tolerance of the inner face
+            tcp(0.03 + 0.5 * opts.tolerance, 0.0, tip - 0.01),
+            // beyond the tip, beside the finger, beyond the approach
+            tcp(x_mid, 0.0, tip + 0.002),
+            tcp(x_mid, 0.5 * hand.finger.width + 0.001, tip - 0.01),
+            tcp(x_mid, 0.0, tip - hand.finger.length - opts.approach - 0.005),
+        ];
+        for p in inside {
+            let s = SeenSurface::new(&[p]);
+            assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 10), 1, "{p}");
+        }
+        for p in outside {
+            let s = SeenSurface::new(&[p]);
+            assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 10), 0, "{p}");
+        }
+        let all: Vec<_> = inside.iter().chain(&outside).copied().collect();
+        let s = SeenSurface::new(&all);
+        assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 10), 3);
+        // the count stops at `stop` only at a chunk's end: all three are in one
+        assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 1), 3);
+    }
+
+    #[test]
+    fn a_three_finger_hand_counts_each_finger_at_its_place() {
+        let hand = Hand::schunk_sdh();
+        let opts = SeenOptions::default();
+        let g = Isometry3::identity();
+        let width = 0.04;
+        let opening = (width + 2.0 * opts.finger_clearance).min(hand.max_aperture);
+        let x_mid = 0.5 * opening + 0.5 * hand.finger.thickness;
+        let z = hand.tip_z() - 0.01;
+        let h = 0.5 * hand.finger.spacing;
+        let at = |x: f64, y: f64| SeenSurface::new(&[Point3::new(x, y, z)]);
+        assert_eq!(
+            at(x_mid, h).points_in_fingers(&hand, &g, width, &opts, 9),
+            1
+        );
+        assert_eq!(
+            at(x_mid, -h).points_in_fingers(&hand, &g, width, &opts, 9),
+            1
+        );
+        assert_eq!(
+            at(-x_mid, 0.0).points_in_fingers(&hand, &g, width, &opts, 9),
+            1
+        );
+        // between the two fingers on +x, and behind the thumb's side
+        if h > 0.5 * hand.finger.width + opts.tolerance {
+            assert_eq!(
+                at(x_mid, 0.0).points_in_fingers(&hand, &g, width, &opts, 9),
+                0
+            );
+        }
+        assert_eq!(
+            at(-x_mid, h).points_in_fingers(&hand, &g, width, &opts, 9),
+            0
+        );
+    }
+}

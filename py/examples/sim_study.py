@@ -54,6 +54,9 @@ YAWS = [0.4, 1.9]
 # Camera views: the demo's camera, and the same camera turned about the
 # vertical through the table's middle by these angles (rad).
 VIEWS = [0.0, -0.6]
+# The virtual camera's image: the Kinect v1's depth resolution (its 58° field
+# of view is virtual_cloud's default).
+RESOLUTION = (640, 480)
 
 
 def camera_pose(turn: float) -> np.ndarray:
@@ -110,10 +113,25 @@ def held(r: sim.ReplayResult) -> bool:
 
 
 def run_case(
-    stl: pathlib.Path, xy: tuple[float, float], yaw: float, turn: float, mass: float, seed: int, hand: str
+    stl: pathlib.Path,
+    xy: tuple[float, float],
+    yaw: float,
+    turn: float,
+    mass: float,
+    seed: int,
+    hand: str,
+    resolution: tuple[int, int] = RESOLUTION,
 ) -> dict[str, Any]:
     cam = camera_pose(turn)
-    row: dict[str, Any] = {"object": stl.stem, "start_xy": list(xy), "yaw": yaw, "view": turn, "mass": mass, "seed": seed}
+    row: dict[str, Any] = {
+        "object": stl.stem,
+        "start_xy": list(xy),
+        "yaw": yaw,
+        "view": turn,
+        "mass": mass,
+        "seed": seed,
+        "resolution": list(resolution),
+    }
     cloud = None
     xyz = resting_pose(sim.read_stl(stl)[0], xy, yaw)
     for label, margin in (("check", 1.5), ("nocheck", 0.0)):
@@ -123,7 +141,7 @@ def run_case(
         start = scene.object_start
         assert start is not None
         if cloud is None:
-            cloud = sim.virtual_cloud(scene, stl, start, seed=seed)
+            cloud = sim.virtual_cloud(scene, stl, start, seed=seed, width=resolution[0], height=resolution[1])
         out: dict[str, Any] = {}
         try:
             plan = goalgrasp.Pipeline(scene).plan(cloud, seed=seed)
@@ -189,6 +207,11 @@ def main() -> int:
     ap.add_argument("--out", type=pathlib.Path, help="write every case as JSON here")
     ap.add_argument("--heavy", type=float, default=8.0, help="mass factor of the heavy runs (default 8)")
     ap.add_argument("--seed", type=int, default=0, help="seed of the clouds' noise and of the planner")
+    ap.add_argument(
+        "--resolution",
+        default=f"{RESOLUTION[0]}x{RESOLUTION[1]}",
+        help="the virtual camera's image, WIDTHxHEIGHT (default: the Kinect's 640x480)",
+    )
     ap.add_argument("--quick", action="store_true", help="one start, one yaw, one view (a smoke run)")
     ap.add_argument(
         "--grip-force",
@@ -196,6 +219,12 @@ def main() -> int:
         help="the Franka hand rated at this force per finger (N) for both the check and the replay (default: its 70)",
     )
     a = ap.parse_args()
+    try:
+        width, height = (int(x) for x in a.resolution.lower().split("x"))
+    except ValueError:
+        ap.error(f"--resolution {a.resolution!r}: want WIDTHxHEIGHT, e.g. 640x480")
+    if width < 1 or height < 1:
+        ap.error(f"--resolution {a.resolution!r}: both sides must be at least 1 pixel")
     hand = HAND
     if a.grip_force is not None:
         # A copy of the hand file with another rating, so the check and the replay share it.
@@ -215,7 +244,7 @@ def main() -> int:
     t0 = time.time()
     for stl, xy, yaw, turn in itertools.product(objects, starts, yaws, views):
         for mass_label, factor in (("real", 1.0), ("heavy", a.heavy)):
-            row = run_case(stl, xy, yaw, turn, YCB_MASS[stl.stem] * factor, a.seed, hand)
+            row = run_case(stl, xy, yaw, turn, YCB_MASS[stl.stem] * factor, a.seed, hand, (width, height))
             row["mass_label"] = mass_label
             rows.append(row)
             if a.out:

@@ -270,6 +270,18 @@ pub fn object_name(id: usize) -> String {
     format!("object{id}")
 }
 
+/// What a sequence remembers of one task between its evaluations in the
+/// worlds its orders leave it: the object, its start and goal stay, only the
+/// obstacles around change.
+#[derive(Debug, Default)]
+pub(crate) struct TaskMemo {
+    /// Per arm, the IK of the grasps' poses ([`grasp_gen::EvalOptions::ik_memo`]).
+    pub ik: Vec<std::sync::Arc<IkMemo>>,
+    /// The candidates, generated and held against the seen points once: they
+    /// depend on the object and the hand alone.
+    pub candidates: std::sync::OnceLock<Vec<grasp_gen::Candidate>>,
+}
+
 /// The result of [`Pipeline::plan`].
 #[derive(Clone, Debug)]
 pub struct Plan {
@@ -638,14 +650,14 @@ impl Pipeline {
             objects: rec.objects,
             quality: rec.quality,
         };
-        self.grasps_of(object, survey, worlds, po, hold, fit_time, &[])
+        self.grasps_of(object, survey, worlds, po, hold, fit_time, None)
     }
 
     /// [`Pipeline::grasps_surveyed`] once the object is fitted: its grasps
     /// generated, validated and ranked per arm in `worlds` (each arm's world
     /// with everything that stands around the object). A sequence of tasks
     /// ([`crate::sequence`]) calls it with the world as it is at each task,
-    /// and with `memos` (one per arm, or none) in which each arm's IK of the
+    /// and with `memo`, in which its candidates and each arm's IK of the
     /// grasps is remembered for the task's next evaluation
     /// ([`grasp_gen::EvalOptions::ik_memo`]).
     fn grasps_of(
@@ -656,7 +668,7 @@ impl Pipeline {
         po: &PlanOptions,
         hold: HoldStage,
         fit_time: Duration,
-        memos: &[std::sync::Arc<IkMemo>],
+        memo: Option<&TaskMemo>,
     ) -> Result<Grasps, Box<PlanFailure>> {
         let spec = &self.scene.spec;
         let geometry = object.geometry.clone();
@@ -685,29 +697,39 @@ impl Pipeline {
         }
         let t1 = Instant::now();
         let hand = &self.scene.hand;
-        let mut candidates = grasp_gen::generate(hand, &local, &spec.options.generate_options())
-            .map_err(|e| fail(e.into()))?;
-        crate::limits::check_ik_work(
-            candidates.len(),
-            spec.options.grasp_spacing,
-            spec.options.ik_solutions,
-        )
-        .map_err(|e| fail(SceneError::Limit(e).into()))?;
         let tasks: Vec<Task> = self
             .scene
             .arms
             .iter()
             .map(|a| self.scene.task(a, object.shapes.clone(), po.seed))
             .collect();
-        // the open fingers against what the camera saw of the object: the same
-        // for every arm (the hand's, in the object's frame)
-        let moves = tasks.first().map(|t| t.moves.clone()).unwrap_or_default();
-        grasp_gen::seen::screen(
-            &mut candidates,
-            hand,
-            &object.seen,
-            &spec.options.seen_options(po.validation, &moves),
-        );
+        let candidates = match memo.and_then(|m| m.candidates.get()) {
+            Some(c) => c.clone(),
+            None => {
+                let mut c = grasp_gen::generate(hand, &local, &spec.options.generate_options())
+                    .map_err(|e| fail(e.into()))?;
+                crate::limits::check_ik_work(
+                    c.len(),
+                    spec.options.grasp_spacing,
+                    spec.options.ik_solutions,
+                )
+                .map_err(|e| fail(SceneError::Limit(e).into()))?;
+                // the open fingers against what the camera saw of the object:
+                // the same for every arm (the hand's, in the object's frame)
+                let moves = tasks.first().map(|t| t.moves.clone()).unwrap_or_default();
+                grasp_gen::seen::screen(
+                    &mut c,
+                    hand,
+                    &object.seen,
+                    &spec.options.seen_options(po.validation, &moves),
+                );
+                if let Some(m) = memo {
+                    // another thread may have set it: the same candidates
+                    let _ = m.candidates.set(c.clone());
+                }
+                c
+            }
+        };
         let sets: Vec<GraspSet> = worlds
             .iter()
             .zip(&tasks)
@@ -719,7 +741,7 @@ impl Pipeline {
                     po.validation,
                     task,
                 );
-                eopts.ik_memo = memos.get(arm).cloned();
+                eopts.ik_memo = memo.and_then(|m| m.ik.get(arm).cloned());
                 if hold == HoldStage::Tried {
                     eopts.hold = None;
                 }
@@ -886,7 +908,7 @@ impl Pipeline {
         worlds: Vec<CollisionWorld>,
         po: &PlanOptions,
         fit_time: Duration,
-        memos: &[std::sync::Arc<IkMemo>],
+        memo: &TaskMemo,
     ) -> Result<Grasps, Box<PlanFailure>> {
         self.grasps_of(
             object,
@@ -895,7 +917,7 @@ impl Pipeline {
             po,
             HoldStage::Tried,
             fit_time,
-            memos,
+            Some(memo),
         )
     }
 

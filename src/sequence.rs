@@ -32,7 +32,9 @@ use rayon::prelude::*;
 use crate::error::GoalBlocker;
 use crate::kinematics::{CollisionWorld, Geometry, IkMemo, Obstacle};
 use crate::motion::{clearance_of_fit, object_geometry, object_shapes};
-use crate::pipeline::{check_table, object_name, FittedObject, Plan, PlanOptions, SceneSurvey};
+use crate::pipeline::{
+    check_table, object_name, FittedObject, Plan, PlanOptions, SceneSurvey, TaskMemo,
+};
 use crate::scene::TaskObject;
 use crate::sq_fit::{self, cloud::Selector, fit::FitStats, objects::Quality, Superquadric};
 use crate::{Error, Pipeline};
@@ -374,7 +376,8 @@ impl SequencePlan {
 struct Fitted {
     sq: Superquadric,
     stats: FitStats,
-    /// The points seen on the object, in its frame.
+    /// The points seen on the object, in its frame (a task's object; empty
+    /// for clutter).
     seen: grasp_gen::seen::SeenSurface,
     quality: Quality,
     near_distance: Option<f64>,
@@ -587,10 +590,7 @@ impl Pipeline {
                 Fitted {
                     sq: rec.fit.superquadric,
                     stats: rec.fit.stats,
-                    seen: grasp_gen::seen::SeenSurface::from_frame(
-                        &rec.object_points,
-                        &rec.fit.superquadric.pose,
-                    ),
+                    seen: grasp_gen::seen::SeenSurface::default(),
                     quality: rec.quality.clone(),
                     near_distance: rec.near_distance,
                 },
@@ -611,6 +611,11 @@ impl Pipeline {
                     .ok()
                     .and_then(|c| c.distance);
             }
+            // a task's object only: a clutter's fit needs none
+            f.seen = grasp_gen::seen::SeenSurface::from_frame(
+                &rec.object_points,
+                &rec.fit.superquadric.pose,
+            );
             if task == 0 {
                 clutter = rec
                     .other_ids
@@ -734,13 +739,17 @@ impl Pipeline {
         // leaves it (its start and goal stay, the objects around change), and
         // the IK of a grasp pose does not depend on the obstacles: each arm
         // remembers it per task, and the later evaluations check collisions only.
-        let memos: Vec<Vec<Arc<IkMemo>>> = (0..n)
-            .map(|_| {
-                self.scene()
+        // The candidates (generated, held against the seen points) are the
+        // task's own in every world: made once.
+        let memos: Vec<TaskMemo> = (0..n)
+            .map(|_| TaskMemo {
+                ik: self
+                    .scene()
                     .arms
                     .iter()
                     .map(|_| Arc::new(IkMemo::new()))
-                    .collect()
+                    .collect(),
+                ..TaskMemo::default()
             })
             .collect();
         // every task's grasps with nothing placed: the greedy order's counts
@@ -1164,7 +1173,7 @@ impl Pipeline {
         survey: &sq_fit::objects::Survey,
         po: &PlanOptions,
         fit_time: Duration,
-        memos: &[Arc<IkMemo>],
+        memo: &TaskMemo,
     ) -> Result<Plan, StepFailure> {
         let n = task_objects.len();
         let placed_ids: Vec<usize> = (0..n)
@@ -1202,7 +1211,7 @@ impl Pipeline {
             None => {
                 let (object, worlds) =
                     fitted_object(t, placed).map_err(|e| fail(e.to_string(), Vec::new()))?;
-                self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time, memos)
+                self.grasps_for_plan(object, survey.clone(), worlds, po, fit_time, memo)
             }
         };
         let planned = g.and_then(|g| self.plan_step_grasps(g, po, t0));

@@ -87,6 +87,29 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+    // the open fingers against the seen points: the box's own surface at 4 mm
+    // (about what a Kinect's 640 x 480 sees of it, and more), so no candidate is
+    // refused and every one runs over every point: the screen's worst case
+    let seen: Vec<nalgebra::Point3<f64>> = local.sample(0.004).iter().map(|s| s.point).collect();
+    let surface = grasp_gen::seen::SeenSurface::new(&seen);
+    let sopts = grasp_gen::seen::SeenOptions::default();
+    let mut screened = cands.clone();
+    let refused = grasp_gen::seen::screen(&mut screened, &hand, &surface, &sopts);
+    eprintln!(
+        "seen screen: {} points, {} candidates ({} closing), {refused} refused",
+        surface.len(),
+        n,
+        cands.iter().filter(|c| c.closure.is_ok()).count()
+    );
+    let mut g = c.benchmark_group("seen screen");
+    g.bench_function(format!("{} points/{n}", surface.len()), |b| {
+        b.iter_batched_ref(
+            || cands.clone(),
+            |cs| grasp_gen::seen::screen(cs, &hand, &surface, &sopts),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.finish();
     // the paper's setting: the default 100-solution sampler
     let gopts = GenerateOptions {
         spacing: 0.03,

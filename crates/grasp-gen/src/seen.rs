@@ -18,7 +18,7 @@
 use nalgebra::{Isometry3, Point3};
 use rayon::prelude::*;
 
-use crate::closing::CloseFailure;
+use crate::closing::{CloseFailure, MAX_FINGERS};
 use crate::generate::Candidate;
 use crate::hand::Hand;
 use crate::moves::MoveOptions;
@@ -63,26 +63,76 @@ impl SeenOptions {
 }
 
 /// The seen points of one object in its own frame, stored for the screen's
-/// inner loop (one array per coordinate, single precision: the object's frame
-/// is within a metre of every point, so 0.1 µm is kept).
+/// inner loop: one array per coordinate in single precision (the object's
+/// frame is within a metre of every point, so 0.1 µm is kept), sorted along a
+/// Morton curve into runs of [`RUN`] neighbouring points, each with its
+/// bounding sphere, so that a finger's swept box skips the runs it cannot reach.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SeenSurface {
     x: Vec<f32>,
     y: Vec<f32>,
     z: Vec<f32>,
+    /// Per run: centre x, y, z and radius.
+    runs: Vec<[f32; 4]>,
 }
+
+/// Points per run of [`SeenSurface`].
+const RUN: usize = 32;
 
 impl SeenSurface {
     /// The points (object frame); non-finite ones are left out.
     pub fn new(points: &[Point3<f64>]) -> Self {
-        let mut s = Self::default();
-        for p in points
+        let mut pts: Vec<Point3<f64>> = points
             .iter()
             .filter(|p| p.coords.iter().all(|c| c.is_finite()))
-        {
-            s.x.push(p.x as f32);
-            s.y.push(p.y as f32);
-            s.z.push(p.z as f32);
+            .copied()
+            .collect();
+        if pts.is_empty() {
+            return Self::default();
+        }
+        // Morton order on a 2¹⁰ grid over the points' box
+        let (lo, hi) = pts.iter().fold(
+            (
+                Point3::from([f64::INFINITY; 3]),
+                Point3::from([f64::NEG_INFINITY; 3]),
+            ),
+            |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+        );
+        let span = (hi - lo).max().max(1e-9);
+        let cell = |c: f64, l: f64| (((c - l) / span * 1023.0).round() as u64).min(1023);
+        let spread = |mut v: u64| {
+            v = (v | (v << 16)) & 0x0300_00ff;
+            v = (v | (v << 8)) & 0x0300_f00f;
+            v = (v | (v << 4)) & 0x030c_30c3;
+            (v | (v << 2)) & 0x0924_9249
+        };
+        pts.sort_by_cached_key(|p| {
+            spread(cell(p.x, lo.x))
+                | (spread(cell(p.y, lo.y)) << 1)
+                | (spread(cell(p.z, lo.z)) << 2)
+        });
+        let mut s = Self::default();
+        for run in pts.chunks(RUN) {
+            let c = run
+                .iter()
+                .fold(nalgebra::Vector3::zeros(), |a, p| a + p.coords)
+                / run.len() as f64;
+            let r = run
+                .iter()
+                .map(|p| (p.coords - c).norm())
+                .fold(0.0f64, f64::max);
+            // the radius rounded up past single precision's error
+            s.runs.push([
+                c.x as f32,
+                c.y as f32,
+                c.z as f32,
+                (r * (1.0 + 1e-5) + 1e-6) as f32,
+            ]);
+            for p in run {
+                s.x.push(p.x as f32);
+                s.y.push(p.y as f32);
+                s.z.push(p.z as f32);
+            }
         }
         s
     }
@@ -107,7 +157,8 @@ impl SeenSurface {
     /// How many points lie deeper than `opts.tolerance` inside a finger of
     /// `hand` swept from the pre-grasp to the grasp `object_to_tcp` (TCP in the
     /// object frame), the fingers open to `width` plus the clearance a side
-    /// (at most the hand's largest opening). Counting stops at `stop`.
+    /// (at most the hand's largest opening). Counting stops once a run of
+    /// points brings it to `stop` or more.
     pub fn points_in_fingers(
         &self,
         hand: &Hand,
@@ -130,23 +181,17 @@ impl SeenSurface {
         if z_lo >= z_hi || x_in >= x_out || hy <= 0.0 {
             return 0;
         }
-        let places = hand.finger_places();
-        let boxes: Vec<[f32; 4]> = places
-            .iter()
-            .map(|p| {
-                let (a, b) = if p.side > 0.0 {
-                    (x_in, x_out)
-                } else {
-                    (-x_out, -x_in)
-                };
-                [a as f32, b as f32, (p.y - hy) as f32, (p.y + hy) as f32]
-            })
-            .collect();
-        let (y_lo, y_hi) = boxes
-            .iter()
-            .fold((f32::INFINITY, f32::NEG_INFINITY), |(lo, hi), b| {
-                (lo.min(b[2]), hi.max(b[3]))
-            });
+        // up to MAX_FINGERS boxes (x from, x to, y from, y to); a missing finger's
+        // box is empty (from > to), so the inner loop has no branch and vectorizes
+        let mut boxes = [[1.0f32, 0.0, 1.0, 0.0]; MAX_FINGERS];
+        for (b, p) in boxes.iter_mut().zip(hand.finger_places()) {
+            let (a, c) = if p.side > 0.0 {
+                (x_in, x_out)
+            } else {
+                (-x_out, -x_in)
+            };
+            *b = [a as f32, c as f32, (p.y - hy) as f32, (p.y + hy) as f32];
+        }
         // p_tcp = Rᵀ (p − t): the rows of Rᵀ are R's columns
         let r = object_to_tcp.rotation.to_rotation_matrix();
         let m = r.matrix();
@@ -155,32 +200,43 @@ impl SeenSurface {
         let (cx, cy, cz) = (col(0), col(1), col(2));
         let (tx, ty, tz) = (t.x as f32, t.y as f32, t.z as f32);
         let (zl, zh) = (z_lo as f32, z_hi as f32);
+        let inside =
+            |b: &[f32; 4], u: f32, v: f32| (u > b[0]) & (u < b[1]) & (v > b[2]) & (v < b[3]);
+        // a run can reach a box only if its sphere meets the box grown by its radius
+        let near = |b: &[f32; 4], u: f32, v: f32, r: f32| {
+            (u > b[0] - r) & (u < b[1] + r) & (v > b[2] - r) & (v < b[3] + r)
+        };
         let mut count = 0;
-        for chunk in 0..self.x.len().div_ceil(CHUNK) {
-            let range = chunk * CHUNK..((chunk + 1) * CHUNK).min(self.x.len());
+        for (k, run) in self.runs.iter().enumerate() {
+            let (dx, dy, dz) = (run[0] - tx, run[1] - ty, run[2] - tz);
+            let u = cx[0] * dx + cx[1] * dy + cx[2] * dz;
+            let v = cy[0] * dx + cy[1] * dy + cy[2] * dz;
+            let w = cz[0] * dx + cz[1] * dy + cz[2] * dz;
+            let r = run[3];
+            let reaches = (w > zl - r)
+                & (w < zh + r)
+                & (near(&boxes[0], u, v, r) | near(&boxes[1], u, v, r) | near(&boxes[2], u, v, r));
+            if !reaches {
+                continue;
+            }
+            let range = k * RUN..((k + 1) * RUN).min(self.x.len());
             let (xs, ys, zs) = (
                 &self.x[range.clone()],
                 &self.y[range.clone()],
                 &self.z[range],
             );
+            let mut n: u32 = 0;
             for ((&px, &py), &pz) in xs.iter().zip(ys).zip(zs) {
                 let (dx, dy, dz) = (px - tx, py - ty, pz - tz);
-                let v = cy[0] * dx + cy[1] * dy + cy[2] * dz;
-                if v < y_lo || v > y_hi {
-                    continue;
-                }
-                let w = cz[0] * dx + cz[1] * dy + cz[2] * dz;
-                if w < zl || w > zh {
-                    continue;
-                }
                 let u = cx[0] * dx + cx[1] * dy + cx[2] * dz;
-                if boxes
-                    .iter()
-                    .any(|b| u > b[0] && u < b[1] && v > b[2] && v < b[3])
-                {
-                    count += 1;
-                }
+                let v = cy[0] * dx + cy[1] * dy + cy[2] * dz;
+                let w = cz[0] * dx + cz[1] * dy + cz[2] * dz;
+                let hit = (w > zl)
+                    & (w < zh)
+                    & (inside(&boxes[0], u, v) | inside(&boxes[1], u, v) | inside(&boxes[2], u, v));
+                n += u32::from(hit);
             }
+            count += n as usize;
             if count >= stop {
                 break;
             }
@@ -188,9 +244,6 @@ impl SeenSurface {
         count
     }
 }
-
-/// Points per chunk between the checks of the early stop.
-const CHUNK: usize = 256;
 
 /// Refuses the closing candidates whose open fingers pass through `seen`
 /// ([`SeenSurface::points_in_fingers`] reaching [`SeenOptions::min_points`]):
@@ -271,7 +324,7 @@ mod tests {
         let all: Vec<_> = inside.iter().chain(&outside).copied().collect();
         let s = SeenSurface::new(&all);
         assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 10), 3);
-        // the count stops at `stop` only at a chunk's end: all three are in one
+        // the count stops at `stop` only at a run's end: all three are in one
         assert_eq!(s.points_in_fingers(&hand, &g, width, &opts, 1), 3);
     }
 

@@ -5,14 +5,14 @@
 
 use grasp_gen::seen::{screen, SeenOptions, SeenSurface};
 use grasp_gen::{generate, CloseFailure, Hand};
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::Isometry3;
 use parry3d_f64::glamx::DQuat;
 use parry3d_f64::math::{Pose, Vector};
 use parry3d_f64::query::intersection_test;
 use parry3d_f64::shape::{Cuboid, TriMesh as ParryMesh};
-use sq_fit::camera::{look_at, Scene, TableTop, VirtualCamera};
+use sq_fit::camera::ring_view;
 use sq_fit::TriMesh;
-use sq_fit::{recover, Plane, RecoverOptions, Superquadric};
+use sq_fit::{recover, RecoverOptions, Superquadric};
 
 const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../shared/data");
 
@@ -29,21 +29,7 @@ struct Screened {
 /// the fit's frame.
 fn screened(name: &str, k: usize, hand: &Hand, opts: &SeenOptions) -> Screened {
     let mesh = TriMesh::load_stl(format!("{DATA}/meshes/ycb/{name}.stl")).unwrap();
-    let (lo, hi) = mesh.bounds().unwrap();
-    let center = Point3::from((lo.coords + hi.coords) * 0.5);
-    let az = k as f64 * std::f64::consts::FRAC_PI_4 + 0.2;
-    let el = 40f64.to_radians();
-    let eye = center + Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()) * 0.8;
-    let cam = VirtualCamera::kinect(look_at(eye, center, Vector3::z()).unwrap());
-    let mut scene = Scene::new();
-    scene.add_mesh(mesh.clone()).add_table(TableTop {
-        plane: Plane {
-            normal: Vector3::z_axis(),
-            offset: lo.z,
-        },
-        center: Point3::new(center.x, center.y, lo.z),
-        half_extent: 0.25,
-    });
+    let (scene, cam) = ring_view(&mesh, k, 8, 40f64.to_radians(), 0.8).unwrap();
     let cloud = cam.render(&scene, k as u64);
     let r = recover(&cloud, cam.position(), &RecoverOptions::default()).unwrap();
     let sq = r.fit.superquadric;

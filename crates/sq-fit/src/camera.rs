@@ -203,6 +203,54 @@ pub struct TableTop {
     pub half_extent: f64,
 }
 
+/// `mesh` standing on a table (a square 0.5 m a side at its lowest point) and
+/// the virtual Kinect looking at its box's centre from view `k` of `views`
+/// on a ring around it: azimuth `k·2π/views + 0.2` rad, `elevation` (rad) up,
+/// `distance` (m) away. How the YCB studies and tests see an object.
+///
+/// # Errors
+/// [`crate::Error::InvalidParameter`] for an empty mesh, a distance that is not
+/// positive, no views, or a camera straight above the object.
+pub fn ring_view(
+    mesh: &TriMesh,
+    k: usize,
+    views: usize,
+    elevation: f64,
+    distance: f64,
+) -> Result<(Scene, VirtualCamera)> {
+    let (lo, hi) = mesh
+        .bounds()
+        .ok_or_else(|| invalid("mesh", "has no vertices"))?;
+    if !(distance.is_finite() && distance > 0.0) {
+        return Err(invalid(
+            "distance",
+            format!("{distance} is not a positive length"),
+        ));
+    }
+    if views == 0 {
+        return Err(invalid("views", "needs at least one view"));
+    }
+    let center = Point3::from((lo.coords + hi.coords) * 0.5);
+    let az = k as f64 * std::f64::consts::TAU / views as f64 + 0.2;
+    let eye = center
+        + Vector3::new(
+            elevation.cos() * az.cos(),
+            elevation.cos() * az.sin(),
+            elevation.sin(),
+        ) * distance;
+    let cam = VirtualCamera::kinect(look_at(eye, center, Vector3::z())?);
+    let mut scene = Scene::new();
+    scene.add_mesh(mesh.clone()).add_table(TableTop {
+        plane: Plane {
+            normal: Vector3::z_axis(),
+            offset: lo.z,
+        },
+        center: Point3::new(center.x, center.y, lo.z),
+        half_extent: 0.25,
+    });
+    Ok((scene, cam))
+}
+
 /// What a [`VirtualCamera`] sees.
 #[derive(Debug, Default)]
 pub struct Scene {

@@ -4,30 +4,15 @@
 mod common;
 
 use nalgebra::{Point3, Vector3};
-use sq_fit::camera::{look_at, Scene, TableTop, VirtualCamera};
-use sq_fit::{chamfer_distance, recover, Plane, RecoverOptions, TriMesh};
+use sq_fit::camera::ring_view;
+use sq_fit::{chamfer_distance, recover, RecoverOptions, TriMesh};
 
 fn run(name: &str) -> Vec<f64> {
     let mesh = TriMesh::load_stl(common::data(&format!("meshes/ycb/{name}.stl"))).unwrap();
-    let (lo, hi) = mesh.bounds().unwrap();
-    let center = Point3::from((lo.coords + hi.coords) * 0.5);
     let truth = mesh.surface_points(0.002);
-    let table = Plane {
-        normal: Vector3::z_axis(),
-        offset: lo.z,
-    };
     let mut out = Vec::new();
     for k in 0..8 {
-        let az = k as f64 * std::f64::consts::FRAC_PI_4 + 0.2;
-        let el = 40f64.to_radians();
-        let eye = center + Vector3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin()) * 0.8;
-        let cam = VirtualCamera::kinect(look_at(eye, center, Vector3::z()).unwrap());
-        let mut scene = Scene::new();
-        scene.add_mesh(mesh.clone()).add_table(TableTop {
-            plane: table,
-            center: Point3::new(center.x, center.y, lo.z),
-            half_extent: 0.25,
-        });
+        let (scene, cam) = ring_view(&mesh, k, 8, 40f64.to_radians(), 0.8).unwrap();
         let cloud = cam.render(&scene, k as u64);
         let r = recover(&cloud, cam.position(), &RecoverOptions::default()).unwrap();
         let fitted: Vec<_> = r

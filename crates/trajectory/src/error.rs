@@ -120,8 +120,9 @@ pub enum Error {
         /// Index of the waypoint in the input.
         index: usize,
     },
-    /// The straight segment between two input waypoints is invalid at a point the re-check
-    /// wanted to insert, so the polyline itself was not valid there.
+    /// The straight segment between two input waypoints is invalid at every point the
+    /// re-check tried to insert (its midpoint, thirds and quarters), so the polyline itself
+    /// was not valid there.
     #[error(
         "the straight segment between waypoints {from} and {to} is invalid at a point the \
          collision re-check wanted to insert (was the polyline checked?)"

@@ -119,7 +119,9 @@ pub fn time_parameterize(
 /// # Errors
 /// Those of [`time_parameterize`]; [`Error::InvalidOption`] for a `resolution` that is not
 /// finite and > 0; [`Error::InvalidWaypoint`] if `valid` rejects an input waypoint;
-/// [`Error::InvalidPolyline`] if it rejects a midpoint to be inserted;
+/// [`Error::InvalidPolyline`] if it rejects every point tried on a chord where a waypoint
+/// is to be inserted (its midpoint, then its thirds and quarters: a planner checks an edge
+/// at discrete states, which the midpoint need not be);
 /// [`Error::RecheckFailed`] if segments still offend after the allowed rounds.
 ///
 /// # Example

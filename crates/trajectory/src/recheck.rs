@@ -1,9 +1,14 @@
 //! The collision re-check of the smoothed path: sample it densely, and where it is invalid or
-//! strays from the polyline, insert the polyline's midpoints as waypoints and rebuild.
+//! strays from the polyline, insert points of the polyline (its segments' midpoints, or the
+//! valid point nearest one) as waypoints and rebuild.
 
 use crate::error::{Error, Result};
 use crate::options::TimingOptions;
 use crate::spline::Spline;
+
+/// Where on an offending segment's chord a waypoint is inserted: the first of
+/// these fractions whose state is valid, the midpoint first.
+const INSERT_AT: [f64; 5] = [0.5, 1.0 / 3.0, 2.0 / 3.0, 0.25, 0.75];
 
 /// Distance from `q` to the segment `[a, b]` (Euclidean, joint space).
 fn segment_distance(q: &[f64], a: &[f64], b: &[f64]) -> f64 {
@@ -100,7 +105,7 @@ pub(crate) fn recheck(
                 to,
             });
         }
-        // Insert each offending segment's chord midpoint just before the segment's end knot.
+        // Insert a point of each offending segment's chord just before the segment's end knot.
         let mut next_pts = Vec::with_capacity(pts.len() + offending.len());
         let mut next_orig = Vec::with_capacity(pts.len() + offending.len());
         let mut off = offending.iter().peekable();
@@ -108,11 +113,16 @@ pub(crate) fn recheck(
             if let Some(&&seg) = off.peek() {
                 if p == first_of_knot[seg + 1] {
                     let (p0, p1) = (sp.point(seg), sp.point(seg + 1));
-                    let mid: Vec<f64> = p0.iter().zip(p1).map(|(x, y)| 0.5 * (x + y)).collect();
-                    if !valid(&mid) {
+                    // The chord's midpoint, or the valid point nearest it among a few
+                    // fractions: a planner checks its edges at discrete states, which
+                    // the midpoint need not be one of.
+                    let at = |t: f64| -> Vec<f64> {
+                        p0.iter().zip(p1).map(|(x, y)| x + t * (y - x)).collect()
+                    };
+                    let Some(mid) = INSERT_AT.iter().map(|&t| at(t)).find(|q| valid(q)) else {
                         let (from, to) = enclosing(&orig, p - 1);
                         return Err(Error::InvalidPolyline { from, to });
-                    }
+                    };
                     next_pts.push(mid);
                     next_orig.push(None);
                     off.next();

@@ -449,6 +449,35 @@ fn recheck_inserts_waypoints_where_the_spline_cuts_a_forbidden_region() {
     assert!(tr.duration() > raw.duration());
 }
 
+/// A planner checks an edge at discrete states (here 1/3 and 2/3 of the first
+/// segment), which its midpoint need not be: a polyline rejected at exactly
+/// its midpoint (a sliver no discrete check sees) is still timed, the waypoint
+/// inserted where the chord is valid (a third of the way) instead.
+#[test]
+fn recheck_inserts_beside_an_invalid_midpoint_where_the_chord_is_valid() {
+    let (w, forbidden) = corner();
+    let sliver = |q: &[f64]| (q[0] - 0.5).abs() < 1e-9 && q[1].abs() < 1e-9;
+    let valid = |q: &[f64]| !forbidden(q) && !sliver(q);
+    assert!(valid(&[1.0 / 3.0, 0.0]) && valid(&[2.0 / 3.0, 0.0]) && !valid(&[0.5, 0.0]));
+    let l = Limits::new(vec![1.0, 1.0], AccelLimit::Uniform(3.0));
+    let o = TimingOptions {
+        max_deviation: f64::INFINITY,
+        ..Default::default()
+    };
+    let tr = time_parameterize_checked(&w, &l, &o, valid, 0.01).unwrap();
+    assert!(all_states_valid(&tr, |q| !forbidden(q)));
+    assert_valid(&tr, &w, &[1.0, 1.0], &[3.0, 3.0]);
+    // the inserted waypoint is the chord's third: the path passes through it
+    let n = (tr.duration() / 0.001).ceil() as usize;
+    let nearest = (0..=n)
+        .map(|k| {
+            let q = tr.state_at(k as f64 * 0.001).q;
+            ((q[0] - 1.0 / 3.0).powi(2) + q[1].powi(2)).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min);
+    assert!(nearest < 2e-3, "{nearest}");
+}
+
 #[test]
 fn recheck_bounds_the_deviation_from_the_polyline() {
     let (w, _) = corner();

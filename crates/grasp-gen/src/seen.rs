@@ -182,7 +182,7 @@ impl SeenSurface {
             return 0;
         }
         // up to MAX_FINGERS boxes (x from, x to, y from, y to); a missing finger's
-        // box is empty (from > to), so the inner loop has no branch and vectorizes
+        // box is empty (from > to), so the inner loop needs no branch per finger
         let mut boxes = [[1.0f32, 0.0, 1.0, 0.0]; MAX_FINGERS];
         for (b, p) in boxes.iter_mut().zip(hand.finger_places()) {
             let (a, c) = if p.side > 0.0 {

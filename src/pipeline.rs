@@ -716,7 +716,7 @@ impl Pipeline {
                 .map_err(|e| fail(SceneError::Limit(e).into()))?;
                 // the open fingers against what the camera saw of the object:
                 // the same for every arm (the hand's, in the object's frame)
-                let moves = tasks.first().map(|t| t.moves.clone()).unwrap_or_default();
+                let moves = spec.options.move_options(po.seed);
                 grasp_gen::seen::screen(
                     &mut c,
                     hand,

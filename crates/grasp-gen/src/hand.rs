@@ -523,6 +523,13 @@ impl Hand {
         )]
     }
 
+    /// The fingers' opening while they are open around a grasp of `width`:
+    /// `clearance` beyond it on each side, at most the hand's largest opening
+    /// (what the moves open them to, and what [`crate::seen`] sweeps).
+    pub fn opening_for(&self, width: f64, clearance: f64) -> f64 {
+        (width + 2.0 * clearance).min(self.max_aperture)
+    }
+
     /// The fingers' collision shapes at an opening `aperture` (clamped at 0),
     /// in [`Hand::finger_places`] order, with their poses in the TCP frame.
     pub fn finger_geometry(&self, aperture: f64) -> Vec<(Isometry3<f64>, Geometry)> {

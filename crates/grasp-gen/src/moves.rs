@@ -420,7 +420,7 @@ impl TaskWorlds {
     /// # Errors
     /// [`crate::Error::Kinematics`] for a non-finite pose.
     pub fn set_grasp(&mut self, tool_to_object: &Isometry3<f64>, width: f64) -> crate::Result<()> {
-        let opening = (width + 2.0 * self.finger_clearance).min(self.hand.max_aperture);
+        let opening = self.hand.opening_for(width, self.finger_clearance);
         let fingers = |aperture: f64| -> Vec<Isometry3<f64>> {
             self.hand
                 .finger_geometry(aperture)

@@ -15,6 +15,7 @@
 //! The palm and the body are left out: the fingers reach past them towards the
 //! object, and the closing keeps the palm off the fit by its own clearance.
 
+use kinematics::Geometry;
 use nalgebra::{Isometry3, Point3};
 use rayon::prelude::*;
 
@@ -76,17 +77,100 @@ pub struct SeenSurface {
     runs: Vec<[f32; 4]>,
 }
 
+/// The finite ones of `points`.
+fn finite(points: &[Point3<f64>]) -> impl Iterator<Item = &Point3<f64>> {
+    points
+        .iter()
+        .filter(|p| p.coords.iter().all(|c| c.is_finite()))
+}
+
+/// The fingers' boxes closed to nothing ([`Hand::finger_geometry`] at 0), swept
+/// back along the approach and shrunk by the tolerance, in the TCP frame: made
+/// once per hand and options, moved apart per opening.
+struct Fingers {
+    /// Per finger: x from, x to, y from, y to; a missing finger's box is empty
+    /// (from > to), like one thinner than the tolerance, so the inner loop
+    /// needs no branch per finger.
+    boxes: [[f64; 4]; MAX_FINGERS],
+    /// Per finger: the side it moves to as the hand opens (±1; 0 for none).
+    side: [f64; MAX_FINGERS],
+    /// z from, z to, the same for every finger.
+    z: (f64, f64),
+}
+
+/// The boxes of [`Fingers::at`] and their z range, single precision.
+type Placed = ([[f32; 4]; MAX_FINGERS], (f32, f32));
+
+impl Fingers {
+    fn of(hand: &Hand, opts: &SeenOptions) -> Self {
+        let tol = opts.tolerance.max(0.0);
+        let mut f = Fingers {
+            boxes: [[1.0, 0.0, 1.0, 0.0]; MAX_FINGERS],
+            side: [0.0; MAX_FINGERS],
+            z: (f64::INFINITY, f64::NEG_INFINITY),
+        };
+        for (k, (pose, g)) in hand
+            .finger_geometry(0.0)
+            .iter()
+            .enumerate()
+            .take(MAX_FINGERS)
+        {
+            let Geometry::Box { half_extents: h } = g else {
+                continue;
+            };
+            let c = pose.translation.vector;
+            f.boxes[k] = [
+                c.x - h.x + tol,
+                c.x + h.x - tol,
+                c.y - h.y + tol,
+                c.y + h.y - tol,
+            ];
+            f.side[k] = c.x.signum();
+            f.z.0 = f.z.0.min(c.z - h.z - opts.approach.max(0.0) + tol);
+            f.z.1 = f.z.1.max(c.z + h.z - tol);
+        }
+        f
+    }
+
+    /// The boxes at `opening` (each finger moved out by half of it) and the z
+    /// range, in single precision; `None` if the boxes are empty along z.
+    #[inline]
+    fn at(&self, opening: f64) -> Option<Placed> {
+        if self.z.0 >= self.z.1 {
+            return None;
+        }
+        let half = 0.5 * opening.max(0.0);
+        let mut out = [[0.0f32; 4]; MAX_FINGERS];
+        for ((o, b), side) in out.iter_mut().zip(&self.boxes).zip(&self.side) {
+            let dx = side * half;
+            *o = [
+                (b[0] + dx) as f32,
+                (b[1] + dx) as f32,
+                b[2] as f32,
+                b[3] as f32,
+            ];
+        }
+        Some((out, (self.z.0 as f32, self.z.1 as f32)))
+    }
+}
+
 /// Points per run of [`SeenSurface`].
 const RUN: usize = 32;
 
 impl SeenSurface {
     /// The points (object frame); non-finite ones are left out.
     pub fn new(points: &[Point3<f64>]) -> Self {
-        let mut pts: Vec<Point3<f64>> = points
-            .iter()
-            .filter(|p| p.coords.iter().all(|c| c.is_finite()))
-            .copied()
-            .collect();
+        Self::of_local(finite(points).copied().collect())
+    }
+
+    /// The points `points` given in a frame where the object's frame is `object`.
+    pub fn from_frame(points: &[Point3<f64>], object: &Isometry3<f64>) -> Self {
+        let inv = object.inverse();
+        Self::of_local(finite(points).map(|p| inv * p).collect())
+    }
+
+    /// Sorts finite points of the object frame into runs.
+    fn of_local(mut pts: Vec<Point3<f64>>) -> Self {
         if pts.is_empty() {
             return Self::default();
         }
@@ -137,13 +221,6 @@ impl SeenSurface {
         s
     }
 
-    /// The points `points` given in a frame where the object's frame is `object`.
-    pub fn from_frame(points: &[Point3<f64>], object: &Isometry3<f64>) -> Self {
-        let inv = object.inverse();
-        let local: Vec<Point3<f64>> = points.iter().map(|p| inv * p).collect();
-        Self::new(&local)
-    }
-
     /// Number of points.
     pub fn len(&self) -> usize {
         self.x.len()
@@ -167,31 +244,26 @@ impl SeenSurface {
         opts: &SeenOptions,
         stop: usize,
     ) -> usize {
-        let opening = (width + 2.0 * opts.finger_clearance).min(hand.max_aperture);
-        let tol = opts.tolerance.max(0.0);
-        let f = &hand.finger;
-        // every finger's swept box, shrunk by the tolerance, in the TCP frame
-        let half = 0.5 * opening.max(0.0);
-        let (z_lo, z_hi) = (
-            hand.tip_z() - f.length - opts.approach.max(0.0) + tol,
-            hand.tip_z() - tol,
-        );
-        let (x_in, x_out) = (half + tol, half + f.thickness - tol);
-        let hy = 0.5 * f.width - tol;
-        if z_lo >= z_hi || x_in >= x_out || hy <= 0.0 {
+        let fingers = Fingers::of(hand, opts);
+        self.count(
+            &fingers,
+            object_to_tcp,
+            hand.opening_for(width, opts.finger_clearance),
+            stop,
+        )
+    }
+
+    /// [`SeenSurface::points_in_fingers`] with the fingers' boxes made, at `opening`.
+    fn count(
+        &self,
+        fingers: &Fingers,
+        object_to_tcp: &Isometry3<f64>,
+        opening: f64,
+        stop: usize,
+    ) -> usize {
+        let Some((boxes, (zl, zh))) = fingers.at(opening) else {
             return 0;
-        }
-        // up to MAX_FINGERS boxes (x from, x to, y from, y to); a missing finger's
-        // box is empty (from > to), so the inner loop needs no branch per finger
-        let mut boxes = [[1.0f32, 0.0, 1.0, 0.0]; MAX_FINGERS];
-        for (b, p) in boxes.iter_mut().zip(hand.finger_places()) {
-            let (a, c) = if p.side > 0.0 {
-                (x_in, x_out)
-            } else {
-                (-x_out, -x_in)
-            };
-            *b = [a as f32, c as f32, (p.y - hy) as f32, (p.y + hy) as f32];
-        }
+        };
         // p_tcp = Rᵀ (p − t): the rows of Rᵀ are R's columns
         let r = object_to_tcp.rotation.to_rotation_matrix();
         let m = r.matrix();
@@ -199,7 +271,6 @@ impl SeenSurface {
         let col = |j: usize| [m[(0, j)] as f32, m[(1, j)] as f32, m[(2, j)] as f32];
         let (cx, cy, cz) = (col(0), col(1), col(2));
         let (tx, ty, tz) = (t.x as f32, t.y as f32, t.z as f32);
-        let (zl, zh) = (z_lo as f32, z_hi as f32);
         let inside =
             |b: &[f32; 4], u: f32, v: f32| (u > b[0]) & (u < b[1]) & (v > b[2]) & (v < b[3]);
         // a run can reach a box only if its sphere meets the box grown by its radius
@@ -258,11 +329,13 @@ pub fn screen(
     if opts.min_points == 0 || seen.is_empty() {
         return 0;
     }
+    let fingers = Fingers::of(hand, opts);
     candidates
         .par_iter_mut()
         .map(|c| {
             let Ok(cl) = &c.closure else { return 0 };
-            let n = seen.points_in_fingers(hand, &c.object_to_tcp, cl.width, opts, opts.min_points);
+            let opening = hand.opening_for(cl.width, opts.finger_clearance);
+            let n = seen.count(&fingers, &c.object_to_tcp, opening, opts.min_points);
             if n >= opts.min_points {
                 c.closure = Err(CloseFailure::SeenSurface { points: n });
                 1

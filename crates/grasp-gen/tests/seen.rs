@@ -5,6 +5,7 @@
 
 use grasp_gen::seen::{screen, SeenOptions, SeenSurface};
 use grasp_gen::{generate, CloseFailure, Hand};
+use kinematics::Geometry;
 use nalgebra::Isometry3;
 use parry3d_f64::glamx::DQuat;
 use parry3d_f64::math::{Pose, Vector};
@@ -77,25 +78,24 @@ fn pose(iso: &Isometry3<f64>) -> Pose {
 /// tolerance: a seen point is the surface plus the sensor's noise, so a
 /// surface that grazes the finger can put a few points deeper than it.
 fn crosses(hand: &Hand, s: &Screened, tcp: &Isometry3<f64>, width: f64, o: &SeenOptions) -> bool {
-    let opening = (width + 2.0 * o.finger_clearance).min(hand.max_aperture);
-    let f = &hand.finger;
-    let half = Vector::new(
-        0.5 * f.thickness,
-        0.5 * f.width,
-        0.5 * (f.length + o.approach),
-    );
-    let zc = hand.tip_z() - 0.5 * (f.length + o.approach);
-    hand.finger_places().iter().any(|p| {
-        let centre = Isometry3::translation(p.side * (0.5 * opening + 0.5 * f.thickness), p.y, zc);
-        intersection_test(
-            &pose(&(tcp * centre)),
-            &Cuboid::new(half),
-            &Pose::IDENTITY,
-            &s.mesh,
-        )
-        .unwrap()
-        .intersecting
-    })
+    hand.finger_geometry(hand.opening_for(width, o.finger_clearance))
+        .iter()
+        .any(|(place, g)| {
+            let Geometry::Box { half_extents: h } = g else {
+                return false;
+            };
+            // swept back along the approach
+            let half = Vector::new(h.x, h.y, h.z + 0.5 * o.approach);
+            let centre = place * Isometry3::translation(0.0, 0.0, -0.5 * o.approach);
+            intersection_test(
+                &pose(&(tcp * centre)),
+                &Cuboid::new(half),
+                &Pose::IDENTITY,
+                &s.mesh,
+            )
+            .unwrap()
+            .intersecting
+        })
 }
 
 /// A banana is no superquadric: the straight fit of some views leaves its

@@ -121,6 +121,7 @@ def run_case(
     seed: int,
     hand: str,
     resolution: tuple[int, int] = RESOLUTION,
+    extra: str = "",
 ) -> dict[str, Any]:
     cam = camera_pose(turn)
     row: dict[str, Any] = {
@@ -136,7 +137,7 @@ def run_case(
     xyz = resting_pose(sim.read_stl(stl)[0], xy, yaw)
     for label, margin in (("check", 1.5), ("nocheck", 0.0)):
         scene = goalgrasp.Scene.from_toml_string(
-            scene_text(xyz, yaw, cam, f"mass = {mass}\nmin_holding_margin = {margin}", hand), REPO / "assets" / "scenes"
+            scene_text(xyz, yaw, cam, f"mass = {mass}\nmin_holding_margin = {margin}{extra}", hand), REPO / "assets" / "scenes"
         )
         start = scene.object_start
         assert start is not None
@@ -146,7 +147,8 @@ def run_case(
         try:
             plan = goalgrasp.Pipeline(scene).plan(cloud, seed=seed)
         except goalgrasp.GoalgraspError as e:
-            out["plan_error"] = str(e).split(";")[0][:200]
+            # whole: its rejection counts say which check ended it
+            out["plan_error"] = " ".join(str(e).split())
             row[label] = out
             continue
         out["holding_margin"] = plan.holding_margin
@@ -176,11 +178,16 @@ def summarize(rows: list[dict[str, Any]], min_margin: float) -> str:
         sel = [r for r in rows if r["mass_label"] == mass_label]
         for label in ("check", "nocheck"):
             planned = [r[label] for r in sel if "plan_error" not in r[label]]
-            placed = sum(1 for p in planned if p["placed"])
+            placed = [p["position_error_m"] * 1e3 for p in planned if p["placed"]]
+            spread = (
+                f"; placed {min(placed):.1f}-{max(placed):.1f} mm off the goal, median {float(np.median(placed)):.1f} mm"
+                if placed
+                else ""
+            )
             lines.append(
                 f"{mass_label:5s} mass, {'with' if label == 'check' else 'without'} the holding check: "
-                f"{len(sel)} cases, {len(planned)} planned, {placed} placed within 2 cm / 10 deg "
-                f"({100.0 * placed / max(len(planned), 1):.1f} % of plans)"
+                f"{len(sel)} cases, {len(planned)} planned, {len(placed)} placed within 2 cm / 10 deg "
+                f"({100.0 * len(placed) / max(len(planned), 1):.1f} % of plans){spread}"
             )
     # Agreement over the distinct grasps replayed (a plan's grasp, with the check's verdict on it).
     grasps: dict[str, tuple[bool, bool]] = {}
@@ -211,6 +218,11 @@ def main() -> int:
         "--resolution",
         default=f"{RESOLUTION[0]}x{RESOLUTION[1]}",
         help="the virtual camera's image, WIDTHxHEIGHT (default: the Kinect's 640x480)",
+    )
+    ap.add_argument(
+        "--no-seen-check",
+        action="store_true",
+        help="plan without the open fingers' check against the seen points (seen_min_points = 0)",
     )
     ap.add_argument("--quick", action="store_true", help="one start, one yaw, one view (a smoke run)")
     ap.add_argument(
@@ -244,7 +256,17 @@ def main() -> int:
     t0 = time.time()
     for stl, xy, yaw, turn in itertools.product(objects, starts, yaws, views):
         for mass_label, factor in (("real", 1.0), ("heavy", a.heavy)):
-            row = run_case(stl, xy, yaw, turn, YCB_MASS[stl.stem] * factor, a.seed, hand, (width, height))
+            row = run_case(
+                stl,
+                xy,
+                yaw,
+                turn,
+                YCB_MASS[stl.stem] * factor,
+                a.seed,
+                hand,
+                (width, height),
+                "\nseen_min_points = 0" if a.no_seen_check else "",
+            )
             row["mass_label"] = mass_label
             rows.append(row)
             if a.out:
@@ -253,9 +275,9 @@ def main() -> int:
             c, n = row["check"], row["nocheck"]
             print(
                 f"[{time.time() - t0:6.0f} s] {stl.stem:20s} start {xy} yaw {yaw} view {turn:+.1f} {mass_label:5s}: "
-                f"check {c.get('plan_error') or ('placed' if c['placed'] else 'failed')} "
+                f"check {c.get('plan_error', '')[:120] or ('placed' if c['placed'] else 'failed')} "
                 f"(margin {c.get('holding_margin')}), "
-                f"no check {n.get('plan_error') or ('placed' if n['placed'] else 'failed')} "
+                f"no check {n.get('plan_error', '')[:120] or ('placed' if n['placed'] else 'failed')} "
                 f"(margin {n.get('holding_margin')}, held {n.get('held')})",
                 flush=True,
             )

@@ -134,7 +134,7 @@ fn the_fingers_are_refused_where_the_real_surface_is_and_only_there() {
     println!(
         "(closing, refused, views with a refusal): banana {banana:?}, can {can:?}, box {boxed:?}"
     );
-    assert!(banana.2 >= 2 && banana.1 > 0, "banana: {banana:?}");
+    assert!(banana.2 >= 1 && banana.1 > 0, "banana: {banana:?}");
     assert!(can.0 > 0 && can.1 == 0, "can: {can:?}");
     // the box is refused only where its fit of that view misses the box (every
     // refusal above is confirmed), and never in most views

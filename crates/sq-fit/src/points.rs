@@ -42,7 +42,24 @@ where
         return None;
     }
     let mean = sum / n as f64;
-    let z = nalgebra::Unit::try_new(mean, 1e-12)?.into_inner();
+    let z = nalgebra::Unit::try_new(mean, 1e-12)?;
+    Some(frame_about(points, eye, &mean, &z))
+}
+
+/// The right-handed frame (columns `x, y, z`) whose `z` is `z` and whose `x` is
+/// the principal axis of `points`' spread about `origin + mean` across `z`,
+/// turned towards their longer tail (third moment). A round spread across `z`
+/// leaves `x` to the rounding of the input.
+pub(crate) fn frame_about<'a, I>(
+    points: I,
+    origin: &Point3<f64>,
+    mean: &Vector3<f64>,
+    z: &nalgebra::Unit<Vector3<f64>>,
+) -> Matrix3<f64>
+where
+    I: Iterator<Item = &'a Point3<f64>> + Clone,
+{
+    let z = z.into_inner();
     let helper = if z.x.abs() < 0.9 {
         Vector3::x()
     } else {
@@ -52,7 +69,7 @@ where
     let f = z.cross(&e);
     let (mut suu, mut suv, mut svv) = (0.0, 0.0, 0.0);
     for p in points.clone() {
-        let d = (p - eye) - mean;
+        let d = (p - origin) - mean;
         let (u, v) = (d.dot(&e), d.dot(&f));
         suu += u * u;
         suv += u * v;
@@ -60,11 +77,11 @@ where
     }
     let ang = 0.5 * (2.0 * suv).atan2(suu - svv);
     let mut x = e * ang.cos() + f * ang.sin();
-    let skew: f64 = points.map(|p| ((p - eye) - mean).dot(&x).powi(3)).sum();
+    let skew: f64 = points.map(|p| ((p - origin) - mean).dot(&x).powi(3)).sum();
     if skew < 0.0 {
         x = -x;
     }
-    Some(Matrix3::from_columns(&[x, z.cross(&x), z]))
+    Matrix3::from_columns(&[x, z.cross(&x), z])
 }
 
 /// Centroid, and principal axes as columns sorted by descending spread; errors on

@@ -2,7 +2,9 @@
 
 use std::time::{Duration, Instant};
 
-use nalgebra::Point3;
+use nalgebra::{
+    Isometry3, Matrix3, Point3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
+};
 
 use crate::cloud::{CloudOptions, Selector};
 use crate::error::{Error, Result};
@@ -11,7 +13,7 @@ use crate::objects::{
     assess, survey, ImageSize, Quality, QualityLimits, SceneObject, Survey, SurveyOptions,
 };
 use crate::plane::Plane;
-use crate::points::principal_axes;
+use crate::points::{frame_about, principal_axes};
 use crate::superquadric::Superquadric;
 use crate::symmetry::{complete_in_view, SymmetryOptions};
 use crate::view::ViewCheck;
@@ -283,7 +285,122 @@ pub struct ObjectFit {
 /// # Errors
 /// Those of [`fit`]; without a table, [`Error::FlatCluster`] if the points lie
 /// flat on a plane.
+///
+/// The fit is worked out in a frame the data define ([`FitFrame`]), so a rigid
+/// motion of the points, the table and the camera moves the fit with them and
+/// changes nothing else.
 pub fn fit_object(
+    object: &[Point3<f64>],
+    table: Option<Plane>,
+    camera: Point3<f64>,
+    opts: &RecoverOptions,
+) -> Result<ObjectFit> {
+    let table = table.filter(|_| opts.use_table);
+    let frame = FitFrame::of(object, table.as_ref(), &camera);
+    let local: Vec<Point3<f64>> = object.iter().map(|p| frame.point(p)).collect();
+    let mut f = fit_object_here(
+        &local,
+        table.map(|t| frame.plane(&t)),
+        frame.point(&camera),
+        opts,
+    )?;
+    f.fit.superquadric.pose = frame.to_input * f.fit.superquadric.pose;
+    f.fitted_points = match f.symmetry_plane {
+        None => object.to_vec(),
+        Some(_) => f.fitted_points.iter().map(|p| frame.to_input * p).collect(),
+    };
+    f.symmetry_plane = f.symmetry_plane.map(|pl| frame.plane_back(&pl));
+    Ok(f)
+}
+
+/// Grid the fit's frame rounds its coordinates to, m (2⁻³⁰ m, about a nanometre,
+/// a millionth of the sensor's noise).
+const FIT_GRID: f64 = 1.0 / (1u64 << 30) as f64;
+
+/// Below this sine of the camera's elevation angle from the table's normal
+/// (about 3°) the camera is taken to look straight down, and the frame's `x`
+/// comes from the points' spread instead of the camera's direction.
+const OVERHEAD: f64 = 0.05;
+
+/// The frame a fit is worked out in, defined by the data alone: its origin at the
+/// object's centroid, `z` the table's normal (without a table: towards the
+/// camera), `x` towards the camera across `z` (a camera looking straight down,
+/// or no table: the points' principal spread across `z`, signed by its third
+/// moment). The inputs' coordinates in it are rounded to [`FIT_GRID`]: the same
+/// scan in two frames then gives the same numbers bit for bit, not only to the
+/// last digit, and the fit, whose many starts and iterations would amplify a last
+/// digit's difference into another of its near-equal local minima (a mug is no
+/// superquadric), gives the same shape.
+#[derive(Clone, Copy, Debug)]
+struct FitFrame {
+    /// The fit's frame → the input's.
+    to_input: Isometry3<f64>,
+}
+
+impl FitFrame {
+    fn of(object: &[Point3<f64>], table: Option<&Plane>, camera: &Point3<f64>) -> Self {
+        let n = object.len().max(1) as f64;
+        let centre = Point3::from(object.iter().fold(Vector3::zeros(), |a, p| a + p.coords) / n);
+        let to_camera = camera - centre;
+        let z = match table {
+            Some(t) => t.normal,
+            None => Unit::try_new(to_camera, 1e-12).unwrap_or_else(Vector3::z_axis),
+        };
+        let across = to_camera - z.into_inner() * to_camera.dot(&z);
+        let axes = if table.is_some() && across.norm() > OVERHEAD * to_camera.norm() {
+            let x = across.normalize();
+            Matrix3::from_columns(&[x, z.cross(&x), z.into_inner()])
+        } else {
+            frame_about(object.iter(), &centre, &Vector3::zeros(), &z)
+        };
+        let rotation =
+            UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(axes));
+        Self {
+            to_input: Isometry3::from_parts(Translation3::from(centre.coords), rotation),
+        }
+    }
+
+    /// `p` (input frame) in the fit's frame, on the grid.
+    fn point(&self, p: &Point3<f64>) -> Point3<f64> {
+        self.to_input.inverse_transform_point(p).map(on_grid)
+    }
+
+    /// `plane` (input frame) in the fit's frame, on the grid; the table's own
+    /// normal is the frame's `z` exactly.
+    fn plane(&self, plane: &Plane) -> Plane {
+        let local = self
+            .to_input
+            .rotation
+            .inverse_transform_unit_vector(&plane.normal);
+        let normal = if (local.into_inner() - Vector3::z()).norm() <= 1e-9 {
+            Vector3::z_axis()
+        } else {
+            Unit::new_normalize(local.map(on_grid))
+        };
+        let offset = plane.offset - plane.normal.dot(&self.to_input.translation.vector);
+        Plane {
+            normal,
+            offset: on_grid(offset),
+        }
+    }
+
+    /// `plane` (the fit's frame) in the input's.
+    fn plane_back(&self, plane: &Plane) -> Plane {
+        let normal = self.to_input.rotation * plane.normal;
+        Plane {
+            normal,
+            offset: plane.offset + normal.dot(&self.to_input.translation.vector),
+        }
+    }
+}
+
+#[inline]
+fn on_grid(v: f64) -> f64 {
+    (v / FIT_GRID).round() * FIT_GRID
+}
+
+/// [`fit_object`] in the frame the inputs are given in.
+fn fit_object_here(
     object: &[Point3<f64>],
     table: Option<Plane>,
     camera: Point3<f64>,

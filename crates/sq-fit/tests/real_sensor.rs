@@ -200,19 +200,19 @@ fn a_rigid_motion_of_a_real_cloud_moves_the_fit_with_it() {
         "clouds/pcd/table_scene_mug_stereo_textured.pcd",
     ))
     .unwrap();
-    // Not mirrored: the mug (its handle) is no superquadric, and the fit of its
-    // completion ends in local minima a rounding apart (sizes 4.9 and 5.7 cm)
+    // Mirrored, as recover does by default: the mug (its handle) is no
+    // superquadric, and its fits in two frames used to end in local minima a
+    // rounding apart (sizes 4.9 and 5.7 cm), until the fit was worked out in the
+    // data's own frame on a grid (`FitFrame`)
     let mug_opts = RecoverOptions {
         cloud: CloudOptions {
             max_distance: 1.5,
             ..CloudOptions::default()
         },
-        mirror: false,
         ..RecoverOptions::default()
     };
     let no_table = RecoverOptions {
         use_table: false,
-        mirror: false,
         ..RecoverOptions::default()
     };
     for (name, points, opts) in [
@@ -221,7 +221,7 @@ fn a_rigid_motion_of_a_real_cloud_moves_the_fit_with_it() {
         ("mug scene", &mug.points, mug_opts),
     ] {
         let base = recover(points, Point3::origin(), &opts).unwrap();
-        for seed in 0..3 {
+        for seed in 0..20 {
             let m = random_motion(seed);
             let moved: Vec<_> = points.iter().map(|p| m * p).collect();
             let r = recover(&moved, m * Point3::origin(), &opts).unwrap();

@@ -11,8 +11,8 @@ use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, GraspSet, RankedGrasp, Rejections};
 use crate::kinematics::{CollisionWorld, Geometry, IkMemo, Obstacle};
 use crate::motion::{
-    clearance_of_fit, object_geometry, object_shapes, plan_pick_place, try_in_rank_order, Failure,
-    MotionError, PickPlace, PickPlaceProblem,
+    clearance_of_fit, object_geometry, object_shapes, plan_pick_place, try_in_rank_order,
+    CarryHold, Failure, MotionError, PickPlace, PickPlaceProblem,
 };
 use crate::scene::{CloudFrame, Scene};
 use crate::sq_fit::{
@@ -792,11 +792,7 @@ impl Pipeline {
         opts: &grasp_gen::hold::HoldOptions,
     ) -> Result<grasp_gen::hold::Holding, MotionError> {
         let failed = |e: &dyn std::fmt::Display| MotionError::Holding(e.to_string());
-        let closure = candidates
-            .get(g.index)
-            .filter(|c| c.index == g.index)
-            .and_then(|c| c.closure.as_ref().ok())
-            .ok_or_else(|| failed(&format!("grasp {} has no closing contacts", g.index)))?;
+        let contacts = crate::motion::carry::grasp_contacts(candidates, g)?;
         let solver = match solver {
             Some(s) => s,
             None => {
@@ -818,10 +814,7 @@ impl Pipeline {
                 )
             }
         };
-        let contacts = grasp_gen::hold::object_contacts(closure, &g.object_to_tcp);
-        solver
-            .solve(&contacts[..closure.fingers.min(contacts.len())])
-            .map_err(|e| failed(&e))
+        solver.solve(&contacts).map_err(|e| failed(&e))
     }
 
     /// Runs the whole method on a cloud in the scene's cloud frame.
@@ -1111,6 +1104,18 @@ impl Pipeline {
                                 });
                             }
                         }
+                        let carried = hold
+                            .as_ref()
+                            .map(|h| {
+                                CarryHold::of(
+                                    &candidates,
+                                    &object.superquadric,
+                                    g,
+                                    &self.scene.hand,
+                                    h,
+                                )
+                            })
+                            .transpose()?;
                         let mut problem = PickPlaceProblem::for_grasp(
                             &worlds[k],
                             &tasks[k],
@@ -1120,6 +1125,7 @@ impl Pipeline {
                             &arm.home,
                         );
                         problem.return_home = return_home;
+                        problem.hold = carried.as_ref();
                         plan_pick_place(&problem, &mopts)
                     },
                 );

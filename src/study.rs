@@ -41,8 +41,8 @@ use crate::grasp_gen::moves::Task;
 use crate::grasp_gen::{self, Context, Hand, RankedGrasp};
 use crate::kinematics::{pose_seed, CollisionWorld, Obstacle};
 use crate::motion::{
-    object_shapes, plan_pick_place, try_in_rank_order, MotionError, PickPlace, PickPlaceProblem,
-    MIN_CLEARANCE,
+    object_shapes, plan_pick_place, try_in_rank_order, CarryHold, MotionError, PickPlace,
+    PickPlaceProblem, MIN_CLEARANCE,
 };
 use crate::scene::Scene;
 use crate::sq_fit::Superquadric;
@@ -326,6 +326,9 @@ pub struct Study {
     /// Each object's task per arm (`tasks[object][arm]`), built once: every
     /// plan of every scenario checks the same hull.
     tasks: Vec<Vec<Task>>,
+    /// Each object's grasp candidates, generated once: every scenario of an
+    /// object evaluates them, and its plans check their contacts' holding.
+    candidates: Vec<Vec<grasp_gen::Candidate>>,
     options: StudyOptions,
 }
 
@@ -380,11 +383,24 @@ impl Study {
                     .collect())
             })
             .collect::<Result<_, Error>>()?;
+        let so = &scene.spec.options;
+        let candidates = options
+            .objects
+            .iter()
+            .map(|o| {
+                Ok(grasp_gen::generate(
+                    &scene.hand,
+                    &o.superquadric()?,
+                    &so.generate_options(),
+                )?)
+            })
+            .collect::<Result<_, Error>>()?;
         Ok(Self {
             scene,
             arms,
             worlds,
             tasks,
+            candidates,
             options,
         })
     }
@@ -506,7 +522,7 @@ impl Study {
         let sq = self.options.objects[object].superquadric()?;
         let so = &self.scene.spec.options;
         let hand = &self.scene.hand;
-        let candidates = grasp_gen::generate(hand, &sq, &so.generate_options())?;
+        let candidates = &self.candidates[object];
         crate::limits::check_ik_work(candidates.len(), so.grasp_spacing, so.ik_solutions)
             .map_err(SceneError::Limit)?;
         let mut out = Vec::new();
@@ -518,7 +534,7 @@ impl Study {
                 &self.tasks[object][a],
             );
             let set = grasp_gen::evaluate(
-                &candidates,
+                candidates,
                 hand,
                 &sq,
                 &Context {
@@ -578,17 +594,35 @@ impl Study {
         let mopts = self
             .scene
             .motion_options(seed, self.options.planner_iterations);
-        plan_pick_place(
-            &PickPlaceProblem::for_grasp(
-                &self.worlds[g.arm],
-                &self.tasks[object][g.arm],
-                *object_start,
-                *object_goal,
-                &g.grasp,
-                &arm.home,
-            ),
-            &mopts,
-        )
+        // the pipeline's holding check along the timed motion
+        let hold = self
+            .scene
+            .spec
+            .options
+            .hold_options(&self.scene.hand)
+            .map(|h| {
+                let sq = self.options.objects[object]
+                    .superquadric()
+                    .map_err(|e| MotionError::Holding(e.to_string()))?;
+                CarryHold::of(
+                    &self.candidates[object],
+                    &sq,
+                    &g.grasp,
+                    &self.scene.hand,
+                    &h,
+                )
+            })
+            .transpose()?;
+        let mut problem = PickPlaceProblem::for_grasp(
+            &self.worlds[g.arm],
+            &self.tasks[object][g.arm],
+            *object_start,
+            *object_goal,
+            &g.grasp,
+            &arm.home,
+        );
+        problem.hold = hold.as_ref();
+        plan_pick_place(&problem, &mopts)
     }
 
     /// The planner seed of run `run` of scenario `scenario`.

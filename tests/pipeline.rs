@@ -873,3 +873,110 @@ fn a_heavy_box_is_planned_with_the_first_grasp_that_holds_it() {
     );
     assert!((listed_g.holding.unwrap().margin - held.margin).abs() < 1e-6);
 }
+
+/// The acceleration of the object's centre at each inner sample of a timed
+/// phase, from the FK of the samples alone (second differences in time): an
+/// estimate independent of the Jacobians the check uses.
+fn centre_accelerations(
+    model: &goalgrasp::kinematics::Model,
+    tr: &goalgrasp::trajectory::Trajectory,
+    com_in_tcp: &Point3<f64>,
+) -> Vec<f64> {
+    let mut kd = model.data();
+    let c: Vec<Point3<f64>> = (0..tr.len())
+        .map(|k| model.fk(&mut kd, tr.q_row(k)).unwrap() * com_in_tcp)
+        .collect();
+    (1..tr.len().saturating_sub(1))
+        .map(|k| {
+            let (hm, hp) = (tr.t[k] - tr.t[k - 1], tr.t[k + 1] - tr.t[k]);
+            (((c[k + 1] - c[k]) / hp - (c[k] - c[k - 1]) / hm) * (2.0 / (hm + hp))).norm()
+        })
+        .collect()
+}
+
+/// Issue 19: the holding is checked against the timed motion's own loads, not
+/// only the 0.3 g envelope the grasps are ranked with. With the joints allowed
+/// 20 rad/s² (the demo's are 3) the 1.5 kg box would be swung at over 1 g: the
+/// kept grasp holds the envelope but not that, so the lift, the transport and
+/// the lowering are timed again slower until it holds, and nothing else is.
+#[test]
+fn a_motion_that_would_shake_the_object_loose_is_slowed_until_the_grasp_holds() {
+    use goalgrasp::motion::{carry, Phase};
+    let text = goalgrasp::assets::DEMO_SCENE_TOML.replacen(
+        "[options]\n",
+        "[options]\nmass = 1.5\nmax_acceleration = 20.0\n",
+        1,
+    );
+    let scene = Scene::from_toml_str(&text, std::path::Path::new(".")).unwrap();
+    let min = scene.spec.options.min_holding_margin;
+    let (_, cloud) = demo();
+    let p = Pipeline::new(scene).unwrap();
+    let plan = p.plan(&cloud).unwrap();
+    let (_, g) = plan.grasp().unwrap();
+    let paths = plan.paths().unwrap();
+    let held = paths.holding.expect("the motion's holding");
+    println!("{held:?}, envelope {:?}", g.holding);
+    assert!(held.margin >= min, "{held:?}");
+    assert!(
+        held.slowed_by > 1.05 && held.slowed_by <= carry::MAX_SLOWDOWN,
+        "{held:?}"
+    );
+    // each phase timed again at the scene's own limits: the carrying ones take
+    // slowed_by times as long, the others the same
+    let worlds = p.scene().arm_worlds().unwrap();
+    let world = &worlds[plan.chosen];
+    let model = world.model().as_ref();
+    let spec = p.scene().spec.options.timing_spec();
+    let com = g.object_to_tcp.inverse_transform_point(&Point3::origin());
+    let tr = &paths.trajectory;
+    let mut fast_peak = 0.0_f64;
+    for ph in &tr.phases {
+        if ph.phase.is_gripper() || ph.trajectory.len() < 2 {
+            continue;
+        }
+        let path: Vec<Vec<f64>> = ph
+            .trajectory
+            .waypoint_times
+            .iter()
+            .map(|&t| ph.trajectory.state_at(t).q)
+            .collect();
+        let full = goalgrasp::motion::timing::time_path(world, &path, &spec, 0.005).unwrap();
+        let ratio = ph.trajectory.duration() / full.duration();
+        let want = if carry::CARRIED.contains(&ph.phase) {
+            fast_peak = centre_accelerations(model, &full, &com)
+                .into_iter()
+                .fold(fast_peak, f64::max);
+            held.slowed_by
+        } else {
+            1.0
+        };
+        assert!(
+            (ratio - want).abs() <= 0.03 * want,
+            "{}: {ratio} times the full pace's duration, want {want}",
+            ph.phase
+        );
+    }
+    // the object's centre really accelerates less, by slowed_by², and as the
+    // check says (FK differences of the samples, not the check's Jacobians)
+    let slow_peak = [Phase::Lift, Phase::Transport, Phase::Lower]
+        .iter()
+        .flat_map(|&k| centre_accelerations(model, &tr.phase(k).unwrap().trajectory, &com))
+        .fold(0.0_f64, f64::max);
+    println!(
+        "peak: full pace {fast_peak} m/s², slowed {slow_peak}, check {}",
+        held.peak_acceleration
+    );
+    assert!(
+        fast_peak > 0.3 * goalgrasp::grasp_gen::hold::GRAVITY,
+        "{fast_peak}"
+    );
+    let k2 = held.slowed_by * held.slowed_by;
+    assert!(
+        (slow_peak * k2 / fast_peak - 1.0).abs() <= 0.1,
+        "{slow_peak} vs {fast_peak}/{k2}"
+    );
+    assert!(
+        (held.peak_acceleration / slow_peak - 1.0).abs() <= 0.15,
+        "{held:?} vs {slow_peak}"
+    );
+}

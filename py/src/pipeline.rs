@@ -658,6 +658,30 @@ impl Plan {
         guard(|| Ok(self.paths()?.carry_clearance))
     }
 
+    /// The grasp's holding along the timed motion (issue 19): a dict of
+    /// ``margin`` (against the load of every carried sample, the weight turned
+    /// with the object plus its acceleration), ``grip_force_n`` (per finger, for
+    /// the most demanding sample; None if none holds), ``peak_acceleration_mps2``
+    /// (of the object's centre while carried), ``slowed_by`` (how many times
+    /// slower than the timing limits allow the lift, transport and lowering
+    /// run so that the grasp holds; 1.0: not slowed) and ``loads_solved``; None
+    /// where the holding check did not run (the hand has no grip-force limit).
+    #[getter]
+    fn carried_holding<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        guard(|| {
+            let Some(h) = self.paths()?.holding else {
+                return Ok(None);
+            };
+            let d = PyDict::new(py);
+            d.set_item("margin", h.margin)?;
+            d.set_item("grip_force_n", h.grip_force)?;
+            d.set_item("peak_acceleration_mps2", h.peak_acceleration)?;
+            d.set_item("slowed_by", h.slowed_by)?;
+            d.set_item("loads_solved", h.loads)?;
+            Ok(Some(d))
+        })
+    }
+
     /// Path steps of both phases (the paper's measure).
     #[getter]
     fn steps(&self) -> PyResult<usize> {

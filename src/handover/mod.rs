@@ -37,8 +37,8 @@ use crate::grasp_gen::{self, Candidate, Context, GraspSet, Hand, RankedGrasp};
 use crate::kinematics::{CollisionWorld, IkOptions, ShapeSet};
 use crate::motion::timing::{self, PhaseInput};
 use crate::motion::{
-    path_collision, plan_path, plan_pick_place, MotionError, MotionOptions, Phase, PickPlace,
-    PickPlaceProblem, TimedMotion, TimedPhase,
+    path_collision, plan_path, plan_pick_place, CarryHold, MotionError, MotionOptions, Phase,
+    PickPlace, PickPlaceProblem, TimedMotion, TimedPhase,
 };
 use crate::scene::Scene;
 use crate::sq_fit::Superquadric;
@@ -905,6 +905,17 @@ fn release_worlds(
     Ok(tw)
 }
 
+/// The holding check along the motion of grasp `g` ([`CarryHold`]), where
+/// the scene checks holding.
+fn carry_hold(p: &HandoverProblem<'_>, g: &RankedGrasp) -> Result<Option<CarryHold>, MotionError> {
+    p.scene
+        .spec
+        .options
+        .hold_options(&p.scene.hand)
+        .map(|h| CarryHold::of(p.candidates, p.object, g, &p.scene.hand, &h))
+        .transpose()
+}
+
 /// The giver's part of a pair: its pick-and-place onto the handover pose,
 /// where it stands there, and the taker's pick world with it standing in it.
 struct GiverStage {
@@ -923,11 +934,11 @@ fn giver_stage(
     let ga = &ev.give.grasps[i];
     let wa = &p.worlds[a];
     // the giver: start → handover pose, the taker at home
-    let giver = plan_pick_place(
-        &PickPlaceProblem::for_grasp(wa, &p.tasks[a], p.start, ev.pose, ga, &p.scene.arms[a].home),
-        mopts,
-    )
-    .map_err(PairError::Giver)?;
+    let hold = carry_hold(p, ga).map_err(PairError::Giver)?;
+    let mut problem =
+        PickPlaceProblem::for_grasp(wa, &p.tasks[a], p.start, ev.pose, ga, &p.scene.arms[a].home);
+    problem.hold = hold.as_ref();
+    let giver = plan_pick_place(&problem, mopts).map_err(PairError::Giver)?;
     let qa = giver
         .transport
         .last()
@@ -966,6 +977,8 @@ fn plan_pair(
     let mut problem =
         PickPlaceProblem::for_grasp(wb, &p.tasks[b], ev.pose, p.goal, gb, &scene.arms[b].home);
     problem.pick_world = Some(pick_b);
+    let hold = carry_hold(p, gb).map_err(PairError::Taker)?;
+    problem.hold = hold.as_ref();
     let taker = plan_pick_place(&problem, mopts).map_err(PairError::Taker)?;
     let qb = taker
         .reach

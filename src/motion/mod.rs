@@ -21,9 +21,11 @@ use crate::grasp_gen::RankedGrasp;
 use crate::kinematics::{hull_deficit, CollisionWorld, Geometry};
 use crate::sq_fit::Superquadric;
 
+pub mod carry;
 mod order;
 pub mod timing;
 
+pub use carry::{CarriedHolding, CarryHold};
 pub use order::{try_in_rank_order, Attempt, Failure};
 pub use timing::{Phase, PhaseStats, TimedMotion, TimedPhase, TimingError, TimingSpec};
 
@@ -99,10 +101,14 @@ pub struct PickPlace {
     pub carry_clearance: f64,
     /// The whole motion timed, phase by phase.
     pub trajectory: TimedMotion,
+    /// The grasp's holding along the timed motion, where
+    /// [`PickPlaceProblem::hold`] asked for it.
+    pub holding: Option<CarriedHolding>,
     /// Time spent smoothing the reach's and the transport's searched paths
     /// (shortcuts and the tightening band, within [`PickPlace::time`]).
     pub smoothing: Duration,
-    /// Time spent timing the phases (within [`PickPlace::time`]).
+    /// Time spent timing the phases and checking the holding along them
+    /// (within [`PickPlace::time`]).
     pub timing: Duration,
     /// Planning time (the searches and the timing).
     pub time: Duration,
@@ -172,10 +178,37 @@ pub enum MotionError {
         /// The scene's `min_holding_margin`.
         min: f64,
     },
+    /// The grasp holds the object at its start and goal, but not along the
+    /// planned motion: not even at rest in some orientation the motion turns
+    /// it to, or only with the carrying slowed more than
+    /// [`carry::MAX_SLOWDOWN`] times ([`carry`]).
+    #[error("cannot hold while carried: {}", carry_failure(*margin, *min, *slowdown))]
+    CannotCarry {
+        /// The least holding margin along the motion: at rest where
+        /// `slowdown` is `None`, else at the pace the motion was timed at.
+        margin: f64,
+        /// The scene's `min_holding_margin`.
+        min: f64,
+        /// How many times slower the carrying would have to be; `None`: no
+        /// pace holds it.
+        slowdown: Option<f64>,
+    },
     /// The holding problem of the grasp could not be set up or solved (the
     /// grasp-gen error, as text).
     #[error("holding: {0}")]
     Holding(String),
+}
+
+fn carry_failure(margin: f64, min: f64, slowdown: Option<f64>) -> String {
+    match slowdown {
+        None => format!(
+            "the motion turns the object so that even at rest the holding margin is {margin:.2}, below min_holding_margin {min}"
+        ),
+        Some(k) => format!(
+            "holding margin {margin:.2} below min_holding_margin {min} at the timed pace, and only {k:.1}× slower (at most {}×) would hold",
+            carry::MAX_SLOWDOWN
+        ),
+    }
 }
 
 impl MotionError {
@@ -194,6 +227,7 @@ impl MotionError {
             MotionError::Return(_) => "return",
             MotionError::Timing(_) => "timing",
             MotionError::CannotHold { .. } => "cannot_hold",
+            MotionError::CannotCarry { .. } => "cannot_carry",
             MotionError::Holding(_) => "holding",
         }
     }
@@ -329,6 +363,9 @@ pub struct PickPlaceProblem<'a> {
     /// After the retreat, go back to `home` ([`Phase::Return`], planned with
     /// the object left at its goal): the next task of a sequence starts there.
     pub return_home: bool,
+    /// Check that the grasp holds the object along the timed motion, slowing
+    /// the carrying phases where it does not ([`carry`]); `None`: not checked.
+    pub hold: Option<&'a CarryHold>,
 }
 
 impl<'a> PickPlaceProblem<'a> {
@@ -350,6 +387,7 @@ impl<'a> PickPlaceProblem<'a> {
             home,
             pick_world: None,
             return_home: false,
+            hold: None,
         }
     }
 }
@@ -496,7 +534,11 @@ pub fn plan_pick_place(
     let resolution = space.extent() * opts.planner.resolution
         / f64::from(opts.planner.verify_subdivision.max(1));
     let timed_at = Instant::now();
-    let trajectory = timing::time_phases(model, &phases, &opts.timing, resolution)?;
+    let mut trajectory = timing::time_phases(model, &phases, &opts.timing, resolution)?;
+    let holding = p
+        .hold
+        .map(|h| carry::hold_along(model, &mut trajectory, &phases, &opts.timing, resolution, h))
+        .transpose()?;
     let timing = timed_at.elapsed();
     let smoothing = reach.smooth_time
         + transport.smooth_time
@@ -515,6 +557,7 @@ pub fn plan_pick_place(
         length,
         carry_clearance,
         trajectory,
+        holding,
         smoothing,
         timing,
         time: t0.elapsed(),

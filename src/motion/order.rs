@@ -137,6 +137,7 @@ mod tests {
                 joint_names: Vec::new(),
                 phases: Vec::new(),
             },
+            holding: None,
             smoothing: Duration::ZERO,
             timing: Duration::ZERO,
             time: Duration::ZERO,

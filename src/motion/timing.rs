@@ -509,6 +509,7 @@ impl TimedMotion {
 }
 
 /// One phase to time: its waypoints, the world it is checked in, the gripper.
+#[derive(Clone, Copy)]
 pub(crate) struct PhaseInput<'a> {
     pub phase: Phase,
     /// The waypoints; for a gripper phase, the one configuration held.

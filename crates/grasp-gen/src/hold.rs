@@ -12,13 +12,16 @@
 //!
 //! The object (mass `m` from [`HoldOptions::mass`] or its volume ×
 //! [`HoldOptions::density`], centre of mass at the superquadric's centre) must be
-//! held against its weight and its inertia while the arm carries it. Until the
-//! planner's timed trajectories feed in, the inertia is a documented
-//! **acceleration envelope**: an acceleration of up to
+//! held against its weight and its inertia while the arm carries it. Grasps are
+//! checked and ranked before any motion exists, so there the inertia is a
+//! documented **acceleration envelope**: an acceleration of up to
 //! [`HoldOptions::acceleration`] ([`ACCELERATION_ENVELOPE`], 0.3 g) along any
-//! world axis. The contacts must supply the force `m·(a + g·ẑ)` through the
-//! centre of mass (the object's rotational inertia is neglected: objects a hand
-//! holds are small).
+//! world axis. Once a grasp's motion is planned and timed, its own loads are
+//! checked ([`HoldSolver::for_loads`] at the [`extreme_loads`] of every carried
+//! sample, the planner's `motion::carry`), and the carrying is slowed where the
+//! envelope fell short. The contacts must supply the force `m·(a + g·ẑ)` through
+//! the centre of mass (the object's rotational inertia is neglected: objects a
+//! hand holds are small).
 //!
 //! **Disturbance set and margin.** The loads are the weight alone and the weight
 //! with each of the six envelope vertices `a = ±A·x̂, ±A·ŷ, ±A·ẑ`, at every
@@ -356,12 +359,6 @@ impl HoldSolver {
     ) -> Result<Self> {
         opts.validate()?;
         crate::error::check_shape(sq)?;
-        if fingers == 0 || fingers > MAX_FINGERS {
-            return Err(invalid_arg(
-                "fingers",
-                format!("must be 1 to {MAX_FINGERS}, got {fingers}"),
-            ));
-        }
         if !(max_grip_force.is_finite() && max_grip_force > 0.0) {
             return Err(invalid_arg(
                 "max_grip_force",
@@ -425,6 +422,69 @@ impl HoldSolver {
                     }
                 }
             }
+        }
+        Self::build(fingers, sq, &loads, scaled, max_grip_force, opts)
+    }
+
+    /// The problem for a hand of `fingers` contacts holding `sq` (object frame;
+    /// its centre is the centre of mass) against each of `loads`: the force, in
+    /// newtons and the object frame, that the contacts must supply through the
+    /// centre of mass (`m·(a + g·ẑ)` for an acceleration `a` of the centre of
+    /// mass, `ẑ` the world's up in the object frame), e.g. every sample of a
+    /// timed motion's carrying phases ([`extreme_loads`] keeps the few that
+    /// decide). [`Holding::margin`] is then the least over the loads, and
+    /// [`Holding::grip_force`] the normal force per finger the most demanding
+    /// of them needs.
+    ///
+    /// # Errors
+    /// As [`HoldSolver::new`]; [`Error::InvalidArgument`] for no load or a
+    /// non-finite one.
+    pub fn for_loads(
+        fingers: usize,
+        sq: &Superquadric,
+        loads: &[Vector3<f64>],
+        max_grip_force: f64,
+        opts: &HoldOptions,
+    ) -> Result<Self> {
+        opts.validate()?;
+        if !(max_grip_force.is_finite() && max_grip_force > 0.0) {
+            return Err(invalid_arg(
+                "max_grip_force",
+                format!("must be finite and > 0 N, got {max_grip_force}"),
+            ));
+        }
+        if loads.is_empty() {
+            return Err(invalid_arg("loads", "need at least one"));
+        }
+        if let Some(i) = loads.iter().position(|w| !w.iter().all(|v| v.is_finite())) {
+            return Err(invalid_arg("loads", format!("load {i} is not finite")));
+        }
+        let mut kept: Vec<(Vector3<f64>, bool)> = Vec::with_capacity(loads.len());
+        for w in loads {
+            let w = w / max_grip_force;
+            if !kept.iter().any(|(v, _)| *v == w) {
+                kept.push((w, true));
+            }
+        }
+        Self::build(fingers, sq, &kept, Vec::new(), max_grip_force, opts)
+    }
+
+    /// The problem of `loads` (units of `max_grip_force`; `true`: a load the
+    /// grip force is reported for) and the loads `scaled` from them.
+    fn build(
+        fingers: usize,
+        sq: &Superquadric,
+        loads: &[(Vector3<f64>, bool)],
+        scaled: Vec<(usize, f64)>,
+        max_grip_force: f64,
+        opts: &HoldOptions,
+    ) -> Result<Self> {
+        crate::error::check_shape(sq)?;
+        if fingers == 0 || fingers > MAX_FINGERS {
+            return Err(invalid_arg(
+                "fingers",
+                format!("must be 1 to {MAX_FINGERS}, got {fingers}"),
+            ));
         }
         let layout = Layout {
             contacts: fingers,
@@ -632,6 +692,47 @@ impl HoldSolver {
             margin,
         })
     }
+}
+
+/// The loads among `loads` that decide the margin over all of them: the
+/// vertices of their convex hull. The force a grasp needs is a convex,
+/// positively homogeneous function of the load, so its largest value over the
+/// hull, and so over the loads, is at a vertex. Loads too close to a plane or a
+/// line for a hull give the corners of their bounding box instead, which holds
+/// them too (more than needed, never less).
+pub fn extreme_loads(loads: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let finite: Vec<Point3<f64>> = loads
+        .iter()
+        .filter(|w| w.iter().all(|v| v.is_finite()))
+        .map(|w| Point3::from(*w))
+        .collect();
+    if finite.len() <= 8 {
+        return finite.into_iter().map(|p| p.coords).collect();
+    }
+    let pts: Vec<parry3d_f64::math::Vector> = finite
+        .iter()
+        .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
+        .collect();
+    if let Ok((vertices, _)) = parry3d_f64::transformation::try_convex_hull(&pts) {
+        if vertices.len() >= 4 {
+            return vertices
+                .into_iter()
+                .map(|v| Vector3::new(v.x, v.y, v.z))
+                .collect();
+        }
+    }
+    let (lo, hi) = finite.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
+    );
+    let mut corners: Vec<Vector3<f64>> = (0..8)
+        .map(|c| Vector3::from_fn(|k, _| if c >> k & 1 == 0 { lo[k] } else { hi[k] }))
+        .collect();
+    corners.dedup();
+    corners
 }
 
 /// Convenience: the holding of one closed grasp, building the solver for it

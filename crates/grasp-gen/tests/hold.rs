@@ -553,3 +553,98 @@ fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
         }
     }
 }
+
+/// A timed motion's loads: the weight turning with the object and its
+/// acceleration along the path (a seeded random walk, up to 1 g; the box at
+/// 0.4 kg). The margin
+/// over the vertices of their convex hull (`extreme_loads`) is the margin over
+/// every load solved on its own; and a load the hull holds costs its grip force,
+/// the least over the loads' solver, exactly.
+#[test]
+fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
+    use grasp_gen::hold::extreme_loads;
+    let hand = Hand::franka();
+    let sq = cracker();
+    let cands = grasp_gen::generate(&hand, &sq, &grasp_gen::GenerateOptions::default()).unwrap();
+    let closed: Vec<_> = cands
+        .iter()
+        .filter_map(|c| c.closure.as_ref().ok().map(|cl| (c.object_to_tcp, *cl)))
+        .step_by(23)
+        .collect();
+    assert!(closed.len() > 10, "{}", closed.len());
+    let opts = HoldOptions {
+        mass: Some(0.4),
+        ..HoldOptions::default()
+    };
+    let weight = 0.4 * GRAVITY;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let mut a: Vector3<f64> = Vector3::zeros();
+    let mut tilt: Vector3<f64> = Vector3::zeros();
+    let loads: Vec<Vector3<f64>> = (0..120)
+        .map(|_| {
+            let step: Vector3<f64> = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            a = (a + step).cap_magnitude(GRAVITY);
+            let turn: Vector3<f64> = Vector3::from_fn(|_, _| rng.random_range(-1.0..1.0));
+            tilt = (tilt + 0.01 * turn).cap_magnitude(0.3);
+            let to_object = UnitQuaternion::from_scaled_axis(tilt).inverse();
+            to_object * (Vector3::z() * weight + a * 0.4)
+        })
+        .collect();
+    let extreme = extreme_loads(&loads);
+    println!(
+        "{} of {} loads are hull vertices",
+        extreme.len(),
+        loads.len()
+    );
+    assert!(extreme.len() >= 4 && extreme.len() < loads.len());
+    let mut hull = HoldSolver::for_loads(2, &sq, &extreme, FMAX, &opts).unwrap();
+    let mut one: Vec<HoldSolver> = loads
+        .iter()
+        .map(|w| HoldSolver::for_loads(2, &sq, &[*w], FMAX, &opts).unwrap())
+        .collect();
+    let (mut holding, mut failing) = (0, 0);
+    for (pose, cl) in &closed {
+        let c = object_contacts(cl, pose);
+        let h = hull.solve(&c[..2]).unwrap();
+        let singles: Vec<Holding> = one.iter_mut().map(|s| s.solve(&c[..2]).unwrap()).collect();
+        let least = singles
+            .iter()
+            .map(|s| s.margin)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (h.margin - least).abs() <= 1e-5 * least.max(1.0),
+            "hull margin {} against the loads' least {least}",
+            h.margin
+        );
+        if let Some(f) = h.grip_force {
+            let most = singles
+                .iter()
+                .filter_map(|s| s.grip_force)
+                .fold(0.0_f64, f64::max);
+            assert!((f - most).abs() <= 1e-4 * most, "grip {f} vs {most}");
+        }
+        holding += usize::from(h.margin >= 1.5);
+        failing += usize::from(h.margin < 1.5);
+    }
+    // the comparison sees grasps of both verdicts
+    assert!(holding > 0 && failing > 0, "{holding} hold, {failing} fail");
+}
+
+/// Loads on a line or a plane have no hull: the corners of their box stand in,
+/// which hold them all: the margin over the corners is at most the loads' own.
+#[test]
+fn flat_load_sets_are_bounded_by_their_box() {
+    use grasp_gen::hold::extreme_loads;
+    let line: Vec<Vector3<f64>> = (0..20)
+        .map(|k| Vector3::new(0.0, 0.0, 10.0 + 0.1 * f64::from(k)))
+        .collect();
+    let ext = extreme_loads(&line);
+    let (lo, hi) = (
+        ext.iter().map(|v| v.z).fold(f64::INFINITY, f64::min),
+        ext.iter().map(|v| v.z).fold(0.0, f64::max),
+    );
+    assert_eq!((lo, hi), (10.0, 11.9));
+    assert!(ext.len() <= 8);
+    let few = [Vector3::z(), Vector3::x()];
+    assert_eq!(extreme_loads(&few), few.to_vec());
+}

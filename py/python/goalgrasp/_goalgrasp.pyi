@@ -943,6 +943,12 @@ class Plan:
     def carry_clearance(self) -> float:
         """The clearance (m) the carried object kept on the transport (0 where it could not be kept)."""
     @property
+    def carried_holding(self) -> CarriedHolding | None:
+        """The grasp's holding along the timed motion: its margin against every carried sample's load,
+        the grip force the most demanding needs, the object's peak acceleration, and how many times the
+        lift, transport and lowering were slowed so that it holds (1.0: not slowed). None where the
+        holding check did not run."""
+    @property
     def steps(self) -> int:
         """Path steps of both phases (the paper's measure)."""
     @property
@@ -1233,6 +1239,14 @@ class PhaseInfo(TypedDict):
     tcp_straight_m: float
     line_error_m: float | None
     gripper_m: list[float]
+
+@type_check_only
+class CarriedHolding(TypedDict):
+    margin: float
+    grip_force_n: float | None
+    peak_acceleration_mps2: float
+    slowed_by: float
+    loads_solved: int
 
 @type_check_only
 class CloudInfo(TypedDict):

@@ -234,6 +234,11 @@ pub fn summary(plan: &Plan) -> Value {
         "return_path": paths.map(|p| p.return_path.clone()),
         "gripper": paths.map(|p| json!({"open_m": p.opening, "closed_m": p.width})),
         "carry_clearance_m": paths.map(|p| p.carry_clearance),
+        "carried_holding": paths.and_then(|p| p.holding).map(|h| json!({
+            "margin": h.margin, "grip_force_n": h.grip_force,
+            "peak_acceleration_mps2": h.peak_acceleration, "slowed_by": h.slowed_by,
+            "loads_solved": h.loads,
+        })),
         "phases": paths.map(|p| phases_json(&p.trajectory)),
         "duration_s": paths.map(|p| p.trajectory.duration()),
         "trajectory": paths.map(|p| trajectory_json(&p.trajectory)),
@@ -416,6 +421,17 @@ pub fn run(
             println!(
                 "holding: margin {:.2}, grip force {grip} per finger",
                 h.margin
+            );
+        }
+        if let Some(h) = p.holding {
+            let slowed = if h.slowed_by > 1.0 {
+                format!(", carrying phases slowed {:.2}× to hold it", h.slowed_by)
+            } else {
+                String::new()
+            };
+            println!(
+                "holding along the motion: margin {:.2} at peak acceleration {:.2} m/s²{slowed}",
+                h.margin, h.peak_acceleration
             );
         }
         println!(

@@ -155,6 +155,9 @@ def run_case(
         out["grasp_rank"] = plan.grasp_rank
         out["arm"] = plan.arm
         out["grasp_pose"] = plan.grasp_pose.round(6).tolist()
+        carried = plan.carried_holding
+        out["carried_margin"] = None if carried is None else carried["margin"]
+        out["slowed_by"] = None if carried is None else carried["slowed_by"]
         r = sim.replay(scene, plan, object_mesh=stl)
         out.update(
             placed=r.placed,

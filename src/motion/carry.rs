@@ -7,8 +7,9 @@
 //! contacts must supply `m·(a + g·ẑ)`, `a` the acceleration of the object's
 //! centre of mass (`J·q̈ + q̇ᵀ·H·q̇` of the arm, the centripetal part
 //! included), both rotated into the object's frame as the arm turns it on the
-//! way. [`hold_along`] solves the holding SOCP at the loads that decide it (the
-//! vertices of their convex hull, [`grasp_gen::hold::extreme_loads`]).
+//! way. [`hold_along`] solves the holding SOCP at a few loads whose convex hull
+//! contains them all ([`grasp_gen::hold::extreme_loads`]): the margin it finds
+//! is at most the least over the samples.
 //!
 //! Where the margin falls below the scene's `min_holding_margin` (joint
 //! acceleration limits well above the default, so that the arm swings the
@@ -113,7 +114,8 @@ impl CarryHold {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CarriedHolding {
     /// The holding margin against the load of every carried sample, as timed
-    /// (after any slow-down): the least over them.
+    /// (after any slow-down): a lower bound on the least over them, found at
+    /// the few loads that bound them ([`grasp_gen::hold::extreme_loads`]).
     pub margin: f64,
     /// Normal force per finger the most demanding sample needs (N); `None` if
     /// none holds it.
@@ -124,7 +126,7 @@ pub struct CarriedHolding {
     /// How many times longer than the timing limits allow the carrying phases
     /// take (1: not slowed; 2: twice the time, a quarter of the accelerations).
     pub slowed_by: f64,
-    /// The loads the SOCP solved: the extreme ones among the samples.
+    /// How many loads the SOCP solved (they bound the samples' loads).
     pub loads: usize,
 }
 

@@ -694,44 +694,130 @@ impl HoldSolver {
     }
 }
 
-/// The loads among `loads` that decide the margin over all of them: the
-/// vertices of their convex hull. The force a grasp needs is a convex,
-/// positively homogeneous function of the load, so its largest value over the
-/// hull, and so over the loads, is at a vertex. Loads too close to a plane or a
-/// line for a hull give the corners of their bounding box instead, which holds
-/// them too (more than needed, never less).
+/// Hull vertices [`extreme_loads`] keeps at most: a timed motion's loads lie on
+/// a smooth curve whose hull has dozens of vertices, and each costs the SOCP a
+/// block.
+pub const MAX_EXTREME_LOADS: usize = 16;
+
+/// A few loads whose holding bounds the holding of all of `loads`: the margin
+/// over them is at most the least over `loads`.
+///
+/// The force a grasp needs is a convex, positively homogeneous function of the
+/// load, so its largest value over a polytope that contains the loads is at one
+/// of the polytope's vertices. That polytope is the loads' convex hull where it
+/// has at most [`MAX_EXTREME_LOADS`] vertices (then the margin is exactly the
+/// least over the loads); else the hull of that many of its vertices, each
+/// next one the vertex farthest outside the hull of those before, grown about
+/// their centroid just enough to contain every other vertex (the growth scales
+/// only the loads' spread about their mean: the margin falls by 0.8 % on the
+/// demo's motion, by up to 9 % for loads that wander over a whole g in every
+/// direction, `tests/hold.rs`).
+/// Loads too close to a plane or a line for a hull give the corners of their
+/// bounding box instead, which contain them too.
 pub fn extreme_loads(loads: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
-    let finite: Vec<Point3<f64>> = loads
+    let finite: Vec<Vector3<f64>> = loads
         .iter()
         .filter(|w| w.iter().all(|v| v.is_finite()))
-        .map(|w| Point3::from(*w))
+        .copied()
         .collect();
     if finite.len() <= 8 {
-        return finite.into_iter().map(|p| p.coords).collect();
+        return finite;
     }
-    let pts: Vec<parry3d_f64::math::Vector> = finite
+    match hull_of(&finite) {
+        Some((vertices, _)) if vertices.len() <= MAX_EXTREME_LOADS => vertices,
+        Some((vertices, _)) => fewer_vertices(&vertices).unwrap_or(vertices),
+        None => box_corners(&finite),
+    }
+}
+
+/// A convex hull: its vertices and its triangles (indices into them).
+type Hull = (Vec<Vector3<f64>>, Vec<[u32; 3]>);
+
+/// The convex hull of `points`, if they span a volume.
+fn hull_of(points: &[Vector3<f64>]) -> Option<Hull> {
+    let pts: Vec<parry3d_f64::math::Vector> = points
         .iter()
         .map(|p| parry3d_f64::math::Vector::new(p.x, p.y, p.z))
         .collect();
-    if let Ok((vertices, _)) = parry3d_f64::transformation::try_convex_hull(&pts) {
-        if vertices.len() >= 4 {
-            return vertices
+    let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&pts).ok()?;
+    (vertices.len() >= 4 && !triangles.is_empty()).then(|| {
+        (
+            vertices
                 .into_iter()
                 .map(|v| Vector3::new(v.x, v.y, v.z))
-                .collect();
+                .collect(),
+            triangles,
+        )
+    })
+}
+
+/// [`MAX_EXTREME_LOADS`] of the hull's `vertices`, grown about their centroid
+/// until their hull contains every vertex; `None` if they do not span a
+/// volume. They are chosen greedily: from the four farthest apart, each next
+/// one is the vertex that lies farthest outside the hull of those chosen (in
+/// the growth it would need), so the growth left at the end is small.
+fn fewer_vertices(vertices: &[Vector3<f64>]) -> Option<Vec<Vector3<f64>>> {
+    let mean = vertices.iter().sum::<Vector3<f64>>() / vertices.len() as f64;
+    let far = |p: &Vector3<f64>, q: &Vector3<f64>| (p - q).norm_squared();
+    let first = (0..vertices.len())
+        .max_by(|&i, &j| far(&vertices[i], &mean).total_cmp(&far(&vertices[j], &mean)))?;
+    let mut chosen = vec![first];
+    let mut gap: Vec<f64> = vertices.iter().map(|v| far(v, &vertices[first])).collect();
+    while chosen.len() < 4 {
+        let next = (0..vertices.len()).max_by(|&i, &j| gap[i].total_cmp(&gap[j]))?;
+        chosen.push(next);
+        for (g, v) in gap.iter_mut().zip(vertices) {
+            *g = g.min(far(v, &vertices[next]));
         }
     }
-    let (lo, hi) = finite.iter().fold(
+    loop {
+        let kept: Vec<Vector3<f64>> = chosen.iter().map(|&i| vertices[i]).collect();
+        let (hull, triangles) = hull_of(&kept)?;
+        let centre = hull.iter().sum::<Vector3<f64>>() / hull.len() as f64;
+        // the growth each vertex needs to be inside every face's plane
+        let faces: Vec<(Vector3<f64>, f64)> = triangles
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|i| hull[i as usize]);
+                let n = (b - a).cross(&(c - a));
+                let h = n.dot(&(a - centre));
+                (h.abs() > 1e-300).then(|| if h < 0.0 { (-n, -h) } else { (n, h) })
+            })
+            .collect();
+        let need = |v: &Vector3<f64>| {
+            faces
+                .iter()
+                .map(|(n, h)| n.dot(&(v - centre)) / h)
+                .fold(1.0_f64, f64::max)
+        };
+        let (worst, grow) = vertices
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i, need(v)))
+            .max_by(|x, y| x.1.total_cmp(&y.1))?;
+        if grow <= 1.0 + 1e-12 || chosen.len() >= MAX_EXTREME_LOADS || chosen.contains(&worst) {
+            return Some(hull.iter().map(|p| centre + (p - centre) * grow).collect());
+        }
+        chosen.push(worst);
+    }
+}
+
+/// The eight corners of the points' bounding box (fewer where it is flat).
+fn box_corners(points: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    let (lo, hi) = points.iter().fold(
         (
             Vector3::repeat(f64::INFINITY),
             Vector3::repeat(f64::NEG_INFINITY),
         ),
-        |(lo, hi), p| (lo.inf(&p.coords), hi.sup(&p.coords)),
+        |(lo, hi), p| (lo.inf(p), hi.sup(p)),
     );
-    let mut corners: Vec<Vector3<f64>> = (0..8)
-        .map(|c| Vector3::from_fn(|k, _| if c >> k & 1 == 0 { lo[k] } else { hi[k] }))
-        .collect();
-    corners.dedup();
+    let mut corners: Vec<Vector3<f64>> = Vec::with_capacity(8);
+    for c in 0..8 {
+        let v = Vector3::from_fn(|k, _| if c >> k & 1 == 0 { lo[k] } else { hi[k] });
+        if !corners.contains(&v) {
+            corners.push(v);
+        }
+    }
     corners
 }
 

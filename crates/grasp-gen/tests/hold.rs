@@ -556,10 +556,12 @@ fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
 
 /// A timed motion's loads: the weight turning with the object and its
 /// acceleration along the path (a seeded random walk, up to 1 g; the box at
-/// 0.4 kg). The margin
-/// over the vertices of their convex hull (`extreme_loads`) is the margin over
-/// every load solved on its own; and a load the hull holds costs its grip force,
-/// the least over the loads' solver, exactly.
+/// 0.4 kg). The margin over the vertices of their convex hull is the margin over
+/// every load solved on its own, and the grip force the most demanding needs;
+/// the few loads `extreme_loads` keeps give at most that margin, and not much
+/// less (under 12 %, 9 % seen) though the load here wanders over a whole g in
+/// every direction: a timed motion's loads lie on a smooth curve, and on the
+/// demo's the margin falls by 0.8 %.
 #[test]
 fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
     use grasp_gen::hold::extreme_loads;
@@ -590,13 +592,27 @@ fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
             to_object * (Vector3::z() * weight + a * 0.4)
         })
         .collect();
+    // the whole hull and the few extreme_loads keeps of it
+    let hull_vertices = {
+        let pts: Vec<parry3d_f64::math::Vector> = loads
+            .iter()
+            .map(|w| parry3d_f64::math::Vector::new(w.x, w.y, w.z))
+            .collect();
+        let (v, _) = parry3d_f64::transformation::try_convex_hull(&pts).unwrap();
+        v.into_iter()
+            .map(|v| Vector3::new(v.x, v.y, v.z))
+            .collect::<Vec<_>>()
+    };
     let extreme = extreme_loads(&loads);
     println!(
-        "{} of {} loads are hull vertices",
-        extreme.len(),
-        loads.len()
+        "{} of {} loads are hull vertices, {} kept",
+        hull_vertices.len(),
+        loads.len(),
+        extreme.len()
     );
-    assert!(extreme.len() >= 4 && extreme.len() < loads.len());
+    assert!(hull_vertices.len() > grasp_gen::hold::MAX_EXTREME_LOADS);
+    assert_eq!(extreme.len(), grasp_gen::hold::MAX_EXTREME_LOADS);
+    let mut whole = HoldSolver::for_loads(2, &sq, &hull_vertices, FMAX, &opts).unwrap();
     let mut hull = HoldSolver::for_loads(2, &sq, &extreme, FMAX, &opts).unwrap();
     let mut one: Vec<HoldSolver> = loads
         .iter()
@@ -605,7 +621,7 @@ fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
     let (mut holding, mut failing) = (0, 0);
     for (pose, cl) in &closed {
         let c = object_contacts(cl, pose);
-        let h = hull.solve(&c[..2]).unwrap();
+        let h = whole.solve(&c[..2]).unwrap();
         let singles: Vec<Holding> = one.iter_mut().map(|s| s.solve(&c[..2]).unwrap()).collect();
         let least = singles
             .iter()
@@ -615,6 +631,12 @@ fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
             (h.margin - least).abs() <= 1e-5 * least.max(1.0),
             "hull margin {} against the loads' least {least}",
             h.margin
+        );
+        // the few: never more than the loads' least, and not much less
+        let few = hull.solve(&c[..2]).unwrap().margin;
+        assert!(
+            few <= least * (1.0 + 1e-6) + 1e-9 && few >= 0.88 * least,
+            "{few} from the kept loads against the loads' least {least}"
         );
         if let Some(f) = h.grip_force {
             let most = singles

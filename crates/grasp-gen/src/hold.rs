@@ -708,10 +708,9 @@ pub const MAX_EXTREME_LOADS: usize = 16;
 /// has at most [`MAX_EXTREME_LOADS`] vertices (then the margin is exactly the
 /// least over the loads); else the hull of that many of its vertices, each
 /// next one the vertex farthest outside the hull of those before, grown about
-/// their centroid just enough to contain every other vertex (the growth scales
-/// only the loads' spread about their mean: the margin falls by 0.8 % on the
-/// demo's motion, by up to 9 % for loads that wander over a whole g in every
-/// direction, `tests/hold.rs`).
+/// their centroid just enough to contain every other vertex (in the loads'
+/// whitened frame; the growth scales only the loads' spread about their mean,
+/// and a hull that would need growing by more than half is not used).
 /// Loads too close to a plane or a line for a hull give the corners of their
 /// bounding box instead, which contain them too.
 pub fn extreme_loads(loads: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
@@ -751,27 +750,55 @@ fn hull_of(points: &[Vector3<f64>]) -> Option<Hull> {
     })
 }
 
+/// The most [`fewer_vertices`] grows its hull; a hull that needs more is too
+/// poor a stand-in, and every vertex is solved instead.
+const MAX_GROWTH: f64 = 1.5;
+
 /// [`MAX_EXTREME_LOADS`] of the hull's `vertices`, grown about their centroid
-/// until their hull contains every vertex; `None` if they do not span a
-/// volume. They are chosen greedily: from the four farthest apart, each next
-/// one is the vertex that lies farthest outside the hull of those chosen (in
-/// the growth it would need), so the growth left at the end is small.
+/// until their hull contains every vertex; `None` if they do not span a volume
+/// or need growing by more than [`MAX_GROWTH`]. The choice and the growth are
+/// made with the vertices whitened (their principal axes scaled to unit
+/// spread): a motion's loads are often a thin, long set, and growing it by the
+/// same factor along its length as across would loosen it far more than the
+/// thin direction needs. The vertices are chosen greedily: from the four
+/// farthest apart, each next one is the vertex that lies farthest outside the
+/// hull of those chosen (in the growth it would need).
 fn fewer_vertices(vertices: &[Vector3<f64>]) -> Option<Vec<Vector3<f64>>> {
-    let mean = vertices.iter().sum::<Vector3<f64>>() / vertices.len() as f64;
+    let n = vertices.len() as f64;
+    let mean = vertices.iter().sum::<Vector3<f64>>() / n;
+    let cov = vertices
+        .iter()
+        .map(|v| (v - mean) * (v - mean).transpose())
+        .sum::<nalgebra::Matrix3<f64>>()
+        / n;
+    let eig = nalgebra::SymmetricEigen::new(cov);
+    let spread = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
+    let widest = spread.max();
+    if !(widest.is_finite() && widest > 0.0) {
+        return None;
+    }
+    // a flat direction keeps a thousandth of the widest spread: rounding there is no shape
+    let spread = spread.map(|s| s.max(1e-3 * widest));
+    let axes = eig.eigenvectors;
+    let white: Vec<Vector3<f64>> = vertices
+        .iter()
+        .map(|v| (axes.transpose() * (v - mean)).component_div(&spread))
+        .collect();
     let far = |p: &Vector3<f64>, q: &Vector3<f64>| (p - q).norm_squared();
-    let first = (0..vertices.len())
-        .max_by(|&i, &j| far(&vertices[i], &mean).total_cmp(&far(&vertices[j], &mean)))?;
+    let origin = Vector3::zeros();
+    let first = (0..white.len())
+        .max_by(|&i, &j| far(&white[i], &origin).total_cmp(&far(&white[j], &origin)))?;
     let mut chosen = vec![first];
-    let mut gap: Vec<f64> = vertices.iter().map(|v| far(v, &vertices[first])).collect();
+    let mut gap: Vec<f64> = white.iter().map(|v| far(v, &white[first])).collect();
     while chosen.len() < 4 {
-        let next = (0..vertices.len()).max_by(|&i, &j| gap[i].total_cmp(&gap[j]))?;
+        let next = (0..white.len()).max_by(|&i, &j| gap[i].total_cmp(&gap[j]))?;
         chosen.push(next);
-        for (g, v) in gap.iter_mut().zip(vertices) {
-            *g = g.min(far(v, &vertices[next]));
+        for (g, v) in gap.iter_mut().zip(&white) {
+            *g = g.min(far(v, &white[next]));
         }
     }
     loop {
-        let kept: Vec<Vector3<f64>> = chosen.iter().map(|&i| vertices[i]).collect();
+        let kept: Vec<Vector3<f64>> = chosen.iter().map(|&i| white[i]).collect();
         let (hull, triangles) = hull_of(&kept)?;
         let centre = hull.iter().sum::<Vector3<f64>>() / hull.len() as f64;
         // the growth each vertex needs to be inside every face's plane
@@ -790,13 +817,20 @@ fn fewer_vertices(vertices: &[Vector3<f64>]) -> Option<Vec<Vector3<f64>>> {
                 .map(|(n, h)| n.dot(&(v - centre)) / h)
                 .fold(1.0_f64, f64::max)
         };
-        let (worst, grow) = vertices
+        let (worst, grow) = white
             .iter()
             .enumerate()
             .map(|(i, v)| (i, need(v)))
             .max_by(|x, y| x.1.total_cmp(&y.1))?;
         if grow <= 1.0 + 1e-12 || chosen.len() >= MAX_EXTREME_LOADS || chosen.contains(&worst) {
-            return Some(hull.iter().map(|p| centre + (p - centre) * grow).collect());
+            if grow > MAX_GROWTH {
+                return None;
+            }
+            return Some(
+                hull.iter()
+                    .map(|p| axes * (centre + (p - centre) * grow).component_mul(&spread) + mean)
+                    .collect(),
+            );
         }
         chosen.push(worst);
     }

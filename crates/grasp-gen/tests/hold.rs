@@ -559,9 +559,9 @@ fn the_envelope_margin_is_the_least_of_its_vertices_solved_one_by_one() {
 /// 0.4 kg). The margin over the vertices of their convex hull is the margin over
 /// every load solved on its own, and the grip force the most demanding needs;
 /// the few loads `extreme_loads` keeps give at most that margin, and not much
-/// less (under 12 %, 9 % seen) though the load here wanders over a whole g in
+/// less (under 12 %, 8 % seen) though the load here wanders over a whole g in
 /// every direction: a timed motion's loads lie on a smooth curve, and on the
-/// demo's the margin falls by 0.8 %.
+/// demo's the margin falls by 0.75 %.
 #[test]
 fn the_margin_over_a_motions_loads_is_the_margin_over_their_hull_vertices() {
     use grasp_gen::hold::extreme_loads;

@@ -177,30 +177,31 @@ fn carried_loads(
             let (q, qd, qdd) = (tr.q_row(k), tr.qd_row(k), tr.qdd_row(k));
             let tcp = model.fk(&mut kd, q).map_err(|e| failed(&e.to_string()))?;
             let c = tcp * com;
-            // J·q̈: the central difference along q̈
             let mut a = Vector3::zeros();
             let along = |probe: &mut [f64], d: &[f64], s: f64| {
                 for ((p, q), d) in probe.iter_mut().zip(q).zip(d) {
                     *p = q + s * d;
                 }
             };
-            let big = qdd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            if big > 0.0 {
+            // the centre a step `h` either way along `d` (the step scaled to d's
+            // largest component), or None for d = 0
+            let mut either_way = |kd: &mut Data, d: &[f64]| -> Result<_, MotionError> {
+                let big = d.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                if big <= 0.0 {
+                    return Ok(None);
+                }
                 let h = FD_STEP / big;
-                along(&mut probe, qdd, h);
-                let plus = centre(&mut kd, &probe)?;
-                along(&mut probe, qdd, -h);
-                let minus = centre(&mut kd, &probe)?;
+                along(&mut probe, d, h);
+                let plus = centre(kd, &probe)?;
+                along(&mut probe, d, -h);
+                Ok(Some((plus, centre(kd, &probe)?, h)))
+            };
+            // J·q̈: the central difference along q̈
+            if let Some((plus, minus, h)) = either_way(&mut kd, qdd)? {
                 a += (plus - minus) / (2.0 * h);
             }
             // q̇ᵀ·H·q̇: the second difference along q̇
-            let big = qd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            if big > 0.0 {
-                let h = FD_STEP / big;
-                along(&mut probe, qd, h);
-                let plus = centre(&mut kd, &probe)?;
-                along(&mut probe, qd, -h);
-                let minus = centre(&mut kd, &probe)?;
+            if let Some((plus, minus, h)) = either_way(&mut kd, qd)? {
                 a += (plus.coords + minus.coords - 2.0 * c.coords) / (h * h);
             }
             if !a.iter().all(|v| v.is_finite()) {

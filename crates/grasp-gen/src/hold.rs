@@ -318,6 +318,18 @@ impl std::fmt::Debug for HoldSolver {
     }
 }
 
+/// The hand's grip-force limit must be a positive force.
+fn check_grip_limit(max_grip_force: f64) -> Result<()> {
+    if max_grip_force.is_finite() && max_grip_force > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid_arg(
+            "max_grip_force",
+            format!("must be finite and > 0 N, got {max_grip_force}"),
+        ))
+    }
+}
+
 /// `6 × 1` wrench of a unit force `d` at `r` (torque in units of the length scale).
 #[inline]
 fn wrench(r: &Vector3<f64>, d: &Vector3<f64>) -> [f64; 6] {
@@ -359,12 +371,7 @@ impl HoldSolver {
     ) -> Result<Self> {
         opts.validate()?;
         crate::error::check_shape(sq)?;
-        if !(max_grip_force.is_finite() && max_grip_force > 0.0) {
-            return Err(invalid_arg(
-                "max_grip_force",
-                format!("must be finite and > 0 N, got {max_grip_force}"),
-            ));
-        }
+        check_grip_limit(max_grip_force)?;
         if orientations.is_empty() {
             return Err(invalid_arg("orientations", "need at least one"));
         }
@@ -447,12 +454,7 @@ impl HoldSolver {
         opts: &HoldOptions,
     ) -> Result<Self> {
         opts.validate()?;
-        if !(max_grip_force.is_finite() && max_grip_force > 0.0) {
-            return Err(invalid_arg(
-                "max_grip_force",
-                format!("must be finite and > 0 N, got {max_grip_force}"),
-            ));
-        }
+        check_grip_limit(max_grip_force)?;
         if loads.is_empty() {
             return Err(invalid_arg("loads", "need at least one"));
         }

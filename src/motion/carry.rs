@@ -42,8 +42,8 @@ pub const CARRIED: [Phase; 3] = [Phase::Lift, Phase::Transport, Phase::Lower];
 /// rounding and truncation both stay below 1e-6 of the accelerations.
 const FD_STEP: f64 = 1e-4;
 
-/// Bisection steps on the pace where the full pace holds nothing: the pace
-/// is found to within 2⁻⁸.
+/// Bisection steps on the pace where the full pace holds nothing or a chord's
+/// pace did not hold: the pace is found to within 2⁻⁸ of what is left.
 const PACE_STEPS: usize = 8;
 
 /// What the holding check of a planned motion needs of the grasp and the object.
@@ -307,7 +307,8 @@ pub(crate) fn hold_along(
 /// the next grasp in rank order is tried instead.
 pub const MAX_SLOWDOWN: f64 = 3.0;
 
-/// Chords of [`pace_that_holds`] at most.
+/// Chords of [`pace_that_holds`] at most (then, or after a chord that does
+/// not hold, up to [`PACE_STEPS`] bisections).
 const CHORDS: usize = 4;
 
 /// A pace whose margin is within this factor of the least is slow enough.
@@ -327,7 +328,8 @@ const RETIME_STEP: f64 = 0.95;
 /// under its chords: the pace where the chord reaches `1/min_margin` holds,
 /// and the chord from there to the full pace comes closer (regula falsi from
 /// below, [`CHORDS`] at most). Where the full pace holds nothing (`ρ`
-/// infinite), bisection finds it instead.
+/// infinite), or a chord's pace does not hold (the margins are lower bounds,
+/// each from its own few loads), bisection goes on from the pace that held.
 fn pace_that_holds(
     hold: &CarryHold,
     loads: &Loads,
@@ -335,31 +337,34 @@ fn pace_that_holds(
     at_rest: f64,
 ) -> Result<f64, MotionError> {
     let min = hold.options.min_margin;
-    if at_pace > 0.0 {
-        // regula falsi from below: each chord's pace holds, and the chord from
-        // it to the full pace is closer to `ρ`
-        let target = 1.0 / min;
-        let (mut c0, mut r0, r1) = (0.0, 1.0 / at_rest, 1.0 / at_pace);
-        for _ in 0..CHORDS {
-            let c = c0 + (1.0 - c0) * ((target - r0) / (r1 - r0)).clamp(0.0, 1.0);
-            let m = margin_of(hold, &loads.at(c))?.0.margin;
-            if m < min || m <= 0.0 {
-                break; // a solver's last digits: keep the pace proven so far
-            }
-            (c0, r0) = (c, 1.0 / m);
+    let target = 1.0 / min;
+    // [lo, hi]: lo holds (at rest, ρ(lo) = r_lo), hi does not (the full pace)
+    let (mut lo, mut hi, mut r_lo) = (0.0, 1.0, 1.0 / at_rest);
+    // regula falsi from below while the chords hold: each chord's pace holds,
+    // and the chord from it to the full pace is closer to `ρ`
+    let mut chords = at_pace > 0.0;
+    let mut chorded = 0;
+    for _ in 0..CHORDS + PACE_STEPS {
+        let c = if chords {
+            chorded += 1;
+            lo + (hi - lo) * ((target - r_lo) / (1.0 / at_pace - r_lo)).clamp(0.0, 1.0)
+        } else {
+            0.5 * (lo + hi)
+        };
+        let m = margin_of(hold, &loads.at(c))?.0.margin;
+        if m >= min && m > 0.0 {
+            (lo, r_lo) = (c, 1.0 / m);
             if m <= CLOSE_ENOUGH * min {
                 break;
             }
-        }
-        return Ok(c0);
-    }
-    let (mut lo, mut hi) = (0.0, 1.0);
-    for _ in 0..PACE_STEPS {
-        let mid = 0.5 * (lo + hi);
-        if margin_of(hold, &loads.at(mid))?.0.margin >= min {
-            lo = mid;
         } else {
-            hi = mid;
+            // the bounds of the margin, each from its own few loads, are not
+            // exactly one convex function: bisect what is left
+            hi = c;
+            chords = false;
+        }
+        if chords && chorded >= CHORDS {
+            break;
         }
     }
     Ok(lo)

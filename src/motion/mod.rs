@@ -204,8 +204,12 @@ fn carry_failure(margin: f64, min: f64, slowdown: Option<f64>) -> String {
         None => format!(
             "the motion turns the object so that even at rest the holding margin is {margin:.2}, below min_holding_margin {min}"
         ),
-        Some(k) => format!(
+        Some(k) if k.is_finite() => format!(
             "holding margin {margin:.2} below min_holding_margin {min} at the timed pace, and only {k:.1}× slower (at most {}×) would hold",
+            carry::MAX_SLOWDOWN
+        ),
+        Some(_) => format!(
+            "holding margin {margin:.2} below min_holding_margin {min} at the timed pace, and no pace up to {}× slower holds",
             carry::MAX_SLOWDOWN
         ),
     }

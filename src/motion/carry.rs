@@ -89,8 +89,9 @@ impl CarryHold {
     /// (its shape: the pose is not used) held by `hand`.
     ///
     /// # Errors
-    /// [`MotionError::Holding`] for a grasp without contacts, a degenerate
-    /// shape or a hand without a grip-force limit.
+    /// [`MotionError::Holding`] for a grasp without contacts or a hand
+    /// without a grip-force limit (a degenerate shape is refused when the
+    /// check's problem is set up).
     pub fn of(
         candidates: &[Candidate],
         sq: &Superquadric,
@@ -98,13 +99,11 @@ impl CarryHold {
         hand: &Hand,
         options: &HoldOptions,
     ) -> Result<Self, MotionError> {
-        let failed = |e: crate::grasp_gen::Error| MotionError::Holding(e.to_string());
         Ok(Self {
-            object: Superquadric::new(Isometry3::identity(), sq.scale, sq.epsilon)
-                .map_err(|e| MotionError::Holding(e.to_string()))?,
+            object: super::local(sq),
             object_to_tcp: g.object_to_tcp,
             contacts: grasp_contacts(candidates, g)?,
-            max_grip_force: grip_limit(hand).map_err(failed)?,
+            max_grip_force: grip_limit(hand).map_err(|e| MotionError::Holding(e.to_string()))?,
             options: options.clone(),
         })
     }
